@@ -1,0 +1,20 @@
+//! numpy <-> faer conversion. Arrays arrive as float64 2-D arrays of any memory order (the
+//! Python layer has already coerced dtypes and named the arguments); they are copied into
+//! owned faer matrices so the solve can run with the GIL released.
+
+use faer::{Mat, MatRef};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+/// Copy a 2-D float64 numpy array (any strides) into an owned faer matrix.
+pub fn to_mat(a: &PyReadonlyArray2<'_, f64>) -> Mat<f64> {
+    let view = a.as_array();
+    let (r, c) = (a.shape()[0], a.shape()[1]);
+    Mat::from_fn(r, c, |i, j| view[[i, j]])
+}
+
+/// Copy a faer matrix into a new C-ordered numpy array.
+pub fn to_numpy<'py>(py: Python<'py>, m: MatRef<'_, f64>) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
+}

@@ -1,0 +1,113 @@
+//! `advrob._core`: the thin pyo3 layer over the `riccati` crate.
+//!
+//! Each function converts its arguments, releases the GIL for the solve, and converts the
+//! result or error back. Argument checking with user-facing names happens in the core; the
+//! Python wrappers in `advrob` coerce dtypes and shapes before calling here.
+
+mod api;
+mod control;
+mod convert;
+mod errors;
+
+use convert::{to_mat, to_numpy};
+use numpy::{PyArray2, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use riccati::{DareOptions, Method};
+
+// faer allocates every intermediate matrix; at the sizes control problems have (n <= 10) the
+// system allocator's cost dominates the arithmetic, and mimalloc cuts it several-fold.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
+fn parse_method(method: &str) -> PyResult<Method> {
+    match method {
+        "auto" => Ok(Method::Auto),
+        "doubling" => Ok(Method::Doubling),
+        "ordered-qz" => Ok(Method::OrderedQz),
+        other => Err(errors::to_pyerr_invalid("method", format!(
+            "must be 'auto', 'doubling' or 'ordered-qz', got {other:?}"
+        ))),
+    }
+}
+
+/// Solve the generalized DARE; returns a dict of the solution and its diagnostics.
+#[pyfunction]
+#[pyo3(signature = (a, b, q, r, s, residual_tol, method, maximizer_inputs))]
+#[allow(clippy::too_many_arguments)]
+fn dare<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray2<'py, f64>,
+    b: PyReadonlyArray2<'py, f64>,
+    q: PyReadonlyArray2<'py, f64>,
+    r: PyReadonlyArray2<'py, f64>,
+    s: Option<PyReadonlyArray2<'py, f64>>,
+    residual_tol: f64,
+    method: &str,
+    maximizer_inputs: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (a, b, q, r) = (to_mat(&a), to_mat(&b), to_mat(&q), to_mat(&r));
+    let s = s.map(|s| to_mat(&s));
+    let mut opts = DareOptions::default();
+    opts.residual_tol = residual_tol;
+    opts.method = parse_method(method)?;
+    opts.maximizer_inputs = maximizer_inputs;
+    let out = py.detach(|| {
+        riccati::dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s.as_ref().map(|s| s.as_ref()), &opts)
+    });
+    let sol = out.map_err(|e| errors::to_pyerr(py, e))?;
+    let d = PyDict::new(py);
+    d.set_item("x", to_numpy(py, sol.x.as_ref()))?;
+    d.set_item("gain", to_numpy(py, sol.gain.as_ref()))?;
+    d.set_item("spectral_radius", sol.spectral_radius)?;
+    d.set_item("residual", sol.residual)?;
+    d.set_item("method", sol.method.name())?;
+    d.set_item("iterations", sol.iterations)?;
+    d.set_item("refinement_steps", sol.refinement_steps)?;
+    Ok(d)
+}
+
+/// Solve `X = A X A' + W` (`form="covariance"`) or `X = A' X A + W` (`form="observability"`);
+/// returns `(X, residual, iterations)`.
+#[pyfunction]
+fn dlyap<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray2<'py, f64>,
+    w: PyReadonlyArray2<'py, f64>,
+    form: &str,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, f64, usize)> {
+    let solve = match form {
+        "covariance" => riccati::dlyap,
+        "observability" => riccati::dlyap_obs,
+        other => {
+            return Err(errors::to_pyerr_invalid(
+                "form",
+                format!("must be 'covariance' or 'observability', got {other:?}"),
+            ))
+        }
+    };
+    let (a, w) = (to_mat(&a), to_mat(&w));
+    let sol = py.detach(|| solve(a.as_ref(), w.as_ref())).map_err(|e| errors::to_pyerr(py, e))?;
+    Ok((to_numpy(py, sol.x.as_ref()), sol.residual, sol.iterations))
+}
+
+/// The compiled core of advrob.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(dare, m)?)?;
+    m.add_function(wrap_pyfunction!(dlyap, m)?)?;
+    m.add_function(wrap_pyfunction!(api::plant_state_feedback, m)?)?;
+    m.add_function(wrap_pyfunction!(api::plant_validate, m)?)?;
+    m.add_function(wrap_pyfunction!(api::closed_loop_matrices, m)?)?;
+    m.add_function(wrap_pyfunction!(api::nominal_cost, m)?)?;
+    m.add_function(wrap_pyfunction!(api::soft_cost, m)?)?;
+    m.add_function(wrap_pyfunction!(api::adversarial_cost, m)?)?;
+    m.add_function(wrap_pyfunction!(api::hinf_norm, m)?)?;
+    m.add_function(wrap_pyfunction!(api::baseline, m)?)?;
+    m.add_function(wrap_pyfunction!(api::lemma1, m)?)?;
+    m.add_function(wrap_pyfunction!(api::gamma_min_state_feedback, m)?)?;
+    m.add_function(wrap_pyfunction!(api::soft_robust_controller, m)?)?;
+    m.add_function(wrap_pyfunction!(api::robust_controller, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,56 @@
+//! `cargo bench -p riccati`: dare and dlyap on seeded random systems, one size grid.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use faer::Mat;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+
+const SIZES: [usize; 8] = [2, 4, 8, 16, 32, 64, 128, 256];
+
+fn randn(rng: &mut ChaCha8Rng, r: usize, c: usize) -> Mat<f64> {
+    Mat::from_fn(r, c, |_, _| {
+        let u1: f64 = rng.gen_range(f64::EPSILON..1.0);
+        let u2: f64 = rng.gen::<f64>();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    })
+}
+
+fn scaled(rng: &mut ChaCha8Rng, n: usize, rho: f64) -> Mat<f64> {
+    let a = randn(rng, n, n);
+    let r = riccati::check::spectral_radius(a.as_ref()).expect("eigenvalues");
+    a * faer::Scale(rho / r)
+}
+
+fn bench_dare(c: &mut Criterion) {
+    let mut group = c.benchmark_group("dare");
+    for &n in &SIZES {
+        let mut rng = ChaCha8Rng::seed_from_u64(n as u64);
+        let m = (n / 4).max(1);
+        let a = scaled(&mut rng, n, 1.2);
+        let b = randn(&mut rng, n, m);
+        let q = Mat::<f64>::identity(n, n);
+        let r = Mat::<f64>::identity(m, m);
+        let opts = riccati::DareOptions::default();
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |bch, _| {
+            bch.iter(|| riccati::dare(black_box(a.as_ref()), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts))
+        });
+    }
+    group.finish();
+}
+
+fn bench_dlyap(c: &mut Criterion) {
+    let mut group = c.benchmark_group("dlyap");
+    for &n in &SIZES {
+        let mut rng = ChaCha8Rng::seed_from_u64(1000 + n as u64);
+        let a = scaled(&mut rng, n, 0.95);
+        let w = Mat::<f64>::identity(n, n);
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |bch, _| {
+            bch.iter(|| riccati::dlyap(black_box(a.as_ref()), w.as_ref()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_dare, bench_dlyap);
+criterion_main!(benches);

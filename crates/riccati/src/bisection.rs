@@ -1,0 +1,116 @@
+//! Bisection on the level gamma, shared by every loop that searches it.
+//!
+//! Two searches recur: the smallest *feasible* gamma (H-infinity norm, smallest admissible
+//! level of Lemma 1), where feasibility is monotone in gamma; and the gamma where a
+//! *decreasing* function (the adversary's power) crosses a target (hard adversarial cost,
+//! Algorithm 2). Both bisect in `log(gamma)`, which suits levels spanning decades, and both
+//! keep the bracket history so that a caller can show how the answer was reached.
+
+use crate::error::{Error, Result};
+
+/// Default relative width of the final bracket.
+pub const DEFAULT_REL_TOL: f64 = 1e-9;
+/// Default bound on bisection steps (each halves `log` width; 200 is far beyond any need).
+pub const DEFAULT_MAX_ITER: usize = 200;
+/// Bound on the doublings used to find a first feasible (or low-enough) upper end.
+const MAX_EXPANSIONS: usize = 80;
+
+/// One bisection step: the bracket after evaluating at `gamma`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BracketStep {
+    /// Lower end after the step.
+    pub lo: f64,
+    /// Upper end after the step.
+    pub hi: f64,
+    /// The level evaluated.
+    pub gamma: f64,
+}
+
+/// Result of a bisection: the bracket `[lo, hi]` and its history.
+#[derive(Debug, Clone)]
+pub struct Bracket {
+    /// Lower end (infeasible, or target not reached).
+    pub lo: f64,
+    /// Upper end (feasible, or value below target): the returned level.
+    pub hi: f64,
+    /// Every step taken, in order.
+    pub history: Vec<BracketStep>,
+}
+
+/// Smallest gamma in `(lo, inf)` with `feasible(gamma)`, assuming feasibility is monotone.
+///
+/// `lo` must be infeasible (or a known lower bound, e.g. `0`); the upper end is found by
+/// doubling from `start`. Returns the bracket whose `hi` is feasible.
+pub fn smallest_feasible(
+    lo: f64,
+    start: f64,
+    mut feasible: impl FnMut(f64) -> bool,
+    rel_tol: f64,
+    max_iter: usize,
+) -> Result<Bracket> {
+    let mut history = Vec::new();
+    let mut lo = lo.max(0.0);
+    let mut hi = start.max(lo * 2.0).max(f64::MIN_POSITIVE);
+    let mut expansions = 0;
+    while !feasible(hi) {
+        history.push(BracketStep { lo: hi, hi: f64::INFINITY, gamma: hi });
+        lo = hi;
+        hi *= 2.0;
+        expansions += 1;
+        if expansions > MAX_EXPANSIONS {
+            return Err(Error::NotConverged { what: "search for a feasible gamma", iterations: expansions, last_change: hi });
+        }
+    }
+    history.push(BracketStep { lo, hi, gamma: hi });
+    bisect(lo, hi, &mut |g| feasible(g), rel_tol, max_iter, history)
+}
+
+/// The gamma in `[lo, hi]` where a decreasing `f` crosses `target`; `hi` has `f <= target`.
+pub fn crossing(
+    lo: f64,
+    hi: f64,
+    mut below_target: impl FnMut(f64) -> bool,
+    rel_tol: f64,
+    max_iter: usize,
+) -> Result<Bracket> {
+    bisect(lo, hi, &mut |g| below_target(g), rel_tol, max_iter, Vec::new())
+}
+
+/// Find an upper end `hi >= start` with `below_target(hi)`, doubling.
+pub fn expand_until(start: f64, mut below_target: impl FnMut(f64) -> bool) -> Result<f64> {
+    let mut hi = start.max(f64::MIN_POSITIVE);
+    for _ in 0..MAX_EXPANSIONS {
+        if below_target(hi) {
+            return Ok(hi);
+        }
+        hi *= 2.0;
+    }
+    Err(Error::NotConverged { what: "search for an upper gamma", iterations: MAX_EXPANSIONS, last_change: hi })
+}
+
+fn bisect(
+    mut lo: f64,
+    mut hi: f64,
+    upper: &mut dyn FnMut(f64) -> bool,
+    rel_tol: f64,
+    max_iter: usize,
+    mut history: Vec<BracketStep>,
+) -> Result<Bracket> {
+    for _ in 0..max_iter {
+        if hi - lo <= rel_tol * hi {
+            return Ok(Bracket { lo, hi, history });
+        }
+        // Geometric midpoint; arithmetic when lo is 0.
+        let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
+        if upper(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+        history.push(BracketStep { lo, hi, gamma: mid });
+    }
+    if hi - lo <= rel_tol * hi {
+        return Ok(Bracket { lo, hi, history });
+    }
+    Err(Error::NotConverged { what: "gamma bisection", iterations: max_iter, last_change: (hi - lo) / hi })
+}

@@ -1,0 +1,118 @@
+//! Input validation and answer verification shared by every public solve.
+//!
+//! Validation turns user data into the crate's contract (finite, right shapes, symmetric);
+//! verification measures an answer (residual, spectral radius, inertia) before it is returned.
+
+use crate::error::{Error, Result};
+use faer::{Mat, MatRef, Side};
+
+/// Default relative tolerance on `||M - M'||_F / ||M||_F` for matrices that must be symmetric.
+///
+/// Matrices built in floating point as `C'C` are symmetric to a few ulps; `1e-8` accepts those
+/// and rejects genuine input mistakes.
+pub const DEFAULT_SYMMETRY_TOL: f64 = 1e-8;
+
+/// Format a shape as `(rows, cols)` for error messages.
+pub(crate) fn shape_str(rows: usize, cols: usize) -> String {
+    format!("({rows}, {cols})")
+}
+
+/// Fail with [`Error::NotFinite`] at the first NaN or infinity of `m`.
+pub fn finite(name: &'static str, m: MatRef<'_, f64>) -> Result<()> {
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            if !m[(i, j)].is_finite() {
+                return Err(Error::NotFinite { name, row: i, col: j });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Require `m` to have exactly `rows x cols`.
+pub fn shape(name: &'static str, m: MatRef<'_, f64>, rows: usize, cols: usize) -> Result<()> {
+    if m.nrows() != rows || m.ncols() != cols {
+        return Err(Error::ShapeMismatch {
+            name,
+            expected: shape_str(rows, cols),
+            got: shape_str(m.nrows(), m.ncols()),
+        });
+    }
+    Ok(())
+}
+
+/// Require `m` to be square and non-empty; return its order.
+pub fn square(name: &'static str, m: MatRef<'_, f64>) -> Result<usize> {
+    if m.nrows() != m.ncols() || m.nrows() == 0 {
+        return Err(Error::ShapeMismatch {
+            name,
+            expected: "square and non-empty".into(),
+            got: shape_str(m.nrows(), m.ncols()),
+        });
+    }
+    Ok(m.nrows())
+}
+
+/// Require `m` to be finite and symmetric within `tol` (relative, Frobenius); return
+/// `(M + M') / 2`, so that later steps work on an exactly symmetric matrix.
+pub fn symmetric(name: &'static str, m: MatRef<'_, f64>, tol: f64) -> Result<Mat<f64>> {
+    finite(name, m)?;
+    let asym = (m - m.transpose()).norm_l2();
+    let scale = m.norm_l2();
+    let asymmetry = if scale > 0.0 { asym / scale } else { 0.0 };
+    if asymmetry > tol {
+        return Err(Error::NotSymmetric { name, asymmetry, tol });
+    }
+    Ok(symmetrize(m))
+}
+
+/// `(M + M') / 2`.
+pub fn symmetrize(m: MatRef<'_, f64>) -> Mat<f64> {
+    Mat::from_fn(m.nrows(), m.ncols(), |i, j| 0.5 * (m[(i, j)] + m[(j, i)]))
+}
+
+/// Spectral radius `max |lambda_i(A)|`, from faer's eigenvalue solver.
+pub fn spectral_radius(a: MatRef<'_, f64>) -> Result<f64> {
+    if a.nrows() == 0 {
+        return Ok(0.0);
+    }
+    let eig = a.eigenvalues().map_err(|_| Error::NotConverged {
+        what: "eigenvalue iteration (spectral radius)",
+        iterations: 0,
+        last_change: f64::NAN,
+    })?;
+    Ok(eig.iter().map(|z| z.norm()).fold(0.0, f64::max))
+}
+
+/// Smallest and largest eigenvalue of a symmetric matrix.
+pub fn eig_range(m: MatRef<'_, f64>) -> Result<(f64, f64)> {
+    if m.nrows() == 0 {
+        return Ok((0.0, 0.0));
+    }
+    let eig = m
+        .self_adjoint_eigenvalues(Side::Lower)
+        .map_err(|_| Error::NotConverged {
+            what: "symmetric eigenvalue iteration",
+            iterations: 0,
+            last_change: f64::NAN,
+        })?;
+    let lo = eig.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = eig.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Ok((lo, hi))
+}
+
+/// `true` when every entry is finite.
+pub(crate) fn all_finite(m: MatRef<'_, f64>) -> bool {
+    finite("", m).is_ok()
+}
+
+/// Require a scalar to be finite and positive.
+pub fn positive(name: &'static str, value: f64) -> Result<()> {
+    if !(value.is_finite() && value > 0.0) {
+        return Err(Error::InvalidArgument {
+            name,
+            reason: format!("must be finite and positive, got {value}"),
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,339 @@
+//! The generalized discrete algebraic Riccati equation.
+//!
+//! ```text
+//! X = Q + A'XA - (A'XB + S)(B'XB + R)^-1 (B'XA + S'),   K = (B'XB + R)^-1 (B'XA + S')
+//! ```
+//!
+//! with `R` symmetric and possibly indefinite (H-infinity games use
+//! `R = blkdiag(-gamma^2 I, R_u)`). [`dare`] returns the stabilizing solution,
+//! `rho(A - B K) < 1`, and only after measuring it: the relative residual must be below the
+//! tolerance, the closed loop must be stable, and, when a game split is given, the saddle-point
+//! conditions must hold. Doubling ([`sda`]) is tried first for speed; the ordered generalized
+//! Schur form of the extended pencil ([`qz`]) is the fallback; either candidate is polished by a
+//! Newton step when its residual is not already at rounding level.
+
+mod qz;
+mod sda;
+
+use crate::check;
+use crate::error::{Error, Result};
+use crate::lyap;
+use faer::prelude::*;
+use faer::{Mat, MatRef};
+
+/// Which algorithm to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Method {
+    /// Doubling first, ordered QZ if doubling fails or its answer fails verification.
+    Auto,
+    /// Structure-preserving doubling only.
+    Doubling,
+    /// Ordered generalized Schur form of the extended pencil only.
+    OrderedQz,
+}
+
+/// Settings of [`dare`]; `DareOptions::default()` documents the defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct DareOptions {
+    /// Largest accepted relative residual (see [`DareSolution::residual`]). Default `1e-8`.
+    pub residual_tol: f64,
+    /// Relative tolerance on the asymmetry of `Q` and `R`. Default
+    /// [`check::DEFAULT_SYMMETRY_TOL`].
+    pub symmetry_tol: f64,
+    /// Iteration bound of the doubling. Default `100` (it converges quadratically; typical
+    /// counts are 5 to 15).
+    pub max_iter: usize,
+    /// Algorithm. Default [`Method::Auto`].
+    pub method: Method,
+    /// For games: the number of leading columns of `B` that belong to the maximizing player.
+    /// When set, the solution must also satisfy `X >= 0` and have the maximizer's block of
+    /// `R + B'XB` negative definite. Default `None`.
+    pub maximizer_inputs: Option<usize>,
+}
+
+impl Default for DareOptions {
+    fn default() -> Self {
+        Self {
+            residual_tol: 1e-8,
+            symmetry_tol: check::DEFAULT_SYMMETRY_TOL,
+            max_iter: 100,
+            method: Method::Auto,
+            maximizer_inputs: None,
+        }
+    }
+}
+
+impl DareOptions {
+    /// Defaults, with the game split set: the first `n_max` inputs maximize.
+    pub fn game(n_max: usize) -> Self {
+        Self { maximizer_inputs: Some(n_max), ..Self::default() }
+    }
+}
+
+/// How a returned solution was obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum SolvedBy {
+    /// Structure-preserving doubling.
+    Doubling,
+    /// Ordered generalized Schur form of the extended pencil.
+    OrderedQz,
+}
+
+impl SolvedBy {
+    /// Short lower-case name: `"doubling"` or `"ordered-qz"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Doubling => "doubling",
+            Self::OrderedQz => "ordered-qz",
+        }
+    }
+}
+
+/// A verified stabilizing solution of the DARE with its diagnostics.
+#[derive(Debug, Clone)]
+pub struct DareSolution {
+    /// The stabilizing solution `X` (symmetric).
+    pub x: Mat<f64>,
+    /// The gain `K = (B'XB + R)^-1 (B'XA + S')`; the closed loop is `A - B K`.
+    pub gain: Mat<f64>,
+    /// `rho(A - B K)`, below one.
+    pub spectral_radius: f64,
+    /// Relative residual `||Res(X)||_F / (||X||_F + ||Q||_F + ||A'XA||_F + ||(A'XB + S) K||_F)`.
+    pub residual: f64,
+    /// The algorithm whose candidate was accepted.
+    pub method: SolvedBy,
+    /// Iterations of that algorithm (doubling steps; 0 for QZ).
+    pub iterations: usize,
+    /// Newton refinement steps applied to the candidate.
+    pub refinement_steps: usize,
+}
+
+/// Solve `X = Q + A'XA - (A'XB + S)(B'XB + R)^-1 (B'XA + S')` for the stabilizing `X`.
+///
+/// `a` is `n x n`, `b` is `n x m`, `q` is `n x n` symmetric, `r` is `m x m` symmetric (any
+/// inertia, singular allowed on the QZ path), `s` is `n x m` or `None` for zero. Returns only a
+/// solution that passed verification; otherwise a typed [`Error`] carrying the figures.
+///
+/// ```
+/// use faer::mat;
+/// let a = mat![[1.0]];
+/// let sol = riccati::dare(a.as_ref(), a.as_ref(), a.as_ref(), a.as_ref(), None,
+///                         &riccati::DareOptions::default()).unwrap();
+/// assert!((sol.x[(0, 0)] - (1.0 + 5f64.sqrt()) / 2.0).abs() < 1e-12);
+/// ```
+pub fn dare(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &DareOptions,
+) -> Result<DareSolution> {
+    let data = Problem::validate(a, b, q, r, s, opts)?;
+    data.solve(opts)
+}
+
+/// Validated, symmetrized data of one DARE.
+struct Problem<'a> {
+    a: MatRef<'a, f64>,
+    b: MatRef<'a, f64>,
+    q: Mat<f64>,
+    r: Mat<f64>,
+    s: Mat<f64>,
+}
+
+/// A measured candidate.
+struct Candidate {
+    x: Mat<f64>,
+    gain: Mat<f64>,
+    residual: f64,
+    spectral_radius: f64,
+}
+
+impl<'a> Problem<'a> {
+    fn validate(
+        a: MatRef<'a, f64>,
+        b: MatRef<'a, f64>,
+        q: MatRef<'_, f64>,
+        r: MatRef<'_, f64>,
+        s: Option<MatRef<'_, f64>>,
+        opts: &DareOptions,
+    ) -> Result<Self> {
+        check_options(opts)?;
+        let n = check::square("A", a)?;
+        check::finite("A", a)?;
+        if b.nrows() != n || b.ncols() == 0 {
+            return Err(Error::ShapeMismatch {
+                name: "B",
+                expected: format!("({n}, m) with m >= 1"),
+                got: check::shape_str(b.nrows(), b.ncols()),
+            });
+        }
+        let m = b.ncols();
+        check::finite("B", b)?;
+        check::shape("Q", q, n, n)?;
+        check::shape("R", r, m, m)?;
+        let q = check::symmetric("Q", q, opts.symmetry_tol)?;
+        let r = check::symmetric("R", r, opts.symmetry_tol)?;
+        let s = match s {
+            Some(s) => {
+                check::shape("S", s, n, m)?;
+                check::finite("S", s)?;
+                s.to_owned()
+            }
+            None => Mat::zeros(n, m),
+        };
+        if let Some(k) = opts.maximizer_inputs {
+            if k > m {
+                return Err(Error::InvalidArgument {
+                    name: "maximizer_inputs",
+                    reason: format!("is {k} but b has only {m} columns"),
+                });
+            }
+        }
+        Ok(Self { a, b, q, r, s })
+    }
+
+    fn solve(&self, opts: &DareOptions) -> Result<DareSolution> {
+        let mut failures: Vec<String> = Vec::new();
+        let mut best: Option<Candidate> = None;
+        if opts.method != Method::OrderedQz {
+            match sda::dare_sda(self.a, self.b, self.q.as_ref(), self.r.as_ref(), self.s.as_ref(), opts.max_iter) {
+                Ok((x, iters)) => match self.accept(x, SolvedBy::Doubling, iters, opts, &mut best) {
+                    Ok(sol) => return Ok(sol),
+                    Err(why) => failures.push(format!("doubling: {why}")),
+                },
+                Err(f) => failures.push(f.to_string()),
+            }
+        }
+        if opts.method != Method::Doubling {
+            match qz::dare_qz(self.a, self.b, self.q.as_ref(), self.r.as_ref(), self.s.as_ref()) {
+                Ok(x) => match self.accept(x, SolvedBy::OrderedQz, 0, opts, &mut best) {
+                    Ok(sol) => return Ok(sol),
+                    Err(why) => failures.push(format!("ordered QZ: {why}")),
+                },
+                Err(f) => failures.push(format!("ordered QZ: {f}")),
+            }
+        }
+        let (residual, spectral_radius) =
+            best.map_or((f64::INFINITY, f64::INFINITY), |c| (c.residual, c.spectral_radius));
+        Err(Error::NoStabilizingSolution { reason: failures.join("; "), residual, spectral_radius })
+    }
+
+    /// Polish and verify a candidate; on success return it, otherwise say why and keep the
+    /// best-measured candidate for the error report.
+    fn accept(
+        &self,
+        x: Mat<f64>,
+        method: SolvedBy,
+        iterations: usize,
+        opts: &DareOptions,
+        best: &mut Option<Candidate>,
+    ) -> std::result::Result<DareSolution, String> {
+        let (cand, refinement_steps) = self.refine(self.measure(x));
+        let verdict = self.verdict(&cand, opts);
+        if let Err(why) = verdict {
+            if best.as_ref().is_none_or(|b| cand.residual < b.residual) {
+                *best = Some(cand);
+            }
+            return Err(why);
+        }
+        self.admissible(&cand, opts).map_err(|e| e.to_string())?;
+        Ok(DareSolution {
+            x: cand.x,
+            gain: cand.gain,
+            spectral_radius: cand.spectral_radius,
+            residual: cand.residual,
+            method,
+            iterations,
+            refinement_steps,
+        })
+    }
+
+    fn verdict(&self, c: &Candidate, opts: &DareOptions) -> std::result::Result<(), String> {
+        if !(c.residual <= opts.residual_tol) {
+            return Err(format!("relative residual {:.3e} exceeds {:.1e}", c.residual, opts.residual_tol));
+        }
+        if !(c.spectral_radius < 1.0) {
+            return Err(format!("closed loop not stable, spectral radius {:.6}", c.spectral_radius));
+        }
+        Ok(())
+    }
+
+    /// Up to two Newton steps `X <- X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)`, kept only
+    /// while they lower the residual; Newton converges quadratically from a close candidate.
+    fn refine(&self, mut cand: Candidate) -> (Candidate, usize) {
+        let mut steps = 0;
+        while steps < 2 && cand.residual > 16.0 * f64::EPSILON && cand.spectral_radius < 1.0 {
+            let acl = self.a - self.b * &cand.gain;
+            let res = self.residual_matrix(cand.x.as_ref(), cand.gain.as_ref());
+            let Ok(dx) = lyap::stein(acl.transpose(), res.as_ref()) else { break };
+            let next = self.measure(check::symmetrize((&cand.x + &dx.x).as_ref()));
+            if !(next.residual < cand.residual) {
+                break;
+            }
+            cand = next;
+            steps += 1;
+        }
+        (cand, steps)
+    }
+
+    /// Gain, residual and closed-loop spectral radius of a candidate `X`.
+    fn measure(&self, x: Mat<f64>) -> Candidate {
+        let gain = self.gain(x.as_ref());
+        let res = self.residual_matrix(x.as_ref(), gain.as_ref());
+        let scale = x.norm_l2()
+            + self.q.norm_l2()
+            + (self.a.transpose() * &x * self.a).norm_l2()
+            + ((self.a.transpose() * &x * self.b + &self.s) * &gain).norm_l2();
+        let residual = if scale > 0.0 { res.norm_l2() / scale } else { res.norm_l2() };
+        let residual = if residual.is_finite() { residual } else { f64::INFINITY };
+        let acl = self.a - self.b * &gain;
+        let spectral_radius = if check::all_finite(acl.as_ref()) {
+            check::spectral_radius(acl.as_ref()).unwrap_or(f64::INFINITY)
+        } else {
+            f64::INFINITY
+        };
+        Candidate { x, gain, residual, spectral_radius }
+    }
+
+    /// `K = (B'XB + R)^-1 (B'XA + S')`.
+    fn gain(&self, x: MatRef<'_, f64>) -> Mat<f64> {
+        let h = self.b.transpose() * x * self.b + &self.r;
+        let rhs = self.b.transpose() * x * self.a + self.s.transpose();
+        h.partial_piv_lu().solve(&rhs)
+    }
+
+    /// `Q + A'XA - (A'XB + S) K - X`, with `K` the gain of `X`.
+    fn residual_matrix(&self, x: MatRef<'_, f64>, gain: MatRef<'_, f64>) -> Mat<f64> {
+        let axb = self.a.transpose() * x * self.b + &self.s;
+        let r = &self.q + self.a.transpose() * x * self.a - axb * gain - x;
+        check::symmetrize(r.as_ref())
+    }
+
+    /// The saddle-point conditions of a game split, when one is given.
+    fn admissible(&self, c: &Candidate, opts: &DareOptions) -> Result<()> {
+        let Some(k) = opts.maximizer_inputs else { return Ok(()) };
+        let (min_eig_x, max_x) = check::eig_range(c.x.as_ref())?;
+        let h = self.b.transpose() * &c.x * self.b + &self.r;
+        let (_, max_eig_maximizer) = check::eig_range(h.as_ref().submatrix(0, 0, k, k))?;
+        let psd_slack = 1e3 * f64::EPSILON * max_x.abs().max(1.0);
+        let max_eig_maximizer = if k == 0 { f64::NEG_INFINITY } else { max_eig_maximizer };
+        if min_eig_x < -psd_slack || max_eig_maximizer >= 0.0 {
+            return Err(Error::NotAdmissible { min_eig_x, max_eig_maximizer });
+        }
+        Ok(())
+    }
+}
+
+fn check_options(opts: &DareOptions) -> Result<()> {
+    check::positive("residual_tol", opts.residual_tol)?;
+    check::positive("symmetry_tol", opts.symmetry_tol)?;
+    if opts.max_iter == 0 {
+        return Err(Error::InvalidArgument { name: "max_iter", reason: "must be at least 1".into() });
+    }
+    Ok(())
+}

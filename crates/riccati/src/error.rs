@@ -1,0 +1,116 @@
+//! The one error type of the crate.
+//!
+//! Contract violations (shapes, non-finite or non-symmetric data) and numerical outcomes that
+//! leave no verified answer (no stabilizing solution, not admissible, no convergence) are all
+//! variants of [`Error`]; each carries the figures that show what went wrong, so a caller can
+//! report them without re-running anything.
+
+use thiserror::Error as ThisError;
+
+/// Everything that can stop a solve from returning a verified answer.
+#[derive(Debug, Clone, PartialEq, ThisError)]
+#[non_exhaustive]
+pub enum Error {
+    /// An argument has the wrong shape.
+    #[error("argument `{name}` has shape {got}, expected {expected}")]
+    ShapeMismatch {
+        /// Name of the offending argument, as the user passed it.
+        name: &'static str,
+        /// The shape that was required, e.g. `"(3, 3)"` or `"square"`.
+        expected: String,
+        /// The shape that was given, e.g. `"(3, 2)"`.
+        got: String,
+    },
+    /// An argument holds NaN or an infinity.
+    #[error("argument `{name}` has a non-finite entry (NaN or infinity) at ({row}, {col})")]
+    NotFinite {
+        /// Name of the offending argument.
+        name: &'static str,
+        /// Row of the first non-finite entry.
+        row: usize,
+        /// Column of the first non-finite entry.
+        col: usize,
+    },
+    /// A matrix that must be symmetric is not, beyond the relative tolerance.
+    #[error(
+        "argument `{name}` must be symmetric: ||M - M'||_F / ||M||_F = {asymmetry:.3e} exceeds {tol:.1e}"
+    )]
+    NotSymmetric {
+        /// Name of the offending argument.
+        name: &'static str,
+        /// Measured relative asymmetry `||M - M'||_F / ||M||_F`.
+        asymmetry: f64,
+        /// The tolerance it was checked against.
+        tol: f64,
+    },
+    /// A scalar or option argument is out of its domain.
+    #[error("argument `{name}` is invalid: {reason}")]
+    InvalidArgument {
+        /// Name of the offending argument.
+        name: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A matrix whose spectral radius must be below one is not (no stationary solution).
+    #[error("`{name}` must be Schur stable, but its spectral radius is {spectral_radius:.6}")]
+    NotStable {
+        /// Name of the matrix.
+        name: &'static str,
+        /// Measured spectral radius.
+        spectral_radius: f64,
+    },
+    /// No candidate passed verification: the equation has no stabilizing solution, or it is
+    /// too ill-conditioned to be solved to the requested accuracy.
+    #[error(
+        "no stabilizing solution: {reason} (best candidate: relative residual {residual:.3e}, \
+         closed-loop spectral radius {spectral_radius:.6})"
+    )]
+    NoStabilizingSolution {
+        /// What the solvers reported, in words.
+        reason: String,
+        /// Relative residual of the best candidate (infinity if there was none).
+        residual: f64,
+        /// Closed-loop spectral radius of the best candidate (infinity if there was none).
+        spectral_radius: f64,
+    },
+    /// The stabilizing solution exists but violates the game's saddle-point conditions.
+    #[error(
+        "solution is not admissible: min eig(X) = {min_eig_x:.3e} (needs >= 0), \
+         max eig of the maximizer block of R + B'XB = {max_eig_maximizer:.3e} (needs < 0)"
+    )]
+    NotAdmissible {
+        /// Smallest eigenvalue of X.
+        min_eig_x: f64,
+        /// Largest eigenvalue of the maximizing player's block of `R + B'XB`.
+        max_eig_maximizer: f64,
+    },
+    /// Synthesis found no admissible gain at the requested level: neither the nominal
+    /// (Kalman) start nor a continuation down from a feasible larger level reached it.
+    #[error(
+        "no admissible gain found at gamma = {gamma:.6e} (lowest level reached {lowest_gamma_reached:.6e} \
+         after {attempts} attempts): {reason}"
+    )]
+    NoAdmissibleGain {
+        /// The requested level.
+        gamma: f64,
+        /// The lowest level at which a gain was found (infinity if none was).
+        lowest_gamma_reached: f64,
+        /// Levels attempted.
+        attempts: usize,
+        /// The last failure, in words.
+        reason: String,
+    },
+    /// An iteration hit its bound before meeting its tolerance.
+    #[error("{what} did not converge in {iterations} iterations (last change {last_change:.3e})")]
+    NotConverged {
+        /// Which iteration.
+        what: &'static str,
+        /// Iterations performed.
+        iterations: usize,
+        /// Size of the last update, relative.
+        last_change: f64,
+    },
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,192 @@
+//! Evaluation of any LTI closed loop: nominal cost, soft cost and adversary power at a level
+//! gamma (the paper's Algorithm 3 and Theorem 2, corrected as in MATH.md), the hard
+//! adversarial cost for a budget, and the H-infinity norm from the adversary to the output.
+//!
+//! At level gamma, with the closed loop `(Acl, B0cl, B1cl, Ccl, D0cl, D1cl)`:
+//!
+//! ```text
+//! P     = dare(Acl, B1cl, Ccl'Ccl, D1cl'D1cl - gamma^2 I, Ccl'D1cl)
+//! Phi   = gamma^2 I - D1cl'D1cl - B1cl'P B1cl      (the paper's Algorithm 3 omits D1cl'D1cl)
+//! Gx    = D1cl'Ccl + B1cl'P Acl,   Gw = D1cl'D0cl + B1cl'P B0cl
+//! d_t   = Phi^-1 (Gx x_t + Gw w_t)                  (the worst-case causal adversary)
+//! Sigma = dlyap(Acl + B1cl Phi^-1 Gx, (B0cl + B1cl Phi^-1 Gw)(...)')
+//! J     = tr(D0cl'D0cl + B0cl'P B0cl + Gw'Phi^-1 Gw)
+//! power = tr(Gw'Phi^-2 Gw) + tr(Gx'Phi^-2 Gx Sigma)
+//! ```
+//!
+//! valid where `P >= 0`, `Phi > 0` and the adversarial loop is stable, i.e. above the closed
+//! loop's H-infinity norm. `J` is convex in `gamma^2` with `dJ/d(gamma^2) = -power`, so
+//! `AC_eps = min_gamma J(gamma) + gamma^2 eps` sits where `power(gamma) = eps`.
+
+use crate::bisection::{self, Bracket};
+use crate::check;
+use crate::controller::ClosedLoop;
+use crate::dare::{dare, DareOptions};
+use crate::error::{Error, Result};
+use crate::lyap;
+use faer::prelude::*;
+use faer::Mat;
+
+/// `NC = tr(Ccl Sigma Ccl' + D0cl D0cl')`, `Sigma = dlyap(Acl, B0cl B0cl')`: the average cost
+/// with no adversary. Fails with [`Error::NotStable`] when the closed loop is unstable.
+pub fn nominal_cost(cl: &ClosedLoop) -> Result<f64> {
+    let sigma = stationary_covariance(cl)?;
+    Ok((&cl.c * &sigma * cl.c.transpose()).diagonal().column_vector().sum() + cl.d0.squared_norm_l2())
+}
+
+/// Stationary state covariance `Sigma = Acl Sigma Acl' + B0cl B0cl'` of the nominal loop.
+pub fn stationary_covariance(cl: &ClosedLoop) -> Result<Mat<f64>> {
+    let w = &cl.b0 * cl.b0.transpose();
+    match lyap::stein(cl.a.as_ref(), w.as_ref()) {
+        Ok(sol) => Ok(sol.x),
+        Err(Error::NotStable { spectral_radius, .. }) => Err(Error::NotStable { name: "closed loop", spectral_radius }),
+        Err(e) => Err(e),
+    }
+}
+
+/// The soft cost at a level gamma, the worst-case adversary and its diagnostics.
+#[derive(Debug, Clone)]
+pub struct SoftCost {
+    /// `J_gamma = lim 1/T E max_d sum |z|^2 - gamma^2 |d|^2`.
+    pub cost: f64,
+    /// `lim E |d_t|^2` of the maximizing adversary.
+    pub power: f64,
+    /// The level.
+    pub gamma: f64,
+    /// The game Riccati solution `P`.
+    pub p: Mat<f64>,
+    /// Adversary's state gain `Phi^-1 Gx` (`d_t = Kx x_t + Kw w_t`).
+    pub adversary_state_gain: Mat<f64>,
+    /// Adversary's noise gain `Phi^-1 Gw`.
+    pub adversary_noise_gain: Mat<f64>,
+    /// Smallest eigenvalue of `Phi` (positive).
+    pub phi_min_eig: f64,
+    /// Spectral radius of the loop under the adversary, `rho(Acl + B1cl Phi^-1 Gx)`.
+    pub spectral_radius: f64,
+    /// Relative residual of the Riccati solve.
+    pub residual: f64,
+}
+
+/// Soft cost `J_gamma` and adversary power of a closed loop (module docs give the equations).
+///
+/// Fails with [`Error::NotStable`] if the nominal loop is unstable and with
+/// [`Error::NotAdmissible`] / [`Error::NoStabilizingSolution`] when gamma is at or below the
+/// closed loop's H-infinity norm (no maximizing adversary with finite power exists).
+pub fn soft_cost(cl: &ClosedLoop, gamma: f64) -> Result<SoftCost> {
+    check::positive("gamma", gamma)?;
+    let rho = check::spectral_radius(cl.a.as_ref())?;
+    if !(rho < 1.0) {
+        return Err(Error::NotStable { name: "closed loop", spectral_radius: rho });
+    }
+    let nd = cl.b1.ncols();
+    let g2 = gamma * gamma;
+    let q = cl.c.transpose() * &cl.c;
+    let r = cl.d1.transpose() * &cl.d1 - Mat::<f64>::identity(nd, nd) * Scale(g2);
+    let s = cl.c.transpose() * &cl.d1;
+    let sol = dare(cl.a.as_ref(), cl.b1.as_ref(), q.as_ref(), r.as_ref(), Some(s.as_ref()), &DareOptions::game(nd))?;
+    let p = sol.x;
+    // dare's gain is K = (B'PB + R)^-1 (B'PA + S') = -Phi^-1 Gx.
+    let kx = -sol.gain;
+    let phi = -(cl.b1.transpose() * &p * &cl.b1 + &r);
+    let gw = cl.d1.transpose() * &cl.d0 + cl.b1.transpose() * &p * &cl.b0;
+    let kw = phi.partial_piv_lu().solve(&gw);
+    let a_adv = &cl.a + &cl.b1 * &kx;
+    let b_adv = &cl.b0 + &cl.b1 * &kw;
+    let sigma = lyap::stein(a_adv.as_ref(), (&b_adv * b_adv.transpose()).as_ref())?.x;
+    let cost = (cl.d0.transpose() * &cl.d0 + cl.b0.transpose() * &p * &cl.b0 + gw.transpose() * &kw)
+        .diagonal()
+        .column_vector()
+        .sum();
+    let power = kw.squared_norm_l2() + (&kx * &sigma * kx.transpose()).diagonal().column_vector().sum();
+    let (phi_min_eig, _) = check::eig_range(phi.as_ref())?;
+    Ok(SoftCost {
+        cost,
+        power,
+        gamma,
+        p,
+        adversary_state_gain: kx,
+        adversary_noise_gain: kw,
+        phi_min_eig,
+        spectral_radius: sol.spectral_radius,
+        residual: sol.residual,
+    })
+}
+
+/// The H-infinity norm of the closed loop from `d` to `z`, with the bisection bracket.
+#[derive(Debug, Clone)]
+pub struct HinfNorm {
+    /// The smallest admissible level found (upper end of the bracket): `||G_dz||_inf <= norm`.
+    pub norm: f64,
+    /// The bracket and its history; `lo` is inadmissible.
+    pub bracket: Bracket,
+}
+
+/// `||G_dz||_inf`: the smallest gamma at which the game Riccati equation of [`soft_cost`] has
+/// an admissible stabilizing solution (bounded real lemma), by bisection to relative `rel_tol`.
+///
+/// No frequency grid is involved: feasibility at each level is the verified DARE.
+pub fn hinf_norm(cl: &ClosedLoop, rel_tol: f64) -> Result<HinfNorm> {
+    check::positive("rel_tol", rel_tol)?;
+    let rho = check::spectral_radius(cl.a.as_ref())?;
+    if !(rho < 1.0) {
+        return Err(Error::NotStable { name: "closed loop", spectral_radius: rho });
+    }
+    // The feedthrough alone bounds the norm from below: ||G||_inf >= sigma_max(D1cl).
+    let lo = sigma_max(&cl.d1);
+    let start = (lo * 2.0).max(1.0);
+    let bracket = bisection::smallest_feasible(lo, start, |g| admissible(cl, g), rel_tol, bisection::DEFAULT_MAX_ITER)?;
+    Ok(HinfNorm { norm: bracket.hi, bracket })
+}
+
+/// Whether the soft-cost game at `gamma` has an admissible solution.
+pub(crate) fn admissible(cl: &ClosedLoop, gamma: f64) -> bool {
+    soft_cost(cl, gamma).is_ok()
+}
+
+fn sigma_max(m: &Mat<f64>) -> f64 {
+    if m.nrows() == 0 || m.ncols() == 0 {
+        return 0.0;
+    }
+    m.singular_values().map(|s| s.into_iter().fold(0.0, f64::max)).unwrap_or(m.norm_l2())
+}
+
+/// The hard adversarial cost `AC_eps` and where it was attained.
+#[derive(Debug, Clone)]
+pub struct AdversarialCost {
+    /// `AC_eps = min_gamma J(gamma) + gamma^2 eps`.
+    pub cost: f64,
+    /// The minimizing level (`inf` when `eps = 0`, where `AC_0 = NC`).
+    pub gamma: f64,
+    /// The adversary's power at that level (equals `eps` unless `at_boundary`).
+    pub power: f64,
+    /// The minimum sits at the smallest admissible level, where the power stays below `eps`.
+    pub at_boundary: bool,
+    /// The gamma bracket and its history.
+    pub bracket: Option<Bracket>,
+}
+
+/// `AC_eps = lim 1/T E max_{|d|^2 <= T eps} sum |z|^2`, by bisection on gamma for
+/// `power(gamma) = eps` (power decreases in gamma).
+pub fn adversarial_cost(cl: &ClosedLoop, eps: f64, rel_tol: f64) -> Result<AdversarialCost> {
+    if !(eps.is_finite() && eps >= 0.0) {
+        return Err(Error::InvalidArgument { name: "eps", reason: format!("must be finite and >= 0, got {eps}") });
+    }
+    check::positive("rel_tol", rel_tol)?;
+    if eps == 0.0 {
+        let nc = nominal_cost(cl)?;
+        return Ok(AdversarialCost { cost: nc, gamma: f64::INFINITY, power: 0.0, at_boundary: false, bracket: None });
+    }
+    let hinf = hinf_norm(cl, rel_tol)?;
+    let g_min = hinf.norm;
+    let at_min = soft_cost(cl, g_min)?;
+    if at_min.power <= eps {
+        let cost = at_min.cost + g_min * g_min * eps;
+        return Ok(AdversarialCost { cost, gamma: g_min, power: at_min.power, at_boundary: true, bracket: Some(hinf.bracket) });
+    }
+    let below = |g: f64| soft_cost(cl, g).map(|s| s.power <= eps).unwrap_or(false);
+    let hi = bisection::expand_until(g_min * 2.0, below)?;
+    let bracket = bisection::crossing(g_min, hi, below, rel_tol, bisection::DEFAULT_MAX_ITER)?;
+    let at = soft_cost(cl, bracket.hi)?;
+    let cost = at.cost + bracket.hi * bracket.hi * eps;
+    Ok(AdversarialCost { cost, gamma: bracket.hi, power: at.power, at_boundary: false, bracket: Some(bracket) })
+}

@@ -1,0 +1,109 @@
+//! The robust state predictor of Section 4 at level gamma.
+//!
+//! For a state-prediction plant (`B2 = I`, `C1 = I`, `D12 = 0`, so Lemma 2's `R > 0` fails)
+//! the dedicated equations are the full-control problem with no `N` rows and gamma not
+//! normalized ([`FullControl`] with `Abase = A`, `B0base = B0`, `B1base = B1`, `Q0 = C1'C1 = I`):
+//!
+//! ```text
+//! At  = A + L C2,   B0t = B0 + L D20,   B1t = B1 + L D21,   Phi = gamma^2 I - B1t'Y B1t
+//! Y   = I + At'(Y + Y B1t Phi^-1 B1t'Y) At
+//! Sigma = dlyap(At + B1t Phi^-1 B1t'Y At, (B0t + B1t Phi^-1 B1t'Y B0t)(...)')
+//! L   = argmin tr(B0t'Y B0t + B0t'Y B1t Phi^-1 B1t'Y B0t) + tr(Sigma (At'Y At + At'Y B1t Phi^-1 B1t'Y At))
+//! ```
+//!
+//! The error loop `e+ = At e + B0t w + B1t d`, `z = e` has no feedthrough, so its soft cost is
+//! exactly the algorithm's value `tr(B0t'Y B0t + B0t'Y B1t Phi^-1 B1t'Y B0t)`, and the
+//! alternation's fixed points are stationary points of that true cost over static gains.
+
+use crate::baselines::kalman_predictor_gain;
+use crate::check;
+use crate::controller::{closed_loop, Controller};
+use crate::error::{Error, Result};
+use crate::eval::{soft_cost, SoftCost};
+use crate::full_control::{continuation, ContinuationOptions, FullControl, FullControlData};
+use crate::plant::{Plant, PlantKind};
+use faer::Mat;
+
+/// Settings of [`robust_predictor`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PredictorOptions {
+    /// The continuation in gamma and, inside it, the alternation.
+    pub continuation: ContinuationOptions,
+}
+
+/// The robust predictor at one level, with the algorithm's quantities and diagnostics.
+#[derive(Debug, Clone)]
+pub struct RobustPredictor {
+    /// The level gamma.
+    pub gamma: f64,
+    /// The predictor gain `L_gamma` (`nx x ny`; error loop `A + L C2`).
+    pub gain: Mat<f64>,
+    /// `L_gamma` as the static output feedback `u = L y` of the state-prediction plant.
+    pub controller: Controller,
+    /// `Y_gamma`.
+    pub y: Mat<f64>,
+    /// `Sigma_gamma`.
+    pub sigma: Mat<f64>,
+    /// The algorithm's value `tr(B0t'Y B0t + B0t'Y B1t Phi^-1 B1t'Y B0t)`.
+    pub algorithm_value: f64,
+    /// The independent closed-loop soft cost at gamma.
+    pub soft_cost: SoftCost,
+    /// Alternations at the requested level.
+    pub iterations: usize,
+    /// The last relative change of `L` or of the value.
+    pub final_change: f64,
+    /// `||d value / dL||_F` at the solution.
+    pub gradient_norm: f64,
+    /// Levels solved by the continuation, ending with gamma.
+    pub levels: Vec<f64>,
+}
+
+/// The predictor's full-control problem at level `gamma`.
+pub fn predictor_problem(plant: &Plant, gamma: f64) -> Result<FullControl> {
+    require_prediction(plant)?;
+    let q0 = plant.q();
+    FullControl::new(FullControlData {
+        a: plant.a.as_ref(),
+        b0: plant.b0.as_ref(),
+        b1: plant.b1.as_ref(),
+        c2: plant.c2.as_ref(),
+        d20: plant.d20.as_ref(),
+        d21: plant.d21.as_ref(),
+        q0: q0.as_ref(),
+        gamma,
+    })
+}
+
+/// The robust state predictor at `gamma`, started from the Kalman predictor gain (at gamma if
+/// it is feasible there, else at a larger level, then by continuation down to gamma).
+///
+/// Fails with [`Error::NoAdmissibleGain`] when no admissible gain is found at gamma.
+pub fn robust_predictor(plant: &Plant, gamma: f64, opts: &PredictorOptions) -> Result<RobustPredictor> {
+    check::positive("gamma", gamma)?;
+    require_prediction(plant)?;
+    let (_, kalman) = kalman_predictor_gain(plant)?;
+    let run = continuation(gamma, |g| predictor_problem(plant, g), |_| Ok(kalman.clone()), &opts.continuation)?;
+    let sol = run.solution;
+    let controller = Controller::static_gain(sol.k.as_ref())?;
+    let soft_cost = soft_cost(&closed_loop(plant, &controller)?, gamma)?;
+    Ok(RobustPredictor {
+        gamma,
+        gain: sol.k,
+        controller,
+        y: sol.y,
+        sigma: sol.sigma,
+        algorithm_value: sol.value,
+        soft_cost,
+        iterations: sol.iterations,
+        final_change: sol.last_change,
+        gradient_norm: sol.gradient_norm,
+        levels: run.levels,
+    })
+}
+
+fn require_prediction(plant: &Plant) -> Result<()> {
+    if plant.kind != PlantKind::StatePrediction {
+        return Err(Error::InvalidArgument { name: "plant", reason: "the robust predictor needs a state-prediction plant (B2 = I, C1 = I, D12 = 0)".into() });
+    }
+    Ok(())
+}

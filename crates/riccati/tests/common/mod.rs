@@ -1,0 +1,94 @@
+//! Seeded random systems and independent measurements shared by the integration tests.
+#![allow(dead_code)]
+
+use faer::prelude::*;
+use faer::Mat;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+pub fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
+pub fn randn(rng: &mut ChaCha8Rng, r: usize, c: usize) -> Mat<f64> {
+    // Box-Muller keeps the test free of extra distribution crates.
+    Mat::from_fn(r, c, |_, _| {
+        let u1: f64 = rng.gen_range(f64::EPSILON..1.0);
+        let u2: f64 = rng.gen::<f64>();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    })
+}
+
+pub fn spectral_radius(a: &Mat<f64>) -> f64 {
+    a.eigenvalues().unwrap().iter().map(|z| z.norm()).fold(0.0, f64::max)
+}
+
+/// A random `n x n` matrix scaled to spectral radius `rho`.
+pub fn with_radius(rng: &mut ChaCha8Rng, n: usize, rho: f64) -> Mat<f64> {
+    let a = randn(rng, n, n);
+    let r = spectral_radius(&a);
+    a * faer::Scale(rho / r)
+}
+
+/// `C'C + 1e-2 I`, a positive definite weight.
+pub fn spd(rng: &mut ChaCha8Rng, n: usize) -> Mat<f64> {
+    let c = randn(rng, n, n);
+    c.transpose() * &c + Mat::<f64>::identity(n, n) * faer::Scale(1e-2)
+}
+
+pub fn blkdiag(a: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
+    let (n, m) = (a.nrows(), b.nrows());
+    Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
+        (true, true) => a[(i, j)],
+        (false, false) => b[(i - n, j - n)],
+        _ => 0.0,
+    })
+}
+
+pub fn hcat(a: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
+    let k = a.ncols();
+    Mat::from_fn(a.nrows(), k + b.ncols(), |i, j| if j < k { a[(i, j)] } else { b[(i, j - k)] })
+}
+
+/// Relative DARE residual, computed here independently of the crate.
+pub fn dare_residual(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, s: &Mat<f64>, x: &Mat<f64>) -> f64 {
+    let h = b.transpose() * x * b + r;
+    let g = b.transpose() * x * a + s.transpose();
+    let k = h.partial_piv_lu().solve(&g);
+    let axa = a.transpose() * x * a;
+    let corr = (a.transpose() * x * b + s) * &k;
+    let res = q + &axa - &corr - x;
+    res.norm_l2() / (x.norm_l2() + q.norm_l2() + axa.norm_l2() + corr.norm_l2())
+}
+
+pub fn asymmetry(x: &Mat<f64>) -> f64 {
+    (x - x.transpose()).norm_l2() / x.norm_l2().max(f64::MIN_POSITIVE)
+}
+
+pub fn min_eig(x: &Mat<f64>) -> f64 {
+    x.self_adjoint_eigenvalues(faer::Side::Lower).unwrap().into_iter().fold(f64::INFINITY, f64::min)
+}
+
+pub fn max_eig(x: &Mat<f64>) -> f64 {
+    x.self_adjoint_eigenvalues(faer::Side::Lower).unwrap().into_iter().fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// `max_k sigma_max(C (e^{jw_k} I - A)^-1 B + D)` over a grid of `k` frequencies in `[0, pi]`:
+/// a lower bound on the H-infinity norm, computed in complex arithmetic by hand.
+pub fn hinf_grid_lower_bound(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, d: &Mat<f64>, k: usize) -> f64 {
+    use faer::c64;
+    let n = a.nrows();
+    let mut best = 0.0f64;
+    for i in 0..=k {
+        let w = std::f64::consts::PI * i as f64 / k as f64;
+        let z = c64::new(w.cos(), w.sin());
+        let m = Mat::<c64>::from_fn(n, n, |r, s| if r == s { z - c64::new(a[(r, s)], 0.0) } else { c64::new(-a[(r, s)], 0.0) });
+        let bc = Mat::<c64>::from_fn(n, b.ncols(), |r, s| c64::new(b[(r, s)], 0.0));
+        let x = m.partial_piv_lu().solve(&bc);
+        let cc = Mat::<c64>::from_fn(c.nrows(), n, |r, s| c64::new(c[(r, s)], 0.0));
+        let g = &cc * &x + Mat::<c64>::from_fn(d.nrows(), d.ncols(), |r, s| c64::new(d[(r, s)], 0.0));
+        let sv = g.singular_values().unwrap();
+        best = best.max(sv.into_iter().fold(0.0, f64::max));
+    }
+    best
+}

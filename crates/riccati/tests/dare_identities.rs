@@ -1,0 +1,155 @@
+//! The DARE's defining identities on seeded random systems: residual, stability, symmetry,
+//! and the game's saddle-point conditions on both sides of the optimal level.
+
+mod common;
+
+use common::*;
+use faer::{mat, Mat};
+use riccati::{dare, DareOptions, Error, Method};
+
+const SIZES: [usize; 10] = [1, 2, 3, 5, 8, 13, 21, 34, 55, 100];
+
+fn check_solution(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, s: &Mat<f64>, sol: &riccati::DareSolution) {
+    let res = dare_residual(a, b, q, r, s, &sol.x);
+    assert!(res < 1e-10, "independent residual {res:e} (reported {:e})", sol.residual);
+    let acl = a - b * &sol.gain;
+    let rho = spectral_radius(&acl);
+    assert!(rho < 1.0, "closed loop spectral radius {rho}");
+    assert!((rho - sol.spectral_radius).abs() < 1e-8);
+    assert!(asymmetry(&sol.x) < 1e-14);
+}
+
+#[test]
+fn scalar_closed_form() {
+    let one = mat![[1.0]];
+    let sol = dare(one.as_ref(), one.as_ref(), one.as_ref(), one.as_ref(), None, &DareOptions::default()).unwrap();
+    assert!((sol.x[(0, 0)] - (1.0 + 5f64.sqrt()) / 2.0).abs() < 1e-14);
+}
+
+#[test]
+fn lqr_random_systems_all_sizes() {
+    for (k, &n) in SIZES.iter().enumerate() {
+        let mut g = rng(100 + k as u64);
+        let m = (n / 4).max(1);
+        let a = with_radius(&mut g, n, 1.3);
+        let b = randn(&mut g, n, m);
+        let q = spd(&mut g, n);
+        let r = spd(&mut g, m);
+        let s = Mat::zeros(n, m);
+        let sol = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &DareOptions::default())
+            .unwrap_or_else(|e| panic!("n = {n}: {e}"));
+        check_solution(&a, &b, &q, &r, &s, &sol);
+        assert!(min_eig(&sol.x) > 0.0, "LQR X must be positive definite when Q is");
+    }
+}
+
+#[test]
+fn cross_term_random_systems() {
+    for (k, &n) in SIZES.iter().take(8).enumerate() {
+        let mut g = rng(200 + k as u64);
+        let m = (n / 3).max(1);
+        let a = with_radius(&mut g, n, 1.1);
+        let b = randn(&mut g, n, m);
+        // Q = C'C with C = [C1; D'] and S = C1'D keeps [[Q, S], [S', R]] >= 0.
+        let c1 = randn(&mut g, n, n);
+        let d = randn(&mut g, n, m) * faer::Scale(0.3);
+        let q = c1.transpose() * &c1 + Mat::<f64>::identity(n, n);
+        let s = c1.transpose() * &d;
+        let r = d.transpose() * &d + Mat::<f64>::identity(m, m);
+        let sol = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), Some(s.as_ref()), &DareOptions::default())
+            .unwrap_or_else(|e| panic!("n = {n}: {e}"));
+        check_solution(&a, &b, &q, &r, &s, &sol);
+    }
+}
+
+#[test]
+fn both_methods_agree() {
+    for (k, &n) in SIZES.iter().take(7).enumerate() {
+        let mut g = rng(300 + k as u64);
+        let m = (n / 4).max(1);
+        let a = with_radius(&mut g, n, 1.2);
+        let b = randn(&mut g, n, m);
+        let q = spd(&mut g, n);
+        let r = spd(&mut g, m);
+        let mut opts = DareOptions::default();
+        opts.method = Method::Doubling;
+        let x1 = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts).unwrap().x;
+        opts.method = Method::OrderedQz;
+        let x2 = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts).unwrap().x;
+        let diff = (&x1 - &x2).norm_l2() / x1.norm_l2();
+        assert!(diff < 1e-9, "n = {n}: doubling and QZ differ by {diff:e}");
+    }
+}
+
+/// H-infinity game `R = blkdiag(-gamma^2 I, I)`: every returned solution is admissible and
+/// verified, feasibility is monotone in gamma, small gamma is refused and large gamma solves.
+#[test]
+fn game_below_and_above_optimal_level() {
+    for (k, &n) in [2usize, 4, 8, 16, 32].iter().enumerate() {
+        let mut g = rng(400 + k as u64);
+        let (nd, nu) = (n.div_ceil(2), (n / 4).max(1));
+        let a = with_radius(&mut g, n, 1.05);
+        let b1 = randn(&mut g, n, nd);
+        let b2 = randn(&mut g, n, nu);
+        let b = hcat(&b1, &b2);
+        let q = Mat::<f64>::identity(n, n);
+        let s = Mat::zeros(n, nd + nu);
+        let mut feasible = Vec::new();
+        for i in 0..40 {
+            let gamma = 10f64.powf(-1.0 + 4.0 * i as f64 / 39.0);
+            let r = blkdiag(&(Mat::<f64>::identity(nd, nd) * faer::Scale(-gamma * gamma)), &Mat::identity(nu, nu));
+            match dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &DareOptions::game(nd)) {
+                Ok(sol) => {
+                    check_solution(&a, &b, &q, &r, &s, &sol);
+                    assert!(min_eig(&sol.x) > -1e-10 * max_eig(&sol.x));
+                    let h = b1.transpose() * &sol.x * &b1 - Mat::<f64>::identity(nd, nd) * faer::Scale(gamma * gamma);
+                    assert!(max_eig(&h) < 0.0);
+                    feasible.push(true);
+                }
+                Err(Error::NotAdmissible { .. } | Error::NoStabilizingSolution { .. }) => feasible.push(false),
+                Err(e) => panic!("unexpected error kind: {e}"),
+            }
+        }
+        let first = feasible.iter().position(|&f| f).expect("large gamma must be feasible");
+        assert!(first > 0, "gamma = 0.1 should be infeasible for n = {n}");
+        assert!(feasible[first..].iter().all(|&f| f), "feasibility not monotone in gamma for n = {n}: {feasible:?}");
+    }
+}
+
+#[test]
+fn no_stabilizing_solution_is_an_error() {
+    // The second mode is on the unit circle and not driven by B: no stabilizing X exists.
+    let a = mat![[0.5, 0.0], [0.0, 1.0]];
+    let b = mat![[1.0], [0.0]];
+    let q = Mat::<f64>::identity(2, 2);
+    let r = mat![[1.0]];
+    let err = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &DareOptions::default()).unwrap_err();
+    assert!(matches!(err, Error::NoStabilizingSolution { .. }), "{err}");
+    // An unstable undriven mode: the Riccati equation may have solutions, none stabilizing.
+    let a = mat![[0.5, 0.0], [0.0, 2.0]];
+    let err = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &DareOptions::default()).unwrap_err();
+    assert!(matches!(err, Error::NoStabilizingSolution { .. }), "{err}");
+}
+
+#[test]
+fn bad_input_is_named() {
+    let a = Mat::<f64>::identity(2, 2);
+    let b = mat![[1.0], [0.0]];
+    let q = Mat::<f64>::identity(2, 2);
+    let r = mat![[1.0]];
+    let o = DareOptions::default();
+    let e = dare(a.as_ref(), b.as_ref(), q.as_ref(), Mat::<f64>::identity(2, 2).as_ref(), None, &o).unwrap_err();
+    assert!(matches!(e, Error::ShapeMismatch { name: "R", .. }), "{e}");
+    let e = dare(b.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &o).unwrap_err();
+    assert!(matches!(e, Error::ShapeMismatch { name: "A", .. }), "{e}");
+    let mut qn = q.clone();
+    qn[(1, 1)] = f64::NAN;
+    let e = dare(a.as_ref(), b.as_ref(), qn.as_ref(), r.as_ref(), None, &o).unwrap_err();
+    assert!(matches!(e, Error::NotFinite { name: "Q", row: 1, col: 1 }), "{e}");
+    let qa = mat![[1.0, 0.5], [0.0, 1.0]];
+    let e = dare(a.as_ref(), b.as_ref(), qa.as_ref(), r.as_ref(), None, &o).unwrap_err();
+    assert!(matches!(e, Error::NotSymmetric { name: "Q", .. }), "{e}");
+    let s = Mat::<f64>::zeros(3, 1);
+    let e = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), Some(s.as_ref()), &o).unwrap_err();
+    assert!(matches!(e, Error::ShapeMismatch { name: "S", .. }), "{e}");
+}

@@ -1,0 +1,85 @@
+"""advrob: adversarially robust control and estimation on verified Riccati solvers.
+
+The solvers (:func:`dare`, :func:`dlyap`) verify every answer before returning it; failures
+are typed exceptions from :mod:`advrob.errors` carrying the measured figures.
+"""
+
+from __future__ import annotations
+
+from . import errors, examples
+from ._core import __version__
+from .errors import (
+    AdvrobError,
+    InvalidArgumentError,
+    NoSolutionError,
+    NonFiniteError,
+    NotAdmissibleError,
+    NotConvergedError,
+    NotStableError,
+    NotSymmetricError,
+    ShapeError,
+)
+from .controller import Controller
+from .evaluation import (
+    AdversarialCost,
+    ClosedLoop,
+    SoftCost,
+    adversarial_cost,
+    adversarial_cost_details,
+    closed_loop,
+    hinf_norm,
+    nominal_cost,
+    soft_cost,
+)
+from .lyapunov import dlyap
+from .plant import Plant
+from .riccati import DareSolution, dare
+from .synthesis import (
+    Lemma1,
+    RobustDesign,
+    gamma_min,
+    kalman_predictor,
+    lemma1,
+    lqg,
+    lqr,
+    robust_controller,
+    soft_robust_controller,
+)
+
+__all__ = [
+    "__version__",
+    "errors",
+    "dare",
+    "DareSolution",
+    "dlyap",
+    "examples",
+    "Plant",
+    "Controller",
+    "ClosedLoop",
+    "closed_loop",
+    "nominal_cost",
+    "soft_cost",
+    "SoftCost",
+    "adversarial_cost",
+    "adversarial_cost_details",
+    "AdversarialCost",
+    "hinf_norm",
+    "lqr",
+    "lqg",
+    "kalman_predictor",
+    "lemma1",
+    "Lemma1",
+    "gamma_min",
+    "soft_robust_controller",
+    "robust_controller",
+    "RobustDesign",
+    "AdvrobError",
+    "ShapeError",
+    "NonFiniteError",
+    "NotSymmetricError",
+    "InvalidArgumentError",
+    "NoSolutionError",
+    "NotStableError",
+    "NotAdmissibleError",
+    "NotConvergedError",
+]

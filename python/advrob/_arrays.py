@@ -1,0 +1,35 @@
+"""Coercion of user arrays to the float64 matrices the core takes, with named errors."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .errors import InvalidArgumentError, ShapeError
+
+
+def as_matrix(name: str, value: Any) -> np.ndarray:
+    """Return ``value`` as a 2-D float64 array, or raise an error naming ``name``.
+
+    Scalars become 1 x 1 matrices. Integer, boolean and float arrays of any memory order are
+    accepted; complex, object and string data are refused rather than silently truncated.
+    The result never aliases a caller's array that the core could modify (the core never
+    writes to its inputs; the copy only happens where a dtype change requires one).
+    """
+    if value is None:
+        raise InvalidArgumentError(f"argument `{name}` is required, got None", {"argument": name})
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "fiub":
+        raise InvalidArgumentError(
+            f"argument `{name}` must be real numeric, got dtype {arr.dtype}",
+            {"argument": name, "dtype": str(arr.dtype)},
+        )
+    if arr.ndim == 0:
+        arr = arr.reshape(1, 1)
+    if arr.ndim != 2:
+        raise ShapeError(
+            f"argument `{name}` must be a 2-D matrix, got an array of shape {arr.shape}",
+            {"argument": name, "expected": "2-D", "got": str(arr.shape)},
+        )
+    return np.asarray(arr, dtype=np.float64)

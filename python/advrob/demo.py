@@ -1,0 +1,62 @@
+r"""The demo: a soft-constrained robust LQ game on the paper's integrator.
+
+Plant :math:`x_{t+1} = A x_t + w_t + \delta_t + B_2 u_t` with :math:`A = [[1, \rho], [0, 1]]`,
+:math:`B_2 = [0; 1]`, cost :math:`|x|^2 + u^2`, adversary :math:`\delta` penalized by
+:math:`\gamma^2 |\delta|^2`. The game's Riccati equation (the paper's Lemma 1) is
+
+.. math:: P = \mathrm{dare}(A, [I\ B_2], I, \mathrm{blkdiag}(-\gamma^2 I, 1)),
+
+admissible when :math:`P \succeq 0` and :math:`\gamma^2 I - P \succ 0`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import dare
+from .errors import NoSolutionError
+
+
+def integrator_game(rho: float, gamma: float):
+    """The integrator game's ``(A, B, Q, R)`` with ``B = [B1 B2]``, ``R = blkdiag(-gamma^2 I, 1)``."""
+    A = np.array([[1.0, rho], [0.0, 1.0]])
+    B = np.hstack([np.eye(2), np.array([[0.0], [1.0]])])
+    R = np.diag([-(gamma**2), -(gamma**2), 1.0])
+    return A, B, np.eye(2), R
+
+
+def _solve_and_report(rho: float, gamma: float) -> bool:
+    A, B, Q, R = integrator_game(rho, gamma)
+    try:
+        sol = dare(A, B, Q, R, maximizer_inputs=2)
+    except NoSolutionError as err:
+        print(f"gamma = {gamma:g}: refused, {type(err).__name__}: {err}")
+        return False
+    np.set_printoptions(precision=6, suppress=True)
+    print(f"gamma = {gamma:g}: verified solution")
+    print("P =")
+    print(sol.x)
+    print(f"adversary gain E = -K[:2] =\n{-sol.gain[:2]}")
+    print(f"control gain   F = -K[2:] =\n{-sol.gain[2:]}")
+    print(
+        f"closed-loop spectral radius {sol.spectral_radius:.6f}, relative residual "
+        f"{sol.residual:.2e}, method {sol.method} ({sol.iterations} iterations, "
+        f"{sol.refinement_steps} Newton steps)"
+    )
+    print(f"soft cost tr(M) with M = P + P (gamma^2 I - P)^-1 P: {_soft_cost(sol.x, gamma):.6f}")
+    return True
+
+
+def _soft_cost(P: np.ndarray, gamma: float) -> float:
+    # Lemma 1 with B0 = B1 = I: tr(M B0 B0') = tr(P + P (gamma^2 I - P)^-1 P).
+    M = P + P @ np.linalg.solve(gamma**2 * np.eye(len(P)) - P, P)
+    return float(np.trace(M))
+
+
+def run_demo(rho: float = 0.5, gamma: float = 5.0) -> int:
+    """Solve the integrator game at ``gamma`` and at a level too low to be admissible."""
+    print(f"advrob demo: robust LQ game on the integrator, rho = {rho:g}")
+    ok = _solve_and_report(rho, gamma)
+    print()
+    _solve_and_report(rho, 1.0)
+    return 0 if ok else 1

@@ -1,0 +1,76 @@
+"""Exceptions raised by advrob.
+
+Every failure is an :class:`AdvrobError`. Input mistakes are also :class:`ValueError`
+(``except ValueError`` keeps working); numerical outcomes that leave no verified answer are
+:class:`NoSolutionError`. Each exception carries the measured figures in ``.details``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+
+class AdvrobError(Exception):
+    """Root of all advrob exceptions.
+
+    Parameters
+    ----------
+    message : str
+        Human-readable description, naming the argument or the measured figures.
+    details : mapping, optional
+        Machine-readable figures (argument name, residual, spectral radius, ...).
+    """
+
+    def __init__(self, message: str, details: Mapping[str, Any] | None = None) -> None:
+        super().__init__(message)
+        self.details: dict[str, Any] = dict(details or {})
+
+
+class ShapeError(AdvrobError, ValueError):
+    """An argument has the wrong shape; ``details['argument']`` names it."""
+
+
+class NonFiniteError(AdvrobError, ValueError):
+    """An argument contains NaN or infinity; ``details['index']`` is the first such entry."""
+
+
+class NotSymmetricError(AdvrobError, ValueError):
+    """A matrix that must be symmetric is not (``details['asymmetry']`` is relative)."""
+
+
+class InvalidArgumentError(AdvrobError, ValueError):
+    """An argument has the wrong type or a value outside its domain."""
+
+
+class NoSolutionError(AdvrobError):
+    """No answer passed verification; ``details`` holds the diagnostics."""
+
+    @property
+    def diagnostics(self) -> dict[str, Any]:
+        """The measured figures that show why (alias of ``details``)."""
+        return self.details
+
+
+class NotStableError(NoSolutionError):
+    """A matrix must be Schur stable (spectral radius < 1) and is not."""
+
+
+class NotAdmissibleError(NoSolutionError):
+    """A game solution violates the saddle-point conditions (X >= 0, maximizer block < 0)."""
+
+
+class NotConvergedError(NoSolutionError):
+    """An iteration hit its bound before meeting its tolerance."""
+
+
+__all__ = [
+    "AdvrobError",
+    "ShapeError",
+    "NonFiniteError",
+    "NotSymmetricError",
+    "InvalidArgumentError",
+    "NoSolutionError",
+    "NotStableError",
+    "NotAdmissibleError",
+    "NotConvergedError",
+]

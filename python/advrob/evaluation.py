@@ -1,0 +1,196 @@
+r"""Evaluation of any LTI controller on any plant (the paper's Algorithm 3 and Theorem 2).
+
+With the closed loop :math:`(A_{cl}, B_{0,cl}, B_{1,cl}, C_{cl}, D_{0,cl}, D_{1,cl})` from
+:math:`(w, \delta)` to :math:`z` and a level :math:`\gamma`:
+
+.. math::
+
+    P &= \mathrm{dare}(A_{cl}, B_{1,cl}, C_{cl}^\top C_{cl}, D_{1,cl}^\top D_{1,cl} - \gamma^2 I,
+         C_{cl}^\top D_{1,cl}) \\
+    \Phi &= \gamma^2 I - D_{1,cl}^\top D_{1,cl} - B_{1,cl}^\top P B_{1,cl} \\
+    \Gamma_x &= D_{1,cl}^\top C_{cl} + B_{1,cl}^\top P A_{cl}, \quad
+    \Gamma_w = D_{1,cl}^\top D_{0,cl} + B_{1,cl}^\top P B_{0,cl} \\
+    J_\gamma &= \mathrm{tr}(D_{0,cl}^\top D_{0,cl} + B_{0,cl}^\top P B_{0,cl} + \Gamma_w^\top \Phi^{-1} \Gamma_w) \\
+    p_\gamma &= \mathrm{tr}(\Gamma_w^\top \Phi^{-2} \Gamma_w) + \mathrm{tr}(\Gamma_x^\top \Phi^{-2} \Gamma_x \Sigma)
+
+with :math:`\Sigma` the state covariance under the worst-case adversary
+:math:`\delta_t = \Phi^{-1}(\Gamma_x x_t + \Gamma_w w_t)`. (The paper's Algorithm 3 omits
+:math:`D_{1,cl}^\top D_{1,cl}` in :math:`\Phi`; this is the corrected form.)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import List, Tuple
+
+import numpy as np
+
+from . import _core
+from .controller import Controller
+from .plant import Plant
+
+DEFAULT_REL_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class ClosedLoop:
+    r"""Closed-loop realization :math:`F_l(G, K)` from :math:`(w, \delta)` to :math:`z`."""
+
+    A: np.ndarray
+    B0: np.ndarray
+    B1: np.ndarray
+    C: np.ndarray
+    D0: np.ndarray
+    D1: np.ndarray
+
+
+def closed_loop(plant: Plant, controller: Controller) -> ClosedLoop:
+    r"""The closed loop of ``plant`` with ``controller``.
+
+    .. math::
+
+        A_{cl} = \begin{bmatrix} A + B_2 D_k C_2 & B_2 C_k \\ B_k C_2 & A_k \end{bmatrix},\;
+        B_{0,cl} = \begin{bmatrix} B_0 + B_2 D_k D_{20} \\ B_k D_{20} \end{bmatrix},\;
+        B_{1,cl} = \begin{bmatrix} B_1 + B_2 D_k D_{21} \\ B_k D_{21} \end{bmatrix},
+
+    :math:`C_{cl} = [C_1 + D_{12} D_k C_2,\; D_{12} C_k]`, :math:`D_{0,cl} = D_{12} D_k D_{20}`,
+    :math:`D_{1,cl} = D_{12} D_k D_{21}`.
+    """
+    mats, kind = plant._args()
+    return ClosedLoop(**_core.closed_loop_matrices(mats, kind, controller._args()))
+
+
+def nominal_cost(plant: Plant, controller: Controller) -> float:
+    r"""Nominal cost :math:`NC(K) = \mathrm{tr}(C_{cl} \Sigma C_{cl}^\top + D_{0,cl} D_{0,cl}^\top)`,
+    :math:`\Sigma = A_{cl} \Sigma A_{cl}^\top + B_{0,cl} B_{0,cl}^\top` (no adversary).
+
+    Raises
+    ------
+    NotStableError
+        The closed loop is unstable (``details['spectral_radius']``).
+
+    Examples
+    --------
+    >>> import numpy as np, advrob
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> round(advrob.nominal_cost(plant, advrob.lqr(plant)), 6)
+    7.0
+    """
+    mats, kind = plant._args()
+    return float(_core.nominal_cost(mats, kind, controller._args()))
+
+
+@dataclass(frozen=True)
+class SoftCost:
+    r"""Soft cost :math:`J_\gamma`, the worst-case adversary's power and its gains.
+
+    Attributes
+    ----------
+    cost : float
+        :math:`J_\gamma = \lim \frac1T E \max_\delta \sum |z_t|^2 - \gamma^2 |\delta_t|^2`.
+    power : float
+        :math:`\lim E|\delta_t|^2` of the maximizing adversary.
+    gamma : float
+    P : ndarray
+        The game Riccati solution.
+    adversary_state_gain, adversary_noise_gain : ndarray
+        :math:`\delta_t = K_x x^{cl}_t + K_w w_t`.
+    phi_min_eig : float
+        Smallest eigenvalue of :math:`\Phi` (positive).
+    spectral_radius : float
+        Of the loop under the adversary.
+    residual : float
+        Relative residual of the Riccati solve.
+    """
+
+    cost: float
+    power: float
+    gamma: float
+    P: np.ndarray
+    adversary_state_gain: np.ndarray
+    adversary_noise_gain: np.ndarray
+    phi_min_eig: float
+    spectral_radius: float
+    residual: float
+
+
+def soft_cost(plant: Plant, controller: Controller, gamma: float) -> SoftCost:
+    r"""Soft cost and adversary power at level :math:`\gamma` (module docstring: equations).
+
+    Raises
+    ------
+    NotAdmissibleError, NoSolutionError
+        :math:`\gamma` is at or below the closed loop's H-infinity norm from :math:`\delta`
+        to :math:`z`: the adversary's gain is unbounded.
+    NotStableError
+        The nominal closed loop is unstable.
+    """
+    mats, kind = plant._args()
+    return SoftCost(**_core.soft_cost(mats, kind, controller._args(), float(gamma)))
+
+
+@dataclass(frozen=True)
+class AdversarialCost:
+    r"""Hard adversarial cost and where it is attained.
+
+    Attributes
+    ----------
+    cost : float
+        :math:`AC_\varepsilon = \min_\gamma J_\gamma + \gamma^2 \varepsilon`.
+    gamma : float
+        The minimizing level (``inf`` at :math:`\varepsilon = 0`).
+    power : float
+        Adversary power there (equals :math:`\varepsilon` unless ``at_boundary``).
+    at_boundary : bool
+        The power stays below :math:`\varepsilon` down to the H-infinity norm: the minimum sits
+        at that boundary.
+    history : list of (gamma, lo, hi)
+        The bisection steps.
+    """
+
+    cost: float
+    gamma: float
+    power: float
+    at_boundary: bool
+    history: List[Tuple[float, float, float]] = field(default_factory=list)
+
+
+def adversarial_cost_details(plant: Plant, controller: Controller, eps: float, rel_tol: float = DEFAULT_REL_TOL) -> AdversarialCost:
+    r"""Hard adversarial cost :math:`AC_\varepsilon(K) = \lim \frac1T E \max_{\|\delta\|^2 \le T\varepsilon} \sum |z_t|^2`
+    with the level and bracket history (bisection on :math:`\gamma` for :math:`p_\gamma = \varepsilon`)."""
+    mats, kind = plant._args()
+    return AdversarialCost(**_core.adversarial_cost(mats, kind, controller._args(), float(eps), float(rel_tol)))
+
+
+def adversarial_cost(plant: Plant, controller: Controller, eps: float, rel_tol: float = DEFAULT_REL_TOL) -> float:
+    r"""Hard adversarial cost :math:`AC_\varepsilon(K) = \min_\gamma J_\gamma(K) + \gamma^2\varepsilon`.
+
+    Parameters
+    ----------
+    plant : Plant
+    controller : Controller
+    eps : float
+        Adversary budget (average power), :math:`\ge 0`; ``eps = 0`` gives the nominal cost.
+    rel_tol : float, default 1e-9
+        Relative width of the final :math:`\gamma` bracket.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> round(advrob.adversarial_cost(plant, advrob.lqr(plant), 0.1), 6)
+    13.194689
+    """
+    return adversarial_cost_details(plant, controller, eps, rel_tol).cost
+
+
+def hinf_norm(plant: Plant, controller: Controller, rel_tol: float = DEFAULT_REL_TOL) -> float:
+    r"""H-infinity norm of the closed loop from :math:`\delta` to :math:`z`.
+
+    Computed as the smallest :math:`\gamma` at which the game Riccati equation above has an
+    admissible stabilizing solution (bounded real lemma), by bisection on verified DAREs; no
+    frequency grid is involved. The returned value is an upper bound within ``rel_tol``.
+    """
+    mats, kind = plant._args()
+    norm, _lo = _core.hinf_norm(mats, kind, controller._args(), float(rel_tol))
+    return float(norm)

@@ -1,0 +1,179 @@
+r"""Synthesis: nominal baselines, the paper's soft-constrained designs and Algorithm 2.
+
+* :func:`lqr`, :func:`lqg`, :func:`kalman_predictor`: the nominal controllers.
+* :func:`soft_robust_controller`: the optimal controller against the soft-penalized
+  adversary at level :math:`\gamma` (Lemma 1 for state feedback, the robust predictor for
+  state prediction, Lemma 2 with Algorithm 1 for output feedback).
+* :func:`robust_controller`: Algorithm 2, the optimal controller for a hard budget
+  :math:`\varepsilon`, by bisection on :math:`\gamma` until the designed controller's
+  worst-case adversary has power :math:`\varepsilon`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import List, Tuple
+
+import numpy as np
+
+from . import _core
+from .controller import Controller
+from .plant import Plant
+
+DEFAULT_REL_TOL = 1e-9
+
+
+def _controller(d) -> Controller:
+    return Controller(d["A"], d["B"], d["C"], d["D"])
+
+
+def lqr(plant: Plant) -> Controller:
+    r"""The LQR state feedback :math:`u = F_\star x`,
+    :math:`F_\star = -(R + B_2^\top P_\star B_2)^{-1} B_2^\top P_\star A`,
+    :math:`P_\star = \mathrm{dare}(A, B_2, Q, R)`; needs a state-feedback plant.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> K = advrob.lqr(advrob.examples.integrator("state_feedback", rho=0.5))
+    >>> K.order, K.D.shape
+    (0, (1, 2))
+    """
+    mats, kind = plant._args()
+    return _controller(_core.baseline(mats, kind, "lqr"))
+
+
+def kalman_predictor(plant: Plant) -> Controller:
+    r"""The Kalman predictor gain :math:`L_\star = -(A\Sigma_\star C_2^\top + B_0 D_{20}^\top)
+    (C_2 \Sigma_\star C_2^\top + D_{20} D_{20}^\top)^{-1}` as the static gain :math:`u = L_\star y`
+    of a state-prediction plant, :math:`\Sigma_\star = \mathrm{dare}(A^\top, C_2^\top, B_0 B_0^\top,
+    D_{20} D_{20}^\top, B_0 D_{20}^\top)`."""
+    mats, kind = plant._args()
+    return _controller(_core.baseline(mats, kind, "kalman_predictor"))
+
+
+def lqg(plant: Plant) -> Controller:
+    r"""LQG in the paper's current-estimate form:
+    :math:`\hat x_{t+1} = (A + B_2 F_\star)(I - L C_2)\hat x_t + (A + B_2 F_\star) L y_t`,
+    :math:`u_t = F_\star (I - L C_2)\hat x_t + F_\star L y_t`, with
+    :math:`L = \Sigma_\star C_2^\top (C_2 \Sigma_\star C_2^\top + D_{20} D_{20}^\top)^{-1}`
+    (requires :math:`B_0 D_{20}^\top = 0`)."""
+    mats, kind = plant._args()
+    return _controller(_core.baseline(mats, kind, "lqg"))
+
+
+@dataclass(frozen=True)
+class Lemma1:
+    r"""Lemma 1 at level :math:`\gamma`: :math:`u = F x`, worst case :math:`\delta = E x + \Delta w`.
+
+    Attributes
+    ----------
+    P : ndarray
+        :math:`\mathrm{dare}(A, [B_1\ B_2], Q, \mathrm{blkdiag}(-\gamma^2 I, R))`.
+    F, E, Delta : ndarray
+        :math:`[E; F] = -\Psi^{-1}[B_1\ B_2]^\top P A`,
+        :math:`\Delta = (\gamma^2 I - B_1^\top P B_1)^{-1} B_1^\top P B_0`.
+    M : ndarray
+        :math:`P + P B_1(\gamma^2 I - B_1^\top P B_1)^{-1} B_1^\top P`.
+    Psi : ndarray
+    gamma, cost : float
+        The level and the soft cost :math:`\mathrm{tr}(M B_0 B_0^\top)`.
+    residual, spectral_radius : float
+        Diagnostics of the Riccati solve.
+    """
+
+    P: np.ndarray
+    F: np.ndarray
+    E: np.ndarray
+    Delta: np.ndarray
+    M: np.ndarray
+    Psi: np.ndarray
+    gamma: float
+    cost: float
+    residual: float
+    spectral_radius: float
+
+    @property
+    def controller(self) -> Controller:
+        """The static state feedback :math:`u = F x`."""
+        return Controller.static(self.F)
+
+
+def lemma1(plant: Plant, gamma: float) -> Lemma1:
+    r"""Lemma 1: soft-constrained robust state feedback at level :math:`\gamma`, with the
+    admissibility conditions :math:`P \succeq 0`, :math:`\gamma^2 I - B_1^\top P B_1 \succ 0`
+    checked.
+
+    Raises
+    ------
+    NotAdmissibleError, NoSolutionError
+        :math:`\gamma` is below the smallest admissible level (:func:`gamma_min`).
+    """
+    mats, kind = plant._args()
+    return Lemma1(**_core.lemma1(mats, kind, float(gamma)))
+
+
+def gamma_min(plant: Plant, rel_tol: float = DEFAULT_REL_TOL) -> float:
+    r"""Smallest level :math:`\gamma` at which Lemma 1 is admissible (state feedback), to
+    relative tolerance ``rel_tol`` (an admissible upper bound is returned)."""
+    mats, kind = plant._args()
+    return float(_core.gamma_min_state_feedback(mats, kind, float(rel_tol))[0])
+
+
+def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
+    r"""The optimal controller against the soft-penalized adversary at level :math:`\gamma`.
+
+    Dispatches on ``plant.kind``: Lemma 1 (``"state_feedback"``), the robust predictor
+    (``"state_prediction"``), Lemma 2 with Algorithm 1 (``"output_feedback"``).
+    """
+    mats, kind = plant._args()
+    return _controller(_core.soft_robust_controller(mats, kind, float(gamma)))
+
+
+@dataclass(frozen=True)
+class RobustDesign:
+    r"""Result of Algorithm 2.
+
+    Attributes
+    ----------
+    controller : Controller
+    gamma : float
+        The design level (``inf`` for ``eps = 0``, the nominal design).
+    power : float
+        Worst-case adversary power of the design at ``gamma`` (:math:`\approx \varepsilon`).
+    eps : float
+    at_boundary : bool
+        The power stayed below ``eps`` down to the smallest feasible level.
+    gamma_min : float
+        Smallest feasible level found (NaN for ``eps = 0``).
+    history : list of (gamma, lo, hi)
+        Bisection steps.
+    """
+
+    controller: Controller
+    gamma: float
+    power: float
+    eps: float
+    at_boundary: bool
+    gamma_min: float
+    history: List[Tuple[float, float, float]] = field(default_factory=list)
+
+
+def robust_controller(plant: Plant, eps: float, rel_tol: float = DEFAULT_REL_TOL) -> RobustDesign:
+    r"""Algorithm 2: the controller minimizing the hard adversarial cost :math:`AC_\varepsilon`.
+
+    Bisection on :math:`\gamma` so that the worst-case adversary of the soft design
+    :math:`K_\gamma` has power :math:`\varepsilon`. ``eps = 0`` returns the nominal controller.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> d = advrob.robust_controller(plant, 0.05)
+    >>> round(d.gamma, 5)
+    6.66145
+    """
+    mats, kind = plant._args()
+    out = _core.robust_controller(mats, kind, float(eps), float(rel_tol))
+    out["controller"] = _controller(out["controller"])
+    return RobustDesign(**out)

@@ -1,0 +1,6 @@
+#!/usr/bin/env bash
+# The main job: build advrob into .venv (first run only) and run `advrob` (default: the demo).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+"$root/scripts/bootstrap.sh"
+exec "$root/.venv/bin/advrob" "$@"
