@@ -144,10 +144,13 @@ class RobustDesign:
     eps : float
     at_boundary : bool
         The power stayed below ``eps`` down to the smallest feasible level.
-    gamma_min : float
-        Smallest feasible level found (NaN for ``eps = 0``).
+    gamma_lo : float
+        Lower end of the final bracket: infeasible, or its design's power exceeds ``eps``
+        (``inf`` for ``eps = 0``).
+    evaluations : int
+        Designs computed during the search.
     history : list of (gamma, lo, hi)
-        Bisection steps.
+        Every level evaluated, with the bracket after it.
     """
 
     controller: Controller
@@ -155,15 +158,26 @@ class RobustDesign:
     power: float
     eps: float
     at_boundary: bool
-    gamma_min: float
+    gamma_lo: float
+    evaluations: int
     history: List[Tuple[float, float, float]] = field(default_factory=list)
 
 
 def robust_controller(plant: Plant, eps: float, rel_tol: float = DEFAULT_REL_TOL) -> RobustDesign:
     r"""Algorithm 2: the controller minimizing the hard adversarial cost :math:`AC_\varepsilon`.
 
-    Bisection on :math:`\gamma` so that the worst-case adversary of the soft design
-    :math:`K_\gamma` has power :math:`\varepsilon`. ``eps = 0`` returns the nominal controller.
+    Searches :math:`\gamma` so that the worst-case adversary of the soft design
+    :math:`K_\gamma` has power :math:`\varepsilon` (bracketing from above, then a safeguarded
+    secant on :math:`\log p_\gamma` vs :math:`\log\gamma`, bisection where a level is
+    infeasible). ``eps = 0`` returns the nominal controller.
+
+    Parameters
+    ----------
+    plant : Plant
+    eps : float
+        Adversary budget, :math:`\ge 0`.
+    rel_tol : float, default 1e-9
+        Relative width of the final :math:`\gamma` bracket.
 
     Examples
     --------

@@ -151,7 +151,8 @@ pub fn robust_controller<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, ep
     out.set_item("power", d.power)?;
     out.set_item("eps", d.eps)?;
     out.set_item("at_boundary", d.at_boundary)?;
-    out.set_item("gamma_min", d.gamma_min)?;
-    out.set_item("history", bracket_list(&d.bracket))?;
+    out.set_item("gamma_lo", d.gamma_lo)?;
+    out.set_item("evaluations", d.evaluations)?;
+    out.set_item("history", d.history.iter().map(|s| (s.gamma, s.lo, s.hi)).collect::<Vec<_>>())?;
     Ok(out)
 }

@@ -687,6 +687,19 @@ pub fn continuation(
     init: impl Fn(&FullControl) -> Result<Mat<f64>>,
     opts: &ContinuationOptions,
 ) -> Result<Continued> {
+    continuation_from(gamma, build, init, None, opts)
+}
+
+/// [`continuation`] with a known converged gain `(gamma_k, K_k)` from another level (a sweep's
+/// previous design): `K_k` is tried first at `gamma`, and, if that fails, the walk down starts
+/// at `gamma_k` instead of searching upward for a feasible start.
+pub fn continuation_from(
+    gamma: f64,
+    build: impl Fn(f64) -> Result<FullControl>,
+    init: impl Fn(&FullControl) -> Result<Mat<f64>>,
+    known: Option<(f64, MatRef<'_, f64>)>,
+    opts: &ContinuationOptions,
+) -> Result<Continued> {
     check::positive("gamma", gamma)?;
     check::positive("min_step", opts.min_step)?;
     let solve_from = |g: f64, k0: Option<&Mat<f64>>| -> Attempt {
@@ -699,11 +712,15 @@ pub fn continuation(
         Ok((problem, sol))
     };
     let mut attempts = 1;
-    let first_error = match solve_from(gamma, None) {
+    let known = known.map(|(g, k)| (g, k.to_owned()));
+    let first_error = match solve_from(gamma, known.as_ref().map(|(_, k)| k)) {
         Ok((problem, solution)) => return Ok(Continued { problem, solution, levels: vec![gamma], attempts }),
         Err(e) => retryable(e)?,
     };
-    let (mut g_cur, mut k_cur) = feasible_start(gamma, &solve_from, opts, &mut attempts, &first_error)?;
+    let (mut g_cur, mut k_cur) = match known {
+        Some((g, k)) if g > gamma => (g, k),
+        _ => feasible_start(gamma, &solve_from, opts, &mut attempts, &first_error)?,
+    };
     let mut levels = vec![g_cur];
     let mut step = 1.0;
     let mut last_error = first_error;

@@ -34,9 +34,12 @@ pub use game::{gamma_min_state_feedback, lemma1, GammaMin, Lemma1};
 pub use lyap::{dlyap, dlyap_obs, LyapSolution};
 pub use plant::{Plant, PlantKind};
 pub use full_control::{
-    continuation, Alternation, AlternationOptions, ContinuationOptions, Continued, FullControl, FullControlData, Minimum,
+    continuation, continuation_from, Alternation, AlternationOptions, ContinuationOptions, Continued, FullControl, FullControlData, Minimum,
     NewtonOptions, Objective,
 };
-pub use output_feedback::{hat_system, output_feedback, HatSystem, OutputFeedback, OutputFeedbackOptions};
-pub use predictor::{predictor_problem, robust_predictor, PredictorOptions, RobustPredictor};
-pub use synth::{algorithm2, nominal_controller, robust_controller, soft_robust_controller, RobustDesign};
+pub use output_feedback::{hat_system, output_feedback, output_feedback_from, HatSystem, OutputFeedback, OutputFeedbackOptions};
+pub use predictor::{predictor_problem, robust_predictor, robust_predictor_from, PredictorOptions, RobustPredictor};
+pub use synth::{
+    algorithm2, nominal_controller, robust_controller, soft_robust_controller, soft_robust_design, Designer, RobustDesign,
+    SoftDesign, WarmStart,
+};

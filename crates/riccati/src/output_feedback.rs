@@ -28,7 +28,7 @@ use crate::check;
 use crate::controller::{closed_loop, vstack, Controller};
 use crate::error::{Error, Result};
 use crate::eval::{soft_cost, SoftCost};
-use crate::full_control::{continuation, ContinuationOptions, FullControl, FullControlData};
+use crate::full_control::{continuation_from, ContinuationOptions, FullControl, FullControlData};
 use crate::game::{lemma1, Lemma1};
 use crate::plant::Plant;
 use faer::linalg::solvers::Solve;
@@ -204,10 +204,21 @@ pub struct OutputFeedback {
 /// no admissible `(L, N)` is found at gamma, and with the evaluation's error if the closed loop
 /// does not reach level gamma.
 pub fn output_feedback(plant: &Plant, gamma: f64, opts: &OutputFeedbackOptions) -> Result<OutputFeedback> {
+    output_feedback_from(plant, gamma, None, opts)
+}
+
+/// [`output_feedback`] started from a converged stacked gain `K = [L; N]` of another level
+/// `(gamma_k, K)` (see [`crate::full_control::continuation_from`]); sweeps over gamma use it.
+pub fn output_feedback_from(
+    plant: &Plant,
+    gamma: f64,
+    known: Option<(f64, MatRef<'_, f64>)>,
+    opts: &OutputFeedbackOptions,
+) -> Result<OutputFeedback> {
     check::positive("gamma", gamma)?;
     let hat = hat_system(plant, gamma)?;
     let build = |g: f64| if g == gamma { hat.full_control() } else { hat_system(plant, g)?.full_control() };
-    let run = continuation(gamma, build, FullControl::kalman_gain, &opts.continuation)?;
+    let run = continuation_from(gamma, build, FullControl::kalman_gain, known, &opts.continuation)?;
     let sol = run.solution;
     let nx = plant.nx();
     let l = sol.k.as_ref().subrows(0, nx).to_owned();

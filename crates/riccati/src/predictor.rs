@@ -20,9 +20,9 @@ use crate::check;
 use crate::controller::{closed_loop, Controller};
 use crate::error::{Error, Result};
 use crate::eval::{soft_cost, SoftCost};
-use crate::full_control::{continuation, ContinuationOptions, FullControl, FullControlData};
+use crate::full_control::{continuation_from, ContinuationOptions, FullControl, FullControlData};
 use crate::plant::{Plant, PlantKind};
-use faer::Mat;
+use faer::{Mat, MatRef};
 
 /// Settings of [`robust_predictor`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -79,10 +79,20 @@ pub fn predictor_problem(plant: &Plant, gamma: f64) -> Result<FullControl> {
 ///
 /// Fails with [`Error::NoAdmissibleGain`] when no admissible gain is found at gamma.
 pub fn robust_predictor(plant: &Plant, gamma: f64, opts: &PredictorOptions) -> Result<RobustPredictor> {
+    robust_predictor_from(plant, gamma, None, opts)
+}
+
+/// [`robust_predictor`] started from a converged gain `(gamma_k, L_k)` of another level.
+pub fn robust_predictor_from(
+    plant: &Plant,
+    gamma: f64,
+    known: Option<(f64, MatRef<'_, f64>)>,
+    opts: &PredictorOptions,
+) -> Result<RobustPredictor> {
     check::positive("gamma", gamma)?;
     require_prediction(plant)?;
     let (_, kalman) = kalman_predictor_gain(plant)?;
-    let run = continuation(gamma, |g| predictor_problem(plant, g), |_| Ok(kalman.clone()), &opts.continuation)?;
+    let run = continuation_from(gamma, |g| predictor_problem(plant, g), |_| Ok(kalman.clone()), known, &opts.continuation)?;
     let sol = run.solution;
     let controller = Controller::static_gain(sol.k.as_ref())?;
     let soft_cost = soft_cost(&closed_loop(plant, &controller)?, gamma)?;

@@ -1,19 +1,44 @@
 //! Algorithm 2 (AdvControl): the controller that is optimal for a hard adversary budget.
 //!
-//! For a budget `eps > 0`, bisect on the level gamma: synthesize `K_gamma` (Lemma 1, Lemma 2
-//! or the robust predictor), evaluate the worst-case adversary's power on the closed loop
+//! For a budget `eps > 0`, search the level gamma: synthesize `K_gamma` (Lemma 1, Lemma 2 or
+//! the robust predictor), evaluate the worst-case adversary's power on the closed loop
 //! `F_l(G, K_gamma)` at the same gamma, and move the bracket until `power = eps`; a level where
 //! no admissible design exists moves the lower end up. `eps = 0` returns the nominal
 //! controller (LQR, LQG or the Kalman predictor); as `eps -> inf` the level approaches the
 //! smallest feasible one, and if the power stays below `eps` all the way down, the design at
 //! that boundary is returned and flagged.
+//!
+//! The paper bisects; here the bracket is found from above (designs far above the smallest
+//! feasible level are cheap and always exist), and refined by a safeguarded secant on
+//! `log power` against `log gamma` (power is smooth and decreasing there), falling back to
+//! bisection whenever the lower end is infeasible or the secant stops halving the bracket.
+//! Each design is warm-started from the nearest feasible design above it.
 
-use crate::bisection::{self, Bracket};
+use crate::bisection::BracketStep;
 use crate::check;
 use crate::controller::{closed_loop, Controller};
 use crate::error::{Error, Result};
 use crate::eval::soft_cost;
 use crate::plant::{Plant, PlantKind};
+use faer::Mat;
+
+/// A converged gain of the iterative designs at its level, to start a nearby design from.
+#[derive(Debug, Clone)]
+pub struct WarmStart {
+    /// The level it was computed at.
+    pub gamma: f64,
+    /// The gain (`[L; N]` for output feedback, `L` for prediction).
+    pub gain: Mat<f64>,
+}
+
+/// A soft-constrained design at one level.
+#[derive(Debug, Clone)]
+pub struct SoftDesign {
+    /// The controller.
+    pub controller: Controller,
+    /// What a nearby design can start from (`None` for the closed-form Lemma 1).
+    pub warm: Option<WarmStart>,
+}
 
 /// The result of Algorithm 2.
 #[derive(Debug, Clone)]
@@ -22,35 +47,50 @@ pub struct RobustDesign {
     pub controller: Controller,
     /// Its level gamma (`inf` for the nominal design at `eps = 0`).
     pub gamma: f64,
-    /// The worst-case adversary's power on the designed closed loop at `gamma`.
+    /// The worst-case adversary's power on the designed closed loop at `gamma` (`<= eps`).
     pub power: f64,
     /// The budget asked for.
     pub eps: f64,
     /// The power stayed below `eps` down to the smallest feasible level: the design sits there.
     pub at_boundary: bool,
-    /// Smallest feasible level found (upper end of the feasibility bracket).
-    pub gamma_min: f64,
-    /// The bisection bracket for `power = eps`, with its history.
-    pub bracket: Option<Bracket>,
+    /// Lower end of the final bracket (infeasible, or power above `eps`).
+    pub gamma_lo: f64,
+    /// Every level evaluated, with the bracket after it.
+    pub history: Vec<BracketStep>,
+    /// Designs computed (feasible or not).
+    pub evaluations: usize,
 }
 
-/// Adversary power of the design at `gamma` on its own closed loop, or `None` if infeasible.
-fn power_at(plant: &Plant, gamma: f64, design: &dyn Fn(f64) -> Result<Controller>) -> Option<(Controller, f64)> {
-    let k = design(gamma).ok()?;
-    let cl = closed_loop(plant, &k).ok()?;
-    let sc = soft_cost(&cl, gamma).ok()?;
-    Some((k, sc.power))
+/// The designer Algorithm 2 drives: `gamma`, an optional warm start -> design.
+pub type Designer<'a> = dyn Fn(f64, Option<&WarmStart>) -> Result<SoftDesign> + 'a;
+
+/// Bound on level evaluations of one Algorithm 2 run.
+const MAX_EVALUATIONS: usize = 200;
+
+/// A feasible design at a level, with its adversary power.
+struct Point {
+    gamma: f64,
+    power: f64,
+    design: SoftDesign,
 }
 
-/// Algorithm 2 with a given synthesis map `design(gamma)` and nominal design.
+/// Design at `gamma` and measure its worst-case power; `None` when no admissible design exists.
+fn evaluate(plant: &Plant, gamma: f64, design: &Designer<'_>, warm: Option<&WarmStart>) -> Option<Point> {
+    let d = design(gamma, warm).ok()?;
+    let cl = closed_loop(plant, &d.controller).ok()?;
+    let power = soft_cost(&cl, gamma).ok()?.power;
+    Some(Point { gamma, power, design: d })
+}
+
+/// Algorithm 2 with a given designer and nominal design (module docs: the search).
 ///
-/// `rel_tol` is the relative width of the final gamma bracket. The returned level is the
-/// bracket's upper end, so the design's power is at most `eps` (up to the bracket width).
+/// `rel_tol` is the relative width of the final gamma bracket; the returned level is its
+/// upper end, so the design's power is at most `eps`.
 pub fn algorithm2(
     plant: &Plant,
     eps: f64,
     rel_tol: f64,
-    design: &dyn Fn(f64) -> Result<Controller>,
+    design: &Designer<'_>,
     nominal: &dyn Fn() -> Result<Controller>,
 ) -> Result<RobustDesign> {
     if !(eps.is_finite() && eps >= 0.0) {
@@ -59,27 +99,119 @@ pub fn algorithm2(
     check::positive("rel_tol", rel_tol)?;
     if eps == 0.0 {
         let controller = nominal()?;
-        return Ok(RobustDesign { controller, gamma: f64::INFINITY, power: 0.0, eps, at_boundary: false, gamma_min: f64::NAN, bracket: None });
+        return Ok(RobustDesign { controller, gamma: f64::INFINITY, power: 0.0, eps, at_boundary: false, gamma_lo: f64::INFINITY, history: Vec::new(), evaluations: 0 });
     }
-    let feas = bisection::smallest_feasible(0.0, 1.0, |g| power_at(plant, g, design).is_some(), rel_tol, bisection::DEFAULT_MAX_ITER)?;
-    let gamma_min = feas.hi;
-    let (k_min, p_min) = power_at(plant, gamma_min, design).ok_or_else(|| infeasible(gamma_min))?;
-    if p_min <= eps {
-        return Ok(RobustDesign { controller: k_min, gamma: gamma_min, power: p_min, eps, at_boundary: true, gamma_min, bracket: Some(feas) });
-    }
-    let below = |g: f64| power_at(plant, g, design).is_some_and(|(_, p)| p <= eps);
-    let hi = bisection::expand_until(gamma_min * 2.0, below)?;
-    let bracket = bisection::crossing(gamma_min, hi, below, rel_tol, bisection::DEFAULT_MAX_ITER)?;
-    let (controller, power) = power_at(plant, bracket.hi, design).ok_or_else(|| infeasible(bracket.hi))?;
-    Ok(RobustDesign { controller, gamma: bracket.hi, power, eps, at_boundary: false, gamma_min, bracket: Some(bracket) })
+    let mut search = Search { plant, eps, design, history: Vec::new(), evaluations: 0 };
+    let (lo, hi) = search.bracket()?;
+    let (lo, hi) = search.refine(lo, hi, rel_tol)?;
+    let at_boundary = lo.1.is_none() && hi.power < eps;
+    Ok(RobustDesign {
+        controller: hi.design.controller,
+        gamma: hi.gamma,
+        power: hi.power,
+        eps,
+        at_boundary,
+        gamma_lo: lo.0,
+        history: search.history,
+        evaluations: search.evaluations,
+    })
 }
 
-fn infeasible(gamma: f64) -> Error {
-    Error::NoStabilizingSolution {
-        reason: format!("no admissible design at gamma = {gamma:.6e}, although the bisection found it feasible"),
-        residual: f64::NAN,
-        spectral_radius: f64::NAN,
+/// The lower end of a bracket: its level and, if a design exists there, its power (`> eps`).
+type Low = (f64, Option<f64>);
+
+struct Search<'a, 'b> {
+    plant: &'a Plant,
+    eps: f64,
+    design: &'a Designer<'b>,
+    history: Vec<BracketStep>,
+    evaluations: usize,
+}
+
+impl Search<'_, '_> {
+    fn eval(&mut self, gamma: f64, warm: Option<&WarmStart>) -> Result<Option<Point>> {
+        self.evaluations += 1;
+        if self.evaluations > MAX_EVALUATIONS {
+            return Err(Error::NotConverged { what: "Algorithm 2 level search", iterations: MAX_EVALUATIONS, last_change: gamma });
+        }
+        Ok(evaluate(self.plant, gamma, self.design, warm))
     }
+
+    fn record(&mut self, gamma: f64, lo: f64, hi: f64) {
+        self.history.push(BracketStep { lo, hi, gamma });
+    }
+
+    /// A level `hi` whose design has power `<= eps` and a level below it that has none.
+    fn bracket(&mut self) -> Result<(Low, Point)> {
+        let mut g = 1.0;
+        let mut low: Low = (0.0, None);
+        let mut hi = loop {
+            match self.eval(g, None)? {
+                Some(p) if p.power <= self.eps => break p,
+                other => low = (g, other.map(|p| p.power)),
+            }
+            self.record(g, g, f64::INFINITY);
+            g *= 2.0;
+        };
+        self.record(hi.gamma, low.0, hi.gamma);
+        if low.0 > 0.0 {
+            return Ok((low, hi));
+        }
+        // The first level already met the budget: walk down until it no longer does.
+        loop {
+            let g = hi.gamma / 2.0;
+            match self.eval(g, hi.design.warm.as_ref())? {
+                Some(p) if p.power <= self.eps => hi = p,
+                other => {
+                    let low = (g, other.map(|p| p.power));
+                    self.record(g, g, hi.gamma);
+                    return Ok((low, hi));
+                }
+            }
+            self.record(g, 0.0, hi.gamma);
+            if hi.gamma < f64::MIN_POSITIVE * 1e10 {
+                return Err(Error::NotConverged { what: "Algorithm 2 downward search", iterations: self.evaluations, last_change: hi.gamma });
+            }
+        }
+    }
+
+    /// Shrink `[lo, hi]` to relative width `rel_tol` around `power = eps`.
+    fn refine(&mut self, mut lo: Low, mut hi: Point, rel_tol: f64) -> Result<(Low, Point)> {
+        let mut widths = vec![hi.gamma - lo.0];
+        while hi.gamma - lo.0 > rel_tol * hi.gamma {
+            let stalled = widths.len() >= 3 && widths[widths.len() - 1] > 0.5 * widths[widths.len() - 3];
+            let g = match lo.1 {
+                Some(p_lo) if !stalled => secant(lo.0, p_lo, &hi, self.eps),
+                _ => midpoint(lo.0, hi.gamma),
+            };
+            match self.eval(g, hi.design.warm.as_ref())? {
+                Some(p) if p.power <= self.eps => hi = p,
+                other => lo = (g, other.map(|p| p.power)),
+            }
+            self.record(g, lo.0, hi.gamma);
+            widths.push(hi.gamma - lo.0);
+        }
+        Ok((lo, hi))
+    }
+}
+
+/// Geometric midpoint of `[lo, hi]` (arithmetic from `0`).
+fn midpoint(lo: f64, hi: f64) -> f64 {
+    if lo > 0.0 {
+        (lo * hi).sqrt()
+    } else {
+        0.5 * hi
+    }
+}
+
+/// Where the line through `(log lo, log p_lo)` and `(log hi, log p_hi)` meets `log eps`,
+/// kept strictly inside the bracket.
+fn secant(lo: f64, p_lo: f64, hi: &Point, eps: f64) -> f64 {
+    let (x0, x1) = (lo.ln(), hi.gamma.ln());
+    let (y0, y1) = (p_lo.ln() - eps.ln(), hi.power.max(f64::MIN_POSITIVE).ln() - eps.ln());
+    let t = if (y0 - y1).abs() > 0.0 { y0 / (y0 - y1) } else { 0.5 };
+    let t = if t.is_finite() { t.clamp(0.01, 0.99) } else { 0.5 };
+    (x0 + t * (x1 - x0)).exp()
 }
 
 /// The nominal design of the plant's kind: LQR, the Kalman predictor, or LQG.
@@ -92,16 +224,33 @@ pub fn nominal_controller(plant: &Plant) -> Result<Controller> {
 }
 
 /// The soft-constrained robust design at level gamma for the plant's kind: Lemma 1 (state
-/// feedback), the robust predictor (state prediction) or Lemma 2 with Algorithm 1.
-pub fn soft_robust_controller(plant: &Plant, gamma: f64) -> Result<Controller> {
+/// feedback), the robust predictor (state prediction) or Lemma 2 with Algorithm 1, started
+/// from `warm` when given.
+pub fn soft_robust_design(plant: &Plant, gamma: f64, warm: Option<&WarmStart>) -> Result<SoftDesign> {
+    let known = warm.map(|w| (w.gamma, w.gain.as_ref()));
     match plant.kind {
-        PlantKind::StateFeedback => Controller::static_gain(crate::game::lemma1(plant, gamma)?.f.as_ref()),
-        PlantKind::StatePrediction => Ok(crate::predictor::robust_predictor(plant, gamma, &Default::default())?.controller),
-        _ => Ok(crate::output_feedback::output_feedback(plant, gamma, &Default::default())?.controller),
+        PlantKind::StateFeedback => {
+            let f = crate::game::lemma1(plant, gamma)?.f;
+            Ok(SoftDesign { controller: Controller::static_gain(f.as_ref())?, warm: None })
+        }
+        PlantKind::StatePrediction => {
+            let p = crate::predictor::robust_predictor_from(plant, gamma, known, &Default::default())?;
+            Ok(SoftDesign { controller: p.controller, warm: Some(WarmStart { gamma, gain: p.gain }) })
+        }
+        _ => {
+            let o = crate::output_feedback::output_feedback_from(plant, gamma, known, &Default::default())?;
+            let gain = crate::controller::vstack(o.l.as_ref(), o.n.as_ref());
+            Ok(SoftDesign { controller: o.controller, warm: Some(WarmStart { gamma, gain }) })
+        }
     }
+}
+
+/// [`soft_robust_design`] from a cold start, returning only the controller.
+pub fn soft_robust_controller(plant: &Plant, gamma: f64) -> Result<Controller> {
+    Ok(soft_robust_design(plant, gamma, None)?.controller)
 }
 
 /// Algorithm 2 for the plant's kind (see [`algorithm2`]).
 pub fn robust_controller(plant: &Plant, eps: f64, rel_tol: f64) -> Result<RobustDesign> {
-    algorithm2(plant, eps, rel_tol, &|g| soft_robust_controller(plant, g), &|| nominal_controller(plant))
+    algorithm2(plant, eps, rel_tol, &|g, w| soft_robust_design(plant, g, w), &|| nominal_controller(plant))
 }

@@ -104,7 +104,7 @@ fn gamma_min_of_lemma1() {
 #[test]
 fn algorithm2_state_feedback_reference_design() {
     let plant = integrator_sf(0.5);
-    let design = |g: f64| lemma1(&plant, g).and_then(|l| Controller::static_gain(l.f.as_ref()));
+    let design = |g: f64, w: Option<&WarmStart>| soft_robust_design(&plant, g, w);
     let nominal = || lqr(&plant);
     let d = algorithm2(&plant, 0.05, 1e-10, &design, &nominal).unwrap();
     assert!(rel(d.gamma, 6.661452) < 1e-6, "gamma = {}", d.gamma);

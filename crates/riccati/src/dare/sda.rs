@@ -21,6 +21,9 @@ use crate::check;
 use faer::prelude::*;
 use faer::{Mat, MatRef};
 
+/// Steps without a new smallest change after which doubling is declared stagnant.
+const STAGNATION_LIMIT: usize = 8;
+
 /// Why doubling produced no candidate.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum SdaFailure {
@@ -60,6 +63,7 @@ pub(crate) fn dare_sda(
     let n = a.nrows();
     let eye = Mat::<f64>::identity(n, n);
     let mut last_change = f64::INFINITY;
+    let (mut best, mut since_best) = (f64::INFINITY, 0);
     for k in 1..=max_iter {
         let w = &eye + &gk * &hk;
         let lu = w.partial_piv_lu();
@@ -79,6 +83,17 @@ pub(crate) fn dare_sda(
         ak = a_next;
         if last_change <= 4.0 * f64::EPSILON || ak.norm_l2() == 0.0 {
             return Ok((hk, k));
+        }
+        // Doubling's error shrinks every step while it converges (quadratically, or by half a
+        // step near the unit circle); iterates that stop improving mean eigenvalues on the
+        // circle, so give up early and leave the verdict to the fallback.
+        if last_change < best {
+            (best, since_best) = (last_change, 0);
+        } else {
+            since_best += 1;
+            if since_best >= STAGNATION_LIMIT {
+                return Err(SdaFailure::NoConvergence { iterations: k, last_change });
+            }
         }
     }
     Err(SdaFailure::NoConvergence { iterations: max_iter, last_change })
