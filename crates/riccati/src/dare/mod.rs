@@ -149,6 +149,10 @@ struct Problem<'a> {
 struct Candidate {
     x: Mat<f64>,
     gain: Mat<f64>,
+    /// `A - B K`.
+    acl: Mat<f64>,
+    /// The residual matrix `Q + A'XA - (A'XB + S) K - X`.
+    res: Mat<f64>,
     residual: f64,
     spectral_radius: f64,
 }
@@ -268,9 +272,7 @@ impl<'a> Problem<'a> {
     fn refine(&self, mut cand: Candidate) -> (Candidate, usize) {
         let mut steps = 0;
         while steps < 2 && cand.residual > 16.0 * f64::EPSILON && cand.spectral_radius < 1.0 {
-            let acl = self.a - self.b * &cand.gain;
-            let res = self.residual_matrix(cand.x.as_ref(), cand.gain.as_ref());
-            let Ok(dx) = lyap::stein(acl.transpose(), res.as_ref()) else { break };
+            let Ok(dx) = lyap::stein(cand.acl.transpose(), cand.res.as_ref()) else { break };
             let next = self.measure(check::symmetrize((&cand.x + &dx.x).as_ref()));
             if !(next.residual < cand.residual) {
                 break;
@@ -282,13 +284,19 @@ impl<'a> Problem<'a> {
     }
 
     /// Gain, residual and closed-loop spectral radius of a candidate `X`.
+    ///
+    /// Every product is formed once: `XA`, `XB`, `A'XA`, `A'XB + S`, `B'XB + R`, then
+    /// `K = (B'XB + R)^-1 (A'XB + S)'` and `Res = Q + A'XA - (A'XB + S) K - X`.
     fn measure(&self, x: Mat<f64>) -> Candidate {
-        let gain = self.gain(x.as_ref());
-        let res = self.residual_matrix(x.as_ref(), gain.as_ref());
-        let scale = x.norm_l2()
-            + self.q.norm_l2()
-            + (self.a.transpose() * &x * self.a).norm_l2()
-            + ((self.a.transpose() * &x * self.b + &self.s) * &gain).norm_l2();
+        let xa = &x * self.a;
+        let xb = &x * self.b;
+        let axa = self.a.transpose() * &xa;
+        let axb_s = self.a.transpose() * &xb + &self.s;
+        let h = self.b.transpose() * &xb + &self.r;
+        let gain = h.partial_piv_lu().solve(axb_s.transpose());
+        let corr = &axb_s * &gain;
+        let res = check::symmetrize((&self.q + &axa - &corr - &x).as_ref());
+        let scale = x.norm_l2() + self.q.norm_l2() + axa.norm_l2() + corr.norm_l2();
         let residual = if scale > 0.0 { res.norm_l2() / scale } else { res.norm_l2() };
         let residual = if residual.is_finite() { residual } else { f64::INFINITY };
         let acl = self.a - self.b * &gain;
@@ -297,21 +305,7 @@ impl<'a> Problem<'a> {
         } else {
             f64::INFINITY
         };
-        Candidate { x, gain, residual, spectral_radius }
-    }
-
-    /// `K = (B'XB + R)^-1 (B'XA + S')`.
-    fn gain(&self, x: MatRef<'_, f64>) -> Mat<f64> {
-        let h = self.b.transpose() * x * self.b + &self.r;
-        let rhs = self.b.transpose() * x * self.a + self.s.transpose();
-        h.partial_piv_lu().solve(&rhs)
-    }
-
-    /// `Q + A'XA - (A'XB + S) K - X`, with `K` the gain of `X`.
-    fn residual_matrix(&self, x: MatRef<'_, f64>, gain: MatRef<'_, f64>) -> Mat<f64> {
-        let axb = self.a.transpose() * x * self.b + &self.s;
-        let r = &self.q + self.a.transpose() * x * self.a - axb * gain - x;
-        check::symmetrize(r.as_ref())
+        Candidate { x, gain, acl, res, residual, spectral_radius }
     }
 
     /// The saddle-point conditions of a game split, when one is given.

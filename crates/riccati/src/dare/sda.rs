@@ -18,8 +18,11 @@
 //! non-finite iterates or no convergence. The caller verifies whatever comes out.
 
 use crate::check;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::lu::partial_pivoting as lu;
+use faer::linalg::matmul::matmul;
 use faer::prelude::*;
-use faer::{Mat, MatRef};
+use faer::{Accum, Mat, MatMut, MatRef};
 
 /// Steps without a new smallest change after which doubling is declared stagnant.
 const STAGNATION_LIMIT: usize = 8;
@@ -59,30 +62,14 @@ pub(crate) fn dare_sda(
     s: MatRef<'_, f64>,
     max_iter: usize,
 ) -> Result<(Mat<f64>, usize), SdaFailure> {
-    let (mut ak, mut gk, mut hk) = initial_triple(a, b, q, r, s)?;
-    let n = a.nrows();
-    let eye = Mat::<f64>::identity(n, n);
+    let (ak, gk, hk) = initial_triple(a, b, q, r, s)?;
+    let mut ws = Workspace::new(ak, gk, hk);
     let mut last_change = f64::INFINITY;
     let (mut best, mut since_best) = (f64::INFINITY, 0);
     for k in 1..=max_iter {
-        let w = &eye + &gk * &hk;
-        let lu = w.partial_piv_lu();
-        // W^-1 [A_k  G_k] in one solve.
-        let wa = lu.solve(&ak);
-        let wg = lu.solve(&gk);
-        let h_next = &hk + ak.transpose() * (&hk * &wa);
-        let g_next = &gk + &ak * &wg * ak.transpose();
-        let a_next = &ak * &wa;
-        if !(check::all_finite(h_next.as_ref()) && check::all_finite(g_next.as_ref())) {
-            return Err(SdaFailure::Breakdown { iteration: k });
-        }
-        let h_next = check::symmetrize(h_next.as_ref());
-        last_change = (&h_next - &hk).norm_l2() / h_next.norm_l2().max(f64::MIN_POSITIVE);
-        hk = h_next;
-        gk = check::symmetrize(g_next.as_ref());
-        ak = a_next;
-        if last_change <= 4.0 * f64::EPSILON || ak.norm_l2() == 0.0 {
-            return Ok((hk, k));
+        last_change = ws.step().ok_or(SdaFailure::Breakdown { iteration: k })?;
+        if last_change <= 4.0 * f64::EPSILON || ws.ak.norm_max() == 0.0 {
+            return Ok((ws.hk, k));
         }
         // Doubling's error shrinks every step while it converges (quadratically, or by half a
         // step near the unit circle); iterates that stop improving mean eigenvalues on the
@@ -97,6 +84,108 @@ pub(crate) fn dare_sda(
         }
     }
     Err(SdaFailure::NoConvergence { iterations: max_iter, last_change })
+}
+
+/// The doubling iterates and every buffer one step needs, allocated once: at the sizes of
+/// control problems the allocator, not the arithmetic, dominates a step that allocates.
+struct Workspace {
+    ak: Mat<f64>,
+    gk: Mat<f64>,
+    hk: Mat<f64>,
+    /// `I + G H`, then its LU factors in place.
+    lu: Mat<f64>,
+    /// `W^-1 [A_k  G_k]`, solved in place.
+    sol: Mat<f64>,
+    /// Scratch `n x n` products.
+    tmp: Mat<f64>,
+    next: Mat<f64>,
+    perm: Vec<usize>,
+    perm_inv: Vec<usize>,
+    stack: MemBuffer,
+}
+
+impl Workspace {
+    fn new(ak: Mat<f64>, gk: Mat<f64>, hk: Mat<f64>) -> Self {
+        let n = ak.nrows();
+        let stack = MemBuffer::new(
+            lu::factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default())
+                .or(lu::solve::solve_in_place_scratch::<usize, f64>(n, 2 * n, Par::Seq)),
+        );
+        Self {
+            ak,
+            gk,
+            hk,
+            lu: Mat::zeros(n, n),
+            sol: Mat::zeros(n, 2 * n),
+            tmp: Mat::zeros(n, n),
+            next: Mat::zeros(n, n),
+            perm: vec![0; n],
+            perm_inv: vec![0; n],
+            stack,
+        }
+    }
+
+    /// One doubling step in place; returns the relative change of `H`, or `None` on breakdown.
+    fn step(&mut self) -> Option<f64> {
+        let n = self.ak.nrows();
+        // lu = I + G H, factored in place.
+        self.lu.copy_from(Mat::<f64>::identity(n, n));
+        matmul(self.lu.as_mut(), Accum::Add, self.gk.as_ref(), self.hk.as_ref(), 1.0, Par::Seq);
+        let (_, perm) = lu::factor::lu_in_place(
+            self.lu.as_mut(),
+            &mut self.perm,
+            &mut self.perm_inv,
+            Par::Seq,
+            MemStack::new(&mut self.stack),
+            Default::default(),
+        );
+        // sol = W^-1 [A_k  G_k]
+        self.sol.as_mut().subcols_mut(0, n).copy_from(&self.ak);
+        self.sol.as_mut().subcols_mut(n, n).copy_from(&self.gk);
+        lu::solve::solve_in_place(self.lu.as_ref(), self.lu.as_ref(), perm, self.sol.as_mut(), Par::Seq, MemStack::new(&mut self.stack));
+        let (wa, wg) = (self.sol.as_ref().subcols(0, n), self.sol.as_ref().subcols(n, n));
+        // H+ = H + A' (H W^-1 A)
+        matmul(self.tmp.as_mut(), Accum::Replace, self.hk.as_ref(), wa, 1.0, Par::Seq);
+        self.next.copy_from(&self.hk);
+        matmul(self.next.as_mut(), Accum::Add, self.ak.transpose(), self.tmp.as_ref(), 1.0, Par::Seq);
+        symmetrize_in_place(self.next.as_mut());
+        if !check::all_finite(self.next.as_ref()) {
+            return None;
+        }
+        let change = diff_norm(self.next.as_ref(), self.hk.as_ref()) / self.next.norm_l2().max(f64::MIN_POSITIVE);
+        std::mem::swap(&mut self.hk, &mut self.next);
+        // G+ = G + A (W^-1 G) A'
+        matmul(self.tmp.as_mut(), Accum::Replace, self.ak.as_ref(), wg, 1.0, Par::Seq);
+        matmul(self.gk.as_mut(), Accum::Add, self.tmp.as_ref(), self.ak.transpose(), 1.0, Par::Seq);
+        symmetrize_in_place(self.gk.as_mut());
+        // A+ = A W^-1 A
+        matmul(self.next.as_mut(), Accum::Replace, self.ak.as_ref(), wa, 1.0, Par::Seq);
+        std::mem::swap(&mut self.ak, &mut self.next);
+        check::all_finite(self.gk.as_ref()).then_some(change)
+    }
+}
+
+/// `M <- (M + M') / 2` without a temporary.
+fn symmetrize_in_place(mut m: MatMut<'_, f64>) {
+    for j in 0..m.ncols() {
+        for i in 0..j {
+            let v = 0.5 * (m[(i, j)] + m[(j, i)]);
+            m[(i, j)] = v;
+            m[(j, i)] = v;
+        }
+    }
+}
+
+/// `||X - Y||_F` without a temporary.
+fn diff_norm(x: MatRef<'_, f64>, y: MatRef<'_, f64>) -> f64 {
+    let mut acc = 0.0;
+    for j in 0..x.ncols() {
+        for i in 0..x.nrows() {
+            let d = x[(i, j)] - y[(i, j)];
+            acc += d * d;
+        }
+    }
+    acc.sqrt()
 }
 
 /// `(Abar, G, Qbar)`: the cross term and `R` folded into the doubling's starting triple.
