@@ -115,3 +115,70 @@ def test_negative_budget_refused(sf):
     assert info.value.details["argument"] == "eps"
     with pytest.raises(advrob.InvalidArgumentError):
         advrob.adversarial_cost(sf, advrob.lqr(sf), float("nan"))
+
+
+@pytest.fixture(scope="module")
+def of():
+    return integrator("output_feedback", 0.5)
+
+
+def test_reference_robust_predictor(sp):
+    d = advrob.robust_controller(sp, 0.05)
+    assert d.gamma == pytest.approx(6.5403, rel=1e-4)
+    # The reference's L-step was derivative-free: a correct solver matches or beats it.
+    assert advrob.nominal_cost(sp, d.controller) <= 7.0989 * (1 + 1e-4)
+    assert advrob.adversarial_cost(sp, d.controller, 0.1) <= 12.6678 * (1 + 1e-4)
+
+
+def _with_d21(plant, d21):
+    m = plant.matrices()
+    m["D21"] = d21
+    return advrob.Plant(**m)
+
+
+@pytest.mark.parametrize("gamma", [15.0, 25.0, 60.0])
+def test_output_feedback_value_equals_closed_loop_when_d21_is_zero(of, gamma):
+    plant = _with_d21(of, np.zeros_like(of.D21))
+    d = advrob.soft_robust_design(plant, gamma)
+    assert d.soft_cost == pytest.approx(d.algorithm_value, rel=1e-10)
+    assert advrob.soft_cost(plant, d.controller, gamma).cost == pytest.approx(d.soft_cost, rel=1e-12)
+    assert d.gradient_norm < 1e-6
+
+
+def test_output_feedback_value_differs_from_closed_loop_when_d21_is_nonzero(of):
+    d = advrob.soft_robust_design(of, 25.0)
+    assert d.algorithm_value == pytest.approx(22.8672, abs=1e-4)
+    assert d.soft_cost == pytest.approx(22.8839, abs=1e-4)
+
+
+@pytest.mark.parametrize("kind, nominal", [("state_prediction", advrob.kalman_predictor), ("output_feedback", advrob.lqg)])
+def test_small_eps_designs_approach_the_nominal_cost(kind, nominal):
+    plant = integrator(kind, 0.5)
+    nc0 = advrob.nominal_cost(plant, nominal(plant))
+    gaps = [advrob.nominal_cost(plant, advrob.robust_controller(plant, e).controller) - nc0 for e in (1e-2, 1e-3, 1e-4)]
+    assert all(g >= -1e-9 * nc0 for g in gaps), gaps  # the nominal design is nominally optimal
+    assert gaps[0] > gaps[1] > gaps[2]
+    assert gaps[2] < 1e-3 * nc0
+
+
+def test_output_feedback_infeasible_level_is_refused(of):
+    with pytest.raises(advrob.NoSolutionError) as info:
+        advrob.soft_robust_controller(of, 2.0)
+    assert info.value.details
+
+
+def test_designs_are_admissible_at_their_level(sp, of):
+    for plant, gamma in ((sp, 5.0), (of, 15.0)):
+        K = advrob.soft_robust_controller(plant, gamma)
+        assert advrob.hinf_norm(plant, K) < gamma
+
+
+def test_statespace_round_trip(of):
+    control = pytest.importorskip("control", reason="python-control is the optional `control` extra")
+    K = advrob.lqg(of)
+    sys = K.to_statespace(dt=1.0)
+    assert isinstance(sys, control.StateSpace) and sys.dt == 1.0
+    back = advrob.Controller.from_statespace(sys)
+    assert np.array_equal(back.A, K.A) and np.array_equal(back.D, K.D)
+    with pytest.raises(advrob.InvalidArgumentError):
+        advrob.Controller.from_statespace(control.ss(-1.0, 1.0, 1.0, 0.0))  # continuous time

@@ -37,6 +37,7 @@ from .riccati import DareSolution, dare
 from .synthesis import (
     Lemma1,
     RobustDesign,
+    SoftRobustDesign,
     gamma_min,
     kalman_predictor,
     lemma1,
@@ -44,6 +45,7 @@ from .synthesis import (
     lqr,
     robust_controller,
     soft_robust_controller,
+    soft_robust_design,
 )
 
 __all__ = [
@@ -73,6 +75,8 @@ __all__ = [
     "soft_robust_controller",
     "robust_controller",
     "RobustDesign",
+    "soft_robust_design",
+    "SoftRobustDesign",
     "AdvrobError",
     "ShapeError",
     "NonFiniteError",

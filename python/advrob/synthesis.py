@@ -131,6 +131,53 @@ def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
 
 
 @dataclass(frozen=True)
+class SoftRobustDesign:
+    r"""A soft-constrained design at level :math:`\gamma` with the algorithm's diagnostics.
+
+    Attributes
+    ----------
+    controller : Controller
+    gamma : float
+    algorithm_value : float
+        The design algorithm's own value of the soft cost (Lemma 1's
+        :math:`\mathrm{tr}(M B_0 B_0^\top)`; Algorithm 1's value for prediction and output
+        feedback). With :math:`D_{21} \ne 0` and a controller with feedthrough, Algorithm 1's
+        value is not the true cost (the proof assumes :math:`u_t` independent of :math:`w_t`).
+    soft_cost : float
+        The independent closed-loop evaluation :math:`J_\gamma(K)`: the truth.
+    iterations : int
+        Alternations of Algorithm 1 at :math:`\gamma` (0 for Lemma 1).
+    final_change : float
+        Last relative change of the gains or the value.
+    gradient_norm : float
+        Norm of the value's gradient in the gains at the solution (stationarity).
+    levels : list of float
+        Levels solved by the continuation on the way to :math:`\gamma`.
+    matrices : dict
+        ``Y`` (and ``L``, ``N``, ``Sigma`` where they exist).
+    """
+
+    controller: Controller
+    gamma: float
+    algorithm_value: float
+    soft_cost: float
+    iterations: int
+    final_change: float
+    gradient_norm: float
+    levels: List[float]
+    matrices: dict = field(default_factory=dict)
+
+
+def soft_robust_design(plant: Plant, gamma: float) -> SoftRobustDesign:
+    r""":func:`soft_robust_controller` with the algorithm's diagnostics and matrices."""
+    mats, kind = plant._args()
+    out = _core.soft_design(mats, kind, float(gamma))
+    scalars = ("gamma", "algorithm_value", "soft_cost", "iterations", "final_change", "gradient_norm", "levels")
+    extra = {k: v for k, v in out.items() if k not in scalars and k != "controller"}
+    return SoftRobustDesign(_controller(out["controller"]), matrices=extra, **{k: out[k] for k in scalars})
+
+
+@dataclass(frozen=True)
 class RobustDesign:
     r"""Result of Algorithm 2.
 

@@ -156,3 +156,59 @@ pub fn robust_controller<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, ep
     out.set_item("history", d.history.iter().map(|s| (s.gamma, s.lo, s.hi)).collect::<Vec<_>>())?;
     Ok(out)
 }
+
+/// The soft-constrained design at gamma with the algorithm's diagnostics.
+#[pyfunction]
+pub fn soft_design<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, gamma: f64) -> PyResult<Bound<'py, PyDict>> {
+    let plant = plant_from(py, &p, kind)?;
+    let d = PyDict::new(py);
+    match plant.kind {
+        riccati::PlantKind::StateFeedback => {
+            let l = run(py, || riccati::lemma1(&plant, gamma))?;
+            let k = Controller::static_gain(l.f.as_ref()).map_err(|e| to_pyerr(py, e))?;
+            let cl = run(py, || riccati::soft_cost(&closed_loop(&plant, &k)?, gamma))?;
+            fill_design(py, &d, &k, gamma, l.cost, cl.cost, 0, 0.0, 0.0, vec![gamma])?;
+            d.set_item("Y", to_numpy(py, l.p.as_ref()))?;
+        }
+        riccati::PlantKind::StatePrediction => {
+            let r = run(py, || riccati::robust_predictor(&plant, gamma, &Default::default()))?;
+            fill_design(py, &d, &r.controller, gamma, r.algorithm_value, r.soft_cost.cost, r.iterations, r.final_change, r.gradient_norm, r.levels)?;
+            d.set_item("L", to_numpy(py, r.gain.as_ref()))?;
+            d.set_item("Y", to_numpy(py, r.y.as_ref()))?;
+            d.set_item("Sigma", to_numpy(py, r.sigma.as_ref()))?;
+        }
+        _ => {
+            let r = run(py, || riccati::output_feedback(&plant, gamma, &Default::default()))?;
+            fill_design(py, &d, &r.controller, gamma, r.algorithm_value, r.soft_cost.cost, r.iterations, r.final_change, r.gradient_norm, r.levels)?;
+            d.set_item("L", to_numpy(py, r.l.as_ref()))?;
+            d.set_item("N", to_numpy(py, r.n.as_ref()))?;
+            d.set_item("Y", to_numpy(py, r.y.as_ref()))?;
+            d.set_item("Sigma", to_numpy(py, r.sigma.as_ref()))?;
+        }
+    }
+    Ok(d)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn fill_design(
+    py: Python<'_>,
+    d: &Bound<'_, PyDict>,
+    k: &Controller,
+    gamma: f64,
+    algorithm_value: f64,
+    closed_loop_cost: f64,
+    iterations: usize,
+    final_change: f64,
+    gradient_norm: f64,
+    levels: Vec<f64>,
+) -> PyResult<()> {
+    d.set_item("controller", controller_dict(py, k)?)?;
+    d.set_item("gamma", gamma)?;
+    d.set_item("algorithm_value", algorithm_value)?;
+    d.set_item("soft_cost", closed_loop_cost)?;
+    d.set_item("iterations", iterations)?;
+    d.set_item("final_change", final_change)?;
+    d.set_item("gradient_norm", gradient_norm)?;
+    d.set_item("levels", levels)?;
+    Ok(())
+}

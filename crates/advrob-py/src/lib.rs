@@ -108,6 +108,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(api::gamma_min_state_feedback, m)?)?;
     m.add_function(wrap_pyfunction!(api::soft_robust_controller, m)?)?;
     m.add_function(wrap_pyfunction!(api::robust_controller, m)?)?;
+    m.add_function(wrap_pyfunction!(api::soft_design, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
