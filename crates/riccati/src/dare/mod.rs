@@ -202,29 +202,32 @@ impl<'a> Problem<'a> {
     }
 
     fn solve(&self, opts: &DareOptions) -> Result<DareSolution> {
+        let methods: &[SolvedBy] = match opts.method {
+            Method::Doubling => &[SolvedBy::Doubling],
+            Method::OrderedQz => &[SolvedBy::OrderedQz],
+            _ => &[SolvedBy::Doubling, SolvedBy::OrderedQz],
+        };
         let mut failures: Vec<String> = Vec::new();
         let mut best: Option<Candidate> = None;
-        if opts.method != Method::OrderedQz {
-            match sda::dare_sda(self.a, self.b, self.q.as_ref(), self.r.as_ref(), self.s.as_ref(), opts.max_iter) {
-                Ok((x, iters)) => match self.accept(x, SolvedBy::Doubling, iters, opts, &mut best) {
-                    Ok(sol) => return Ok(sol),
-                    Err(why) => failures.push(format!("doubling: {why}")),
-                },
-                Err(f) => failures.push(f.to_string()),
-            }
-        }
-        if opts.method != Method::Doubling {
-            match qz::dare_qz(self.a, self.b, self.q.as_ref(), self.r.as_ref(), self.s.as_ref()) {
-                Ok(x) => match self.accept(x, SolvedBy::OrderedQz, 0, opts, &mut best) {
-                    Ok(sol) => return Ok(sol),
-                    Err(why) => failures.push(format!("ordered QZ: {why}")),
-                },
-                Err(f) => failures.push(format!("ordered QZ: {f}")),
+        for &method in methods {
+            let attempt = self.candidate(method, opts).and_then(|(x, iters)| self.accept(x, method, iters, opts, &mut best));
+            match attempt {
+                Ok(sol) => return Ok(sol),
+                Err(why) => failures.push(format!("{}: {why}", method.name())),
             }
         }
         let (residual, spectral_radius) =
             best.map_or((f64::INFINITY, f64::INFINITY), |c| (c.residual, c.spectral_radius));
         Err(Error::NoStabilizingSolution { reason: failures.join("; "), residual, spectral_radius })
+    }
+
+    /// An unverified candidate `X` from one algorithm, with its iteration count.
+    fn candidate(&self, method: SolvedBy, opts: &DareOptions) -> std::result::Result<(Mat<f64>, usize), String> {
+        let (q, r, s) = (self.q.as_ref(), self.r.as_ref(), self.s.as_ref());
+        match method {
+            SolvedBy::Doubling => sda::dare_sda(self.a, self.b, q, r, s, opts.max_iter).map_err(|f| f.to_string()),
+            SolvedBy::OrderedQz => qz::dare_qz(self.a, self.b, q, r, s).map(|x| (x, 0)).map_err(|f| f.to_string()),
+        }
     }
 
     /// Polish and verify a candidate; on success return it, otherwise say why and keep the

@@ -41,13 +41,13 @@ pub(crate) enum SdaFailure {
 impl std::fmt::Display for SdaFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Self::SingularR => write!(f, "doubling needs R invertible and R is (nearly) singular"),
+            Self::SingularR => write!(f, "needs R invertible and R is (nearly) singular"),
             Self::Breakdown { iteration } => {
-                write!(f, "doubling broke down at iteration {iteration} (singular I + G H)")
+                write!(f, "broke down at iteration {iteration} (singular I + G H)")
             }
             Self::NoConvergence { iterations, last_change } => write!(
                 f,
-                "doubling did not converge in {iterations} iterations (last relative change {last_change:.3e})"
+                "did not converge in {iterations} iterations (last relative change {last_change:.3e})"
             ),
         }
     }
