@@ -1,0 +1,243 @@
+"""Figure data regenerated in quick mode, the paper's qualitative trends checked on it, and the
+CLI end to end (PNG and CSV files)."""
+
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import advrob
+import advrob.experiments as ex
+from advrob.cli import _with_default_command, main
+from advrob.examples import SETTINGS, cartpole, cartpole_matrices
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def _nonincreasing(values, rtol=1e-6):
+    v = np.asarray(values, dtype=float)
+    return bool(np.all(np.isfinite(v)) and np.all(np.diff(v) <= rtol * np.abs(v[:-1])))
+
+
+def _widths(rows, by):
+    """NC at the largest design budget minus NC at 0, per curve, sorted by `by`."""
+    out = {}
+    for r in rows:
+        out.setdefault(r[by], []).append(r)
+    return [(k, max(g, key=lambda r: r["eps_design"])["nominal_cost"] - min(g, key=lambda r: r["eps_design"])["nominal_cost"])
+            for k, g in sorted(out.items())]
+
+
+@pytest.fixture(scope="module")
+def fig1():
+    return ex.figure1_data(ex.QUICK, progress=False)
+
+
+@pytest.fixture(scope="module")
+def fig2():
+    return ex.figure2_data(ex.QUICK, progress=False)
+
+
+@pytest.fixture(scope="module")
+def fig3():
+    return ex.figure3_data(ex.QUICK, progress=False)
+
+
+# ------------------------------------------------------------------------------------------
+# Figure data and the paper's trends
+# ------------------------------------------------------------------------------------------
+
+
+def test_figure1_trends(fig1):
+    rows = sorted(fig1, key=lambda r: r["c"])
+    assert len(rows) == ex.QUICK.scalar_c
+    gaps = [r["true_gap"] for r in rows]
+    assert _nonincreasing(gaps, 0) and gaps[0] > 100 * gaps[-1]  # poorer observability, larger gap
+    for r in rows:
+        assert r["lower_valid"] == np.isfinite(r["lower"]) and r["upper_valid"] == np.isfinite(r["upper"])
+        if r["lower_valid"]:
+            assert r["lower"] <= r["true_gap"] * (1 + 1e-6)
+        if r["upper_valid"]:
+            assert r["upper"] >= 10 * r["true_gap"]  # inflated by orders of magnitude
+    upper = [r["upper"] for r in rows if r["upper_valid"]]
+    assert len(upper) >= 2 and _nonincreasing(upper, 0)
+    assert sum(r["lower_valid"] for r in rows) >= 3
+    claim = ex.figure1_claim(fig1)
+    assert claim.text.startswith("Figure 1: excess filtering cost grows as c decreases: yes")
+
+
+def test_figure2_tradeoffs_widen_as_rho_decreases(fig2):
+    for setting in SETTINGS:
+        for panel in ("curve", "envelope"):
+            rows = [r for r in fig2 if r["setting"] == setting and r["panel"] == panel]
+            assert all(r["status"] == "ok" for r in rows), setting
+            widths = _widths(rows, "rho")
+            assert [w for _, w in widths] == sorted((w for _, w in widths), reverse=True), (setting, panel, widths)
+            assert widths[0][1] > 2 * widths[-1][1]
+    assert ex.figure2_claim(fig2).holds
+
+
+def test_figure2_curves_trade_nominal_for_adversarial_cost(fig2):
+    curves = [r for r in fig2 if r["panel"] == "curve"]
+    for setting in SETTINGS:
+        for rho in ex.QUICK.curve_rhos:
+            g = sorted((r for r in curves if r["setting"] == setting and r["rho"] == rho), key=lambda r: r["eps_design"])
+            assert len(g) == ex.QUICK.designs_per_curve
+            assert _nonincreasing([-r["nominal_cost"] for r in g]) and _nonincreasing([r["adversarial_cost"] for r in g])
+            assert all(r["adversarial_cost"] >= r["nominal_cost"] for r in g)
+
+
+def test_figure2_endpoints_are_the_nominal_and_robust_designs(fig2):
+    rho = 0.5
+    for setting in SETTINGS:
+        plant = advrob.examples.integrator(setting, rho)
+        nominal = {"state_feedback": advrob.lqr, "state_prediction": advrob.kalman_predictor}.get(setting, advrob.lqg)(plant)
+        robust = advrob.robust_controller(plant, ex.FIG2_EPS).controller
+        mine = [r for r in fig2 if r["setting"] == setting and r["rho"] == rho and r["panel"] == "curve"]
+        g = sorted(mine, key=lambda r: r["eps_design"])
+        assert g[0]["nominal_cost"] == pytest.approx(advrob.nominal_cost(plant, nominal), rel=1e-9)
+        assert g[-1]["adversarial_cost"] == pytest.approx(advrob.adversarial_cost(plant, robust, ex.FIG2_EPS), rel=1e-9)
+    sf = [r for r in fig2 if r["setting"] == "state_feedback" and r["rho"] == 0.5 and r["eps_design"] == 0.0]
+    assert sf[0]["nominal_cost"] == pytest.approx(7.0, rel=1e-6)  # MATH.md reference value
+    assert sf[0]["adversarial_cost"] == pytest.approx(13.194689, rel=1e-6)
+
+
+def test_figure3_tradeoff_widens_as_fixation_point_decreases(fig3):
+    assert all(r["status"] == "ok" for r in fig3)
+    widths = _widths(fig3, "l0")
+    assert [w for _, w in widths] == sorted((w for _, w in widths), reverse=True), widths
+    assert ex.curves_monotone(fig3, "l0") and ex.figure3_claim(fig3).holds
+
+
+def test_each_design_is_computed_once(monkeypatch):
+    calls = []
+    real = ex.robust_controller
+    monkeypatch.setattr(ex, "robust_controller", lambda plant, eps: calls.append(eps) or real(plant, eps))
+    sizes = ex.GridSizes(2, 3, 3, (0.15, 1.0), (0.9,))
+    rows = ex.figure2_data(sizes, progress=False)
+    # curves: 3 settings x 2 rho x 3 budgets; envelope rho = 0.15, 0.575, 1.0 x {0, 0.1}, of
+    # which rho = 0.15 and 1.0 with both budgets are curve points already.
+    assert len(calls) == 3 * (2 * 3 + 2)
+    assert len(rows) == 3 * (2 * 3 + 3 * 2)
+
+
+# ------------------------------------------------------------------------------------------
+# Examples
+# ------------------------------------------------------------------------------------------
+
+
+def _cartpole_accel(state, force, M=1.0, m=0.1, l=1.0, g=10.0, d_h=0.2, d_t=0.2):
+    """The paper's nonlinear cart-pole, solved for (h'', theta'') (gravity magnitude g > 0)."""
+    _, hd, th, thd = state
+    mass = np.array([[M + m, m * l * np.cos(th)], [np.cos(th), l]])
+    rhs = np.array([force - (M + m) * d_h * hd - m * l * d_t * thd * np.cos(th) + m * l * thd**2 * np.sin(th),
+                    -d_h * hd * np.cos(th) - l * d_t * thd + g * np.sin(th)])
+    return np.linalg.solve(mass, rhs)
+
+
+def test_cartpole_is_the_euler_discretized_linearization():
+    dt, h = 0.04, 1e-6
+    f = lambda x, u: np.array([x[1], *_cartpole_accel(x, u)[:1], x[3], *_cartpole_accel(x, u)[1:]])  # noqa: E731
+    Ac = np.column_stack([(f(h * e, 0.0) - f(-h * e, 0.0)) / (2 * h) for e in np.eye(4)])
+    Bc = (f(np.zeros(4), h) - f(np.zeros(4), -h)) / (2 * h)
+    A, B = cartpole_matrices()
+    assert np.allclose(A, np.eye(4) + dt * Ac, atol=1e-8) and np.allclose(B[:, 0], dt * Bc, atol=1e-8)
+    assert spectral_radius(A) > 1  # upright: unstable
+    p = cartpole(0.8, meas_noise_std=0.3)
+    assert np.allclose(p.C2, [[1, 0, 0.8, 0]]) and np.allclose(p.D20, [[0, 0.3]]) and np.allclose(p.B1, B)
+    full = cartpole(0.8, adversary="all")
+    assert np.allclose(full.B1, np.hstack([np.eye(4), np.zeros((4, 1))])) and np.allclose(full.D21, [[0, 0, 0, 0, 1]])
+    with pytest.raises(advrob.InvalidArgumentError):
+        cartpole(0.8, adversary="measurement")
+
+
+def spectral_radius(M):
+    return float(max(abs(np.linalg.eigvals(M))))
+
+
+def test_scalar_example():
+    p = advrob.examples.scalar(0.9, 0.5)
+    assert p.kind == "state_prediction"
+    assert np.allclose(p.B0, [[1, 0]]) and np.allclose(p.B1, [[1, 0]]) and np.allclose(p.D21, [[0, 1]]) and p.C2[0, 0] == 0.5
+
+
+# ------------------------------------------------------------------------------------------
+# The command line
+# ------------------------------------------------------------------------------------------
+
+
+def _read_csv(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _assert_png(path):
+    data = path.read_bytes()
+    assert data[:8] == PNG_SIGNATURE
+    image = __import__("matplotlib.image", fromlist=["imread"]).imread(str(path))
+    assert image.ndim == 3 and image.shape[0] > 300 and image.shape[1] > 300
+    assert float(image[..., :3].std()) > 0.01  # not blank
+
+
+def test_cli_reproduce_quick_writes_pngs_and_csvs(tmp_path, capsys):
+    assert main(["reproduce", "--quick", "--out", str(tmp_path), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    for n, stem in [(1, "figure1_scalar_bounds"), (2, "figure2_integrator_tradeoffs"), (3, "figure3_cartpole_tradeoffs")]:
+        _assert_png(tmp_path / f"{stem}.png")
+        rows = _read_csv(tmp_path / f"{stem}.csv")
+        assert rows and all(float(r["nominal_cost" if n > 1 else "true_gap"]) > 0 for r in rows)
+        assert f"Figure {n}:" in out
+    assert len((tmp_path / "summary.txt").read_text().splitlines()) == 3
+    fig3_rows = _read_csv(tmp_path / "figure3_cartpole_tradeoffs.csv")
+    assert len(fig3_rows) == len(ex.QUICK.fixation_points) * ex.QUICK.designs_per_curve
+
+
+def test_reproduce_is_the_default_command():
+    assert _with_default_command([]) == ["reproduce"]
+    assert _with_default_command(["--quick", "--out", "x"]) == ["reproduce", "--quick", "--out", "x"]
+    assert _with_default_command(["demo"]) == ["demo"]
+    assert _with_default_command(["--help"]) == ["--help"]
+
+
+def test_cli_tradeoff_on_a_user_plant(tmp_path, capsys):
+    A = np.array([[1.0, 0.5], [0.0, 1.0]])
+    path = tmp_path / "plant.npz"
+    np.savez(path, A=A, B0=np.eye(2), B1=np.eye(2), B2=[[0.0], [1.0]], Q=np.eye(2), R=[[1.0]])
+    out = tmp_path / "out"
+    assert main(["tradeoff", str(path), "--eps-eval", "0.05", "0.1", "--designs", "3", "--out", str(out), "--no-progress"]) == 0
+    assert "tradeoff:" in capsys.readouterr().out
+    _assert_png(out / "tradeoff.png")
+    rows = _read_csv(out / "tradeoff.csv")
+    assert len(rows) == 6
+    nominal = [r for r in rows if float(r["eps_design"]) == 0.0 and float(r["eps_eval"]) == 0.1][0]
+    assert float(nominal["nominal_cost"]) == pytest.approx(7.0, rel=1e-6)
+    assert float(nominal["adversarial_cost"]) == pytest.approx(13.194689, rel=1e-6)
+
+
+def test_load_plant_forms(tmp_path):
+    full = advrob.examples.integrator("output_feedback", 0.5)
+    np.savez(tmp_path / "full.npz", **full.matrices())
+    assert ex.load_plant(str(tmp_path / "full.npz")).kind == "output_feedback"
+    sp = advrob.examples.integrator("state_prediction", 0.5)
+    np.savez(tmp_path / "sp.npz", **{k: getattr(sp, k) for k in ("A", "B0", "B1", "C2", "D20", "D21")})
+    assert ex.load_plant(str(tmp_path / "sp.npz")).kind == "state_prediction"
+    np.savez(tmp_path / "bad.npz", A=np.eye(2))
+    with pytest.raises(advrob.InvalidArgumentError, match="match no plant form"):
+        ex.load_plant(str(tmp_path / "bad.npz"))
+
+
+def test_demo_still_works(capsys):
+    assert main(["demo"]) == 0
+    assert "verified solution" in capsys.readouterr().out
+
+
+def test_import_advrob_needs_no_plotting_stack():
+    code = "import sys, advrob, advrob.bounds, advrob.experiments; print('matplotlib' in sys.modules, 'tqdm' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "False"]
+    with pytest.raises(ImportError, match=r"advrob\[figures\]"):
+        ex.require("a_module_that_is_not_installed")
