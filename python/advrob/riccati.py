@@ -115,7 +115,7 @@ def dare(
     >>> import numpy as np, advrob
     >>> sol = advrob.dare(np.array([[1.0]]), np.array([[1.0]]), np.eye(1), 1.0)
     >>> round(float(sol.x[0, 0]), 12)  # the golden ratio
-    1.618033988750
+    1.61803398875
     """
     if method not in _METHODS:
         raise InvalidArgumentError(
