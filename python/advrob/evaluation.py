@@ -55,6 +55,13 @@ def closed_loop(plant: Plant, controller: Controller) -> ClosedLoop:
 
     :math:`C_{cl} = [C_1 + D_{12} D_k C_2,\; D_{12} C_k]`, :math:`D_{0,cl} = D_{12} D_k D_{20}`,
     :math:`D_{1,cl} = D_{12} D_k D_{21}`.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> advrob.closed_loop(plant, advrob.lqr(plant)).A.shape
+    (2, 2)
     """
     mats, kind = plant._args()
     return ClosedLoop(**_core.closed_loop_matrices(mats, kind, controller._args()))
@@ -124,6 +131,14 @@ def soft_cost(plant: Plant, controller: Controller, gamma: float) -> SoftCost:
         to :math:`z`: the adversary's gain is unbounded.
     NotStableError
         The nominal closed loop is unstable.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> s = advrob.soft_cost(plant, advrob.lqr(plant), 6.0)
+    >>> round(s.cost, 6), round(s.power, 6)
+    (9.62795, 0.127885)
     """
     mats, kind = plant._args()
     return SoftCost(**_core.soft_cost(mats, kind, controller._args(), float(gamma)))
@@ -157,7 +172,16 @@ class AdversarialCost:
 
 def adversarial_cost_details(plant: Plant, controller: Controller, eps: float, rel_tol: float = DEFAULT_REL_TOL) -> AdversarialCost:
     r"""Hard adversarial cost :math:`AC_\varepsilon(K) = \lim \frac1T E \max_{\|\delta\|^2 \le T\varepsilon} \sum |z_t|^2`
-    with the level and bracket history (bisection on :math:`\gamma` for :math:`p_\gamma = \varepsilon`)."""
+    with the level and bracket history (bisection on :math:`\gamma` for :math:`p_\gamma = \varepsilon`).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> d = advrob.adversarial_cost_details(plant, advrob.lqr(plant), 0.1)
+    >>> round(d.cost, 6), round(d.gamma, 4), d.at_boundary
+    (13.194689, 6.2089, False)
+    """
     mats, kind = plant._args()
     return AdversarialCost(**_core.adversarial_cost(mats, kind, controller._args(), float(eps), float(rel_tol)))
 
@@ -190,6 +214,13 @@ def hinf_norm(plant: Plant, controller: Controller, rel_tol: float = DEFAULT_REL
     Computed as the smallest :math:`\gamma` at which the game Riccati equation above has an
     admissible stabilizing solution (bounded real lemma), by bisection on verified DAREs; no
     frequency grid is involved. The returned value is an upper bound within ``rel_tol``.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> round(advrob.hinf_norm(plant, advrob.lqr(plant)), 4)
+    4.8442
     """
     mats, kind = plant._args()
     norm, _lo = _core.hinf_norm(mats, kind, controller._args(), float(rel_tol))

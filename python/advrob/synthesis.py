@@ -47,7 +47,16 @@ def kalman_predictor(plant: Plant) -> Controller:
     r"""The Kalman predictor gain :math:`L_\star = -(A\Sigma_\star C_2^\top + B_0 D_{20}^\top)
     (C_2 \Sigma_\star C_2^\top + D_{20} D_{20}^\top)^{-1}` as the static gain :math:`u = L_\star y`
     of a state-prediction plant, :math:`\Sigma_\star = \mathrm{dare}(A^\top, C_2^\top, B_0 B_0^\top,
-    D_{20} D_{20}^\top, B_0 D_{20}^\top)`."""
+    D_{20} D_{20}^\top, B_0 D_{20}^\top)`.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("state_prediction", rho=0.5)
+    >>> L = advrob.kalman_predictor(plant)
+    >>> L.D.shape, round(advrob.nominal_cost(plant, L), 6)
+    ((2, 1), 7.0)
+    """
     mats, kind = plant._args()
     return _controller(_core.baseline(mats, kind, "kalman_predictor"))
 
@@ -57,7 +66,16 @@ def lqg(plant: Plant) -> Controller:
     :math:`\hat x_{t+1} = (A + B_2 F_\star)(I - L C_2)\hat x_t + (A + B_2 F_\star) L y_t`,
     :math:`u_t = F_\star (I - L C_2)\hat x_t + F_\star L y_t`, with
     :math:`L = \Sigma_\star C_2^\top (C_2 \Sigma_\star C_2^\top + D_{20} D_{20}^\top)^{-1}`
-    (requires :math:`B_0 D_{20}^\top = 0`)."""
+    (requires :math:`B_0 D_{20}^\top = 0`).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("output_feedback", rho=0.5)
+    >>> K = advrob.lqg(plant)
+    >>> K.order, round(advrob.nominal_cost(plant, K), 6)
+    (2, 21.75)
+    """
     mats, kind = plant._args()
     return _controller(_core.baseline(mats, kind, "lqg"))
 
@@ -108,6 +126,13 @@ def lemma1(plant: Plant, gamma: float) -> Lemma1:
     ------
     NotAdmissibleError, NoSolutionError
         :math:`\gamma` is below the smallest admissible level (:func:`gamma_min`).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> round(advrob.lemma1(plant, 6.0).cost, 6)
+    9.251996
     """
     mats, kind = plant._args()
     return Lemma1(**_core.lemma1(mats, kind, float(gamma)))
@@ -115,7 +140,14 @@ def lemma1(plant: Plant, gamma: float) -> Lemma1:
 
 def gamma_min(plant: Plant, rel_tol: float = DEFAULT_REL_TOL) -> float:
     r"""Smallest level :math:`\gamma` at which Lemma 1 is admissible (state feedback), to
-    relative tolerance ``rel_tol`` (an admissible upper bound is returned)."""
+    relative tolerance ``rel_tol`` (an admissible upper bound is returned).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> round(advrob.gamma_min(advrob.examples.integrator("state_feedback", rho=0.5)), 4)
+    3.284
+    """
     mats, kind = plant._args()
     return float(_core.gamma_min_state_feedback(mats, kind, float(rel_tol))[0])
 
@@ -125,6 +157,13 @@ def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
 
     Dispatches on ``plant.kind``: Lemma 1 (``"state_feedback"``), the robust predictor
     (``"state_prediction"``), Lemma 2 with Algorithm 1 (``"output_feedback"``).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("output_feedback", rho=0.5)
+    >>> advrob.soft_robust_controller(plant, 25.0).order
+    2
     """
     mats, kind = plant._args()
     return _controller(_core.soft_robust_controller(mats, kind, float(gamma)))
@@ -169,7 +208,15 @@ class SoftRobustDesign:
 
 
 def soft_robust_design(plant: Plant, gamma: float) -> SoftRobustDesign:
-    r""":func:`soft_robust_controller` with the algorithm's diagnostics and matrices."""
+    r""":func:`soft_robust_controller` with the algorithm's diagnostics and matrices.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> d = advrob.soft_robust_design(advrob.examples.integrator("output_feedback", rho=0.5), 25.0)
+    >>> round(d.algorithm_value, 4), round(d.soft_cost, 4)  # D21 != 0: they differ
+    (22.8672, 22.8839)
+    """
     mats, kind = plant._args()
     out = _core.soft_design(mats, kind, float(gamma))
     scalars = ("gamma", "algorithm_value", "soft_cost", "iterations", "final_change", "gradient_norm", "levels")
