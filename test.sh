@@ -1,11 +1,25 @@
 #!/usr/bin/env bash
-# Every test: the Rust crate's unit, integration and doc tests, pytest on the built package
-# (suite, tutorial notebook, doctests), and the documentation build.
+# Every test: the Rust crate's lint, docs, unit, integration, doc tests and examples; pytest on
+# the built package (suite, tutorial notebook, doctests); and the documentation build.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$root"
 "$root/scripts/bootstrap.sh"
-cargo test --release --workspace --exclude advrob-py
+
+# The Rust core as a product: formatted, lint-free, documented, footprint without rayon/pyo3.
+cargo fmt --all --check
+cargo clippy --workspace --all-targets -- -D warnings
+cargo clippy -p riccati --all-targets --features nalgebra -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc -p riccati --no-deps --features nalgebra
+if cargo tree -p riccati -e normal | grep -qE "rayon|pyo3"; then
+    echo "riccati must not depend on rayon or pyo3" >&2
+    exit 1
+fi
+cargo test --release -p riccati --features nalgebra
+for ex in lqr_cartpole robust_design robust_predictor; do
+    cargo run --release --quiet -p riccati --example "$ex" > /dev/null
+done
+
 # pytest exits 5 when it collects nothing; set -e turns that into a failure too.
 # tests/: the suite; examples/test_tutorial.py executes the tutorial notebook; the doctests are
 # the docstrings' Examples sections.

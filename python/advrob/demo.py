@@ -32,18 +32,19 @@ def _solve_and_report(rho: float, gamma: float) -> bool:
     except NoSolutionError as err:
         print(f"gamma = {gamma:g}: refused, {type(err).__name__}: {err}")
         return False
-    np.set_printoptions(precision=6, suppress=True)
-    print(f"gamma = {gamma:g}: verified solution")
-    print("P =")
-    print(sol.x)
-    print(f"adversary gain E = -K[:2] =\n{-sol.gain[:2]}")
-    print(f"control gain   F = -K[2:] =\n{-sol.gain[2:]}")
-    print(
-        f"closed-loop spectral radius {sol.spectral_radius:.6f}, relative residual "
-        f"{sol.residual:.2e}, method {sol.method} ({sol.iterations} iterations, "
-        f"{sol.refinement_steps} Newton steps)"
-    )
-    print(f"soft cost tr(M) with M = P + P (gamma^2 I - P)^-1 P: {_soft_cost(sol.x, gamma):.6f}")
+    # Scoped print options: the demo must not change the caller's numpy settings.
+    with np.printoptions(precision=6, suppress=True):
+        print(f"gamma = {gamma:g}: verified solution")
+        print("P =")
+        print(sol.x)
+        print(f"adversary gain E = -K[:2] =\n{-sol.gain[:2]}")
+        print(f"control gain   F = -K[2:] =\n{-sol.gain[2:]}")
+        print(
+            f"closed-loop spectral radius {sol.spectral_radius:.6f}, relative residual "
+            f"{sol.residual:.2e}, method {sol.method} ({sol.iterations} iterations, "
+            f"{sol.refinement_steps} Newton steps)"
+        )
+        print(f"soft cost tr(M) with M = P + P (gamma^2 I - P)^-1 P: {_soft_cost(sol.x, gamma):.6f}")
     return True
 
 

@@ -48,8 +48,9 @@ def dlyap(A: Any, W: Any, *, form: str = "covariance") -> np.ndarray:
     Examples
     --------
     >>> import numpy as np, advrob
-    >>> advrob.dlyap(np.array([[0.5]]), np.array([[1.0]]))
-    array([[1.33333333]])
+    >>> X = advrob.dlyap(np.array([[0.5]]), np.array([[1.0]]))
+    >>> round(float(X[0, 0]), 12)  # 1 / (1 - 0.5**2)
+    1.333333333333
     """
     if form not in _FORMS:
         raise InvalidArgumentError(

@@ -24,8 +24,24 @@ pub fn plant_state_feedback<'py>(
     r: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use crate::convert::to_mat;
-    let m = [to_mat(&a), to_mat(&b0), to_mat(&b1), to_mat(&b2), to_mat(&q), to_mat(&r)];
-    let p = run(py, || Plant::state_feedback(m[0].as_ref(), m[1].as_ref(), m[2].as_ref(), m[3].as_ref(), m[4].as_ref(), m[5].as_ref()))?;
+    let m = [
+        to_mat(&a),
+        to_mat(&b0),
+        to_mat(&b1),
+        to_mat(&b2),
+        to_mat(&q),
+        to_mat(&r),
+    ];
+    let p = run(py, || {
+        Plant::state_feedback(
+            m[0].as_ref(),
+            m[1].as_ref(),
+            m[2].as_ref(),
+            m[3].as_ref(),
+            m[4].as_ref(),
+            m[5].as_ref(),
+        )
+    })?;
     plant_dict(py, &p)
 }
 
@@ -37,11 +53,23 @@ pub fn plant_validate<'py>(py: Python<'py>, p: PlantArgs<'py>) -> PyResult<Bound
 
 /// Closed-loop realization `(Acl, B0cl, B1cl, Ccl, D0cl, D1cl)`.
 #[pyfunction]
-pub fn closed_loop_matrices<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, k: ControllerArgs<'py>) -> PyResult<Bound<'py, PyDict>> {
+pub fn closed_loop_matrices<'py>(
+    py: Python<'py>,
+    p: PlantArgs<'py>,
+    kind: &str,
+    k: ControllerArgs<'py>,
+) -> PyResult<Bound<'py, PyDict>> {
     let (plant, ctrl) = (plant_from(py, &p, kind)?, controller_from(py, &k)?);
     let cl = run(py, || closed_loop(&plant, &ctrl))?;
     let d = PyDict::new(py);
-    for (name, m) in [("A", &cl.a), ("B0", &cl.b0), ("B1", &cl.b1), ("C", &cl.c), ("D0", &cl.d0), ("D1", &cl.d1)] {
+    for (name, m) in [
+        ("A", &cl.a),
+        ("B0", &cl.b0),
+        ("B1", &cl.b1),
+        ("C", &cl.c),
+        ("D0", &cl.d0),
+        ("D1", &cl.d1),
+    ] {
         d.set_item(name, to_numpy(py, m.as_ref()))?;
     }
     Ok(d)
@@ -56,7 +84,13 @@ pub fn nominal_cost(py: Python<'_>, p: PlantArgs<'_>, kind: &str, k: ControllerA
 
 /// Soft cost, power and worst-case adversary at a level gamma.
 #[pyfunction]
-pub fn soft_cost<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, k: ControllerArgs<'py>, gamma: f64) -> PyResult<Bound<'py, PyDict>> {
+pub fn soft_cost<'py>(
+    py: Python<'py>,
+    p: PlantArgs<'py>,
+    kind: &str,
+    k: ControllerArgs<'py>,
+    gamma: f64,
+) -> PyResult<Bound<'py, PyDict>> {
     let (plant, ctrl) = (plant_from(py, &p, kind)?, controller_from(py, &k)?);
     let s = run(py, || riccati::soft_cost(&closed_loop(&plant, &ctrl)?, gamma))?;
     let d = PyDict::new(py);
@@ -74,9 +108,18 @@ pub fn soft_cost<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, k: Control
 
 /// Hard adversarial cost for a budget eps.
 #[pyfunction]
-pub fn adversarial_cost<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, k: ControllerArgs<'py>, eps: f64, rel_tol: f64) -> PyResult<Bound<'py, PyDict>> {
+pub fn adversarial_cost<'py>(
+    py: Python<'py>,
+    p: PlantArgs<'py>,
+    kind: &str,
+    k: ControllerArgs<'py>,
+    eps: f64,
+    rel_tol: f64,
+) -> PyResult<Bound<'py, PyDict>> {
     let (plant, ctrl) = (plant_from(py, &p, kind)?, controller_from(py, &k)?);
-    let a = run(py, || riccati::adversarial_cost(&closed_loop(&plant, &ctrl)?, eps, rel_tol))?;
+    let a = run(py, || {
+        riccati::adversarial_cost(&closed_loop(&plant, &ctrl)?, eps, rel_tol)
+    })?;
     let d = PyDict::new(py);
     d.set_item("cost", a.cost)?;
     d.set_item("gamma", a.gamma)?;
@@ -88,7 +131,13 @@ pub fn adversarial_cost<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, k: 
 
 /// H-infinity norm from d to z of the closed loop; returns `(norm, lo)`.
 #[pyfunction]
-pub fn hinf_norm(py: Python<'_>, p: PlantArgs<'_>, kind: &str, k: ControllerArgs<'_>, rel_tol: f64) -> PyResult<(f64, f64)> {
+pub fn hinf_norm(
+    py: Python<'_>,
+    p: PlantArgs<'_>,
+    kind: &str,
+    k: ControllerArgs<'_>,
+    rel_tol: f64,
+) -> PyResult<(f64, f64)> {
     let (plant, ctrl) = (plant_from(py, &p, kind)?, controller_from(py, &k)?);
     let h = run(py, || riccati::hinf_norm(&closed_loop(&plant, &ctrl)?, rel_tol))?;
     Ok((h.norm, h.bracket.lo))
@@ -102,7 +151,12 @@ pub fn baseline<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, which: &str
         "lqr" => riccati::lqr,
         "lqg" => riccati::lqg,
         "kalman_predictor" => riccati::kalman_predictor,
-        other => return Err(crate::errors::to_pyerr_invalid("which", format!("unknown baseline {other:?}"))),
+        other => {
+            return Err(crate::errors::to_pyerr_invalid(
+                "which",
+                format!("unknown baseline {other:?}"),
+            ))
+        }
     };
     let k = run(py, || f(&plant))?;
     controller_dict(py, &k)
@@ -114,7 +168,14 @@ pub fn lemma1<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, gamma: f64) -
     let plant = plant_from(py, &p, kind)?;
     let l = run(py, || riccati::lemma1(&plant, gamma))?;
     let d = PyDict::new(py);
-    for (name, m) in [("P", &l.p), ("F", &l.f), ("E", &l.e), ("Delta", &l.delta), ("M", &l.m), ("Psi", &l.psi)] {
+    for (name, m) in [
+        ("P", &l.p),
+        ("F", &l.f),
+        ("E", &l.e),
+        ("Delta", &l.delta),
+        ("M", &l.m),
+        ("Psi", &l.psi),
+    ] {
         d.set_item(name, to_numpy(py, m.as_ref()))?;
     }
     d.set_item("gamma", l.gamma)?;
@@ -134,7 +195,12 @@ pub fn gamma_min_state_feedback(py: Python<'_>, p: PlantArgs<'_>, kind: &str, re
 
 /// Soft-constrained robust design at level gamma for the plant's kind.
 #[pyfunction]
-pub fn soft_robust_controller<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, gamma: f64) -> PyResult<Bound<'py, PyDict>> {
+pub fn soft_robust_controller<'py>(
+    py: Python<'py>,
+    p: PlantArgs<'py>,
+    kind: &str,
+    gamma: f64,
+) -> PyResult<Bound<'py, PyDict>> {
     let plant = plant_from(py, &p, kind)?;
     let k = run(py, || riccati::soft_robust_controller(&plant, gamma))?;
     controller_dict(py, &k)
@@ -142,7 +208,13 @@ pub fn soft_robust_controller<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &st
 
 /// Algorithm 2: the design for budget eps, with its level and bracket history.
 #[pyfunction]
-pub fn robust_controller<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, eps: f64, rel_tol: f64) -> PyResult<Bound<'py, PyDict>> {
+pub fn robust_controller<'py>(
+    py: Python<'py>,
+    p: PlantArgs<'py>,
+    kind: &str,
+    eps: f64,
+    rel_tol: f64,
+) -> PyResult<Bound<'py, PyDict>> {
     let plant = plant_from(py, &p, kind)?;
     let d = run(py, || riccati::robust_controller(&plant, eps, rel_tol))?;
     let out = PyDict::new(py);
@@ -153,7 +225,10 @@ pub fn robust_controller<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, ep
     out.set_item("at_boundary", d.at_boundary)?;
     out.set_item("gamma_lo", d.gamma_lo)?;
     out.set_item("evaluations", d.evaluations)?;
-    out.set_item("history", d.history.iter().map(|s| (s.gamma, s.lo, s.hi)).collect::<Vec<_>>())?;
+    out.set_item(
+        "history",
+        d.history.iter().map(|s| (s.gamma, s.lo, s.hi)).collect::<Vec<_>>(),
+    )?;
     Ok(out)
 }
 
@@ -172,14 +247,36 @@ pub fn soft_design<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, gamma: f
         }
         riccati::PlantKind::StatePrediction => {
             let r = run(py, || riccati::robust_predictor(&plant, gamma, &Default::default()))?;
-            fill_design(py, &d, &r.controller, gamma, r.algorithm_value, r.soft_cost.cost, r.iterations, r.final_change, r.gradient_norm, r.levels)?;
+            fill_design(
+                py,
+                &d,
+                &r.controller,
+                gamma,
+                r.algorithm_value,
+                r.soft_cost.cost,
+                r.iterations,
+                r.final_change,
+                r.gradient_norm,
+                r.levels,
+            )?;
             d.set_item("L", to_numpy(py, r.gain.as_ref()))?;
             d.set_item("Y", to_numpy(py, r.y.as_ref()))?;
             d.set_item("Sigma", to_numpy(py, r.sigma.as_ref()))?;
         }
         _ => {
             let r = run(py, || riccati::output_feedback(&plant, gamma, &Default::default()))?;
-            fill_design(py, &d, &r.controller, gamma, r.algorithm_value, r.soft_cost.cost, r.iterations, r.final_change, r.gradient_norm, r.levels)?;
+            fill_design(
+                py,
+                &d,
+                &r.controller,
+                gamma,
+                r.algorithm_value,
+                r.soft_cost.cost,
+                r.iterations,
+                r.final_change,
+                r.gradient_norm,
+                r.levels,
+            )?;
             d.set_item("L", to_numpy(py, r.l.as_ref()))?;
             d.set_item("N", to_numpy(py, r.n.as_ref()))?;
             d.set_item("Y", to_numpy(py, r.y.as_ref()))?;

@@ -14,7 +14,17 @@ use riccati::{Controller, Plant, PlantKind};
 type Arr<'py> = PyReadonlyArray2<'py, f64>;
 
 /// The plant tuple as Python passes it.
-pub type PlantArgs<'py> = (Arr<'py>, Arr<'py>, Arr<'py>, Arr<'py>, Arr<'py>, Arr<'py>, Arr<'py>, Arr<'py>, Arr<'py>);
+pub type PlantArgs<'py> = (
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+);
 /// The controller tuple as Python passes it.
 pub type ControllerArgs<'py> = (Arr<'py>, Arr<'py>, Arr<'py>, Arr<'py>);
 
@@ -31,16 +41,39 @@ fn parse_kind(kind: &str) -> PyResult<PlantKind> {
         "state_feedback" => Ok(PlantKind::StateFeedback),
         "state_prediction" => Ok(PlantKind::StatePrediction),
         "output_feedback" => Ok(PlantKind::OutputFeedback),
-        other => Err(to_pyerr_invalid("kind", format!("must be 'state_feedback', 'state_prediction' or 'output_feedback', got {other:?}"))),
+        other => Err(to_pyerr_invalid(
+            "kind",
+            format!("must be 'state_feedback', 'state_prediction' or 'output_feedback', got {other:?}"),
+        )),
     }
 }
 
 /// Build and validate a core plant. `kind = "infer"` keeps the inferred kind; a named kind
 /// must match the matrices' structure, except that any plant may be posed as output feedback.
 pub fn plant_from(py: Python<'_>, p: &PlantArgs<'_>, kind: &str) -> PyResult<Plant> {
-    let m = [to_mat(&p.0), to_mat(&p.1), to_mat(&p.2), to_mat(&p.3), to_mat(&p.4), to_mat(&p.5), to_mat(&p.6), to_mat(&p.7), to_mat(&p.8)];
-    let mut plant = Plant::new(m[0].as_ref(), m[1].as_ref(), m[2].as_ref(), m[3].as_ref(), m[4].as_ref(), m[5].as_ref(), m[6].as_ref(), m[7].as_ref(), m[8].as_ref())
-        .map_err(|e| to_pyerr(py, e))?;
+    let m = [
+        to_mat(&p.0),
+        to_mat(&p.1),
+        to_mat(&p.2),
+        to_mat(&p.3),
+        to_mat(&p.4),
+        to_mat(&p.5),
+        to_mat(&p.6),
+        to_mat(&p.7),
+        to_mat(&p.8),
+    ];
+    let mut plant = Plant::new(
+        m[0].as_ref(),
+        m[1].as_ref(),
+        m[2].as_ref(),
+        m[3].as_ref(),
+        m[4].as_ref(),
+        m[5].as_ref(),
+        m[6].as_ref(),
+        m[7].as_ref(),
+        m[8].as_ref(),
+    )
+    .map_err(|e| to_pyerr(py, e))?;
     if kind == "infer" {
         return Ok(plant);
     }
@@ -49,7 +82,13 @@ pub fn plant_from(py: Python<'_>, p: &PlantArgs<'_>, kind: &str) -> PyResult<Pla
         // Any plant may be treated as a general output-feedback problem.
         plant.kind = wanted;
     } else if plant.kind != wanted {
-        return Err(to_pyerr_invalid("kind", format!("plant matrices do not have the structure of {kind} (inferred {})", kind_name(plant.kind))));
+        return Err(to_pyerr_invalid(
+            "kind",
+            format!(
+                "plant matrices do not have the structure of {kind} (inferred {})",
+                kind_name(plant.kind)
+            ),
+        ));
     }
     Ok(plant)
 }
@@ -61,7 +100,17 @@ pub fn controller_from(py: Python<'_>, k: &ControllerArgs<'_>) -> PyResult<Contr
 
 pub fn plant_dict<'py>(py: Python<'py>, p: &Plant) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    for (name, m) in [("A", &p.a), ("B0", &p.b0), ("B1", &p.b1), ("B2", &p.b2), ("C1", &p.c1), ("D12", &p.d12), ("C2", &p.c2), ("D20", &p.d20), ("D21", &p.d21)] {
+    for (name, m) in [
+        ("A", &p.a),
+        ("B0", &p.b0),
+        ("B1", &p.b1),
+        ("B2", &p.b2),
+        ("C1", &p.c1),
+        ("D12", &p.d12),
+        ("C2", &p.c2),
+        ("D20", &p.d20),
+        ("D21", &p.d21),
+    ] {
         d.set_item(name, to_numpy(py, m.as_ref()))?;
     }
     d.set_item("kind", kind_name(p.kind))?;
@@ -78,5 +127,7 @@ pub fn controller_dict<'py>(py: Python<'py>, k: &Controller) -> PyResult<Bound<'
 }
 
 pub fn bracket_list(b: &Option<riccati::bisection::Bracket>) -> Vec<(f64, f64, f64)> {
-    b.as_ref().map(|b| b.history.iter().map(|s| (s.gamma, s.lo, s.hi)).collect()).unwrap_or_default()
+    b.as_ref()
+        .map(|b| b.history.iter().map(|s| (s.gamma, s.lo, s.hi)).collect())
+        .unwrap_or_default()
 }

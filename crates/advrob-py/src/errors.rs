@@ -46,24 +46,40 @@ fn build(py: Python<'_>, err: &Error) -> PyResult<PyErr> {
             details.set_item("spectral_radius", *spectral_radius)?;
             "NotStableError"
         }
-        Error::NoStabilizingSolution { reason, residual, spectral_radius } => {
+        Error::NoStabilizingSolution {
+            reason,
+            residual,
+            spectral_radius,
+        } => {
             details.set_item("reason", reason)?;
             details.set_item("residual", *residual)?;
             details.set_item("spectral_radius", *spectral_radius)?;
             "NoSolutionError"
         }
-        Error::NotAdmissible { min_eig_x, max_eig_maximizer } => {
+        Error::NotAdmissible {
+            min_eig_x,
+            max_eig_maximizer,
+        } => {
             details.set_item("min_eig_x", *min_eig_x)?;
             details.set_item("max_eig_maximizer", *max_eig_maximizer)?;
             "NotAdmissibleError"
         }
-        Error::NotConverged { what, iterations, last_change } => {
+        Error::NotConverged {
+            what,
+            iterations,
+            last_change,
+        } => {
             details.set_item("what", *what)?;
             details.set_item("iterations", *iterations)?;
             details.set_item("last_change", *last_change)?;
             "NotConvergedError"
         }
-        Error::NoAdmissibleGain { gamma, lowest_gamma_reached, attempts, reason } => {
+        Error::NoAdmissibleGain {
+            gamma,
+            lowest_gamma_reached,
+            attempts,
+            reason,
+        } => {
             details.set_item("gamma", *gamma)?;
             details.set_item("lowest_gamma_reached", *lowest_gamma_reached)?;
             details.set_item("attempts", *attempts)?;

@@ -25,9 +25,10 @@ fn parse_method(method: &str) -> PyResult<Method> {
         "auto" => Ok(Method::Auto),
         "doubling" => Ok(Method::Doubling),
         "ordered-qz" => Ok(Method::OrderedQz),
-        other => Err(errors::to_pyerr_invalid("method", format!(
-            "must be 'auto', 'doubling' or 'ordered-qz', got {other:?}"
-        ))),
+        other => Err(errors::to_pyerr_invalid(
+            "method",
+            format!("must be 'auto', 'doubling' or 'ordered-qz', got {other:?}"),
+        )),
     }
 }
 
@@ -53,7 +54,14 @@ fn dare<'py>(
     opts.method = parse_method(method)?;
     opts.maximizer_inputs = maximizer_inputs;
     let out = py.detach(|| {
-        riccati::dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s.as_ref().map(|s| s.as_ref()), &opts)
+        riccati::dare(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            s.as_ref().map(|s| s.as_ref()),
+            &opts,
+        )
     });
     let sol = out.map_err(|e| errors::to_pyerr(py, e))?;
     let d = PyDict::new(py);
@@ -87,7 +95,9 @@ fn dlyap<'py>(
         }
     };
     let (a, w) = (to_mat(&a), to_mat(&w));
-    let sol = py.detach(|| solve(a.as_ref(), w.as_ref())).map_err(|e| errors::to_pyerr(py, e))?;
+    let sol = py
+        .detach(|| solve(a.as_ref(), w.as_ref()))
+        .map_err(|e| errors::to_pyerr(py, e))?;
     Ok((to_numpy(py, sol.x.as_ref()), sol.residual, sol.iterations))
 }
 

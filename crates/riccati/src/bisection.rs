@@ -53,12 +53,20 @@ pub fn smallest_feasible(
     let mut hi = start.max(lo * 2.0).max(f64::MIN_POSITIVE);
     let mut expansions = 0;
     while !feasible(hi) {
-        history.push(BracketStep { lo: hi, hi: f64::INFINITY, gamma: hi });
+        history.push(BracketStep {
+            lo: hi,
+            hi: f64::INFINITY,
+            gamma: hi,
+        });
         lo = hi;
         hi *= 2.0;
         expansions += 1;
         if expansions > MAX_EXPANSIONS {
-            return Err(Error::NotConverged { what: "search for a feasible gamma", iterations: expansions, last_change: hi });
+            return Err(Error::NotConverged {
+                what: "search for a feasible gamma",
+                iterations: expansions,
+                last_change: hi,
+            });
         }
     }
     history.push(BracketStep { lo, hi, gamma: hi });
@@ -85,7 +93,11 @@ pub fn expand_until(start: f64, mut below_target: impl FnMut(f64) -> bool) -> Re
         }
         hi *= 2.0;
     }
-    Err(Error::NotConverged { what: "search for an upper gamma", iterations: MAX_EXPANSIONS, last_change: hi })
+    Err(Error::NotConverged {
+        what: "search for an upper gamma",
+        iterations: MAX_EXPANSIONS,
+        last_change: hi,
+    })
 }
 
 fn bisect(
@@ -112,5 +124,9 @@ fn bisect(
     if hi - lo <= rel_tol * hi {
         return Ok(Bracket { lo, hi, history });
     }
-    Err(Error::NotConverged { what: "gamma bisection", iterations: max_iter, last_change: (hi - lo) / hi })
+    Err(Error::NotConverged {
+        what: "gamma bisection",
+        iterations: max_iter,
+        last_change: (hi - lo) / hi,
+    })
 }

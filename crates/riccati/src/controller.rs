@@ -32,11 +32,16 @@ pub struct Controller {
 }
 
 impl Controller {
-    /// A dynamic controller; shapes and finiteness are checked.
+    /// The dynamic controller `xk+ = Ak xk + Bk y`, `u = Ck xk + Dk y`; shapes and finiteness
+    /// are checked.
     pub fn new(ak: MatRef<'_, f64>, bk: MatRef<'_, f64>, ck: MatRef<'_, f64>, dk: MatRef<'_, f64>) -> Result<Self> {
         let nk = ak.nrows();
         if ak.ncols() != nk {
-            return Err(Error::ShapeMismatch { name: "Ak", expected: "square".into(), got: check::shape_str(ak.nrows(), ak.ncols()) });
+            return Err(Error::ShapeMismatch {
+                name: "Ak",
+                expected: "square".into(),
+                got: check::shape_str(ak.nrows(), ak.ncols()),
+            });
         }
         let (nu, ny) = (dk.nrows(), dk.ncols());
         check::shape("Bk", bk, nk, ny)?;
@@ -44,14 +49,24 @@ impl Controller {
         for (name, m) in [("Ak", ak), ("Bk", bk), ("Ck", ck), ("Dk", dk)] {
             check::finite(name, m)?;
         }
-        Ok(Self { ak: ak.to_owned(), bk: bk.to_owned(), ck: ck.to_owned(), dk: dk.to_owned() })
+        Ok(Self {
+            ak: ak.to_owned(),
+            bk: bk.to_owned(),
+            ck: ck.to_owned(),
+            dk: dk.to_owned(),
+        })
     }
 
     /// The static gain `u = D y`.
     pub fn static_gain(d: MatRef<'_, f64>) -> Result<Self> {
         check::finite("D", d)?;
         let (nu, ny) = (d.nrows(), d.ncols());
-        Ok(Self { ak: Mat::zeros(0, 0), bk: Mat::zeros(0, ny), ck: Mat::zeros(nu, 0), dk: d.to_owned() })
+        Ok(Self {
+            ak: Mat::zeros(0, 0),
+            bk: Mat::zeros(0, ny),
+            ck: Mat::zeros(nu, 0),
+            dk: d.to_owned(),
+        })
     }
 
     /// Controller order `nk`.
@@ -64,7 +79,12 @@ impl Controller {
         if self.dk.nrows() != plant.nu() || self.dk.ncols() != plant.ny() {
             return Err(Error::ShapeMismatch {
                 name: "controller",
-                expected: format!("a map from y ({}) to u ({}): Dk of shape {}", plant.ny(), plant.nu(), check::shape_str(plant.nu(), plant.ny())),
+                expected: format!(
+                    "a map from y ({}) to u ({}): Dk of shape {}",
+                    plant.ny(),
+                    plant.nu(),
+                    check::shape_str(plant.nu(), plant.ny())
+                ),
                 got: format!("Dk of shape {}", check::shape_str(self.dk.nrows(), self.dk.ncols())),
             });
         }
@@ -89,7 +109,8 @@ pub struct ClosedLoop {
     pub d1: Mat<f64>,
 }
 
-/// The closed loop `F_l(G, K)` (module docs give the formulas).
+/// The closed loop `F_l(G, K)`: `(x, xk)+ = Acl (x, xk) + B0cl w + B1cl d`,
+/// `z = Ccl (x, xk) + D0cl w + D1cl d` (module docs give the blocks).
 pub fn closed_loop(plant: &Plant, k: &Controller) -> Result<ClosedLoop> {
     k.check_fits(plant)?;
     let (nx, nk) = (plant.nx(), k.order());
@@ -103,7 +124,14 @@ pub fn closed_loop(plant: &Plant, k: &Controller) -> Result<ClosedLoop> {
     let b1 = vstack((&plant.b1 + &b2dk * &plant.d21).as_ref(), (&k.bk * &plant.d21).as_ref());
     let c = hstack((&plant.c1 + &d12dk * &plant.c2).as_ref(), (&plant.d12 * &k.ck).as_ref());
     debug_assert_eq!(a.nrows(), nx + nk);
-    Ok(ClosedLoop { a, b0, b1, c, d0: &d12dk * &plant.d20, d1: &d12dk * &plant.d21 })
+    Ok(ClosedLoop {
+        a,
+        b0,
+        b1,
+        c,
+        d0: &d12dk * &plant.d20,
+        d1: &d12dk * &plant.d21,
+    })
 }
 
 /// `[[a, b], [c, d]]`.
@@ -114,13 +142,21 @@ pub(crate) fn block2x2(a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64
 /// `[a; b]`.
 pub(crate) fn vstack(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
     let r = a.nrows();
-    Mat::from_fn(r + b.nrows(), a.ncols(), |i, j| if i < r { a[(i, j)] } else { b[(i - r, j)] })
+    Mat::from_fn(
+        r + b.nrows(),
+        a.ncols(),
+        |i, j| if i < r { a[(i, j)] } else { b[(i - r, j)] },
+    )
 }
 
 /// `[a, b]`.
 pub(crate) fn hstack(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
     let c = a.ncols();
-    Mat::from_fn(a.nrows(), c + b.ncols(), |i, j| if j < c { a[(i, j)] } else { b[(i, j - c)] })
+    Mat::from_fn(
+        a.nrows(),
+        c + b.ncols(),
+        |i, j| if j < c { a[(i, j)] } else { b[(i, j - c)] },
+    )
 }
 
 /// `blkdiag(a, b)`.

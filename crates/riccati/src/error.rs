@@ -32,9 +32,7 @@ pub enum Error {
         col: usize,
     },
     /// A matrix that must be symmetric is not, beyond the relative tolerance.
-    #[error(
-        "argument `{name}` must be symmetric: ||M - M'||_F / ||M||_F = {asymmetry:.3e} exceeds {tol:.1e}"
-    )]
+    #[error("argument `{name}` must be symmetric: ||M - M'||_F / ||M||_F = {asymmetry:.3e} exceeds {tol:.1e}")]
     NotSymmetric {
         /// Name of the offending argument.
         name: &'static str,

@@ -39,13 +39,17 @@ pub fn stationary_covariance(cl: &ClosedLoop) -> Result<Mat<f64>> {
     let w = &cl.b0 * cl.b0.transpose();
     match lyap::stein(cl.a.as_ref(), w.as_ref()) {
         Ok(sol) => Ok(sol.x),
-        Err(Error::NotStable { spectral_radius, .. }) => Err(Error::NotStable { name: "closed loop", spectral_radius }),
+        Err(Error::NotStable { spectral_radius, .. }) => Err(Error::NotStable {
+            name: "closed loop",
+            spectral_radius,
+        }),
         Err(e) => Err(e),
     }
 }
 
 /// The soft cost at a level gamma, the worst-case adversary and its diagnostics.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct SoftCost {
     /// `J_gamma = lim 1/T E max_d sum |z|^2 - gamma^2 |d|^2`.
     pub cost: f64,
@@ -75,15 +79,25 @@ pub struct SoftCost {
 pub fn soft_cost(cl: &ClosedLoop, gamma: f64) -> Result<SoftCost> {
     check::positive("gamma", gamma)?;
     let rho = check::spectral_radius(cl.a.as_ref())?;
-    if !(rho < 1.0) {
-        return Err(Error::NotStable { name: "closed loop", spectral_radius: rho });
+    if rho.is_nan() || rho >= 1.0 {
+        return Err(Error::NotStable {
+            name: "closed loop",
+            spectral_radius: rho,
+        });
     }
     let nd = cl.b1.ncols();
     let g2 = gamma * gamma;
     let q = cl.c.transpose() * &cl.c;
     let r = cl.d1.transpose() * &cl.d1 - Mat::<f64>::identity(nd, nd) * Scale(g2);
     let s = cl.c.transpose() * &cl.d1;
-    let sol = dare(cl.a.as_ref(), cl.b1.as_ref(), q.as_ref(), r.as_ref(), Some(s.as_ref()), &DareOptions::game(nd))?;
+    let sol = dare(
+        cl.a.as_ref(),
+        cl.b1.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+        Some(s.as_ref()),
+        &DareOptions::game(nd),
+    )?;
     let p = sol.x;
     // dare's gain is K = (B'PB + R)^-1 (B'PA + S') = -Phi^-1 Gx.
     let kx = -sol.gain;
@@ -114,6 +128,7 @@ pub fn soft_cost(cl: &ClosedLoop, gamma: f64) -> Result<SoftCost> {
 
 /// The H-infinity norm of the closed loop from `d` to `z`, with the bisection bracket.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct HinfNorm {
     /// The smallest admissible level found (upper end of the bracket): `||G_dz||_inf <= norm`.
     pub norm: f64,
@@ -128,14 +143,20 @@ pub struct HinfNorm {
 pub fn hinf_norm(cl: &ClosedLoop, rel_tol: f64) -> Result<HinfNorm> {
     check::positive("rel_tol", rel_tol)?;
     let rho = check::spectral_radius(cl.a.as_ref())?;
-    if !(rho < 1.0) {
-        return Err(Error::NotStable { name: "closed loop", spectral_radius: rho });
+    if rho.is_nan() || rho >= 1.0 {
+        return Err(Error::NotStable {
+            name: "closed loop",
+            spectral_radius: rho,
+        });
     }
     // The feedthrough alone bounds the norm from below: ||G||_inf >= sigma_max(D1cl).
     let lo = sigma_max(&cl.d1);
     let start = (lo * 2.0).max(1.0);
     let bracket = bisection::smallest_feasible(lo, start, |g| admissible(cl, g), rel_tol, bisection::DEFAULT_MAX_ITER)?;
-    Ok(HinfNorm { norm: bracket.hi, bracket })
+    Ok(HinfNorm {
+        norm: bracket.hi,
+        bracket,
+    })
 }
 
 /// Whether the soft-cost game at `gamma` has an admissible solution.
@@ -147,11 +168,14 @@ fn sigma_max(m: &Mat<f64>) -> f64 {
     if m.nrows() == 0 || m.ncols() == 0 {
         return 0.0;
     }
-    m.singular_values().map(|s| s.into_iter().fold(0.0, f64::max)).unwrap_or(m.norm_l2())
+    m.singular_values()
+        .map(|s| s.into_iter().fold(0.0, f64::max))
+        .unwrap_or(m.norm_l2())
 }
 
 /// The hard adversarial cost `AC_eps` and where it was attained.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct AdversarialCost {
     /// `AC_eps = min_gamma J(gamma) + gamma^2 eps`.
     pub cost: f64,
@@ -169,24 +193,45 @@ pub struct AdversarialCost {
 /// `power(gamma) = eps` (power decreases in gamma).
 pub fn adversarial_cost(cl: &ClosedLoop, eps: f64, rel_tol: f64) -> Result<AdversarialCost> {
     if !(eps.is_finite() && eps >= 0.0) {
-        return Err(Error::InvalidArgument { name: "eps", reason: format!("must be finite and >= 0, got {eps}") });
+        return Err(Error::InvalidArgument {
+            name: "eps",
+            reason: format!("must be finite and >= 0, got {eps}"),
+        });
     }
     check::positive("rel_tol", rel_tol)?;
     if eps == 0.0 {
         let nc = nominal_cost(cl)?;
-        return Ok(AdversarialCost { cost: nc, gamma: f64::INFINITY, power: 0.0, at_boundary: false, bracket: None });
+        return Ok(AdversarialCost {
+            cost: nc,
+            gamma: f64::INFINITY,
+            power: 0.0,
+            at_boundary: false,
+            bracket: None,
+        });
     }
     let hinf = hinf_norm(cl, rel_tol)?;
     let g_min = hinf.norm;
     let at_min = soft_cost(cl, g_min)?;
     if at_min.power <= eps {
         let cost = at_min.cost + g_min * g_min * eps;
-        return Ok(AdversarialCost { cost, gamma: g_min, power: at_min.power, at_boundary: true, bracket: Some(hinf.bracket) });
+        return Ok(AdversarialCost {
+            cost,
+            gamma: g_min,
+            power: at_min.power,
+            at_boundary: true,
+            bracket: Some(hinf.bracket),
+        });
     }
     let below = |g: f64| soft_cost(cl, g).map(|s| s.power <= eps).unwrap_or(false);
     let hi = bisection::expand_until(g_min * 2.0, below)?;
     let bracket = bisection::crossing(g_min, hi, below, rel_tol, bisection::DEFAULT_MAX_ITER)?;
     let at = soft_cost(cl, bracket.hi)?;
     let cost = at.cost + bracket.hi * bracket.hi * eps;
-    Ok(AdversarialCost { cost, gamma: bracket.hi, power: at.power, at_boundary: false, bracket: Some(bracket) })
+    Ok(AdversarialCost {
+        cost,
+        gamma: bracket.hi,
+        power: at.power,
+        at_boundary: false,
+        bracket: Some(bracket),
+    })
 }

@@ -92,6 +92,7 @@ pub struct Objective {
 
 /// Settings of [`FullControl::minimize`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct NewtonOptions {
     /// Stop when `||df/dK||_F max(1, ||K||_F) <= grad_tol max(1, f)` (a scale-free
     /// stationarity measure). Default `1e-10`.
@@ -102,12 +103,16 @@ pub struct NewtonOptions {
 
 impl Default for NewtonOptions {
     fn default() -> Self {
-        Self { grad_tol: 1e-10, max_iter: 50 }
+        Self {
+            grad_tol: 1e-10,
+            max_iter: 50,
+        }
     }
 }
 
 /// The minimizer of `f` returned by [`FullControl::minimize`].
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Minimum {
     /// The minimizing gain `K`.
     pub k: Mat<f64>,
@@ -121,6 +126,7 @@ pub struct Minimum {
 
 /// Settings of [`FullControl::alternate`] (Algorithm 1's loop).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct AlternationOptions {
     /// Stop when both `||K+ - K||_F / max(1, ||K+||_F)` and `|v+ - v| / max(1, |v+|)` are below
     /// this. Default `1e-10`.
@@ -136,12 +142,18 @@ pub struct AlternationOptions {
 
 impl Default for AlternationOptions {
     fn default() -> Self {
-        Self { tol: 1e-10, max_iter: 500, newton: NewtonOptions::default(), anderson_depth: 10 }
+        Self {
+            tol: 1e-10,
+            max_iter: 500,
+            newton: NewtonOptions::default(),
+            anderson_depth: 10,
+        }
     }
 }
 
 /// The converged alternation: gain, `Y`, `Sigma`, value and diagnostics.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Alternation {
     /// The gain `K`.
     pub k: Mat<f64>,
@@ -182,9 +194,19 @@ impl FullControl {
         let (nw, nd, ny) = (data.b0.ncols(), data.b1.ncols(), data.c2.nrows());
         check::positive("gamma", data.gamma)?;
         if p < nx || nx == 0 || ny == 0 {
-            return Err(Error::ShapeMismatch { name: "Abase", expected: "(p, nx) with p >= nx >= 1".into(), got: check::shape_str(p, nx) });
+            return Err(Error::ShapeMismatch {
+                name: "Abase",
+                expected: "(p, nx) with p >= nx >= 1".into(),
+                got: check::shape_str(p, nx),
+            });
         }
-        for (name, m, r, c) in [("B0base", data.b0, p, nw), ("B1base", data.b1, p, nd), ("C2", data.c2, ny, nx), ("D20", data.d20, ny, nw), ("D21", data.d21, ny, nd)] {
+        for (name, m, r, c) in [
+            ("B0base", data.b0, p, nw),
+            ("B1base", data.b1, p, nd),
+            ("C2", data.c2, ny, nx),
+            ("D20", data.d20, ny, nw),
+            ("D21", data.d21, ny, nd),
+        ] {
             check::shape(name, m, r, c)?;
             check::finite(name, m)?;
         }
@@ -228,7 +250,11 @@ impl FullControl {
 
     /// `(Acal, B0cal, B1cal) = (Abase + K C2, B0base + K D20, B1base + K D21)`.
     fn stacked(&self, k: MatRef<'_, f64>) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
-        (&self.a + k * &self.c2, &self.b0 + k * &self.d20, &self.b1 + k * &self.d21)
+        (
+            &self.a + k * &self.c2,
+            &self.b0 + k * &self.d20,
+            &self.b1 + k * &self.d21,
+        )
     }
 
     /// `Ycal = blkdiag(Y, I)`.
@@ -265,7 +291,18 @@ impl FullControl {
         let bbar = &b0cal + &b1cal * &rw;
         let cbar = &self.c2 + &self.d21 * &rx;
         let dbar = &self.d20 + &self.d21 * &rw;
-        Some(Local { b1cal, w: w.clone(), phi, rx, rw, abar, bbar, cbar, dbar, value })
+        Some(Local {
+            b1cal,
+            w: w.clone(),
+            phi,
+            rx,
+            rw,
+            abar,
+            bbar,
+            cbar,
+            dbar,
+            value,
+        })
     }
 
     /// `df/dK = 2 Ycal (Abar Sigma Cbar' + Bbar Dbar')` (envelope theorem: the adversary's
@@ -281,8 +318,12 @@ impl FullControl {
         let w = &loc.w;
         let dkw = dk.transpose() * w;
         let b1w = loc.b1cal.transpose() * w;
-        let drx = loc.phi.solve(self.d21.transpose() * &dkw * &loc.abar + &b1w * dk * &loc.cbar);
-        let drw = loc.phi.solve(self.d21.transpose() * &dkw * &loc.bbar + &b1w * dk * &loc.dbar);
+        let drx = loc
+            .phi
+            .solve(self.d21.transpose() * &dkw * &loc.abar + &b1w * dk * &loc.cbar);
+        let drw = loc
+            .phi
+            .solve(self.d21.transpose() * &dkw * &loc.bbar + &b1w * dk * &loc.dbar);
         let da = dk * &loc.cbar + &loc.b1cal * &drx;
         let db = dk * &loc.dbar + &loc.b1cal * &drw;
         let inner = &da * sigma * loc.cbar.transpose()
@@ -301,7 +342,12 @@ impl FullControl {
         let w = self.weight(y);
         let loc = self.local(k, &w, sigma).ok_or_else(outside_domain)?;
         let gradient = Self::gradient(&loc, sigma);
-        Ok(Objective { value: loc.value, gradient, rx: loc.rx, rw: loc.rw })
+        Ok(Objective {
+            value: loc.value,
+            gradient,
+            rx: loc.rx,
+            rw: loc.rw,
+        })
     }
 
     fn check_state_matrix(&self, name: &'static str, m: MatRef<'_, f64>) -> Result<()> {
@@ -346,7 +392,13 @@ impl FullControl {
     /// quadratic convergence to a gradient at rounding level in a few steps, which the
     /// alternation's own tolerance needs. `f` is convex, so the Hessian is positive
     /// semidefinite; a singular one is regularized by a growing shift.
-    pub fn minimize(&self, y: MatRef<'_, f64>, sigma: MatRef<'_, f64>, k0: MatRef<'_, f64>, opts: &NewtonOptions) -> Result<Minimum> {
+    pub fn minimize(
+        &self,
+        y: MatRef<'_, f64>,
+        sigma: MatRef<'_, f64>,
+        k0: MatRef<'_, f64>,
+        opts: &NewtonOptions,
+    ) -> Result<Minimum> {
         self.check_gain(k0)?;
         self.check_state_matrix("Y", y)?;
         self.check_state_matrix("Sigma", sigma)?;
@@ -358,7 +410,12 @@ impl FullControl {
             let g = Self::gradient(&loc, sigma);
             let gnorm = g.norm_l2();
             if stationary(gnorm, k.norm_l2(), loc.value, opts.grad_tol) {
-                return Ok(Minimum { k, value: loc.value, gradient_norm: gnorm, iterations: it });
+                return Ok(Minimum {
+                    k,
+                    value: loc.value,
+                    gradient_norm: gnorm,
+                    iterations: it,
+                });
             }
             if it == opts.max_iter {
                 break;
@@ -376,27 +433,51 @@ impl FullControl {
                 }
                 // No progress is measurable any more: f and its gradient are flat to rounding.
                 None if unresolvable(dot(&g, &step), loc.value) => {
-                    return Ok(Minimum { k, value: loc.value, gradient_norm: gnorm, iterations: it });
+                    return Ok(Minimum {
+                        k,
+                        value: loc.value,
+                        gradient_norm: gnorm,
+                        iterations: it,
+                    });
                 }
                 None => break,
             }
         }
         let gnorm = Self::gradient(&loc, sigma).norm_l2();
-        Err(Error::NotConverged { what: "Newton (L, N) step", iterations: opts.max_iter, last_change: gnorm })
+        Err(Error::NotConverged {
+            what: "Newton (L, N) step",
+            iterations: opts.max_iter,
+            last_change: gnorm,
+        })
     }
 
     /// The full Newton step once the predicted decrease is below what `f` can resolve: Newton
     /// is then in its quadratic regime, so the step is kept only if it lowers the gradient.
-    fn rounding_step(&self, k: &Mat<f64>, step: &Mat<f64>, gnorm: f64, w: &Mat<f64>, sigma: MatRef<'_, f64>) -> Option<(Mat<f64>, Local)> {
+    fn rounding_step(
+        &self,
+        k: &Mat<f64>,
+        step: &Mat<f64>,
+        gnorm: f64,
+        w: &Mat<f64>,
+        sigma: MatRef<'_, f64>,
+    ) -> Option<(Mat<f64>, Local)> {
         let trial = k + step;
         let loc = self.local(trial.as_ref(), w, sigma)?;
         (Self::gradient(&loc, sigma).norm_l2() < gnorm).then_some((trial, loc))
     }
 
     /// Armijo backtracking from `k` along `step`; trial points outside `Phi > 0` are rejected.
-    fn line_search(&self, k: &Mat<f64>, step: &Mat<f64>, g: &Mat<f64>, loc: &Local, w: &Mat<f64>, sigma: MatRef<'_, f64>) -> Option<(Mat<f64>, Local)> {
+    fn line_search(
+        &self,
+        k: &Mat<f64>,
+        step: &Mat<f64>,
+        g: &Mat<f64>,
+        loc: &Local,
+        w: &Mat<f64>,
+        sigma: MatRef<'_, f64>,
+    ) -> Option<(Mat<f64>, Local)> {
         let slope = dot(g, step);
-        if !(slope < 0.0) {
+        if slope.is_nan() || slope >= 0.0 {
             return None;
         }
         let mut t = 1.0;
@@ -417,7 +498,10 @@ impl FullControl {
     /// `K = -(Abase Sigma C2' + B0base D20')(C2 Sigma C2' + D20 D20')^-1`, a Kalman-type gain.
     pub fn closed_form(&self, sigma: MatRef<'_, f64>) -> Result<Mat<f64>> {
         if !self.adversary_unmeasured() {
-            return Err(Error::InvalidArgument { name: "D21", reason: "the closed-form (L, N) step needs D21 = 0".into() });
+            return Err(Error::InvalidArgument {
+                name: "D21",
+                reason: "the closed-form (L, N) step needs D21 = 0".into(),
+            });
         }
         self.check_state_matrix("Sigma", sigma)?;
         self.kalman_type_gain(sigma)
@@ -427,10 +511,12 @@ impl FullControl {
     fn kalman_type_gain(&self, sigma: MatRef<'_, f64>) -> Result<Mat<f64>> {
         let v = &self.c2 * sigma * self.c2.transpose() + &self.d20 * self.d20.transpose();
         let rhs = &self.a * sigma * self.c2.transpose() + &self.b0 * self.d20.transpose();
-        let v = check::symmetrize(v.as_ref()).llt(Side::Lower).map_err(|_| Error::InvalidArgument {
-            name: "D20",
-            reason: "the innovation covariance C2 Sigma C2' + D20 D20' must be positive definite".into(),
-        })?;
+        let v = check::symmetrize(v.as_ref())
+            .llt(Side::Lower)
+            .map_err(|_| Error::InvalidArgument {
+                name: "D20",
+                reason: "the innovation covariance C2 Sigma C2' + D20 D20' must be positive definite".into(),
+            })?;
         // K V = -rhs with V symmetric: K = -(V^-1 rhs')'.
         Ok(-v.solve(rhs.transpose()).transpose().to_owned())
     }
@@ -445,7 +531,14 @@ impl FullControl {
         let w = b0 * b0.transpose();
         let v = &self.d20 * self.d20.transpose();
         let s = b0 * self.d20.transpose();
-        let sol = dare(a.transpose(), self.c2.transpose(), w.as_ref(), v.as_ref(), Some(s.as_ref()), &DareOptions::default())?;
+        let sol = dare(
+            a.transpose(),
+            self.c2.transpose(),
+            w.as_ref(),
+            v.as_ref(),
+            Some(s.as_ref()),
+            &DareOptions::default(),
+        )?;
         self.kalman_type_gain(sol.x.as_ref())
     }
 
@@ -462,7 +555,14 @@ impl FullControl {
         let q = &self.q0 + c1t.transpose() * c1t;
         let r = d11t.transpose() * d11t - Mat::<f64>::identity(nd, nd) * Scale(self.gamma2);
         let s = c1t.transpose() * d11t;
-        let sol = dare(at, b1t, q.as_ref(), r.as_ref(), Some(s.as_ref()), &DareOptions::game(nd))?;
+        let sol = dare(
+            at,
+            b1t,
+            q.as_ref(),
+            r.as_ref(),
+            Some(s.as_ref()),
+            &DareOptions::game(nd),
+        )?;
         Ok(sol.x)
     }
 
@@ -477,7 +577,10 @@ impl FullControl {
         let a = loc.abar.as_ref().subrows(0, nx);
         let b = loc.bbar.as_ref().subrows(0, nx);
         let sol = lyap::dlyap(a, (b * b.transpose()).as_ref()).map_err(|e| match e {
-            Error::NotStable { spectral_radius, .. } => Error::NotStable { name: "At + B1t Rx (adversarial error loop)", spectral_radius },
+            Error::NotStable { spectral_radius, .. } => Error::NotStable {
+                name: "At + B1t Rx (adversarial error loop)",
+                spectral_radius,
+            },
             other => other,
         })?;
         Ok(check::symmetrize(sol.x.as_ref()))
@@ -489,12 +592,20 @@ impl FullControl {
         self.check_gain(k)?;
         self.check_state_matrix("Y", y)?;
         let zero = Mat::<f64>::zeros(self.nx, self.nx);
-        let loc = self.local(k, &self.weight(y), zero.as_ref()).ok_or_else(outside_domain)?;
+        let loc = self
+            .local(k, &self.weight(y), zero.as_ref())
+            .ok_or_else(outside_domain)?;
         Ok(loc.value)
     }
 
     /// One `(L, N)` step: the closed form when `D21 = 0`, Newton otherwise.
-    fn gain_step(&self, k: &Mat<f64>, y: &Mat<f64>, sigma: &Mat<f64>, opts: &NewtonOptions) -> Result<(Mat<f64>, usize)> {
+    fn gain_step(
+        &self,
+        k: &Mat<f64>,
+        y: &Mat<f64>,
+        sigma: &Mat<f64>,
+        opts: &NewtonOptions,
+    ) -> Result<(Mat<f64>, usize)> {
         if self.adversary_unmeasured() {
             return Ok((self.kalman_type_gain(sigma.as_ref())?, 0));
         }
@@ -515,14 +626,21 @@ impl FullControl {
         let mut last = None;
         for _ in 0..40 {
             let trial = k + dir * Scale(t);
-            match self.riccati(trial.as_ref()).and_then(|y| Ok((self.value(trial.as_ref(), y.as_ref())?, y))) {
+            match self
+                .riccati(trial.as_ref())
+                .and_then(|y| Ok((self.value(trial.as_ref(), y.as_ref())?, y)))
+            {
                 Ok((v, y)) if exact || v <= value + 1e-4 * t * slope => return Ok((trial, y, v)),
                 Ok(_) => {}
                 Err(e) => last = Some(e),
             }
             t *= 0.5;
         }
-        Err(last.unwrap_or(Error::NotConverged { what: "line search of the (L, N) update", iterations: 40, last_change: dir.norm_l2() }))
+        Err(last.unwrap_or(Error::NotConverged {
+            what: "line search of the (L, N) update",
+            iterations: 40,
+            last_change: dir.norm_l2(),
+        }))
     }
 
     /// Accept an extrapolated gain only if it is admissible and does not raise the cost.
@@ -562,7 +680,16 @@ impl FullControl {
             let residual = dir.norm_l2() / k.norm_l2().max(1.0);
             if it > 1 && residual <= opts.tol && last_change <= opts.tol {
                 let gradient_norm = grad.norm_l2();
-                return Ok(Alternation { k, y, sigma, value, iterations: it - 1, last_change, gradient_norm, newton_iterations });
+                return Ok(Alternation {
+                    k,
+                    y,
+                    sigma,
+                    value,
+                    iterations: it - 1,
+                    last_change,
+                    gradient_norm,
+                    newton_iterations,
+                });
             }
             memory.push(dir.clone(), target);
             let accelerated = memory.extrapolate().and_then(|cand| self.try_candidate(cand, value));
@@ -577,7 +704,11 @@ impl FullControl {
             last_change = residual.max(dv);
             (k, y, value) = (k_next, y_next, v_next);
         }
-        Err(Error::NotConverged { what: "Algorithm 1 alternation", iterations: opts.max_iter, last_change })
+        Err(Error::NotConverged {
+            what: "Algorithm 1 alternation",
+            iterations: opts.max_iter,
+            last_change,
+        })
     }
 }
 
@@ -593,7 +724,11 @@ struct Anderson {
 
 impl Anderson {
     fn new(depth: usize) -> Self {
-        Self { depth, residuals: Vec::new(), values: Vec::new() }
+        Self {
+            depth,
+            residuals: Vec::new(),
+            values: Vec::new(),
+        }
     }
 
     fn push(&mut self, residual: Mat<f64>, value: Mat<f64>) {
@@ -639,6 +774,7 @@ impl Anderson {
 
 /// Settings of [`continuation`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct ContinuationOptions {
     /// The alternation at each level.
     pub alternation: AlternationOptions,
@@ -654,12 +790,18 @@ pub struct ContinuationOptions {
 
 impl Default for ContinuationOptions {
     fn default() -> Self {
-        Self { alternation: AlternationOptions::default(), min_step: 1e-3, max_attempts: 60, max_ratio: 1e6 }
+        Self {
+            alternation: AlternationOptions::default(),
+            min_step: 1e-3,
+            max_attempts: 60,
+            max_ratio: 1e6,
+        }
     }
 }
 
 /// The result of [`continuation`]: the problem at the requested level and its solution.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Continued {
     /// The full-control problem at the requested level.
     pub problem: FullControl,
@@ -714,7 +856,14 @@ pub fn continuation_from(
     let mut attempts = 1;
     let known = known.map(|(g, k)| (g, k.to_owned()));
     let first_error = match solve_from(gamma, known.as_ref().map(|(_, k)| k)) {
-        Ok((problem, solution)) => return Ok(Continued { problem, solution, levels: vec![gamma], attempts }),
+        Ok((problem, solution)) => {
+            return Ok(Continued {
+                problem,
+                solution,
+                levels: vec![gamma],
+                attempts,
+            })
+        }
         Err(e) => retryable(e)?,
     };
     let (mut g_cur, mut k_cur) = match known {
@@ -725,12 +874,21 @@ pub fn continuation_from(
     let mut step = 1.0;
     let mut last_error = first_error;
     while attempts < opts.max_attempts && step >= opts.min_step {
-        let g_try = if step >= 1.0 { gamma } else { g_cur * (gamma / g_cur).powf(step) };
+        let g_try = if step >= 1.0 {
+            gamma
+        } else {
+            g_cur * (gamma / g_cur).powf(step)
+        };
         attempts += 1;
         match solve_from(g_try, Some(&k_cur)) {
             Ok((problem, solution)) if g_try == gamma => {
                 levels.push(gamma);
-                return Ok(Continued { problem, solution, levels, attempts });
+                return Ok(Continued {
+                    problem,
+                    solution,
+                    levels,
+                    attempts,
+                });
             }
             Ok((_, solution)) => {
                 (g_cur, k_cur) = (g_try, solution.k);
@@ -743,7 +901,12 @@ pub fn continuation_from(
             }
         }
     }
-    Err(Error::NoAdmissibleGain { gamma, lowest_gamma_reached: g_cur, attempts, reason: last_error.to_string() })
+    Err(Error::NoAdmissibleGain {
+        gamma,
+        lowest_gamma_reached: g_cur,
+        attempts,
+        reason: last_error.to_string(),
+    })
 }
 
 /// Double the level from `2 gamma` until `init` gives a start that converges.
@@ -764,7 +927,12 @@ fn feasible_start(
         }
         g *= 2.0;
     }
-    Err(Error::NoAdmissibleGain { gamma, lowest_gamma_reached: f64::INFINITY, attempts: *attempts, reason: format!("no feasible start up to gamma = {:.6e}: {last}", g / 2.0) })
+    Err(Error::NoAdmissibleGain {
+        gamma,
+        lowest_gamma_reached: f64::INFINITY,
+        attempts: *attempts,
+        reason: format!("no feasible start up to gamma = {:.6e}: {last}", g / 2.0),
+    })
 }
 
 /// A failed attempt that a different level or start may cure (a numerical outcome), as
@@ -779,7 +947,10 @@ fn retryable(e: Error) -> Result<Error> {
 }
 
 fn outside_domain() -> Error {
-    Error::InvalidArgument { name: "K", reason: "outside the domain Phi = gamma^2 I - B1cal' Ycal B1cal > 0".into() }
+    Error::InvalidArgument {
+        name: "K",
+        reason: "outside the domain Phi = gamma^2 I - B1cal' Ycal B1cal > 0".into(),
+    }
 }
 
 /// Relative size of a predicted change of a cost below which rounding in the cost itself
@@ -789,7 +960,8 @@ const UNRESOLVABLE: f64 = 1e-11;
 /// Whether a predicted change `slope` (a directional derivative, negative for descent) of a
 /// cost of size `value` is too small to be measured by evaluating the cost.
 fn unresolvable(slope: f64, value: f64) -> bool {
-    !(-slope > UNRESOLVABLE * value.abs().max(1.0))
+    let bound = UNRESOLVABLE * value.abs().max(1.0);
+    slope.is_nan() || bound.is_nan() || -slope <= bound
 }
 
 /// Stationarity test `||G|| max(1, ||K||) <= tol max(1, |f|)`.
@@ -803,7 +975,10 @@ fn newton_step(h: &Mat<f64>, g: &Mat<f64>) -> Mat<f64> {
     let (p, ny) = (g.nrows(), g.ncols());
     let nv = p * ny;
     let rhs = Mat::from_fn(nv, 1, |r, _| -g[(r % p, r / p)]);
-    let scale = (0..nv).map(|i| h[(i, i)].abs()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    let scale = (0..nv)
+        .map(|i| h[(i, i)].abs())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
     let mut shift = 0.0;
     for _ in 0..30 {
         let shifted = h + Mat::<f64>::identity(nv, nv) * Scale(shift);

@@ -22,6 +22,7 @@ use faer::{Mat, MatRef};
 
 /// Lemma 1's solution at one level.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Lemma1 {
     /// The level gamma.
     pub gamma: f64,
@@ -50,7 +51,10 @@ pub(crate) fn require_no_cross_weight(plant: &Plant) -> Result<()> {
     if s.norm_l2() > 1e-12 * scale.max(f64::MIN_POSITIVE) {
         return Err(Error::InvalidArgument {
             name: "D12",
-            reason: format!("synthesis needs C1'D12 = 0 (no cross weight); ||C1'D12||_F = {:.3e}", s.norm_l2()),
+            reason: format!(
+                "synthesis needs C1'D12 = 0 (no cross weight); ||C1'D12||_F = {:.3e}",
+                s.norm_l2()
+            ),
         });
     }
     Ok(())
@@ -66,7 +70,14 @@ pub fn lemma1(plant: &Plant, gamma: f64) -> Result<Lemma1> {
     let (nd, g2) = (plant.nd(), gamma * gamma);
     let b = hstack(plant.b1.as_ref(), plant.b2.as_ref());
     let r = blkdiag((Mat::<f64>::identity(nd, nd) * Scale(-g2)).as_ref(), plant.r().as_ref());
-    let sol = dare(plant.a.as_ref(), b.as_ref(), plant.q().as_ref(), r.as_ref(), None, &DareOptions::game(nd))?;
+    let sol = dare(
+        plant.a.as_ref(),
+        b.as_ref(),
+        plant.q().as_ref(),
+        r.as_ref(),
+        None,
+        &DareOptions::game(nd),
+    )?;
     let p = sol.x.clone();
     let psi = b.transpose() * &p * &b + &r;
     // dare's gain K = Psi^-1 [B1 B2]'PA, so [E; F] = -K.
@@ -74,7 +85,17 @@ pub fn lemma1(plant: &Plant, gamma: f64) -> Result<Lemma1> {
     let f = -sol.gain.as_ref().subrows(nd, plant.nu());
     let (delta, m) = adversary_terms(p.as_ref(), plant.b1.as_ref(), plant.b0.as_ref(), g2);
     let cost = (plant.b0.transpose() * &m * &plant.b0).diagonal().column_vector().sum();
-    Ok(Lemma1 { gamma, p, f, e, delta, m, psi, cost, dare: sol })
+    Ok(Lemma1 {
+        gamma,
+        p,
+        f,
+        e,
+        delta,
+        m,
+        psi,
+        cost,
+        dare: sol,
+    })
 }
 
 /// `Delta = (g2 I - B1'PB1)^-1 B1'P B0` and `M = P + P B1 (g2 I - B1'PB1)^-1 B1'P`.
@@ -90,6 +111,7 @@ fn adversary_terms(p: MatRef<'_, f64>, b1: MatRef<'_, f64>, b0: MatRef<'_, f64>,
 
 /// The smallest admissible level of Lemma 1, by bisection (feasibility is monotone in gamma).
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct GammaMin {
     /// Smallest admissible level found (the bracket's upper end, admissible).
     pub gamma: f64,
@@ -101,6 +123,15 @@ pub struct GammaMin {
 pub fn gamma_min_state_feedback(plant: &Plant, rel_tol: f64) -> Result<GammaMin> {
     check::positive("rel_tol", rel_tol)?;
     require_no_cross_weight(plant)?;
-    let bracket = bisection::smallest_feasible(0.0, 1.0, |g| lemma1(plant, g).is_ok(), rel_tol, bisection::DEFAULT_MAX_ITER)?;
-    Ok(GammaMin { gamma: bracket.hi, bracket })
+    let bracket = bisection::smallest_feasible(
+        0.0,
+        1.0,
+        |g| lemma1(plant, g).is_ok(),
+        rel_tol,
+        bisection::DEFAULT_MAX_ITER,
+    )?;
+    Ok(GammaMin {
+        gamma: bracket.hi,
+        bracket,
+    })
 }

@@ -26,6 +26,7 @@ pub const DEFAULT_LYAP_TOL: f64 = 1e-9;
 
 /// A verified solution of a Stein equation, with its diagnostics.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct LyapSolution {
     /// The solution `X` (symmetric when `W` is).
     pub x: Mat<f64>,
@@ -73,10 +74,18 @@ pub(crate) fn stein(a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSoluti
         r = residual_matrix(a, w, x.as_ref());
         rel = relative(a, w, x.as_ref(), r.as_ref());
     }
-    if !(rel <= DEFAULT_LYAP_TOL) {
-        return Err(Error::NotConverged { what: "Stein solver (dlyap)", iterations, last_change: rel });
+    if rel.is_nan() || rel > DEFAULT_LYAP_TOL {
+        return Err(Error::NotConverged {
+            what: "Stein solver (dlyap)",
+            iterations,
+            last_change: rel,
+        });
     }
-    Ok(LyapSolution { x, residual: rel, iterations })
+    Ok(LyapSolution {
+        x,
+        residual: rel,
+        iterations,
+    })
 }
 
 /// Squared Smith doubling; returns the sum and the number of squarings.
@@ -97,7 +106,10 @@ fn smith(a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<(Mat<f64>, usize)> {
             return Ok((x, k));
         }
     }
-    Err(Error::NotStable { name: "A", spectral_radius: check::spectral_radius(a)? })
+    Err(Error::NotStable {
+        name: "A",
+        spectral_radius: check::spectral_radius(a)?,
+    })
 }
 
 /// `A X A' + W - X`.

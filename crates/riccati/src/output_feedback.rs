@@ -102,10 +102,12 @@ pub fn hat_system(plant: &Plant, gamma: f64) -> Result<HatSystem> {
 
 /// The lower Cholesky factor `L` of `m = L L'` (so the upper factor is `L'`).
 fn lower_cholesky(name: &'static str, m: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    let llt = check::symmetrize(m).llt(Side::Lower).map_err(|_| Error::InvalidArgument {
-        name,
-        reason: "must be positive definite for the factorization Psi = T' diag(-I, I) T".into(),
-    })?;
+    let llt = check::symmetrize(m)
+        .llt(Side::Lower)
+        .map_err(|_| Error::InvalidArgument {
+            name,
+            reason: "must be positive definite for the factorization Psi = T' diag(-I, I) T".into(),
+        })?;
     Ok(llt.L().to_owned())
 }
 
@@ -159,6 +161,7 @@ impl HatSystem {
 
 /// Settings of [`output_feedback`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
 pub struct OutputFeedbackOptions {
     /// The continuation in gamma and, inside it, Algorithm 1's alternation.
     pub continuation: ContinuationOptions,
@@ -166,6 +169,7 @@ pub struct OutputFeedbackOptions {
 
 /// Lemma 2's controller at one level, with the algorithm's quantities and diagnostics.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct OutputFeedback {
     /// The level gamma.
     pub gamma: f64,
@@ -217,7 +221,13 @@ pub fn output_feedback_from(
 ) -> Result<OutputFeedback> {
     check::positive("gamma", gamma)?;
     let hat = hat_system(plant, gamma)?;
-    let build = |g: f64| if g == gamma { hat.full_control() } else { hat_system(plant, g)?.full_control() };
+    let build = |g: f64| {
+        if g == gamma {
+            hat.full_control()
+        } else {
+            hat_system(plant, g)?.full_control()
+        }
+    };
     let run = continuation_from(gamma, build, FullControl::kalman_gain, known, &opts.continuation)?;
     let sol = run.solution;
     let nx = plant.nx();

@@ -69,7 +69,16 @@ impl Plant {
         d21: MatRef<'_, f64>,
     ) -> Result<Self> {
         let nx = check::square("A", a)?;
-        let named = [("B0", b0), ("B1", b1), ("B2", b2), ("C1", c1), ("D12", d12), ("C2", c2), ("D20", d20), ("D21", d21)];
+        let named = [
+            ("B0", b0),
+            ("B1", b1),
+            ("B2", b2),
+            ("C1", c1),
+            ("D12", d12),
+            ("C2", c2),
+            ("D20", d20),
+            ("D21", d21),
+        ];
         check::finite("A", a)?;
         for (name, m) in named {
             check::finite(name, m)?;
@@ -86,7 +95,11 @@ impl Plant {
         check::shape("D21", d21, ny, nd)?;
         for (name, k) in [("B0", nw), ("B1", nd), ("B2", nu), ("C1", nz), ("C2", ny)] {
             if k == 0 {
-                return Err(Error::ShapeMismatch { name, expected: "at least one column/row".into(), got: "0".into() });
+                return Err(Error::ShapeMismatch {
+                    name,
+                    expected: "at least one column/row".into(),
+                    got: "0".into(),
+                });
             }
         }
         let mut p = Self {
@@ -152,7 +165,17 @@ impl Plant {
     ) -> Result<Self> {
         let nx = check::square("A", a)?;
         let eye = Mat::<f64>::identity(nx, nx);
-        let mut p = Self::new(a, b0, b1, eye.as_ref(), eye.as_ref(), Mat::<f64>::zeros(nx, nx).as_ref(), c2, d20, d21)?;
+        let mut p = Self::new(
+            a,
+            b0,
+            b1,
+            eye.as_ref(),
+            eye.as_ref(),
+            Mat::<f64>::zeros(nx, nx).as_ref(),
+            c2,
+            d20,
+            d21,
+        )?;
         p.kind = PlantKind::StatePrediction;
         Ok(p)
     }
@@ -197,7 +220,9 @@ impl Plant {
 
     fn infer_kind(&self) -> PlantKind {
         let (nx, ny) = (self.nx(), self.ny());
-        let is_eye = |m: &Mat<f64>, n: usize| m.nrows() == n && m.ncols() == n && (m - Mat::<f64>::identity(n, n)).norm_max() == 0.0;
+        let is_eye = |m: &Mat<f64>, n: usize| {
+            m.nrows() == n && m.ncols() == n && (m - Mat::<f64>::identity(n, n)).norm_max() == 0.0
+        };
         if ny == nx && is_eye(&self.c2, nx) && self.d20.norm_max() == 0.0 && self.d21.norm_max() == 0.0 {
             PlantKind::StateFeedback
         } else if is_eye(&self.b2, nx) && is_eye(&self.c1, nx) && self.d12.norm_max() == 0.0 {
@@ -233,10 +258,19 @@ fn psd_sqrt(name: &'static str, m: MatRef<'_, f64>, strict: bool) -> Result<Mat<
     let lo = (0..n).map(|i| s[i]).fold(f64::INFINITY, f64::min);
     let floor = 1e3 * f64::EPSILON * scale;
     if lo < -floor || (strict && lo <= floor) {
-        let need = if strict { "positive definite" } else { "positive semidefinite" };
-        return Err(Error::InvalidArgument { name, reason: format!("must be {need}, smallest eigenvalue {lo:.3e}") });
+        let need = if strict {
+            "positive definite"
+        } else {
+            "positive semidefinite"
+        };
+        return Err(Error::InvalidArgument {
+            name,
+            reason: format!("must be {need}, smallest eigenvalue {lo:.3e}"),
+        });
     }
-    let root = Mat::from_fn(n, n, |i, j| (0..n).map(|k| u[(i, k)] * s[k].max(0.0).sqrt() * u[(j, k)]).sum());
+    let root = Mat::from_fn(n, n, |i, j| {
+        (0..n).map(|k| u[(i, k)] * s[k].max(0.0).sqrt() * u[(j, k)]).sum()
+    });
     Ok(root)
 }
 

@@ -26,6 +26,7 @@ use faer::{Mat, MatRef};
 
 /// Settings of [`robust_predictor`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
 pub struct PredictorOptions {
     /// The continuation in gamma and, inside it, the alternation.
     pub continuation: ContinuationOptions,
@@ -33,6 +34,7 @@ pub struct PredictorOptions {
 
 /// The robust predictor at one level, with the algorithm's quantities and diagnostics.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct RobustPredictor {
     /// The level gamma.
     pub gamma: f64,
@@ -92,7 +94,13 @@ pub fn robust_predictor_from(
     check::positive("gamma", gamma)?;
     require_prediction(plant)?;
     let (_, kalman) = kalman_predictor_gain(plant)?;
-    let run = continuation_from(gamma, |g| predictor_problem(plant, g), |_| Ok(kalman.clone()), known, &opts.continuation)?;
+    let run = continuation_from(
+        gamma,
+        |g| predictor_problem(plant, g),
+        |_| Ok(kalman.clone()),
+        known,
+        &opts.continuation,
+    )?;
     let sol = run.solution;
     let controller = Controller::static_gain(sol.k.as_ref())?;
     let soft_cost = soft_cost(&closed_loop(plant, &controller)?, gamma)?;
@@ -113,7 +121,10 @@ pub fn robust_predictor_from(
 
 fn require_prediction(plant: &Plant) -> Result<()> {
     if plant.kind != PlantKind::StatePrediction {
-        return Err(Error::InvalidArgument { name: "plant", reason: "the robust predictor needs a state-prediction plant (B2 = I, C1 = I, D12 = 0)".into() });
+        return Err(Error::InvalidArgument {
+            name: "plant",
+            reason: "the robust predictor needs a state-prediction plant (B2 = I, C1 = I, D12 = 0)".into(),
+        });
     }
     Ok(())
 }

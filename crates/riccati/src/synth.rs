@@ -42,6 +42,7 @@ pub struct SoftDesign {
 
 /// The result of Algorithm 2.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct RobustDesign {
     /// The designed controller.
     pub controller: Controller,
@@ -79,7 +80,11 @@ fn evaluate(plant: &Plant, gamma: f64, design: &Designer<'_>, warm: Option<&Warm
     let d = design(gamma, warm).ok()?;
     let cl = closed_loop(plant, &d.controller).ok()?;
     let power = soft_cost(&cl, gamma).ok()?.power;
-    Some(Point { gamma, power, design: d })
+    Some(Point {
+        gamma,
+        power,
+        design: d,
+    })
 }
 
 /// Algorithm 2 with a given designer and nominal design (module docs: the search).
@@ -94,14 +99,32 @@ pub fn algorithm2(
     nominal: &dyn Fn() -> Result<Controller>,
 ) -> Result<RobustDesign> {
     if !(eps.is_finite() && eps >= 0.0) {
-        return Err(Error::InvalidArgument { name: "eps", reason: format!("must be finite and >= 0, got {eps}") });
+        return Err(Error::InvalidArgument {
+            name: "eps",
+            reason: format!("must be finite and >= 0, got {eps}"),
+        });
     }
     check::positive("rel_tol", rel_tol)?;
     if eps == 0.0 {
         let controller = nominal()?;
-        return Ok(RobustDesign { controller, gamma: f64::INFINITY, power: 0.0, eps, at_boundary: false, gamma_lo: f64::INFINITY, history: Vec::new(), evaluations: 0 });
+        return Ok(RobustDesign {
+            controller,
+            gamma: f64::INFINITY,
+            power: 0.0,
+            eps,
+            at_boundary: false,
+            gamma_lo: f64::INFINITY,
+            history: Vec::new(),
+            evaluations: 0,
+        });
     }
-    let mut search = Search { plant, eps, design, history: Vec::new(), evaluations: 0 };
+    let mut search = Search {
+        plant,
+        eps,
+        design,
+        history: Vec::new(),
+        evaluations: 0,
+    };
     let (lo, hi) = search.bracket()?;
     let (lo, hi) = search.refine(lo, hi, rel_tol)?;
     let at_boundary = lo.1.is_none() && hi.power < eps;
@@ -132,7 +155,11 @@ impl Search<'_, '_> {
     fn eval(&mut self, gamma: f64, warm: Option<&WarmStart>) -> Result<Option<Point>> {
         self.evaluations += 1;
         if self.evaluations > MAX_EVALUATIONS {
-            return Err(Error::NotConverged { what: "Algorithm 2 level search", iterations: MAX_EVALUATIONS, last_change: gamma });
+            return Err(Error::NotConverged {
+                what: "Algorithm 2 level search",
+                iterations: MAX_EVALUATIONS,
+                last_change: gamma,
+            });
         }
         Ok(evaluate(self.plant, gamma, self.design, warm))
     }
@@ -170,7 +197,11 @@ impl Search<'_, '_> {
             }
             self.record(g, 0.0, hi.gamma);
             if hi.gamma < f64::MIN_POSITIVE * 1e10 {
-                return Err(Error::NotConverged { what: "Algorithm 2 downward search", iterations: self.evaluations, last_change: hi.gamma });
+                return Err(Error::NotConverged {
+                    what: "Algorithm 2 downward search",
+                    iterations: self.evaluations,
+                    last_change: hi.gamma,
+                });
             }
         }
     }
@@ -231,16 +262,25 @@ pub fn soft_robust_design(plant: &Plant, gamma: f64, warm: Option<&WarmStart>) -
     match plant.kind {
         PlantKind::StateFeedback => {
             let f = crate::game::lemma1(plant, gamma)?.f;
-            Ok(SoftDesign { controller: Controller::static_gain(f.as_ref())?, warm: None })
+            Ok(SoftDesign {
+                controller: Controller::static_gain(f.as_ref())?,
+                warm: None,
+            })
         }
         PlantKind::StatePrediction => {
             let p = crate::predictor::robust_predictor_from(plant, gamma, known, &Default::default())?;
-            Ok(SoftDesign { controller: p.controller, warm: Some(WarmStart { gamma, gain: p.gain }) })
+            Ok(SoftDesign {
+                controller: p.controller,
+                warm: Some(WarmStart { gamma, gain: p.gain }),
+            })
         }
         _ => {
             let o = crate::output_feedback::output_feedback_from(plant, gamma, known, &Default::default())?;
             let gain = crate::controller::vstack(o.l.as_ref(), o.n.as_ref());
-            Ok(SoftDesign { controller: o.controller, warm: Some(WarmStart { gamma, gain }) })
+            Ok(SoftDesign {
+                controller: o.controller,
+                warm: Some(WarmStart { gamma, gain }),
+            })
         }
     }
 }
@@ -252,5 +292,7 @@ pub fn soft_robust_controller(plant: &Plant, gamma: f64) -> Result<Controller> {
 
 /// Algorithm 2 for the plant's kind (see [`algorithm2`]).
 pub fn robust_controller(plant: &Plant, eps: f64, rel_tol: f64) -> Result<RobustDesign> {
-    algorithm2(plant, eps, rel_tol, &|g, w| soft_robust_design(plant, g, w), &|| nominal_controller(plant))
+    algorithm2(plant, eps, rel_tol, &|g, w| soft_robust_design(plant, g, w), &|| {
+        nominal_controller(plant)
+    })
 }

@@ -11,7 +11,11 @@ const SIZES: [usize; 10] = [1, 2, 3, 5, 8, 13, 21, 34, 55, 100];
 
 fn check_solution(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, s: &Mat<f64>, sol: &riccati::DareSolution) {
     let res = dare_residual(a, b, q, r, s, &sol.x);
-    assert!(res < 1e-10, "independent residual {res:e} (reported {:e})", sol.residual);
+    assert!(
+        res < 1e-10,
+        "independent residual {res:e} (reported {:e})",
+        sol.residual
+    );
     let acl = a - b * &sol.gain;
     let rho = spectral_radius(&acl);
     assert!(rho < 1.0, "closed loop spectral radius {rho}");
@@ -22,7 +26,15 @@ fn check_solution(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, s: &Ma
 #[test]
 fn scalar_closed_form() {
     let one = mat![[1.0]];
-    let sol = dare(one.as_ref(), one.as_ref(), one.as_ref(), one.as_ref(), None, &DareOptions::default()).unwrap();
+    let sol = dare(
+        one.as_ref(),
+        one.as_ref(),
+        one.as_ref(),
+        one.as_ref(),
+        None,
+        &DareOptions::default(),
+    )
+    .unwrap();
     assert!((sol.x[(0, 0)] - (1.0 + 5f64.sqrt()) / 2.0).abs() < 1e-14);
 }
 
@@ -36,8 +48,15 @@ fn lqr_random_systems_all_sizes() {
         let q = spd(&mut g, n);
         let r = spd(&mut g, m);
         let s = Mat::zeros(n, m);
-        let sol = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &DareOptions::default())
-            .unwrap_or_else(|e| panic!("n = {n}: {e}"));
+        let sol = dare(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            &DareOptions::default(),
+        )
+        .unwrap_or_else(|e| panic!("n = {n}: {e}"));
         check_solution(&a, &b, &q, &r, &s, &sol);
         assert!(min_eig(&sol.x) > 0.0, "LQR X must be positive definite when Q is");
     }
@@ -56,8 +75,15 @@ fn cross_term_random_systems() {
         let q = c1.transpose() * &c1 + Mat::<f64>::identity(n, n);
         let s = c1.transpose() * &d;
         let r = d.transpose() * &d + Mat::<f64>::identity(m, m);
-        let sol = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), Some(s.as_ref()), &DareOptions::default())
-            .unwrap_or_else(|e| panic!("n = {n}: {e}"));
+        let sol = dare(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            Some(s.as_ref()),
+            &DareOptions::default(),
+        )
+        .unwrap_or_else(|e| panic!("n = {n}: {e}"));
         check_solution(&a, &b, &q, &r, &s, &sol);
     }
 }
@@ -73,9 +99,13 @@ fn both_methods_agree() {
         let r = spd(&mut g, m);
         let mut opts = DareOptions::default();
         opts.method = Method::Doubling;
-        let x1 = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts).unwrap().x;
+        let x1 = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts)
+            .unwrap()
+            .x;
         opts.method = Method::OrderedQz;
-        let x2 = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts).unwrap().x;
+        let x2 = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts)
+            .unwrap()
+            .x;
         let diff = (&x1 - &x2).norm_l2() / x1.norm_l2();
         assert!(diff < 1e-9, "n = {n}: doubling and QZ differ by {diff:e}");
     }
@@ -97,8 +127,18 @@ fn game_below_and_above_optimal_level() {
         let mut feasible = Vec::new();
         for i in 0..40 {
             let gamma = 10f64.powf(-1.0 + 4.0 * i as f64 / 39.0);
-            let r = blkdiag(&(Mat::<f64>::identity(nd, nd) * faer::Scale(-gamma * gamma)), &Mat::identity(nu, nu));
-            match dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &DareOptions::game(nd)) {
+            let r = blkdiag(
+                &(Mat::<f64>::identity(nd, nd) * faer::Scale(-gamma * gamma)),
+                &Mat::identity(nu, nu),
+            );
+            match dare(
+                a.as_ref(),
+                b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                None,
+                &DareOptions::game(nd),
+            ) {
                 Ok(sol) => {
                     check_solution(&a, &b, &q, &r, &s, &sol);
                     assert!(min_eig(&sol.x) > -1e-10 * max_eig(&sol.x));
@@ -112,7 +152,10 @@ fn game_below_and_above_optimal_level() {
         }
         let first = feasible.iter().position(|&f| f).expect("large gamma must be feasible");
         assert!(first > 0, "gamma = 0.1 should be infeasible for n = {n}");
-        assert!(feasible[first..].iter().all(|&f| f), "feasibility not monotone in gamma for n = {n}: {feasible:?}");
+        assert!(
+            feasible[first..].iter().all(|&f| f),
+            "feasibility not monotone in gamma for n = {n}: {feasible:?}"
+        );
     }
 }
 
@@ -123,11 +166,27 @@ fn no_stabilizing_solution_is_an_error() {
     let b = mat![[1.0], [0.0]];
     let q = Mat::<f64>::identity(2, 2);
     let r = mat![[1.0]];
-    let err = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &DareOptions::default()).unwrap_err();
+    let err = dare(
+        a.as_ref(),
+        b.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+        None,
+        &DareOptions::default(),
+    )
+    .unwrap_err();
     assert!(matches!(err, Error::NoStabilizingSolution { .. }), "{err}");
     // An unstable undriven mode: the Riccati equation may have solutions, none stabilizing.
     let a = mat![[0.5, 0.0], [0.0, 2.0]];
-    let err = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &DareOptions::default()).unwrap_err();
+    let err = dare(
+        a.as_ref(),
+        b.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+        None,
+        &DareOptions::default(),
+    )
+    .unwrap_err();
     assert!(matches!(err, Error::NoStabilizingSolution { .. }), "{err}");
 }
 
@@ -138,14 +197,32 @@ fn bad_input_is_named() {
     let q = Mat::<f64>::identity(2, 2);
     let r = mat![[1.0]];
     let o = DareOptions::default();
-    let e = dare(a.as_ref(), b.as_ref(), q.as_ref(), Mat::<f64>::identity(2, 2).as_ref(), None, &o).unwrap_err();
+    let e = dare(
+        a.as_ref(),
+        b.as_ref(),
+        q.as_ref(),
+        Mat::<f64>::identity(2, 2).as_ref(),
+        None,
+        &o,
+    )
+    .unwrap_err();
     assert!(matches!(e, Error::ShapeMismatch { name: "R", .. }), "{e}");
     let e = dare(b.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &o).unwrap_err();
     assert!(matches!(e, Error::ShapeMismatch { name: "A", .. }), "{e}");
     let mut qn = q.clone();
     qn[(1, 1)] = f64::NAN;
     let e = dare(a.as_ref(), b.as_ref(), qn.as_ref(), r.as_ref(), None, &o).unwrap_err();
-    assert!(matches!(e, Error::NotFinite { name: "Q", row: 1, col: 1 }), "{e}");
+    assert!(
+        matches!(
+            e,
+            Error::NotFinite {
+                name: "Q",
+                row: 1,
+                col: 1
+            }
+        ),
+        "{e}"
+    );
     let qa = mat![[1.0, 0.5], [0.0, 1.0]];
     let e = dare(a.as_ref(), b.as_ref(), qa.as_ref(), r.as_ref(), None, &o).unwrap_err();
     assert!(matches!(e, Error::NotSymmetric { name: "Q", .. }), "{e}");

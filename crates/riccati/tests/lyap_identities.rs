@@ -54,14 +54,24 @@ fn spectral_radius_close_to_one() {
 #[test]
 fn unstable_or_marginal_is_refused() {
     let w = Mat::<f64>::identity(2, 2);
-    for a in [Mat::<f64>::identity(2, 2) * faer::Scale(1.5), Mat::<f64>::identity(2, 2), mat![[0.0, 1.0], [-1.0, 0.0]]] {
+    for a in [
+        Mat::<f64>::identity(2, 2) * faer::Scale(1.5),
+        Mat::<f64>::identity(2, 2),
+        mat![[0.0, 1.0], [-1.0, 0.0]],
+    ] {
         match dlyap(a.as_ref(), w.as_ref()) {
-            Err(Error::NotStable { name: "A", spectral_radius }) => assert!(spectral_radius >= 1.0 - 1e-12),
+            Err(Error::NotStable {
+                name: "A",
+                spectral_radius,
+            }) => assert!(spectral_radius >= 1.0 - 1e-12),
             other => panic!("expected NotStable, got {other:?}"),
         }
     }
     // W = 0 has the solution X = 0, but rho(A) >= 1 is still refused.
-    let e = dlyap((Mat::<f64>::identity(2, 2) * faer::Scale(2.0)).as_ref(), Mat::<f64>::zeros(2, 2).as_ref());
+    let e = dlyap(
+        (Mat::<f64>::identity(2, 2) * faer::Scale(2.0)).as_ref(),
+        Mat::<f64>::zeros(2, 2).as_ref(),
+    );
     assert!(matches!(e, Err(Error::NotStable { .. })));
 }
 
@@ -75,5 +85,12 @@ fn bad_input_is_named() {
     let mut an = a.clone();
     an[(0, 1)] = f64::INFINITY;
     let e = dlyap(an.as_ref(), a.as_ref()).unwrap_err();
-    assert!(matches!(e, Error::NotFinite { name: "A", row: 0, col: 1 }));
+    assert!(matches!(
+        e,
+        Error::NotFinite {
+            name: "A",
+            row: 0,
+            col: 1
+        }
+    ));
 }

@@ -8,7 +8,15 @@ use riccati::*;
 fn integrator_sf(rho: f64) -> Plant {
     let a = mat![[1.0, rho], [0.0, 1.0]];
     let eye = Mat::<f64>::identity(2, 2);
-    Plant::state_feedback(a.as_ref(), eye.as_ref(), eye.as_ref(), mat![[0.0], [1.0]].as_ref(), eye.as_ref(), mat![[1.0]].as_ref()).unwrap()
+    Plant::state_feedback(
+        a.as_ref(),
+        eye.as_ref(),
+        eye.as_ref(),
+        mat![[0.0], [1.0]].as_ref(),
+        eye.as_ref(),
+        mat![[1.0]].as_ref(),
+    )
+    .unwrap()
 }
 
 fn integrator_sp(rho: f64) -> Plant {
@@ -16,7 +24,15 @@ fn integrator_sp(rho: f64) -> Plant {
     let b0 = mat![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
     let c2 = mat![[1.0, 0.0]];
     let d20 = mat![[0.0, 0.0, 1.0]];
-    Plant::state_prediction(a.as_ref(), b0.as_ref(), b0.as_ref(), c2.as_ref(), d20.as_ref(), d20.as_ref()).unwrap()
+    Plant::state_prediction(
+        a.as_ref(),
+        b0.as_ref(),
+        b0.as_ref(),
+        c2.as_ref(),
+        d20.as_ref(),
+        d20.as_ref(),
+    )
+    .unwrap()
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -55,7 +71,12 @@ fn lemma1_cost_equals_closed_loop_soft_cost() {
         let l1 = lemma1(&plant, gamma).unwrap();
         let cl = closed_loop(&plant, &Controller::static_gain(l1.f.as_ref()).unwrap()).unwrap();
         let sc = soft_cost(&cl, gamma).unwrap();
-        assert!(rel(sc.cost, l1.cost) < 1e-12, "gamma {gamma}: {} vs {}", sc.cost, l1.cost);
+        assert!(
+            rel(sc.cost, l1.cost) < 1e-12,
+            "gamma {gamma}: {} vs {}",
+            sc.cost,
+            l1.cost
+        );
         // The worst-case adversary of the closed loop is Lemma 1's d = E x + Delta w.
         assert!((&sc.adversary_state_gain - &l1.e).norm_l2() < 1e-9 * l1.e.norm_l2().max(1.0));
         assert!((&sc.adversary_noise_gain - &l1.delta).norm_l2() < 1e-9 * l1.delta.norm_l2().max(1.0));
@@ -90,7 +111,11 @@ fn hinf_norm_brackets_admissibility() {
     // The frequency response at a dense grid never exceeds the computed norm.
     let peak = common::hinf_grid_lower_bound(&cl.a, &cl.b1, &cl.c, &cl.d1, 2000);
     assert!(peak <= h.norm * (1.0 + 1e-9), "grid peak {peak} above norm {}", h.norm);
-    assert!(peak >= h.norm * (1.0 - 1e-3), "grid peak {peak} far below norm {}", h.norm);
+    assert!(
+        peak >= h.norm * (1.0 - 1e-3),
+        "grid peak {peak} far below norm {}",
+        h.norm
+    );
 }
 
 #[test]
@@ -115,7 +140,9 @@ fn algorithm2_state_feedback_reference_design() {
     assert!(rel(ac, 12.863535) < 1e-6, "AC = {ac}");
     // The eps = 0.1 design beats this one (and LQR) at eps = 0.1.
     let d01 = algorithm2(&plant, 0.1, 1e-10, &design, &nominal).unwrap();
-    let ac01 = adversarial_cost(&closed_loop(&plant, &d01.controller).unwrap(), 0.1, 1e-10).unwrap().cost;
+    let ac01 = adversarial_cost(&closed_loop(&plant, &d01.controller).unwrap(), 0.1, 1e-10)
+        .unwrap()
+        .cost;
     assert!(ac01 <= ac && ac01 <= 13.194689);
     // eps = 0 is the nominal controller.
     let d0 = algorithm2(&plant, 0.0, 1e-10, &design, &nominal).unwrap();

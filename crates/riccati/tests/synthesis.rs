@@ -17,7 +17,18 @@ fn integrator_of(rho: f64, with_d21: bool) -> Plant {
     let c2 = mat![[1.0, 0.0]];
     let d20 = mat![[0.0, 0.0, 1.0]];
     let d21 = if with_d21 { d20.clone() } else { Mat::zeros(1, 3) };
-    Plant::new(a.as_ref(), b0.as_ref(), b0.as_ref(), b2.as_ref(), c1.as_ref(), d12.as_ref(), c2.as_ref(), d20.as_ref(), d21.as_ref()).unwrap()
+    Plant::new(
+        a.as_ref(),
+        b0.as_ref(),
+        b0.as_ref(),
+        b2.as_ref(),
+        c1.as_ref(),
+        d12.as_ref(),
+        c2.as_ref(),
+        d20.as_ref(),
+        d21.as_ref(),
+    )
+    .unwrap()
 }
 
 /// MATH.md's integrator state-prediction plant.
@@ -26,14 +37,30 @@ fn integrator_sp(rho: f64) -> Plant {
     let b0 = mat![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
     let c2 = mat![[1.0, 0.0]];
     let d20 = mat![[0.0, 0.0, 1.0]];
-    Plant::state_prediction(a.as_ref(), b0.as_ref(), b0.as_ref(), c2.as_ref(), d20.as_ref(), d20.as_ref()).unwrap()
+    Plant::state_prediction(
+        a.as_ref(),
+        b0.as_ref(),
+        b0.as_ref(),
+        c2.as_ref(),
+        d20.as_ref(),
+        d20.as_ref(),
+    )
+    .unwrap()
 }
 
 /// MATH.md's scalar predictor: a = 0.9, c = 0.3, B0 = B1 = [1, 0], D20 = D21 = [0, 1].
 fn scalar_sp() -> Plant {
     let b = mat![[1.0, 0.0]];
     let d = mat![[0.0, 1.0]];
-    Plant::state_prediction(mat![[0.9]].as_ref(), b.as_ref(), b.as_ref(), mat![[0.3]].as_ref(), d.as_ref(), d.as_ref()).unwrap()
+    Plant::state_prediction(
+        mat![[0.9]].as_ref(),
+        b.as_ref(),
+        b.as_ref(),
+        mat![[0.3]].as_ref(),
+        d.as_ref(),
+        d.as_ref(),
+    )
+    .unwrap()
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -43,7 +70,10 @@ fn rel(a: f64, b: f64) -> f64 {
 /// A full-control point away from the minimizer: the hat system of the integrator at gamma,
 /// `Y` and `Sigma` of its Kalman gains, and a gain perturbed off them.
 fn off_optimum_point(with_d21: bool, gamma: f64) -> (FullControl, Mat<f64>, Mat<f64>, Mat<f64>) {
-    let fc = hat_system(&integrator_of(0.5, with_d21), gamma).unwrap().full_control().unwrap();
+    let fc = hat_system(&integrator_of(0.5, with_d21), gamma)
+        .unwrap()
+        .full_control()
+        .unwrap();
     let k0 = fc.kalman_gain().unwrap();
     let y = fc.riccati(k0.as_ref()).unwrap();
     let sigma = fc.covariance(k0.as_ref(), y.as_ref()).unwrap();
@@ -67,7 +97,10 @@ fn gradient_matches_central_differences() {
             (fp - fm) / (2.0 * h)
         });
         let err = (&fd - &g).norm_l2() / g.norm_l2();
-        assert!(err < 1e-6, "D21 {with_d21}, gamma {gamma}: relative gradient error {err:.3e}");
+        assert!(
+            err < 1e-6,
+            "D21 {with_d21}, gamma {gamma}: relative gradient error {err:.3e}"
+        );
         assert!(g.norm_l2() > 1e-3, "the test point must be off the minimizer");
     }
 }
@@ -118,23 +151,34 @@ fn closed_form_equals_newton_when_d21_is_zero() {
     for gamma in [9.0, 25.0] {
         let (fc, y, sigma, k_start) = off_optimum_point(false, gamma);
         let closed = fc.closed_form(sigma.as_ref()).unwrap();
-        let newton = fc.minimize(y.as_ref(), sigma.as_ref(), k_start.as_ref(), &NewtonOptions::default()).unwrap();
+        let newton = fc
+            .minimize(y.as_ref(), sigma.as_ref(), k_start.as_ref(), &NewtonOptions::default())
+            .unwrap();
         let err = (&newton.k - &closed).norm_l2() / closed.norm_l2();
         assert!(err < 1e-10, "gamma {gamma}: Newton vs closed form {err:.3e}");
         // f is quadratic here, so Newton lands in one step (plus the stationarity check).
         assert!(newton.iterations <= 2, "{} Newton steps", newton.iterations);
     }
     let (fc, _, sigma, _) = off_optimum_point(true, 25.0);
-    assert!(matches!(fc.closed_form(sigma.as_ref()), Err(Error::InvalidArgument { name: "D21", .. })));
+    assert!(matches!(
+        fc.closed_form(sigma.as_ref()),
+        Err(Error::InvalidArgument { name: "D21", .. })
+    ));
 }
 
 #[test]
 fn newton_reaches_a_stationary_point_when_d21_is_nonzero() {
     let (fc, y, sigma, k_start) = off_optimum_point(true, 9.0);
-    let min = fc.minimize(y.as_ref(), sigma.as_ref(), k_start.as_ref(), &NewtonOptions::default()).unwrap();
+    let min = fc
+        .minimize(y.as_ref(), sigma.as_ref(), k_start.as_ref(), &NewtonOptions::default())
+        .unwrap();
     let start = fc.objective(k_start.as_ref(), y.as_ref(), sigma.as_ref()).unwrap();
     assert!(min.value < start.value);
-    assert!(min.gradient_norm < 1e-8 * start.gradient.norm_l2(), "gradient {:.3e}", min.gradient_norm);
+    assert!(
+        min.gradient_norm < 1e-8 * start.gradient.norm_l2(),
+        "gradient {:.3e}",
+        min.gradient_norm
+    );
     // Convexity: every probe around the minimizer that stays in the domain is no lower.
     for (i, j) in [(0, 0), (1, 0), (2, 0)] {
         for s in [-1e-3, 1e-3] {
@@ -148,13 +192,26 @@ fn newton_reaches_a_stationary_point_when_d21_is_nonzero() {
 
 #[test]
 fn algorithm_value_equals_closed_loop_soft_cost_when_d21_is_zero() {
-    for (rho, gammas) in [(0.15, [15.0, 25.0, 100.0]), (0.5, [10.0, 25.0, 100.0]), (1.0, [12.0, 25.0, 100.0])] {
+    for (rho, gammas) in [
+        (0.15, [15.0, 25.0, 100.0]),
+        (0.5, [10.0, 25.0, 100.0]),
+        (1.0, [12.0, 25.0, 100.0]),
+    ] {
         let plant = integrator_of(rho, false);
         for gamma in gammas {
             let of = output_feedback(&plant, gamma, &OutputFeedbackOptions::default()).unwrap();
             let err = rel(of.algorithm_value, of.soft_cost.cost);
-            assert!(err < 1e-10, "rho {rho}, gamma {gamma}: {} vs {} ({err:.2e})", of.algorithm_value, of.soft_cost.cost);
-            assert!(of.gradient_norm < 1e-8, "rho {rho}, gamma {gamma}: gradient {:.2e}", of.gradient_norm);
+            assert!(
+                err < 1e-10,
+                "rho {rho}, gamma {gamma}: {} vs {} ({err:.2e})",
+                of.algorithm_value,
+                of.soft_cost.cost
+            );
+            assert!(
+                of.gradient_norm < 1e-8,
+                "rho {rho}, gamma {gamma}: gradient {:.2e}",
+                of.gradient_norm
+            );
         }
     }
 }
@@ -162,9 +219,20 @@ fn algorithm_value_equals_closed_loop_soft_cost_when_d21_is_zero() {
 #[test]
 fn d21_finding_at_rho_half_gamma_25() {
     let of = output_feedback(&integrator_of(0.5, true), 25.0, &OutputFeedbackOptions::default()).unwrap();
-    println!("algorithm value {:.10}, closed-loop soft cost {:.10}", of.algorithm_value, of.soft_cost.cost);
-    assert!((of.algorithm_value - 22.8672).abs() < 1e-4, "algorithm value {}", of.algorithm_value);
-    assert!((of.soft_cost.cost - 22.8839).abs() < 1e-4, "closed-loop soft cost {}", of.soft_cost.cost);
+    println!(
+        "algorithm value {:.10}, closed-loop soft cost {:.10}",
+        of.algorithm_value, of.soft_cost.cost
+    );
+    assert!(
+        (of.algorithm_value - 22.8672).abs() < 1e-4,
+        "algorithm value {}",
+        of.algorithm_value
+    );
+    assert!(
+        (of.soft_cost.cost - 22.8839).abs() < 1e-4,
+        "closed-loop soft cost {}",
+        of.soft_cost.cost
+    );
     // The feedthrough Dk D21 lets the causal adversary reach u_t: the truth is higher.
     assert!(of.soft_cost.cost > of.algorithm_value + 1e-2);
     assert!(of.controller.dk.norm_l2() > 0.0);
@@ -176,7 +244,9 @@ fn plain_algorithm_1_reaches_the_same_fixed_point() {
     let fc = hat_system(&plant, 25.0).unwrap().full_control().unwrap();
     let k0 = fc.kalman_gain().unwrap();
     let accelerated = fc.alternate(k0.as_ref(), &AlternationOptions::default()).unwrap();
-    let plain = fc.alternate(k0.as_ref(), &AlternationOptions { anderson_depth: 0, ..Default::default() }).unwrap();
+    let mut plain_opts = AlternationOptions::default();
+    plain_opts.anderson_depth = 0;
+    let plain = fc.alternate(k0.as_ref(), &plain_opts).unwrap();
     assert!((&plain.k - &accelerated.k).norm_l2() < 1e-8 * plain.k.norm_l2());
     assert!(rel(plain.value, accelerated.value) < 1e-12);
     assert!(accelerated.iterations <= plain.iterations);
@@ -186,9 +256,16 @@ fn plain_algorithm_1_reaches_the_same_fixed_point() {
 fn continuation_reaches_a_level_where_the_kalman_start_is_infeasible() {
     let plant = integrator_of(0.15, false);
     let fc = hat_system(&plant, 10.0).unwrap().full_control().unwrap();
-    assert!(fc.riccati(fc.kalman_gain().unwrap().as_ref()).is_err(), "the Kalman start must be infeasible here");
+    assert!(
+        fc.riccati(fc.kalman_gain().unwrap().as_ref()).is_err(),
+        "the Kalman start must be infeasible here"
+    );
     let of = output_feedback(&plant, 10.0, &OutputFeedbackOptions::default()).unwrap();
-    assert!(of.levels.len() > 1 && *of.levels.last().unwrap() == 10.0, "levels {:?}", of.levels);
+    assert!(
+        of.levels.len() > 1 && *of.levels.last().unwrap() == 10.0,
+        "levels {:?}",
+        of.levels
+    );
     assert!(rel(of.algorithm_value, of.soft_cost.cost) < 1e-10);
 }
 
@@ -200,11 +277,17 @@ fn large_gamma_output_feedback_approaches_lqg() {
     for gamma in [1e2, 1e3, 1e4] {
         let of = output_feedback(&plant, gamma, &OutputFeedbackOptions::default()).unwrap();
         let nc = nominal_cost(&closed_loop(&plant, &of.controller).unwrap()).unwrap();
-        assert!(nc >= nc_lqg * (1.0 - 1e-12), "LQG is nominally optimal: {nc} < {nc_lqg}");
+        assert!(
+            nc >= nc_lqg * (1.0 - 1e-12),
+            "LQG is nominally optimal: {nc} < {nc_lqg}"
+        );
         gaps.push((nc - nc_lqg) / nc_lqg);
     }
     println!("LQG NC {nc_lqg:.10}, relative gaps {gaps:?}");
-    assert!(gaps[0] > gaps[1] && gaps[1] > gaps[2] && gaps[2] < 1e-6, "gaps {gaps:?}");
+    assert!(
+        gaps[0] > gaps[1] && gaps[1] > gaps[2] && gaps[2] < 1e-6,
+        "gaps {gaps:?}"
+    );
 }
 
 #[test]
@@ -217,7 +300,10 @@ fn large_gamma_predictor_approaches_kalman() {
         gaps.push((&pr.gain - &l_star).norm_l2() / l_star.norm_l2());
     }
     println!("relative gain gaps {gaps:?}");
-    assert!(gaps[0] > gaps[1] && gaps[1] > gaps[2] && gaps[2] < 1e-6, "gaps {gaps:?}");
+    assert!(
+        gaps[0] > gaps[1] && gaps[1] > gaps[2] && gaps[2] < 1e-6,
+        "gaps {gaps:?}"
+    );
 }
 
 #[test]
@@ -227,10 +313,19 @@ fn scalar_predictor_at_gamma_4_beats_the_kalman_norm() {
     let kalman_norm = hinf_norm(&kalman_cl, 1e-8).unwrap().norm;
     assert!(kalman_norm > 4.1, "Kalman H-infinity norm {kalman_norm}");
     let pr = robust_predictor(&plant, 4.0, &PredictorOptions::default()).unwrap();
-    let norm = hinf_norm(&closed_loop(&plant, &pr.controller).unwrap(), 1e-8).unwrap().norm;
-    println!("Kalman norm {kalman_norm:.6}, robust norm {norm:.6}, L {:.6}, levels {:?}", pr.gain[(0, 0)], pr.levels);
+    let norm = hinf_norm(&closed_loop(&plant, &pr.controller).unwrap(), 1e-8)
+        .unwrap()
+        .norm;
+    println!(
+        "Kalman norm {kalman_norm:.6}, robust norm {norm:.6}, L {:.6}, levels {:?}",
+        pr.gain[(0, 0)],
+        pr.levels
+    );
     assert!(norm < 4.0, "closed-loop H-infinity norm {norm}");
-    assert!(pr.levels.len() > 1, "the Kalman start is infeasible at 4, so continuation must run");
+    assert!(
+        pr.levels.len() > 1,
+        "the Kalman start is infeasible at 4, so continuation must run"
+    );
     assert!(rel(pr.algorithm_value, pr.soft_cost.cost) < 1e-10);
 }
 
@@ -241,7 +336,10 @@ fn integrator_robust_predictor_reference_values() {
     let cl = closed_loop(&plant, &pr.controller).unwrap();
     let nc = nominal_cost(&cl).unwrap();
     let ac = adversarial_cost(&cl, 0.1, 1e-10).unwrap().cost;
-    println!("NC {nc:.8}, AC_0.1 {ac:.8}, soft cost {:.10}, L {:?}", pr.soft_cost.cost, pr.gain);
+    println!(
+        "NC {nc:.8}, AC_0.1 {ac:.8}, soft cost {:.10}, L {:?}",
+        pr.soft_cost.cost, pr.gain
+    );
     // The reference's L-step was derivative-free: equal or slightly better, never worse.
     assert!(nc <= 7.0989 * (1.0 + 1e-4) && rel(nc, 7.0989) < 1e-3, "NC {nc}");
     assert!(ac <= 12.6678 * (1.0 + 1e-4) && rel(ac, 12.6678) < 1e-3, "AC {ac}");
@@ -254,16 +352,30 @@ fn integrator_robust_predictor_reference_values() {
 fn infeasible_gamma_is_a_typed_error() {
     // Far below Lemma 1's smallest level: Lemma 1 itself has no admissible P.
     let of = output_feedback(&integrator_of(0.5, true), 2.0, &OutputFeedbackOptions::default());
-    assert!(matches!(of, Err(Error::NotAdmissible { .. } | Error::NoStabilizingSolution { .. })), "{of:?}");
+    assert!(
+        matches!(
+            of,
+            Err(Error::NotAdmissible { .. } | Error::NoStabilizingSolution { .. })
+        ),
+        "{of:?}"
+    );
     // Above Lemma 1's level (3.284) but below where any (L, N) is admissible (about 6.2).
     match output_feedback(&integrator_of(0.5, true), 5.0, &OutputFeedbackOptions::default()) {
-        Err(Error::NoAdmissibleGain { gamma, lowest_gamma_reached, .. }) => assert!(gamma == 5.0 && lowest_gamma_reached > 6.0),
+        Err(Error::NoAdmissibleGain {
+            gamma,
+            lowest_gamma_reached,
+            ..
+        }) => assert!(gamma == 5.0 && lowest_gamma_reached > 6.0),
         other => panic!("expected NoAdmissibleGain, got {other:?}"),
     }
     // The predictor's Y >= I forces gamma^2 > |B1t'Y B1t| >= 1 for every gain.
     let pr = robust_predictor(&integrator_sp(0.5), 0.5, &PredictorOptions::default());
     match pr {
-        Err(Error::NoAdmissibleGain { gamma, lowest_gamma_reached, .. }) => assert!(gamma == 0.5 && lowest_gamma_reached > 1.0),
+        Err(Error::NoAdmissibleGain {
+            gamma,
+            lowest_gamma_reached,
+            ..
+        }) => assert!(gamma == 0.5 && lowest_gamma_reached > 1.0),
         other => panic!("expected NoAdmissibleGain, got {other:?}"),
     }
 }
@@ -281,7 +393,18 @@ fn random_plant(rng: &mut rand_chacha::ChaCha8Rng, nu: usize, ny: usize, d21_sca
     let c2 = common::randn(rng, ny, nx);
     let d20 = Mat::from_fn(ny, nx + ny, |i, j| if j == nx + i { 1.0 } else { 0.0 });
     let d21 = common::randn(rng, ny, nd) * Scale(d21_scale);
-    Plant::new(a.as_ref(), b0.as_ref(), b1.as_ref(), b2.as_ref(), c1.as_ref(), d12.as_ref(), c2.as_ref(), d20.as_ref(), d21.as_ref()).unwrap()
+    Plant::new(
+        a.as_ref(),
+        b0.as_ref(),
+        b1.as_ref(),
+        b2.as_ref(),
+        c1.as_ref(),
+        d12.as_ref(),
+        c2.as_ref(),
+        d20.as_ref(),
+        d21.as_ref(),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -294,7 +417,12 @@ fn random_plants_value_equals_closed_loop_when_d21_is_zero() {
         match output_feedback(&plant, gamma, &OutputFeedbackOptions::default()) {
             Ok(of) => {
                 let err = rel(of.algorithm_value, of.soft_cost.cost);
-                assert!(err < 1e-10, "trial {trial}: {} vs {} ({err:.2e})", of.algorithm_value, of.soft_cost.cost);
+                assert!(
+                    err < 1e-10,
+                    "trial {trial}: {} vs {} ({err:.2e})",
+                    of.algorithm_value,
+                    of.soft_cost.cost
+                );
                 solved += 1;
             }
             Err(Error::NoAdmissibleGain { .. }) => {}

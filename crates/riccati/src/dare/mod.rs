@@ -8,8 +8,8 @@
 //! `R = blkdiag(-gamma^2 I, R_u)`). [`dare`] returns the stabilizing solution,
 //! `rho(A - B K) < 1`, and only after measuring it: the relative residual must be below the
 //! tolerance, the closed loop must be stable, and, when a game split is given, the saddle-point
-//! conditions must hold. Doubling ([`sda`]) is tried first for speed; the ordered generalized
-//! Schur form of the extended pencil ([`qz`]) is the fallback; either candidate is polished by a
+//! conditions must hold. Doubling (structure-preserving, `sda`) is tried first for speed; the
+//! ordered generalized Schur form of the extended pencil (`qz`) is the fallback; either candidate is polished by a
 //! Newton step when its residual is not already at rounding level.
 
 mod qz;
@@ -68,7 +68,10 @@ impl Default for DareOptions {
 impl DareOptions {
     /// Defaults, with the game split set: the first `n_max` inputs maximize.
     pub fn game(n_max: usize) -> Self {
-        Self { maximizer_inputs: Some(n_max), ..Self::default() }
+        Self {
+            maximizer_inputs: Some(n_max),
+            ..Self::default()
+        }
     }
 }
 
@@ -94,6 +97,7 @@ impl SolvedBy {
 
 /// A verified stabilizing solution of the DARE with its diagnostics.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct DareSolution {
     /// The stabilizing solution `X` (symmetric).
     pub x: Mat<f64>,
@@ -210,7 +214,9 @@ impl<'a> Problem<'a> {
         let mut failures: Vec<String> = Vec::new();
         let mut best: Option<Candidate> = None;
         for &method in methods {
-            let attempt = self.candidate(method, opts).and_then(|(x, iters)| self.accept(x, method, iters, opts, &mut best));
+            let attempt = self
+                .candidate(method, opts)
+                .and_then(|(x, iters)| self.accept(x, method, iters, opts, &mut best));
             match attempt {
                 Ok(sol) => return Ok(sol),
                 Err(why) => failures.push(format!("{}: {why}", method.name())),
@@ -218,7 +224,11 @@ impl<'a> Problem<'a> {
         }
         let (residual, spectral_radius) =
             best.map_or((f64::INFINITY, f64::INFINITY), |c| (c.residual, c.spectral_radius));
-        Err(Error::NoStabilizingSolution { reason: failures.join("; "), residual, spectral_radius })
+        Err(Error::NoStabilizingSolution {
+            reason: failures.join("; "),
+            residual,
+            spectral_radius,
+        })
     }
 
     /// An unverified candidate `X` from one algorithm, with its iteration count.
@@ -226,7 +236,9 @@ impl<'a> Problem<'a> {
         let (q, r, s) = (self.q.as_ref(), self.r.as_ref(), self.s.as_ref());
         match method {
             SolvedBy::Doubling => sda::dare_sda(self.a, self.b, q, r, s, opts.max_iter).map_err(|f| f.to_string()),
-            SolvedBy::OrderedQz => qz::dare_qz(self.a, self.b, q, r, s).map(|x| (x, 0)).map_err(|f| f.to_string()),
+            SolvedBy::OrderedQz => qz::dare_qz(self.a, self.b, q, r, s)
+                .map(|x| (x, 0))
+                .map_err(|f| f.to_string()),
         }
     }
 
@@ -261,11 +273,17 @@ impl<'a> Problem<'a> {
     }
 
     fn verdict(&self, c: &Candidate, opts: &DareOptions) -> std::result::Result<(), String> {
-        if !(c.residual <= opts.residual_tol) {
-            return Err(format!("relative residual {:.3e} exceeds {:.1e}", c.residual, opts.residual_tol));
+        if c.residual.is_nan() || c.residual > opts.residual_tol {
+            return Err(format!(
+                "relative residual {:.3e} exceeds {:.1e}",
+                c.residual, opts.residual_tol
+            ));
         }
-        if !(c.spectral_radius < 1.0) {
-            return Err(format!("closed loop not stable, spectral radius {:.6}", c.spectral_radius));
+        if c.spectral_radius.is_nan() || c.spectral_radius >= 1.0 {
+            return Err(format!(
+                "closed loop not stable, spectral radius {:.6}",
+                c.spectral_radius
+            ));
         }
         Ok(())
     }
@@ -275,9 +293,11 @@ impl<'a> Problem<'a> {
     fn refine(&self, mut cand: Candidate) -> (Candidate, usize) {
         let mut steps = 0;
         while steps < 2 && cand.residual > 16.0 * f64::EPSILON && cand.spectral_radius < 1.0 {
-            let Ok(dx) = lyap::stein(cand.acl.transpose(), cand.res.as_ref()) else { break };
+            let Ok(dx) = lyap::stein(cand.acl.transpose(), cand.res.as_ref()) else {
+                break;
+            };
             let next = self.measure(check::symmetrize((&cand.x + &dx.x).as_ref()));
-            if !(next.residual < cand.residual) {
+            if next.residual.is_nan() || next.residual >= cand.residual {
                 break;
             }
             cand = next;
@@ -300,7 +320,11 @@ impl<'a> Problem<'a> {
         let corr = &axb_s * &gain;
         let res = check::symmetrize((&self.q + &axa - &corr - &x).as_ref());
         let scale = x.norm_l2() + self.q.norm_l2() + axa.norm_l2() + corr.norm_l2();
-        let residual = if scale > 0.0 { res.norm_l2() / scale } else { res.norm_l2() };
+        let residual = if scale > 0.0 {
+            res.norm_l2() / scale
+        } else {
+            res.norm_l2()
+        };
         let residual = if residual.is_finite() { residual } else { f64::INFINITY };
         let acl = self.a - self.b * &gain;
         let spectral_radius = if check::all_finite(acl.as_ref()) {
@@ -308,7 +332,14 @@ impl<'a> Problem<'a> {
         } else {
             f64::INFINITY
         };
-        Candidate { x, gain, acl, res, residual, spectral_radius }
+        Candidate {
+            x,
+            gain,
+            acl,
+            res,
+            residual,
+            spectral_radius,
+        }
     }
 
     /// The saddle-point conditions of a game split, when one is given.
@@ -320,7 +351,10 @@ impl<'a> Problem<'a> {
         let psd_slack = 1e3 * f64::EPSILON * max_x.abs().max(1.0);
         let max_eig_maximizer = if k == 0 { f64::NEG_INFINITY } else { max_eig_maximizer };
         if min_eig_x < -psd_slack || max_eig_maximizer >= 0.0 {
-            return Err(Error::NotAdmissible { min_eig_x, max_eig_maximizer });
+            return Err(Error::NotAdmissible {
+                min_eig_x,
+                max_eig_maximizer,
+            });
         }
         Ok(())
     }
@@ -330,7 +364,10 @@ fn check_options(opts: &DareOptions) -> Result<()> {
     check::positive("residual_tol", opts.residual_tol)?;
     check::positive("symmetry_tol", opts.symmetry_tol)?;
     if opts.max_iter == 0 {
-        return Err(Error::InvalidArgument { name: "max_iter", reason: "must be at least 1".into() });
+        return Err(Error::InvalidArgument {
+            name: "max_iter",
+            reason: "must be at least 1".into(),
+        });
     }
     Ok(())
 }

@@ -50,10 +50,7 @@ pub(crate) enum QzFailure {
 impl std::fmt::Display for QzFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            QzFailure::NoConvergence => write!(
-                f,
-                "the QZ iteration on the extended Riccati pencil did not converge"
-            ),
+            QzFailure::NoConvergence => write!(f, "the QZ iteration on the extended Riccati pencil did not converge"),
             QzFailure::NotSeparated {
                 stable,
                 n,
@@ -162,9 +159,7 @@ pub(crate) fn dare_qz(
     let scaled_x = basis_to_x(schur.z.as_ref(), n, split.closest_modulus)?;
     // Undo the balancing: the basis of the scaled pencil is D [U1; U2] with
     // D = diag(D1, D1^-1, D3), hence X = D1 X_scaled D1.
-    let x = Mat::from_fn(n, n, |i, k| {
-        scaled_x[(i, k)] * pow2(log_scale[i]) * pow2(log_scale[k])
-    });
+    let x = Mat::from_fn(n, n, |i, k| scaled_x[(i, k)] * pow2(log_scale[i]) * pow2(log_scale[k]));
     if !x.is_all_finite() {
         return Err(QzFailure::NotFinite);
     }
@@ -224,13 +219,17 @@ fn pow2(e: i32) -> f64 {
 /// Powers of two make the scaling exact.
 fn symplectic_scaling(h: MatRef<'_, f64>, j: MatRef<'_, f64>, n: usize) -> Vec<i32> {
     let dim = h.nrows();
-    let mut w = Mat::from_fn(dim, dim, |i, k| {
-        if i == k {
-            0.0
-        } else {
-            h[(i, k)].abs() + j[(i, k)].abs()
-        }
-    });
+    let mut w = Mat::from_fn(
+        dim,
+        dim,
+        |i, k| {
+            if i == k {
+                0.0
+            } else {
+                h[(i, k)].abs() + j[(i, k)].abs()
+            }
+        },
+    );
     let mut e = vec![0i32; dim];
     for _ in 0..MAX_BALANCE_SWEEPS {
         let mut changed = false;
@@ -325,13 +324,17 @@ fn qz(m: MatRef<'_, f64>, nmat: MatRef<'_, f64>) -> Result<GeneralizedSchur, QzF
     let rn = qr.R();
     let m1 = qn.transpose() * m;
     let mut s = Mat::from_fn(dim, dim, |i, k| c64::new(m1[(i, k)], 0.0));
-    let mut t = Mat::from_fn(dim, dim, |i, k| {
-        if i <= k {
-            c64::new(rn[(i, k)], 0.0)
-        } else {
-            c64::ZERO
-        }
-    });
+    let mut t = Mat::from_fn(
+        dim,
+        dim,
+        |i, k| {
+            if i <= k {
+                c64::new(rn[(i, k)], 0.0)
+            } else {
+                c64::ZERO
+            }
+        },
+    );
     let mut q = Mat::from_fn(dim, dim, |i, k| c64::new(qn[(i, k)], 0.0));
     let mut z = Mat::<c64>::identity(dim, dim);
     let mut alpha = Col::<c64>::zeros(dim);
@@ -454,17 +457,9 @@ fn split_spectrum(g: &GeneralizedSchur, n: usize) -> Result<Split, QzFailure> {
         undecided |= side == Side::Undecided;
         select.push(side == Side::Inside);
         let (a, b) = (alpha.norm(), beta.norm());
-        let modulus = if a <= tiny_a && b <= tiny_b {
-            f64::NAN
-        } else {
-            a / b
-        };
+        let modulus = if a <= tiny_a && b <= tiny_b { f64::NAN } else { a / b };
         // distance from the circle on a log scale, so lambda and 1/lambda tie
-        let distance = if modulus.is_nan() {
-            -1.0
-        } else {
-            modulus.ln().abs()
-        };
+        let distance = if modulus.is_nan() { -1.0 } else { modulus.ln().abs() };
         if distance < closest_distance {
             closest_distance = distance;
             closest_modulus = modulus;
@@ -530,10 +525,7 @@ fn mul2(x: &M2, y: &M2) -> M2 {
 }
 
 fn adjoint2(x: &M2) -> M2 {
-    [
-        [x[0][0].conj(), x[1][0].conj()],
-        [x[0][1].conj(), x[1][1].conj()],
-    ]
+    [[x[0][0].conj(), x[1][0].conj()], [x[0][1].conj(), x[1][1].conj()]]
 }
 
 fn frob2(x: &M2) -> f64 {
@@ -550,14 +542,8 @@ fn frob2(x: &M2) -> f64 {
 /// weak test (the new subdiagonals are `O(eps)`) and the strong test (the
 /// transformation reproduces the original block to `O(eps)`) pass.
 fn swap_adjacent(g: &mut GeneralizedSchur, k: usize) -> Result<(), QzFailure> {
-    let s_blk: M2 = [
-        [g.s[(k, k)], g.s[(k, k + 1)]],
-        [c64::ZERO, g.s[(k + 1, k + 1)]],
-    ];
-    let t_blk: M2 = [
-        [g.t[(k, k)], g.t[(k, k + 1)]],
-        [c64::ZERO, g.t[(k + 1, k + 1)]],
-    ];
+    let s_blk: M2 = [[g.s[(k, k)], g.s[(k, k + 1)]], [c64::ZERO, g.s[(k + 1, k + 1)]]];
+    let t_blk: M2 = [[g.t[(k, k)], g.t[(k, k + 1)]], [c64::ZERO, g.t[(k + 1, k + 1)]]];
     let eps = f64::EPSILON;
     let smlnum = f64::MIN_POSITIVE / eps;
     let thresh_a = (20.0 * eps * frob2(&s_blk)).max(smlnum);
@@ -720,14 +706,7 @@ mod tests {
     }
 
     /// `||X - (Q + A'XA - (A'XB+S) K)||_F / (||X|| + ||Q|| + ||A'XA||)`.
-    fn rel_residual(
-        a: &Mat<f64>,
-        b: &Mat<f64>,
-        q: &Mat<f64>,
-        r: &Mat<f64>,
-        s: &Mat<f64>,
-        x: &Mat<f64>,
-    ) -> f64 {
+    fn rel_residual(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, s: &Mat<f64>, x: &Mat<f64>) -> f64 {
         let k = gain(a, b, r, s, x);
         let axa = a.transpose() * x * a;
         let rhs = q + &axa - (a.transpose() * x * b + s) * &k;
@@ -741,13 +720,7 @@ mod tests {
         }
     }
 
-    fn closed_loop_radius(
-        a: &Mat<f64>,
-        b: &Mat<f64>,
-        r: &Mat<f64>,
-        s: &Mat<f64>,
-        x: &Mat<f64>,
-    ) -> f64 {
+    fn closed_loop_radius(a: &Mat<f64>, b: &Mat<f64>, r: &Mat<f64>, s: &Mat<f64>, x: &Mat<f64>) -> f64 {
         spectral_radius(&(a - b * gain(a, b, r, s, x)))
     }
 
@@ -793,11 +766,7 @@ mod tests {
         let mut cases = 0;
         let mut unstable_plants = 0;
         for n in 1..=30usize {
-            let ms: Vec<usize> = if n <= 12 {
-                (1..=4).collect()
-            } else {
-                vec![1 + n % 4]
-            };
+            let ms: Vec<usize> = if n <= 12 { (1..=4).collect() } else { vec![1 + n % 4] };
             for m in ms {
                 let (a, b, q, r, s) = random_system(&mut rng, n, m);
                 if spectral_radius(&a) >= 1.0 {
@@ -818,10 +787,7 @@ mod tests {
             "{cases} cases: max relative residual {worst:.3e}, max closed-loop radius \
              {worst_rho:.4}, {unstable_plants} open-loop unstable"
         );
-        assert!(
-            2 * unstable_plants > cases,
-            "test should exercise unstable plants"
-        );
+        assert!(2 * unstable_plants > cases, "test should exercise unstable plants");
     }
 
     #[test]
@@ -842,20 +808,8 @@ mod tests {
         // state coordinates differing by 1e4 in scale exercise the balancing
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let (a, b, q, r, s) = random_system(&mut rng, 6, 2);
-        let d = Mat::from_fn(6, 6, |i, k| {
-            if i == k {
-                10f64.powi(i as i32 - 2)
-            } else {
-                0.0
-            }
-        });
-        let dinv = Mat::from_fn(6, 6, |i, k| {
-            if i == k {
-                10f64.powi(2 - i as i32)
-            } else {
-                0.0
-            }
-        });
+        let d = Mat::from_fn(6, 6, |i, k| if i == k { 10f64.powi(i as i32 - 2) } else { 0.0 });
+        let dinv = Mat::from_fn(6, 6, |i, k| if i == k { 10f64.powi(2 - i as i32) } else { 0.0 });
         // x_new = D x: A -> D A D^-1, B -> D B, Q -> D^-1 Q D^-1, S -> D^-1 S
         let a2 = &d * &a * &dinv;
         let b2 = &d * &b;
@@ -977,9 +931,7 @@ mod tests {
         // its defective eigenvalue 1 by ~1e-8, which the tolerance band must
         // still recognize as the unit circle.
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let a0 = Mat::from_fn(3, 3, |i, k| {
-            [[1.0, 1.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.5]][i][k]
-        });
+        let a0 = Mat::from_fn(3, 3, |i, k| [[1.0, 1.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.5]][i][k]);
         let b0 = Mat::from_fn(3, 1, |i, _| [0.0, 0.0, 1.0][i]);
         for _ in 0..3 {
             let o = rand_mat(&mut rng, 3, 3).qr().compute_Q();
@@ -1052,8 +1004,7 @@ mod tests {
             }
             // same multiset of eigenvalues
             for l in &before {
-                let found = (0..dim)
-                    .any(|k| (g.s[(k, k)] / g.t[(k, k)] - l).norm() < 1e-9 * (1.0 + l.norm()));
+                let found = (0..dim).any(|k| (g.s[(k, k)] / g.t[(k, k)] - l).norm() < 1e-9 * (1.0 + l.norm()));
                 assert!(found, "eigenvalue {l} lost");
             }
         }

@@ -45,7 +45,10 @@ impl std::fmt::Display for SdaFailure {
             Self::Breakdown { iteration } => {
                 write!(f, "broke down at iteration {iteration} (singular I + G H)")
             }
-            Self::NoConvergence { iterations, last_change } => write!(
+            Self::NoConvergence {
+                iterations,
+                last_change,
+            } => write!(
                 f,
                 "did not converge in {iterations} iterations (last relative change {last_change:.3e})"
             ),
@@ -79,11 +82,17 @@ pub(crate) fn dare_sda(
         } else {
             since_best += 1;
             if since_best >= STAGNATION_LIMIT {
-                return Err(SdaFailure::NoConvergence { iterations: k, last_change });
+                return Err(SdaFailure::NoConvergence {
+                    iterations: k,
+                    last_change,
+                });
             }
         }
     }
-    Err(SdaFailure::NoConvergence { iterations: max_iter, last_change })
+    Err(SdaFailure::NoConvergence {
+        iterations: max_iter,
+        last_change,
+    })
 }
 
 /// The doubling iterates and every buffer one step needs, allocated once: at the sizes of
@@ -130,7 +139,14 @@ impl Workspace {
         let n = self.ak.nrows();
         // lu = I + G H, factored in place.
         self.lu.copy_from(Mat::<f64>::identity(n, n));
-        matmul(self.lu.as_mut(), Accum::Add, self.gk.as_ref(), self.hk.as_ref(), 1.0, Par::Seq);
+        matmul(
+            self.lu.as_mut(),
+            Accum::Add,
+            self.gk.as_ref(),
+            self.hk.as_ref(),
+            1.0,
+            Par::Seq,
+        );
         let (_, perm) = lu::factor::lu_in_place(
             self.lu.as_mut(),
             &mut self.perm,
@@ -142,12 +158,26 @@ impl Workspace {
         // sol = W^-1 [A_k  G_k]
         self.sol.as_mut().subcols_mut(0, n).copy_from(&self.ak);
         self.sol.as_mut().subcols_mut(n, n).copy_from(&self.gk);
-        lu::solve::solve_in_place(self.lu.as_ref(), self.lu.as_ref(), perm, self.sol.as_mut(), Par::Seq, MemStack::new(&mut self.stack));
+        lu::solve::solve_in_place(
+            self.lu.as_ref(),
+            self.lu.as_ref(),
+            perm,
+            self.sol.as_mut(),
+            Par::Seq,
+            MemStack::new(&mut self.stack),
+        );
         let (wa, wg) = (self.sol.as_ref().subcols(0, n), self.sol.as_ref().subcols(n, n));
         // H+ = H + A' (H W^-1 A)
         matmul(self.tmp.as_mut(), Accum::Replace, self.hk.as_ref(), wa, 1.0, Par::Seq);
         self.next.copy_from(&self.hk);
-        matmul(self.next.as_mut(), Accum::Add, self.ak.transpose(), self.tmp.as_ref(), 1.0, Par::Seq);
+        matmul(
+            self.next.as_mut(),
+            Accum::Add,
+            self.ak.transpose(),
+            self.tmp.as_ref(),
+            1.0,
+            Par::Seq,
+        );
         symmetrize_in_place(self.next.as_mut());
         if !check::all_finite(self.next.as_ref()) {
             return None;
@@ -156,7 +186,14 @@ impl Workspace {
         std::mem::swap(&mut self.hk, &mut self.next);
         // G+ = G + A (W^-1 G) A'
         matmul(self.tmp.as_mut(), Accum::Replace, self.ak.as_ref(), wg, 1.0, Par::Seq);
-        matmul(self.gk.as_mut(), Accum::Add, self.tmp.as_ref(), self.ak.transpose(), 1.0, Par::Seq);
+        matmul(
+            self.gk.as_mut(),
+            Accum::Add,
+            self.tmp.as_ref(),
+            self.ak.transpose(),
+            1.0,
+            Par::Seq,
+        );
         symmetrize_in_place(self.gk.as_mut());
         // A+ = A W^-1 A
         matmul(self.next.as_mut(), Accum::Replace, self.ak.as_ref(), wa, 1.0, Par::Seq);
@@ -188,6 +225,9 @@ fn diff_norm(x: MatRef<'_, f64>, y: MatRef<'_, f64>) -> f64 {
     acc.sqrt()
 }
 
+/// `(Abar, G, Qbar)`, the doubling's starting triple.
+type Triple = (Mat<f64>, Mat<f64>, Mat<f64>);
+
 /// `(Abar, G, Qbar)`: the cross term and `R` folded into the doubling's starting triple.
 fn initial_triple(
     a: MatRef<'_, f64>,
@@ -195,14 +235,15 @@ fn initial_triple(
     q: MatRef<'_, f64>,
     r: MatRef<'_, f64>,
     s: MatRef<'_, f64>,
-) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>), SdaFailure> {
+) -> Result<Triple, SdaFailure> {
     let m = r.nrows();
     // Column-pivoted QR gives a usable rank test where an LU would just divide by tiny pivots.
     let qr = r.col_piv_qr();
     let rdiag = qr.R();
     let big = rdiag[(0, 0)].abs();
     let small = rdiag[(m - 1, m - 1)].abs();
-    if !(small > 1e-12 * big) {
+    // Also rejects a NaN diagonal: only a finite, clearly positive smallest pivot passes.
+    if small.is_nan() || big.is_nan() || small <= 1e-12 * big {
         return Err(SdaFailure::SingularR);
     }
     let rinv_bt = qr.solve(b.transpose());

@@ -47,7 +47,11 @@ pub fn blkdiag(a: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
 
 pub fn hcat(a: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
     let k = a.ncols();
-    Mat::from_fn(a.nrows(), k + b.ncols(), |i, j| if j < k { a[(i, j)] } else { b[(i, j - k)] })
+    Mat::from_fn(
+        a.nrows(),
+        k + b.ncols(),
+        |i, j| if j < k { a[(i, j)] } else { b[(i, j - k)] },
+    )
 }
 
 /// Relative DARE residual, computed here independently of the crate.
@@ -66,11 +70,17 @@ pub fn asymmetry(x: &Mat<f64>) -> f64 {
 }
 
 pub fn min_eig(x: &Mat<f64>) -> f64 {
-    x.self_adjoint_eigenvalues(faer::Side::Lower).unwrap().into_iter().fold(f64::INFINITY, f64::min)
+    x.self_adjoint_eigenvalues(faer::Side::Lower)
+        .unwrap()
+        .into_iter()
+        .fold(f64::INFINITY, f64::min)
 }
 
 pub fn max_eig(x: &Mat<f64>) -> f64 {
-    x.self_adjoint_eigenvalues(faer::Side::Lower).unwrap().into_iter().fold(f64::NEG_INFINITY, f64::max)
+    x.self_adjoint_eigenvalues(faer::Side::Lower)
+        .unwrap()
+        .into_iter()
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// `max_k sigma_max(C (e^{jw_k} I - A)^-1 B + D)` over a grid of `k` frequencies in `[0, pi]`:
@@ -82,7 +92,13 @@ pub fn hinf_grid_lower_bound(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, d: &Mat<f
     for i in 0..=k {
         let w = std::f64::consts::PI * i as f64 / k as f64;
         let z = c64::new(w.cos(), w.sin());
-        let m = Mat::<c64>::from_fn(n, n, |r, s| if r == s { z - c64::new(a[(r, s)], 0.0) } else { c64::new(-a[(r, s)], 0.0) });
+        let m = Mat::<c64>::from_fn(n, n, |r, s| {
+            if r == s {
+                z - c64::new(a[(r, s)], 0.0)
+            } else {
+                c64::new(-a[(r, s)], 0.0)
+            }
+        });
         let bc = Mat::<c64>::from_fn(n, b.ncols(), |r, s| c64::new(b[(r, s)], 0.0));
         let x = m.partial_piv_lu().solve(&bc);
         let cc = Mat::<c64>::from_fn(c.nrows(), n, |r, s| c64::new(c[(r, s)], 0.0));
