@@ -6,7 +6,7 @@ use crate::errors::to_pyerr;
 use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use riccati::{closed_loop, Controller, Plant};
+use riccati::{closed_loop, Controller, Convergence, Plant};
 
 fn run<T: Send>(py: Python<'_>, f: impl FnOnce() -> riccati::Result<T> + Send) -> PyResult<T> {
     py.detach(f).map_err(|e| to_pyerr(py, e))
@@ -242,7 +242,7 @@ pub fn soft_design<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, gamma: f
             let l = run(py, || riccati::lemma1(&plant, gamma))?;
             let k = Controller::static_gain(l.f.as_ref()).map_err(|e| to_pyerr(py, e))?;
             let cl = run(py, || riccati::soft_cost(&closed_loop(&plant, &k)?, gamma))?;
-            fill_design(py, &d, &k, gamma, l.cost, cl.cost, 0, 0.0, 0.0, vec![gamma])?;
+            fill_design(py, &d, &k, gamma, l.cost, cl.cost, &Convergence::closed_form(gamma))?;
             d.set_item("Y", to_numpy(py, l.p.as_ref()))?;
         }
         riccati::PlantKind::StatePrediction => {
@@ -254,10 +254,7 @@ pub fn soft_design<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, gamma: f
                 gamma,
                 r.algorithm_value,
                 r.soft_cost.cost,
-                r.iterations,
-                r.final_change,
-                r.gradient_norm,
-                r.levels,
+                &r.convergence,
             )?;
             d.set_item("L", to_numpy(py, r.gain.as_ref()))?;
             d.set_item("Y", to_numpy(py, r.y.as_ref()))?;
@@ -272,10 +269,7 @@ pub fn soft_design<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, gamma: f
                 gamma,
                 r.algorithm_value,
                 r.soft_cost.cost,
-                r.iterations,
-                r.final_change,
-                r.gradient_norm,
-                r.levels,
+                &r.convergence,
             )?;
             d.set_item("L", to_numpy(py, r.l.as_ref()))?;
             d.set_item("N", to_numpy(py, r.n.as_ref()))?;
@@ -286,7 +280,6 @@ pub fn soft_design<'py>(py: Python<'py>, p: PlantArgs<'py>, kind: &str, gamma: f
     Ok(d)
 }
 
-#[allow(clippy::too_many_arguments)]
 fn fill_design(
     py: Python<'_>,
     d: &Bound<'_, PyDict>,
@@ -294,18 +287,15 @@ fn fill_design(
     gamma: f64,
     algorithm_value: f64,
     closed_loop_cost: f64,
-    iterations: usize,
-    final_change: f64,
-    gradient_norm: f64,
-    levels: Vec<f64>,
+    convergence: &Convergence,
 ) -> PyResult<()> {
     d.set_item("controller", controller_dict(py, k)?)?;
     d.set_item("gamma", gamma)?;
     d.set_item("algorithm_value", algorithm_value)?;
     d.set_item("soft_cost", closed_loop_cost)?;
-    d.set_item("iterations", iterations)?;
-    d.set_item("final_change", final_change)?;
-    d.set_item("gradient_norm", gradient_norm)?;
-    d.set_item("levels", levels)?;
+    d.set_item("iterations", convergence.iterations)?;
+    d.set_item("final_change", convergence.final_change)?;
+    d.set_item("gradient_norm", convergence.gradient_norm)?;
+    d.set_item("levels", convergence.levels.clone())?;
     Ok(())
 }

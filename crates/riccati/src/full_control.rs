@@ -813,6 +813,46 @@ pub struct Continued {
     pub attempts: usize,
 }
 
+/// How Algorithm 1 converged at the requested level (shared by every design built on
+/// [`continuation`]).
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub struct Convergence {
+    /// Alternations at the requested level.
+    pub iterations: usize,
+    /// The last relative change of the gain or of the value.
+    pub final_change: f64,
+    /// `||d value / dK||_F` at the solution.
+    pub gradient_norm: f64,
+    /// Levels solved by the continuation, ending with the requested one (just that level when
+    /// the nominal start was feasible there).
+    pub levels: Vec<f64>,
+}
+
+impl Convergence {
+    /// The diagnostics of a closed-form design at `gamma` (Lemma 1): no iterations, exact.
+    pub fn closed_form(gamma: f64) -> Self {
+        Self {
+            iterations: 0,
+            final_change: 0.0,
+            gradient_norm: 0.0,
+            levels: vec![gamma],
+        }
+    }
+}
+
+impl Continued {
+    /// The convergence diagnostics of this run.
+    pub fn convergence(&self) -> Convergence {
+        Convergence {
+            iterations: self.solution.iterations,
+            final_change: self.solution.last_change,
+            gradient_norm: self.solution.gradient_norm,
+            levels: self.levels.clone(),
+        }
+    }
+}
+
 /// One attempted level of the continuation: the problem there and its solution.
 type Attempt = Result<(FullControl, Alternation)>;
 

@@ -91,8 +91,8 @@ pub use dare::{dare, DareOptions, DareSolution, Method, SolvedBy};
 pub use error::{Error, Result};
 pub use eval::{adversarial_cost, hinf_norm, nominal_cost, soft_cost, AdversarialCost, HinfNorm, SoftCost};
 pub use full_control::{
-    continuation, continuation_from, Alternation, AlternationOptions, ContinuationOptions, Continued, FullControl,
-    FullControlData, Minimum, NewtonOptions, Objective,
+    continuation, continuation_from, Alternation, AlternationOptions, ContinuationOptions, Continued, Convergence,
+    FullControl, FullControlData, Minimum, NewtonOptions, Objective,
 };
 pub use game::{gamma_min_state_feedback, lemma1, GammaMin, Lemma1};
 pub use lyap::{dlyap, dlyap_obs, LyapSolution};

@@ -28,7 +28,7 @@ use crate::check;
 use crate::controller::{closed_loop, vstack, Controller};
 use crate::error::{Error, Result};
 use crate::eval::{soft_cost, SoftCost};
-use crate::full_control::{continuation_from, ContinuationOptions, FullControl, FullControlData};
+use crate::full_control::{continuation_from, ContinuationOptions, Convergence, FullControl, FullControlData};
 use crate::game::{lemma1, Lemma1};
 use crate::plant::Plant;
 use faer::linalg::solvers::Solve;
@@ -188,15 +188,8 @@ pub struct OutputFeedback {
     pub algorithm_value: f64,
     /// The independent closed-loop soft cost of the controller at gamma (the truth).
     pub soft_cost: SoftCost,
-    /// Alternations at the requested level.
-    pub iterations: usize,
-    /// The last relative change of `(L, N)` or of the value.
-    pub final_change: f64,
-    /// `||d value / d(L, N)||_F` at the solution.
-    pub gradient_norm: f64,
-    /// Levels solved by the continuation, ending with gamma (just `[gamma]` when the Kalman
-    /// gains of the hat system were a feasible start).
-    pub levels: Vec<f64>,
+    /// How the alternation and the continuation converged.
+    pub convergence: Convergence,
     /// The hat system at gamma.
     pub hat: HatSystem,
 }
@@ -229,6 +222,7 @@ pub fn output_feedback_from(
         }
     };
     let run = continuation_from(gamma, build, FullControl::kalman_gain, known, &opts.continuation)?;
+    let convergence = run.convergence();
     let sol = run.solution;
     let nx = plant.nx();
     let l = sol.k.as_ref().subrows(0, nx).to_owned();
@@ -244,10 +238,7 @@ pub fn output_feedback_from(
         sigma: sol.sigma,
         algorithm_value: hat.state_feedback_cost() + sol.value,
         soft_cost,
-        iterations: sol.iterations,
-        final_change: sol.last_change,
-        gradient_norm: sol.gradient_norm,
-        levels: run.levels,
+        convergence,
         hat,
     })
 }

@@ -20,7 +20,7 @@ use crate::check;
 use crate::controller::{closed_loop, Controller};
 use crate::error::{Error, Result};
 use crate::eval::{soft_cost, SoftCost};
-use crate::full_control::{continuation_from, ContinuationOptions, FullControl, FullControlData};
+use crate::full_control::{continuation_from, ContinuationOptions, Convergence, FullControl, FullControlData};
 use crate::plant::{Plant, PlantKind};
 use faer::{Mat, MatRef};
 
@@ -50,14 +50,8 @@ pub struct RobustPredictor {
     pub algorithm_value: f64,
     /// The independent closed-loop soft cost at gamma.
     pub soft_cost: SoftCost,
-    /// Alternations at the requested level.
-    pub iterations: usize,
-    /// The last relative change of `L` or of the value.
-    pub final_change: f64,
-    /// `||d value / dL||_F` at the solution.
-    pub gradient_norm: f64,
-    /// Levels solved by the continuation, ending with gamma.
-    pub levels: Vec<f64>,
+    /// How the alternation and the continuation converged.
+    pub convergence: Convergence,
 }
 
 /// The predictor's full-control problem at level `gamma`.
@@ -101,6 +95,7 @@ pub fn robust_predictor_from(
         known,
         &opts.continuation,
     )?;
+    let convergence = run.convergence();
     let sol = run.solution;
     let controller = Controller::static_gain(sol.k.as_ref())?;
     let soft_cost = soft_cost(&closed_loop(plant, &controller)?, gamma)?;
@@ -112,10 +107,7 @@ pub fn robust_predictor_from(
         sigma: sol.sigma,
         algorithm_value: sol.value,
         soft_cost,
-        iterations: sol.iterations,
-        final_change: sol.last_change,
-        gradient_norm: sol.gradient_norm,
-        levels: run.levels,
+        convergence,
     })
 }
 

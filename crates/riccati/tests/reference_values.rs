@@ -1,43 +1,9 @@
 //! MATH.md's reference values on the paper's integrator, and the evaluation identities.
 
 mod common;
+use common::{integrator_sf, integrator_sp, rel};
 
-use faer::{mat, Mat};
 use riccati::*;
-
-fn integrator_sf(rho: f64) -> Plant {
-    let a = mat![[1.0, rho], [0.0, 1.0]];
-    let eye = Mat::<f64>::identity(2, 2);
-    Plant::state_feedback(
-        a.as_ref(),
-        eye.as_ref(),
-        eye.as_ref(),
-        mat![[0.0], [1.0]].as_ref(),
-        eye.as_ref(),
-        mat![[1.0]].as_ref(),
-    )
-    .unwrap()
-}
-
-fn integrator_sp(rho: f64) -> Plant {
-    let a = mat![[1.0, rho], [0.0, 1.0]];
-    let b0 = mat![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
-    let c2 = mat![[1.0, 0.0]];
-    let d20 = mat![[0.0, 0.0, 1.0]];
-    Plant::state_prediction(
-        a.as_ref(),
-        b0.as_ref(),
-        b0.as_ref(),
-        c2.as_ref(),
-        d20.as_ref(),
-        d20.as_ref(),
-    )
-    .unwrap()
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
 
 #[test]
 fn lqr_nominal_and_adversarial_cost() {

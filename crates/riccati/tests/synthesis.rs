@@ -6,6 +6,7 @@ use faer::{mat, Mat, Scale};
 use riccati::*;
 
 mod common;
+use common::{integrator_sp, rel};
 
 /// MATH.md's integrator output-feedback plant; `with_d21` picks `D21 = [0, 0, 1]` or `0`.
 fn integrator_of(rho: f64, with_d21: bool) -> Plant {
@@ -31,23 +32,6 @@ fn integrator_of(rho: f64, with_d21: bool) -> Plant {
     .unwrap()
 }
 
-/// MATH.md's integrator state-prediction plant.
-fn integrator_sp(rho: f64) -> Plant {
-    let a = mat![[1.0, rho], [0.0, 1.0]];
-    let b0 = mat![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
-    let c2 = mat![[1.0, 0.0]];
-    let d20 = mat![[0.0, 0.0, 1.0]];
-    Plant::state_prediction(
-        a.as_ref(),
-        b0.as_ref(),
-        b0.as_ref(),
-        c2.as_ref(),
-        d20.as_ref(),
-        d20.as_ref(),
-    )
-    .unwrap()
-}
-
 /// MATH.md's scalar predictor: a = 0.9, c = 0.3, B0 = B1 = [1, 0], D20 = D21 = [0, 1].
 fn scalar_sp() -> Plant {
     let b = mat![[1.0, 0.0]];
@@ -61,10 +45,6 @@ fn scalar_sp() -> Plant {
         d.as_ref(),
     )
     .unwrap()
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
 }
 
 /// A full-control point away from the minimizer: the hat system of the integrator at gamma,
@@ -208,9 +188,9 @@ fn algorithm_value_equals_closed_loop_soft_cost_when_d21_is_zero() {
                 of.soft_cost.cost
             );
             assert!(
-                of.gradient_norm < 1e-8,
+                of.convergence.gradient_norm < 1e-8,
                 "rho {rho}, gamma {gamma}: gradient {:.2e}",
-                of.gradient_norm
+                of.convergence.gradient_norm
             );
         }
     }
@@ -262,9 +242,9 @@ fn continuation_reaches_a_level_where_the_kalman_start_is_infeasible() {
     );
     let of = output_feedback(&plant, 10.0, &OutputFeedbackOptions::default()).unwrap();
     assert!(
-        of.levels.len() > 1 && *of.levels.last().unwrap() == 10.0,
+        of.convergence.levels.len() > 1 && *of.convergence.levels.last().unwrap() == 10.0,
         "levels {:?}",
-        of.levels
+        of.convergence.levels
     );
     assert!(rel(of.algorithm_value, of.soft_cost.cost) < 1e-10);
 }
@@ -319,11 +299,11 @@ fn scalar_predictor_at_gamma_4_beats_the_kalman_norm() {
     println!(
         "Kalman norm {kalman_norm:.6}, robust norm {norm:.6}, L {:.6}, levels {:?}",
         pr.gain[(0, 0)],
-        pr.levels
+        pr.convergence.levels
     );
     assert!(norm < 4.0, "closed-loop H-infinity norm {norm}");
     assert!(
-        pr.levels.len() > 1,
+        pr.convergence.levels.len() > 1,
         "the Kalman start is infeasible at 4, so continuation must run"
     );
     assert!(rel(pr.algorithm_value, pr.soft_cost.cost) < 1e-10);
@@ -345,7 +325,7 @@ fn integrator_robust_predictor_reference_values() {
     assert!(ac <= 12.6678 * (1.0 + 1e-4) && rel(ac, 12.6678) < 1e-3, "AC {ac}");
     // No feedthrough from d to e: the algorithm's value is the closed-loop soft cost.
     assert!(rel(pr.algorithm_value, pr.soft_cost.cost) < 1e-10);
-    assert!(pr.gradient_norm < 1e-8);
+    assert!(pr.convergence.gradient_norm < 1e-8);
 }
 
 #[test]

@@ -2,9 +2,10 @@
 #![allow(dead_code)]
 
 use faer::prelude::*;
-use faer::Mat;
+use faer::{mat, Mat};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use riccati::Plant;
 
 pub fn rng(seed: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed)
@@ -107,4 +108,41 @@ pub fn hinf_grid_lower_bound(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, d: &Mat<f
         best = best.max(sv.into_iter().fold(0.0, f64::max));
     }
     best
+}
+
+/// MATH.md's integrator state-feedback plant.
+pub fn integrator_sf(rho: f64) -> Plant {
+    let a = mat![[1.0, rho], [0.0, 1.0]];
+    let eye = Mat::<f64>::identity(2, 2);
+    Plant::state_feedback(
+        a.as_ref(),
+        eye.as_ref(),
+        eye.as_ref(),
+        mat![[0.0], [1.0]].as_ref(),
+        eye.as_ref(),
+        mat![[1.0]].as_ref(),
+    )
+    .unwrap()
+}
+
+/// MATH.md's integrator state-prediction plant.
+pub fn integrator_sp(rho: f64) -> Plant {
+    let a = mat![[1.0, rho], [0.0, 1.0]];
+    let b0 = mat![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    let c2 = mat![[1.0, 0.0]];
+    let d20 = mat![[0.0, 0.0, 1.0]];
+    Plant::state_prediction(
+        a.as_ref(),
+        b0.as_ref(),
+        b0.as_ref(),
+        c2.as_ref(),
+        d20.as_ref(),
+        d20.as_ref(),
+    )
+    .unwrap()
+}
+
+/// Relative difference `|a - b| / |b|`.
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
 }
