@@ -111,8 +111,8 @@ class Plant:
         n = A.shape[0]
         mats = dict(A=A, B0=B0, B1=B1, B2=np.eye(n), C1=np.eye(n), D12=np.zeros((n, n)), C2=C2, D20=D20, D21=D21)
         out = _core.plant_validate(tuple(as_matrix(k, mats[k]) for k in MATRIX_NAMES))
-        if out["kind"] != "state_prediction":
-            out["kind"] = "state_prediction"
+        # With C2 = I and no measurement noise the inferred kind would be state feedback; the
+        # constructor names the problem, so it wins.
         return cls._from_core(out, "state_prediction")
 
     @property

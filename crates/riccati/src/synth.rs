@@ -38,6 +38,10 @@ pub struct SoftDesign {
     pub controller: Controller,
     /// What a nearby design can start from (`None` for the closed-form Lemma 1).
     pub warm: Option<WarmStart>,
+    /// The worst-case adversary's power on the design's own closed loop at its level, when the
+    /// design already evaluated it (the iterative designs do); `None` lets [`algorithm2`]
+    /// evaluate it.
+    pub power: Option<f64>,
 }
 
 /// The result of Algorithm 2.
@@ -78,8 +82,10 @@ struct Point {
 /// Design at `gamma` and measure its worst-case power; `None` when no admissible design exists.
 fn evaluate(plant: &Plant, gamma: f64, design: &Designer<'_>, warm: Option<&WarmStart>) -> Option<Point> {
     let d = design(gamma, warm).ok()?;
-    let cl = closed_loop(plant, &d.controller).ok()?;
-    let power = soft_cost(&cl, gamma).ok()?.power;
+    let power = match d.power {
+        Some(p) => p,
+        None => soft_cost(&closed_loop(plant, &d.controller).ok()?, gamma).ok()?.power,
+    };
     Some(Point {
         gamma,
         power,
@@ -265,6 +271,7 @@ pub fn soft_robust_design(plant: &Plant, gamma: f64, warm: Option<&WarmStart>) -
             Ok(SoftDesign {
                 controller: Controller::static_gain(f.as_ref())?,
                 warm: None,
+                power: None,
             })
         }
         PlantKind::StatePrediction => {
@@ -272,6 +279,7 @@ pub fn soft_robust_design(plant: &Plant, gamma: f64, warm: Option<&WarmStart>) -
             Ok(SoftDesign {
                 controller: p.controller,
                 warm: Some(WarmStart { gamma, gain: p.gain }),
+                power: Some(p.soft_cost.power),
             })
         }
         _ => {
@@ -280,6 +288,7 @@ pub fn soft_robust_design(plant: &Plant, gamma: f64, warm: Option<&WarmStart>) -
             Ok(SoftDesign {
                 controller: o.controller,
                 warm: Some(WarmStart { gamma, gain }),
+                power: Some(o.soft_cost.power),
             })
         }
     }
