@@ -32,8 +32,13 @@ fn bench_dare(c: &mut Criterion) {
         let q = Mat::<f64>::identity(n, n);
         let r = Mat::<f64>::identity(m, m);
         let opts = riccati::DareOptions::default();
-        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |bch, _| {
+        group.bench_with_input(BenchmarkId::new("fresh", n), &n, |bch, _| {
             bch.iter(|| riccati::dare(black_box(a.as_ref()), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts))
+        });
+        // The control-loop pattern: one workspace, the gain recomputed every cycle.
+        let mut ws = riccati::DareWorkspace::new(n);
+        group.bench_with_input(BenchmarkId::new("workspace", n), &n, |bch, _| {
+            bch.iter(|| ws.solve(black_box(a.as_ref()), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts))
         });
     }
     group.finish();
@@ -45,8 +50,12 @@ fn bench_dlyap(c: &mut Criterion) {
         let mut rng = ChaCha8Rng::seed_from_u64(1000 + n as u64);
         let a = scaled(&mut rng, n, 0.95);
         let w = Mat::<f64>::identity(n, n);
-        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |bch, _| {
+        group.bench_with_input(BenchmarkId::new("fresh", n), &n, |bch, _| {
             bch.iter(|| riccati::dlyap(black_box(a.as_ref()), w.as_ref()))
+        });
+        let mut ws = riccati::LyapWorkspace::new(n);
+        group.bench_with_input(BenchmarkId::new("workspace", n), &n, |bch, _| {
+            bch.iter(|| ws.dlyap(black_box(a.as_ref()), w.as_ref()))
         });
     }
     group.finish();

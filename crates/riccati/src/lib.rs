@@ -87,7 +87,7 @@ pub mod synth;
 
 pub use baselines::{kalman_predictor, kalman_predictor_gain, lqg, lqr, lqr_gain};
 pub use controller::{closed_loop, ClosedLoop, Controller};
-pub use dare::{dare, DareOptions, DareSolution, Method, SolvedBy};
+pub use dare::{dare, DareOptions, DareSolution, DareWorkspace, Method, SolvedBy};
 pub use error::{Error, Result};
 pub use eval::{adversarial_cost, hinf_norm, nominal_cost, soft_cost, AdversarialCost, HinfNorm, SoftCost};
 pub use full_control::{
@@ -95,7 +95,7 @@ pub use full_control::{
     FullControl, FullControlData, Minimum, NewtonOptions, Objective,
 };
 pub use game::{gamma_min_state_feedback, lemma1, GammaMin, Lemma1};
-pub use lyap::{dlyap, dlyap_obs, LyapSolution};
+pub use lyap::{dlyap, dlyap_obs, LyapSolution, LyapWorkspace};
 pub use output_feedback::{
     hat_system, output_feedback, output_feedback_from, HatSystem, OutputFeedback, OutputFeedbackOptions,
 };

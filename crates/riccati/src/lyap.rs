@@ -12,7 +12,8 @@
 
 use crate::check;
 use crate::error::{Error, Result};
-use faer::{Mat, MatRef};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par};
 
 /// Squarings after which the doubling gives up (`rho(A)^(2^64)` underflows for any
 /// `rho < 1 - 1e-19`, so more steps cannot help).
@@ -43,14 +44,80 @@ pub struct LyapSolution {
 /// series exists, and with [`Error::NotConverged`] if the residual cannot be brought below
 /// [`DEFAULT_LYAP_TOL`].
 pub fn dlyap(a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
-    validate(a, w)?;
-    stein(a, w)
+    LyapWorkspace::new(a.nrows()).dlyap(a, w)
 }
 
 /// Solve the observability form `X = A' X A + W` (i.e. `A' X A - X + W = 0`).
 pub fn dlyap_obs(a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
-    validate(a, w)?;
-    stein(a.transpose(), w)
+    LyapWorkspace::new(a.nrows()).dlyap_obs(a, w)
+}
+
+/// Buffers of the Smith doubling for Stein equations of order `n`, reused across solves.
+///
+/// [`dlyap`] and [`dlyap_obs`] are these solves with a fresh workspace; a loop that solves
+/// many equations of one size (covariances along a trajectory, a gradient method on a gain)
+/// keeps one. Each squaring then runs in the workspace's buffers; only the returned `X` and
+/// the residual check allocate.
+///
+/// ```
+/// use faer::mat;
+/// let mut ws = riccati::LyapWorkspace::new(1);
+/// let sol = ws.dlyap(mat![[0.5]].as_ref(), mat![[1.0]].as_ref()).unwrap();
+/// assert!((sol.x[(0, 0)] - 4.0 / 3.0).abs() < 1e-14);
+/// ```
+#[derive(Debug, Clone)]
+pub struct LyapWorkspace {
+    /// `A^(2^k)`, and its square being formed.
+    ak: Mat<f64>,
+    next: Mat<f64>,
+    /// The partial sum `X_k` and the increment `A_k X_k A_k'` (via `tmp = A_k X_k`).
+    x: Mat<f64>,
+    inc: Mat<f64>,
+    tmp: Mat<f64>,
+}
+
+impl LyapWorkspace {
+    /// A workspace for equations of order `n`.
+    pub fn new(n: usize) -> Self {
+        let z = || Mat::zeros(n, n);
+        Self {
+            ak: z(),
+            next: z(),
+            x: z(),
+            inc: z(),
+            tmp: z(),
+        }
+    }
+
+    /// The order this workspace serves.
+    pub fn dim(&self) -> usize {
+        self.ak.nrows()
+    }
+
+    /// [`dlyap`] in this workspace: `X = A X A' + W`.
+    pub fn dlyap(&mut self, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
+        self.validate(a, w)?;
+        stein_in(self, a, w)
+    }
+
+    /// [`dlyap_obs`] in this workspace: `X = A' X A + W`.
+    pub fn dlyap_obs(&mut self, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
+        self.validate(a, w)?;
+        stein_in(self, a.transpose(), w)
+    }
+
+    fn validate(&self, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<()> {
+        validate(a, w)?;
+        let n = self.dim();
+        if a.nrows() != n {
+            return Err(Error::ShapeMismatch {
+                name: "A",
+                expected: format!("({n}, {n}), the workspace's size"),
+                got: check::shape_str(a.nrows(), a.ncols()),
+            });
+        }
+        Ok(())
+    }
 }
 
 fn validate(a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<()> {
@@ -62,14 +129,20 @@ fn validate(a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<()> {
 
 /// `X = A X A' + W` on validated input; the workhorse behind both public forms.
 pub(crate) fn stein(a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
-    let (mut x, mut iterations) = smith(a, w)?;
+    stein_in(&mut LyapWorkspace::new(a.nrows()), a, w)
+}
+
+/// [`stein`] in the buffers of `ws` (of order `a.nrows()`).
+fn stein_in(ws: &mut LyapWorkspace, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
+    let iters = smith(ws, a, w)?;
+    let (mut x, mut iterations) = (ws.x.clone(), iters);
     let mut r = residual_matrix(a, w, x.as_ref());
     let mut rel = relative(a, w, x.as_ref(), r.as_ref());
     if rel > REFINE_ABOVE {
         // X + dX with dX = A dX A' + R solves the equation exactly; the correction is small,
         // so its own rounding error is small relative to X.
-        let (dx, k) = smith(a, r.as_ref())?;
-        x += dx;
+        let k = smith(ws, a, r.as_ref())?;
+        x += &ws.x;
         iterations += k;
         r = residual_matrix(a, w, x.as_ref());
         rel = relative(a, w, x.as_ref(), r.as_ref());
@@ -88,22 +161,31 @@ pub(crate) fn stein(a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSoluti
     })
 }
 
-/// Squared Smith doubling; returns the sum and the number of squarings.
-fn smith(a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<(Mat<f64>, usize)> {
-    let mut x = w.to_owned();
-    let mut ak = a.to_owned();
+/// Squared Smith doubling into `ws.x`; returns the number of squarings.
+fn smith(ws: &mut LyapWorkspace, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<usize> {
+    ws.x.copy_from(w);
+    ws.ak.copy_from(a);
     for k in 1..=MAX_DOUBLINGS {
-        let inc = &ak * &x * ak.transpose();
-        x += &inc;
-        ak = &ak * &ak;
-        let a_norm = ak.norm_l2();
-        if !(a_norm.is_finite() && check::all_finite(x.as_ref())) {
+        matmul(ws.tmp.as_mut(), Accum::Replace, ws.ak.as_ref(), ws.x.as_ref(), 1.0, Par::Seq);
+        matmul(
+            ws.inc.as_mut(),
+            Accum::Replace,
+            ws.tmp.as_ref(),
+            ws.ak.transpose(),
+            1.0,
+            Par::Seq,
+        );
+        ws.x += &ws.inc;
+        matmul(ws.next.as_mut(), Accum::Replace, ws.ak.as_ref(), ws.ak.as_ref(), 1.0, Par::Seq);
+        std::mem::swap(&mut ws.ak, &mut ws.next);
+        let a_norm = ws.ak.norm_l2();
+        if !(a_norm.is_finite() && check::all_finite(ws.x.as_ref())) {
             break;
         }
-        let x_norm = x.norm_l2();
-        let settled = inc.norm_l2() <= f64::EPSILON * x_norm || x_norm == 0.0;
+        let x_norm = ws.x.norm_l2();
+        let settled = ws.inc.norm_l2() <= f64::EPSILON * x_norm || x_norm == 0.0;
         if a_norm < 0.5 && (settled || a_norm * a_norm < f64::EPSILON) {
-            return Ok((x, k));
+            return Ok(k);
         }
     }
     Err(Error::NotStable {

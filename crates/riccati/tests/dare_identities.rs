@@ -230,3 +230,30 @@ fn bad_input_is_named() {
     let e = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), Some(s.as_ref()), &o).unwrap_err();
     assert!(matches!(e, Error::ShapeMismatch { name: "S", .. }), "{e}");
 }
+
+/// One workspace through problems of one size with different inputs (and a game): the same
+/// bits as fresh solves, and a wrong-sized problem refused by name.
+#[test]
+fn workspace_reuse_matches_fresh_solves() {
+    let n = 6;
+    let mut ws = riccati::DareWorkspace::new(n);
+    for seed in 0..5u64 {
+        let mut g = rng(900 + seed);
+        let m = 1 + (seed as usize % 3);
+        let a = with_radius(&mut g, n, 1.2);
+        let b = randn(&mut g, n, m);
+        let q = spd(&mut g, n);
+        let r = spd(&mut g, m);
+        let s = randn(&mut g, n, m) * faer::Scale(0.1);
+        let opts = DareOptions::default();
+        let fresh = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), Some(s.as_ref()), &opts).unwrap();
+        let reused = ws.solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), Some(s.as_ref()), &opts).unwrap();
+        assert!(fresh.x == reused.x && fresh.gain == reused.gain, "seed {seed}");
+        check_solution(&a, &b, &q, &r, &s, &reused);
+    }
+    let small = Mat::<f64>::identity(3, 3);
+    let err = ws
+        .solve(small.as_ref(), small.as_ref(), small.as_ref(), small.as_ref(), None, &DareOptions::default())
+        .unwrap_err();
+    assert!(matches!(err, riccati::Error::ShapeMismatch { name: "A", .. }), "{err}");
+}

@@ -94,3 +94,25 @@ fn bad_input_is_named() {
         }
     ));
 }
+
+/// One workspace through many equations of one size, both forms: the same bits as fresh solves.
+#[test]
+fn workspace_reuse_matches_fresh_solves() {
+    let n = 7;
+    let mut ws = riccati::LyapWorkspace::new(n);
+    for seed in 0..5u64 {
+        let mut g = rng(950 + seed);
+        let a = with_radius(&mut g, n, 0.9);
+        let w = spd(&mut g, n);
+        assert!(ws.dlyap(a.as_ref(), w.as_ref()).unwrap().x == dlyap(a.as_ref(), w.as_ref()).unwrap().x);
+        assert!(ws.dlyap_obs(a.as_ref(), w.as_ref()).unwrap().x == dlyap_obs(a.as_ref(), w.as_ref()).unwrap().x);
+    }
+    let unstable = Mat::<f64>::identity(n, n) * faer::Scale(1.5);
+    let w = Mat::<f64>::identity(n, n);
+    assert!(matches!(ws.dlyap(unstable.as_ref(), w.as_ref()), Err(Error::NotStable { .. })));
+    let small = Mat::<f64>::identity(2, 2);
+    assert!(matches!(
+        ws.dlyap(small.as_ref(), small.as_ref()),
+        Err(Error::ShapeMismatch { name: "A", .. })
+    ));
+}

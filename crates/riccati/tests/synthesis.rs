@@ -6,31 +6,7 @@ use faer::{mat, Mat, Scale};
 use riccati::*;
 
 mod common;
-use common::{integrator_sp, rel};
-
-/// MATH.md's integrator output-feedback plant; `with_d21` picks `D21 = [0, 0, 1]` or `0`.
-fn integrator_of(rho: f64, with_d21: bool) -> Plant {
-    let a = mat![[1.0, rho], [0.0, 1.0]];
-    let b0 = mat![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
-    let b2 = mat![[0.0], [1.0]];
-    let c1 = mat![[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]];
-    let d12 = mat![[0.0], [0.0], [1.0]];
-    let c2 = mat![[1.0, 0.0]];
-    let d20 = mat![[0.0, 0.0, 1.0]];
-    let d21 = if with_d21 { d20.clone() } else { Mat::zeros(1, 3) };
-    Plant::new(
-        a.as_ref(),
-        b0.as_ref(),
-        b0.as_ref(),
-        b2.as_ref(),
-        c1.as_ref(),
-        d12.as_ref(),
-        c2.as_ref(),
-        d20.as_ref(),
-        d21.as_ref(),
-    )
-    .unwrap()
-}
+use common::{integrator_of, integrator_sp, rel};
 
 /// MATH.md's scalar predictor: a = 0.9, c = 0.3, B0 = B1 = [1, 0], D20 = D21 = [0, 1].
 fn scalar_sp() -> Plant {

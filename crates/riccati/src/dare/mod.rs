@@ -136,8 +136,69 @@ pub fn dare(
     s: Option<MatRef<'_, f64>>,
     opts: &DareOptions,
 ) -> Result<DareSolution> {
-    let data = Problem::validate(a, b, q, r, s, opts)?;
-    data.solve(opts)
+    DareWorkspace::new(a.nrows()).solve(a, b, q, r, s, opts)
+}
+
+/// Buffers of the doubling iteration for DAREs with `n` states, reused across solves.
+///
+/// A control loop that recomputes its gain every cycle (gain scheduling, adaptive LQR, a
+/// moving-horizon model) allocates the workspace once and calls [`DareWorkspace::solve`];
+/// [`dare`] is the same solve with a fresh workspace. The doubling's iterates and scratch are
+/// reused; the start-up transformation, the verification (products, LU, eigenvalues) and the
+/// returned matrices still allocate, `O(10)` small matrices per solve against `O(10)` per
+/// doubling step without reuse.
+///
+/// ```
+/// use faer::mat;
+/// let mut ws = riccati::DareWorkspace::new(1);
+/// let opts = riccati::DareOptions::default();
+/// for a in [0.5, 1.0, 2.0] {
+///     let a = mat![[a]];
+///     let one = mat![[1.0]];
+///     let sol = ws.solve(a.as_ref(), one.as_ref(), one.as_ref(), one.as_ref(), None, &opts).unwrap();
+///     assert!(sol.spectral_radius < 1.0);
+/// }
+/// ```
+#[derive(Debug)]
+pub struct DareWorkspace {
+    sda: sda::Workspace,
+}
+
+impl DareWorkspace {
+    /// A workspace for problems with `n` states (any number of inputs).
+    pub fn new(n: usize) -> Self {
+        Self {
+            sda: sda::Workspace::new(n),
+        }
+    }
+
+    /// The state dimension this workspace serves.
+    pub fn dim(&self) -> usize {
+        self.sda.dim()
+    }
+
+    /// [`dare`] in this workspace: same arguments, same verification, same result. `a` must
+    /// have [`DareWorkspace::dim`] rows, otherwise [`Error::ShapeMismatch`] names `A`.
+    pub fn solve(
+        &mut self,
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        q: MatRef<'_, f64>,
+        r: MatRef<'_, f64>,
+        s: Option<MatRef<'_, f64>>,
+        opts: &DareOptions,
+    ) -> Result<DareSolution> {
+        let data = Problem::validate(a, b, q, r, s, opts)?;
+        let n = self.dim();
+        if a.nrows() != n {
+            return Err(Error::ShapeMismatch {
+                name: "A",
+                expected: format!("({n}, {n}), the workspace's size"),
+                got: check::shape_str(a.nrows(), a.ncols()),
+            });
+        }
+        data.solve(opts, &mut self.sda)
+    }
 }
 
 /// Validated, symmetrized data of one DARE.
@@ -205,7 +266,7 @@ impl<'a> Problem<'a> {
         Ok(Self { a, b, q, r, s })
     }
 
-    fn solve(&self, opts: &DareOptions) -> Result<DareSolution> {
+    fn solve(&self, opts: &DareOptions, ws: &mut sda::Workspace) -> Result<DareSolution> {
         let methods: &[SolvedBy] = match opts.method {
             Method::Doubling => &[SolvedBy::Doubling],
             Method::OrderedQz => &[SolvedBy::OrderedQz],
@@ -215,7 +276,7 @@ impl<'a> Problem<'a> {
         let mut best: Option<Candidate> = None;
         for &method in methods {
             let attempt = self
-                .candidate(method, opts)
+                .candidate(method, opts, ws)
                 .and_then(|(x, iters)| self.accept(x, method, iters, opts, &mut best));
             match attempt {
                 Ok(sol) => return Ok(sol),
@@ -232,10 +293,17 @@ impl<'a> Problem<'a> {
     }
 
     /// An unverified candidate `X` from one algorithm, with its iteration count.
-    fn candidate(&self, method: SolvedBy, opts: &DareOptions) -> std::result::Result<(Mat<f64>, usize), String> {
+    fn candidate(
+        &self,
+        method: SolvedBy,
+        opts: &DareOptions,
+        ws: &mut sda::Workspace,
+    ) -> std::result::Result<(Mat<f64>, usize), String> {
         let (q, r, s) = (self.q.as_ref(), self.r.as_ref(), self.s.as_ref());
         match method {
-            SolvedBy::Doubling => sda::dare_sda(self.a, self.b, q, r, s, opts.max_iter).map_err(|f| f.to_string()),
+            SolvedBy::Doubling => sda::dare_sda(ws, self.a, self.b, q, r, s, opts.max_iter)
+                .map(|iters| (ws.x().to_owned(), iters))
+                .map_err(|f| f.to_string()),
             SolvedBy::OrderedQz => qz::dare_qz(self.a, self.b, q, r, s)
                 .map(|x| (x, 0))
                 .map_err(|f| f.to_string()),

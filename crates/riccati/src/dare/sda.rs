@@ -56,23 +56,24 @@ impl std::fmt::Display for SdaFailure {
     }
 }
 
-/// Solve the DARE by doubling; returns the unverified `X` and the iteration count.
+/// Solve the DARE by doubling into `ws`; the unverified `X` is left in [`Workspace::x`] and the
+/// iteration count is returned.
 pub(crate) fn dare_sda(
+    ws: &mut Workspace,
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
     q: MatRef<'_, f64>,
     r: MatRef<'_, f64>,
     s: MatRef<'_, f64>,
     max_iter: usize,
-) -> Result<(Mat<f64>, usize), SdaFailure> {
-    let (ak, gk, hk) = initial_triple(a, b, q, r, s)?;
-    let mut ws = Workspace::new(ak, gk, hk);
+) -> Result<usize, SdaFailure> {
+    ws.load(a, b, q, r, s)?;
     let mut last_change = f64::INFINITY;
     let (mut best, mut since_best) = (f64::INFINITY, 0);
     for k in 1..=max_iter {
         last_change = ws.step().ok_or(SdaFailure::Breakdown { iteration: k })?;
         if last_change <= 4.0 * f64::EPSILON || ws.ak.norm_max() == 0.0 {
-            return Ok((ws.hk, k));
+            return Ok(k);
         }
         // Doubling's error shrinks every step while it converges (quadratically, or by half a
         // step near the unit circle); iterates that stop improving mean eigenvalues on the
@@ -95,9 +96,10 @@ pub(crate) fn dare_sda(
     })
 }
 
-/// The doubling iterates and every buffer one step needs, allocated once: at the sizes of
-/// control problems the allocator, not the arithmetic, dominates a step that allocates.
-struct Workspace {
+/// The doubling iterates and every buffer one step needs, allocated once per state dimension
+/// and reused across steps and across solves: at the sizes of control problems the allocator,
+/// not the arithmetic, dominates a step that allocates.
+pub(crate) struct Workspace {
     ak: Mat<f64>,
     gk: Mat<f64>,
     hk: Mat<f64>,
@@ -113,17 +115,23 @@ struct Workspace {
     stack: MemBuffer,
 }
 
+impl std::fmt::Debug for Workspace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Workspace").field("n", &self.dim()).finish_non_exhaustive()
+    }
+}
+
 impl Workspace {
-    fn new(ak: Mat<f64>, gk: Mat<f64>, hk: Mat<f64>) -> Self {
-        let n = ak.nrows();
+    /// Buffers for state dimension `n`.
+    pub(crate) fn new(n: usize) -> Self {
         let stack = MemBuffer::new(
             lu::factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default())
                 .or(lu::solve::solve_in_place_scratch::<usize, f64>(n, 2 * n, Par::Seq)),
         );
         Self {
-            ak,
-            gk,
-            hk,
+            ak: Mat::zeros(n, n),
+            gk: Mat::zeros(n, n),
+            hk: Mat::zeros(n, n),
             lu: Mat::zeros(n, n),
             sol: Mat::zeros(n, 2 * n),
             tmp: Mat::zeros(n, n),
@@ -134,11 +142,40 @@ impl Workspace {
         }
     }
 
+    /// State dimension the buffers are sized for.
+    pub(crate) fn dim(&self) -> usize {
+        self.ak.nrows()
+    }
+
+    /// The current `H_k`, after a successful [`dare_sda`] the candidate `X`.
+    pub(crate) fn x(&self) -> MatRef<'_, f64> {
+        self.hk.as_ref()
+    }
+
+    /// Load the starting triple `(Abar, G, Qbar)` of one problem into the buffers.
+    fn load(
+        &mut self,
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        q: MatRef<'_, f64>,
+        r: MatRef<'_, f64>,
+        s: MatRef<'_, f64>,
+    ) -> Result<(), SdaFailure> {
+        let (abar, g, qbar) = initial_triple(a, b, q, r, s)?;
+        self.ak.copy_from(&abar);
+        self.gk.copy_from(&g);
+        self.hk.copy_from(&qbar);
+        Ok(())
+    }
+
     /// One doubling step in place; returns the relative change of `H`, or `None` on breakdown.
     fn step(&mut self) -> Option<f64> {
         let n = self.ak.nrows();
         // lu = I + G H, factored in place.
-        self.lu.copy_from(Mat::<f64>::identity(n, n));
+        self.lu.as_mut().fill(0.0);
+        for i in 0..n {
+            self.lu[(i, i)] = 1.0;
+        }
         matmul(
             self.lu.as_mut(),
             Accum::Add,
