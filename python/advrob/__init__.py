@@ -19,6 +19,7 @@ from .errors import (
     NotSymmetricError,
     ShapeError,
 )
+from .batch import DareBatch, DesignPoint, dare_batch, robust_design_batch
 from .controller import Controller
 from .evaluation import (
     AdversarialCost,
@@ -53,6 +54,10 @@ __all__ = [
     "errors",
     "dare",
     "DareSolution",
+    "dare_batch",
+    "DareBatch",
+    "robust_design_batch",
+    "DesignPoint",
     "dlyap",
     "examples",
     "Plant",

@@ -218,17 +218,8 @@ pub fn robust_controller<'py>(
     let plant = plant_from(py, &p, kind)?;
     let d = run(py, || riccati::robust_controller(&plant, eps, rel_tol))?;
     let out = PyDict::new(py);
-    out.set_item("controller", controller_dict(py, &d.controller)?)?;
-    out.set_item("gamma", d.gamma)?;
-    out.set_item("power", d.power)?;
+    fill_robust_design(py, &out, &d)?;
     out.set_item("eps", d.eps)?;
-    out.set_item("at_boundary", d.at_boundary)?;
-    out.set_item("gamma_lo", d.gamma_lo)?;
-    out.set_item("evaluations", d.evaluations)?;
-    out.set_item(
-        "history",
-        d.history.iter().map(|s| (s.gamma, s.lo, s.hi)).collect::<Vec<_>>(),
-    )?;
     Ok(out)
 }
 

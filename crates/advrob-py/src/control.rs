@@ -126,6 +126,21 @@ pub fn controller_dict<'py>(py: Python<'py>, k: &Controller) -> PyResult<Bound<'
     Ok(d)
 }
 
+/// Algorithm 2's result fields: controller, level, power, bracket and history.
+pub fn fill_robust_design(py: Python<'_>, out: &Bound<'_, PyDict>, d: &riccati::RobustDesign) -> PyResult<()> {
+    out.set_item("controller", controller_dict(py, &d.controller)?)?;
+    out.set_item("gamma", d.gamma)?;
+    out.set_item("power", d.power)?;
+    out.set_item("at_boundary", d.at_boundary)?;
+    out.set_item("gamma_lo", d.gamma_lo)?;
+    out.set_item("evaluations", d.evaluations)?;
+    out.set_item(
+        "history",
+        d.history.iter().map(|s| (s.gamma, s.lo, s.hi)).collect::<Vec<_>>(),
+    )?;
+    Ok(())
+}
+
 pub fn bracket_list(b: &Option<riccati::bisection::Bracket>) -> Vec<(f64, f64, f64)> {
     b.as_ref()
         .map(|b| b.history.iter().map(|s| (s.gamma, s.lo, s.hi)).collect())

@@ -5,6 +5,7 @@
 //! Python wrappers in `advrob` coerce dtypes and shapes before calling here.
 
 mod api;
+mod batch;
 mod control;
 mod convert;
 mod errors;
@@ -20,7 +21,7 @@ use riccati::{DareOptions, Method};
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
-fn parse_method(method: &str) -> PyResult<Method> {
+pub(crate) fn parse_method(method: &str) -> PyResult<Method> {
     match method {
         "auto" => Ok(Method::Auto),
         "doubling" => Ok(Method::Doubling),
@@ -119,6 +120,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(api::soft_robust_controller, m)?)?;
     m.add_function(wrap_pyfunction!(api::robust_controller, m)?)?;
     m.add_function(wrap_pyfunction!(api::soft_design, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::dare_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::design_batch, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -63,12 +63,20 @@
 //!
 //! - `nalgebra` (off by default): the module `riccati::nalgebra_interop`, with `DMatrix<f64>` conversions and
 //!   `dare`/`dlyap` entry points on `DMatrix`. Needs Rust 1.89 (nalgebra 0.35's MSRV).
+//! - `parallel` (off by default): the module `riccati::batch`, many independent DAREs, Stein
+//!   equations or Algorithm 2 designs in one call on rayon's pool, results in input order and
+//!   bit-identical to one-at-a-time solves.
+//!
+//! Control loops that recompute a gain every cycle keep a [`DareWorkspace`] (or
+//! [`LyapWorkspace`]) and reuse the doubling's buffers across solves.
 //!
 //! The core depends on faer (default features off: `std` and `linalg` only, no rayon) and
-//! thiserror.
+//! thiserror; rayon only with `parallel`.
 #![warn(missing_docs)]
 
 pub mod baselines;
+#[cfg(feature = "parallel")]
+pub mod batch;
 pub mod bisection;
 pub mod check;
 pub mod controller;

@@ -1,0 +1,282 @@
+r"""Many independent problems in one call, in parallel on every core.
+
+Tradeoff studies solve thousands of unrelated problems. The functions here hand a whole list to
+the Rust core, which solves the problems on a rayon pool with the GIL released, and return the
+results in input order. Each problem is solved sequentially and independently, so every result
+is bit-for-bit the one the one-at-a-time function (:func:`advrob.dare`,
+:func:`advrob.robust_controller`) gives, whatever the thread count. A long batch can be
+interrupted with Ctrl-C: the core takes the GIL back between chunks and raises
+``KeyboardInterrupt``.
+
+Failures do not abort a batch. With ``errors="raise"`` (the default) the first failed problem's
+typed exception is raised after the batch ran, with ``details["index"]`` naming the problem;
+with ``errors="return"`` the results carry the exceptions (:class:`DareBatch.errors`, or the
+exception object in place of a :class:`DesignPoint`), and nothing that failed is returned as a
+number: the failed entries of a :class:`DareBatch` are NaN and flagged ``ok = False``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, List, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _core
+from .errors import AdvrobError, InvalidArgumentError, ShapeError
+from .plant import Plant
+from .riccati import _METHODS
+from .synthesis import DEFAULT_REL_TOL, RobustDesign, _controller
+
+_ERRORS = ("raise", "return")
+
+
+@dataclass(frozen=True)
+class DareBatch:
+    r"""Verified stabilizing solutions of ``k`` DAREs.
+
+    Attributes
+    ----------
+    x : ndarray, shape (k, n, n)
+        ``x[i]`` solves problem ``i`` (NaN where ``ok[i]`` is False).
+    gain : ndarray, shape (k, m, n)
+        :math:`K_i = (B_i^\top X_i B_i + R_i)^{-1}(B_i^\top X_i A_i + S_i^\top)`.
+    residual : ndarray, shape (k,)
+        Relative residuals, as :attr:`advrob.DareSolution.residual`.
+    spectral_radius : ndarray, shape (k,)
+        :math:`\rho(A_i - B_i K_i) < 1`.
+    ok : ndarray of bool, shape (k,)
+        Problem ``i`` has a verified solution.
+    errors : list of (AdvrobError or None)
+        The typed exception of each failed problem, ``None`` where ``ok``.
+    """
+
+    x: np.ndarray
+    gain: np.ndarray
+    residual: np.ndarray
+    spectral_radius: np.ndarray
+    ok: np.ndarray
+    errors: List[Optional[AdvrobError]]
+
+
+@dataclass(frozen=True)
+class DesignPoint:
+    r"""Algorithm 2's design for one ``(plant, eps)`` with its evaluation.
+
+    Attributes
+    ----------
+    design : RobustDesign
+        The design :math:`K_\varepsilon`, its level and search history.
+    kind : str
+        The plant's kind.
+    nominal_cost : float
+        :math:`NC(K_\varepsilon)`.
+    adversarial_cost : float or None
+        :math:`AC_{\varepsilon_{eval}}(K_\varepsilon)` when an evaluation budget was given.
+    """
+
+    design: RobustDesign
+    kind: str
+    nominal_cost: float
+    adversarial_cost: Optional[float]
+
+
+def _threads(threads: Optional[int]) -> Optional[int]:
+    if threads is None:
+        return None
+    if not isinstance(threads, (int, np.integer)) or isinstance(threads, bool) or threads < 1:
+        raise InvalidArgumentError(
+            f"argument `threads` must be a positive int or None, got {threads!r}", {"argument": "threads"}
+        )
+    return int(threads)
+
+
+def _errors_mode(errors: str) -> str:
+    if errors not in _ERRORS:
+        raise InvalidArgumentError(
+            f"argument `errors` must be one of {_ERRORS}, got {errors!r}", {"argument": "errors"}
+        )
+    return errors
+
+
+def _stack(name: str, value: Any) -> np.ndarray:
+    """``value`` as a ``(k, rows, cols)`` float64 stack (a sequence of matrices is stacked)."""
+    try:
+        arr = np.asarray(value)
+    except ValueError as exc:  # ragged sequences
+        raise ShapeError(
+            f"argument `{name}` must be a stack of equally shaped matrices: {exc}", {"argument": name}
+        ) from None
+    if arr.dtype.kind not in "fiub":
+        raise InvalidArgumentError(
+            f"argument `{name}` must be real numeric, got dtype {arr.dtype}",
+            {"argument": name, "dtype": str(arr.dtype)},
+        )
+    if arr.ndim != 3:
+        raise ShapeError(
+            f"argument `{name}` must be a 3-D stack (k, rows, cols), got an array of shape {arr.shape}",
+            {"argument": name, "expected": "3-D", "got": str(arr.shape)},
+        )
+    return np.asarray(arr, dtype=np.float64)
+
+
+def _raise_first(errors: Sequence[Optional[BaseException]]) -> None:
+    for i, err in enumerate(errors):
+        if err is not None:
+            if isinstance(err, AdvrobError):
+                err.details["index"] = i
+            raise err
+
+
+def dare_batch(
+    A: Any,
+    B: Any,
+    Q: Any,
+    R: Any,
+    S: Optional[Any] = None,
+    *,
+    residual_tol: float = 1e-8,
+    method: str = "auto",
+    maximizer_inputs: Optional[int] = None,
+    errors: str = "raise",
+    threads: Optional[int] = None,
+) -> DareBatch:
+    r"""Solve ``k`` generalized DAREs in parallel, each verified as :func:`advrob.dare` does.
+
+    .. math::
+
+        X_i = Q_i + A_i^\top X_i A_i - (A_i^\top X_i B_i + S_i)(B_i^\top X_i B_i + R_i)^{-1}
+        (B_i^\top X_i A_i + S_i^\top), \qquad \rho(A_i - B_i K_i) < 1.
+
+    Parameters
+    ----------
+    A : array_like, shape (k, n, n)
+    B : array_like, shape (k, n, m)
+    Q : array_like, shape (k, n, n)
+    R : array_like, shape (k, m, m)
+    S : array_like, shape (k, n, m), optional
+        Sequences of matrices are stacked; all problems share ``n`` and ``m``.
+    residual_tol, method, maximizer_inputs
+        As in :func:`advrob.dare`, for every problem.
+    errors : {"raise", "return"}, default "raise"
+        ``"raise"``: raise the first failure (``details["index"]`` names the problem) after
+        the batch ran. ``"return"``: return the failures in :attr:`DareBatch.errors`.
+    threads : int, optional
+        Worker threads; default one per core.
+
+    Returns
+    -------
+    DareBatch
+
+    Examples
+    --------
+    >>> import numpy as np, advrob
+    >>> A = np.stack([np.array([[a]]) for a in (0.5, 1.0, 2.0)])
+    >>> one = np.ones((3, 1, 1))
+    >>> out = advrob.dare_batch(A, one, one, one)
+    >>> bool(out.ok.all()), round(float(out.x[1, 0, 0]), 12)
+    (True, 1.61803398875)
+    """
+    if method not in _METHODS:
+        raise InvalidArgumentError(f"argument `method` must be one of {_METHODS}, got {method!r}", {"argument": "method"})
+    mode = _errors_mode(errors)
+    out = _core.dare_batch(
+        _stack("A", A),
+        _stack("B", B),
+        _stack("Q", Q),
+        _stack("R", R),
+        None if S is None else _stack("S", S),
+        float(residual_tol),
+        method,
+        None if maximizer_inputs is None else int(maximizer_inputs),
+        _threads(threads),
+    )
+    if mode == "raise":
+        _raise_first(out["errors"])
+    return DareBatch(**out)
+
+
+def _broadcast(name: str, value: Any, k: int) -> list:
+    items = list(value) if isinstance(value, (list, tuple, np.ndarray)) else [value]
+    if len(items) == 1:
+        items = items * k
+    if len(items) != k:
+        raise ShapeError(
+            f"argument `{name}` has {len(items)} entries but the batch has {k}",
+            {"argument": name, "expected": str(k), "got": str(len(items))},
+        )
+    return items
+
+
+def robust_design_batch(
+    plants: Union[Plant, Sequence[Plant]],
+    eps: Union[float, Sequence[float]],
+    eps_eval: Union[None, float, Sequence[Optional[float]]] = None,
+    *,
+    rel_tol: float = DEFAULT_REL_TOL,
+    errors: str = "raise",
+    threads: Optional[int] = None,
+) -> List[Union[DesignPoint, AdvrobError]]:
+    r"""Algorithm 2 for many ``(plant, eps)`` pairs in parallel, each design evaluated.
+
+    Job ``i`` designs :math:`K_{\varepsilon_i}` = ``robust_controller(plants[i], eps[i])`` and
+    evaluates :math:`NC(K_{\varepsilon_i})` and, when ``eps_eval[i]`` is given,
+    :math:`AC_{\varepsilon_{eval,i}}(K_{\varepsilon_i})`, with the numbers the one-at-a-time
+    functions give (same tolerances, same bits).
+
+    Parameters
+    ----------
+    plants : Plant or sequence of Plant
+    eps : float or sequence of float
+        Design budgets :math:`\varepsilon \ge 0`.
+    eps_eval : float or sequence of (float or None), optional
+        Evaluation budgets of the adversarial cost; ``None`` skips it.
+    rel_tol : float, default 1e-9
+        Relative tolerance of the gamma searches (design and evaluation).
+    errors : {"raise", "return"}, default "raise"
+        ``"return"`` puts each failed job's typed exception in its place in the list.
+    threads : int, optional
+        Worker threads; default one per core.
+
+    A single plant or budget is broadcast against the others' length.
+
+    Returns
+    -------
+    list of DesignPoint (or AdvrobError with ``errors="return"``)
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> pts = advrob.robust_design_batch(plant, [0.0, 0.05], eps_eval=0.1)
+    >>> [round(p.nominal_cost, 6) for p in pts]
+    [7.0, 7.08338]
+    """
+    mode = _errors_mode(errors)
+    plant_list = list(plants) if isinstance(plants, (list, tuple)) else [plants]
+    k = max(len(plant_list), len(eps) if isinstance(eps, (list, tuple, np.ndarray)) else 1)
+    plant_list = _broadcast("plants", plant_list, k)
+    for i, p in enumerate(plant_list):
+        if not isinstance(p, Plant):
+            raise InvalidArgumentError(
+                f"argument `plants` must hold advrob.Plant objects, entry {i} is {type(p).__name__}",
+                {"argument": "plants", "index": i},
+            )
+    budgets = [float(e) for e in _broadcast("eps", eps, k)]
+    evals = [None if e is None else float(e) for e in _broadcast("eps_eval", eps_eval, k)]
+    args = [p._args() for p in plant_list]
+    out = _core.design_batch(
+        [a[0] for a in args], [a[1] for a in args], budgets, evals, float(rel_tol), _threads(threads)
+    )
+    results = [_point(o) for o in out]
+    if mode == "raise":
+        _raise_first([r if isinstance(r, BaseException) else None for r in results])
+    return results
+
+
+def _point(o: Any) -> Union[DesignPoint, AdvrobError]:
+    if isinstance(o, BaseException):
+        return o
+    fields = ("gamma", "power", "eps", "at_boundary", "gamma_lo", "evaluations", "history")
+    design = RobustDesign(controller=_controller(o["controller"]), **{f: o[f] for f in fields})
+    return DesignPoint(design, o["kind"], o["nominal_cost"], o["adversarial_cost"])
