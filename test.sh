@@ -9,13 +9,13 @@ cd "$root"
 # The Rust core as a product: formatted, lint-free, documented, footprint without rayon/pyo3.
 cargo fmt --all --check
 cargo clippy --workspace --all-targets -- -D warnings
-cargo clippy -p riccati --all-targets --features nalgebra -- -D warnings
-RUSTDOCFLAGS="-D warnings" cargo doc -p riccati --no-deps --features nalgebra
+cargo clippy -p riccati --all-targets --features nalgebra,parallel -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc -p riccati --no-deps --features nalgebra,parallel
 if cargo tree -p riccati -e normal | grep -qE "rayon|pyo3"; then
     echo "riccati must not depend on rayon or pyo3" >&2
     exit 1
 fi
-cargo test --release -p riccati --features nalgebra
+cargo test --release -p riccati --features nalgebra,parallel
 for ex in lqr_cartpole robust_design robust_predictor; do
     cargo run --release --quiet -p riccati --example "$ex" > /dev/null
 done

@@ -1,7 +1,10 @@
-"""advrob.dare / advrob.dlyap vs scipy, called from Python, same process, same systems.
+"""advrob.dare / advrob.dlyap vs scipy and python-control (SLICOT), same process, same systems.
 
 Run: ``.venv/bin/python benches/bench_solvers.py`` (after ``./test.sh`` or ``./run.sh`` built
-the extension). Prints a Markdown table of medians, the speed ratio and both residuals.
+the extension). Prints Markdown tables of medians, the speed ratios and every residual:
+dare against ``scipy.linalg.solve_discrete_are`` and ``control.dare(..., method="slycot")``
+(SLICOT SB02OD through slycot), and a flops-based estimate of how far each advrob solve is
+from the machine's single-core peak.
 The machine is noisy: each cell is the median of ``--repeat`` timings of a loop sized so that
 one timing takes about ``--target`` seconds; advrob and scipy alternate per repeat so drift hits
 both alike.
@@ -16,9 +19,11 @@ import sys
 import time
 from pathlib import Path
 
+import control
 import numpy as np
 import scipy
 import scipy.linalg as sla
+import slycot
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 import advrob  # noqa: E402
@@ -39,14 +44,34 @@ def _time(fn, loops):
     return (time.perf_counter() - t0) / loops
 
 
-def compare(fa, fb, repeat, target):
-    """Median seconds per call of ``fa`` and ``fb``, interleaved."""
-    la, lb = _loops_for(fa, target), _loops_for(fb, target)
-    ta, tb = [], []
+def compare(*fns, repeat, target):
+    """Median seconds per call of each of ``fns``, interleaved per repeat."""
+    loops = [_loops_for(f, target) for f in fns]
+    times = [[] for _ in fns]
     for _ in range(repeat):
-        ta.append(_time(fa, la))
-        tb.append(_time(fb, lb))
-    return statistics.median(ta), statistics.median(tb)
+        for f, n, t in zip(fns, loops, times):
+            t.append(_time(f, n))
+    return [statistics.median(t) for t in times]
+
+
+def peak_flops():
+    """Single-core peak in flop/s: FMA units x SIMD width x 2 x clock (from /proc/cpuinfo).
+
+    Assumes two FMA units per core, AVX-512 (8 doubles) when the CPU reports ``avx512f``, else
+    AVX2 (4 doubles); the clock is the reported MHz. An optimistic ceiling, not a measurement.
+    """
+    info = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
+    mhz = next((float(l.split(":")[1]) for l in info.splitlines() if l.startswith("cpu MHz")), 2000.0)
+    width = 8 if "avx512f" in info else 4
+    return 2 * width * 2 * mhz * 1e6
+
+
+def dare_flops(n, m, iterations):
+    """Flops of advrob's doubling path: per step ``I + GH`` (2n^3), its LU (2n^3/3), the solve
+    for ``W^-1 [A G]`` (4n^3), ``H + A'HW^-1A`` (4n^3), ``G + AW^-1GA'`` (4n^3), ``AW^-1A``
+    (2n^3); then the start-up transformation and verification (products, LU, the closed loop's
+    eigenvalues: about 25n^3 + 10n^2 m)."""
+    return (2 + 2 / 3 + 4 + 4 + 4 + 2) * n**3 * iterations + 25 * n**3 + 10 * n**2 * m
 
 
 def stein_residual(A, W, X):
@@ -54,15 +79,27 @@ def stein_residual(A, W, X):
     return np.linalg.norm(axa + W - X) / (np.linalg.norm(axa) + np.linalg.norm(W) + np.linalg.norm(X))
 
 
+def _slycot_dare(A, B, Q, R):
+    return control.dare(A, B, Q, R, method="slycot")[0]
+
+
 def bench_dare(sizes, repeat, target):
     rng = np.random.default_rng(0)
     rows = []
     for n in sizes:
-        A, B, Q, R = random_system(rng, n, max(1, n // 4))
-        t_adv, t_sp = compare(lambda: advrob.dare(A, B, Q, R), lambda: sla.solve_discrete_are(A, B, Q, R), repeat, target)
-        r_adv = dare_residual(A, B, Q, R, advrob.dare(A, B, Q, R).x)
-        r_sp = dare_residual(A, B, Q, R, sla.solve_discrete_are(A, B, Q, R))
-        rows.append((n, max(1, n // 4), t_adv, t_sp, r_adv, r_sp))
+        m = max(1, n // 4)
+        A, B, Q, R = random_system(rng, n, m)
+        t_adv, t_sp, t_sly = compare(
+            lambda: advrob.dare(A, B, Q, R),
+            lambda: sla.solve_discrete_are(A, B, Q, R),
+            lambda: _slycot_dare(A, B, Q, R),
+            repeat=repeat if n <= 64 else max(3, repeat // 2),
+            target=target,
+        )
+        sol = advrob.dare(A, B, Q, R)
+        residuals = [dare_residual(A, B, Q, R, x) for x in
+                     (sol.x, sla.solve_discrete_are(A, B, Q, R), _slycot_dare(A, B, Q, R))]
+        rows.append((n, m, t_adv, t_sp, t_sly, residuals, dare_flops(n, m, sol.iterations)))
     return rows
 
 
@@ -73,10 +110,31 @@ def bench_dlyap(sizes, repeat, target):
         A = rng.standard_normal((n, n))
         A *= 0.95 / max(abs(np.linalg.eigvals(A)))
         W = np.eye(n)
-        t_adv, t_sp = compare(lambda: advrob.dlyap(A, W), lambda: sla.solve_discrete_lyapunov(A, W), repeat, target)
+        t_adv, t_sp = compare(lambda: advrob.dlyap(A, W), lambda: sla.solve_discrete_lyapunov(A, W),
+                              repeat=repeat, target=target)
         rows.append((n, n, t_adv, t_sp, stein_residual(A, W, advrob.dlyap(A, W)),
                      stein_residual(A, W, sla.solve_discrete_lyapunov(A, W))))
     return rows
+
+
+def dare_table(rows):
+    peak = peak_flops()
+    out = ["### dare (m = max(1, n/4)): advrob vs scipy vs python-control/slycot (SB02OD)", "",
+           "| n | m | advrob | scipy | slycot | vs scipy | vs slycot | residual advrob | scipy | slycot |"
+           " advrob GFLOP/s | peak-bound time | of peak |",
+           "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for n, m, ta, ts, tl, (ra, rs, rl), flops in rows:
+        out.append(f"| {n} | {m} | {_us(ta)} | {_us(ts)} | {_us(tl)} | {ts / ta:.1f}x | {tl / ta:.1f}x | "
+                   f"{ra:.1e} | {rs:.1e} | {rl:.1e} | {flops / ta / 1e9:.2f} | {_us(flops / peak)} | "
+                   f"{100 * flops / peak / ta:.1f}% |")
+    out.append("")
+    out.append(f"Peak-bound time: advrob's flop count (`dare_flops`) at the single-core peak "
+               f"{peak / 1e9:.0f} GFLOP/s (`peak_flops`).")
+    return "\n".join(out)
+
+
+def _us(seconds):
+    return f"{seconds * 1e6:.1f} us" if seconds < 1e-2 else f"{seconds * 1e3:.1f} ms"
 
 
 def table(title, rows):
@@ -89,13 +147,14 @@ def table(title, rows):
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--sizes", type=int, nargs="+", default=[2, 4, 8, 16, 32, 64, 128])
+    p.add_argument("--sizes", type=int, nargs="+", default=[2, 4, 8, 16, 32, 64, 128, 256])
     p.add_argument("--repeat", type=int, default=7)
     p.add_argument("--target", type=float, default=0.2, help="seconds per timing")
     args = p.parse_args(argv)
     print(f"machine: {platform.machine()} {platform.processor() or ''}, python {platform.python_version()}, "
-          f"numpy {np.__version__}, scipy {scipy.__version__}, advrob {advrob.__version__}")
-    print(table("dare (m = max(1, n/4))", bench_dare(args.sizes, args.repeat, args.target)))
+          f"numpy {np.__version__}, scipy {scipy.__version__}, control {control.__version__}, "
+          f"slycot {slycot.__version__}, advrob {advrob.__version__}")
+    print(dare_table(bench_dare(args.sizes, args.repeat, args.target)))
     print()
     print(table("dlyap (W = I, rho(A) = 0.95)", bench_dlyap(args.sizes, args.repeat, args.target)))
 
