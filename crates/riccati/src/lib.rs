@@ -77,6 +77,7 @@ pub mod error;
 pub mod eval;
 pub mod full_control;
 pub mod game;
+pub mod hinf;
 pub mod lyap;
 #[cfg(feature = "nalgebra")]
 pub mod nalgebra_interop;
@@ -95,6 +96,9 @@ pub use full_control::{
     FullControl, FullControlData, Minimum, NewtonOptions, Objective,
 };
 pub use game::{gamma_min_state_feedback, lemma1, GammaMin, Lemma1};
+pub use hinf::{
+    hinf_closed_loop, hinf_controller, hinf_synthesis, Disturbance, GeneralizedPlant, HinfController, HinfSynthesis,
+};
 pub use lyap::{dlyap, dlyap_obs, LyapSolution};
 pub use output_feedback::{
     hat_system, output_feedback, output_feedback_from, HatSystem, OutputFeedback, OutputFeedbackOptions,
