@@ -31,6 +31,7 @@ from .evaluation import (
     nominal_cost,
     soft_cost,
 )
+from .hinf import GeneralizedPlant, HinfDesign, hinf_controller, hinf_synthesis
 from .lyapunov import dlyap
 from .plant import Plant
 from .riccati import DareSolution, dare
@@ -66,6 +67,10 @@ __all__ = [
     "adversarial_cost_details",
     "AdversarialCost",
     "hinf_norm",
+    "GeneralizedPlant",
+    "HinfDesign",
+    "hinf_controller",
+    "hinf_synthesis",
     "lqr",
     "lqg",
     "kalman_predictor",

@@ -8,6 +8,7 @@ mod api;
 mod control;
 mod convert;
 mod errors;
+mod hinf;
 
 use convert::{to_mat, to_numpy};
 use numpy::{PyArray2, PyReadonlyArray2};
@@ -119,6 +120,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(api::soft_robust_controller, m)?)?;
     m.add_function(wrap_pyfunction!(api::robust_controller, m)?)?;
     m.add_function(wrap_pyfunction!(api::soft_design, m)?)?;
+    m.add_function(wrap_pyfunction!(hinf::generalized_plant_validate, m)?)?;
+    m.add_function(wrap_pyfunction!(hinf::generalized_from_plant, m)?)?;
+    m.add_function(wrap_pyfunction!(hinf::hinf_controller, m)?)?;
+    m.add_function(wrap_pyfunction!(hinf::hinf_synthesis, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

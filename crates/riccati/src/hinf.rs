@@ -593,7 +593,7 @@ fn invert(what: &'static str, m: MatRef<'_, f64>) -> Result<Mat<f64>> {
     })?;
     let hi = sv.iter().copied().fold(0.0, f64::max);
     let lo = sv.iter().copied().fold(f64::INFINITY, f64::min);
-    if !(lo > RANK_TOL * hi) {
+    if lo.is_nan() || lo <= RANK_TOL * hi {
         return Err(Error::InvalidArgument {
             name: what,
             reason: format!("must be invertible for a well-posed loop, singular values {lo:.3e} to {hi:.3e}"),

@@ -1,0 +1,305 @@
+r"""Discrete-time H-infinity output-feedback synthesis.
+
+The plant is in standard form,
+
+.. math::
+
+    x_{t+1} &= A x_t + B_1 w_t + B_2 u_t \\
+    z_t &= C_1 x_t + D_{11} w_t + D_{12} u_t \\
+    y_t &= C_2 x_t + D_{21} w_t + D_{22} u_t
+
+with :math:`D_{12}` of full column rank and :math:`D_{21}` of full row rank. A controller
+:math:`x^k_{t+1} = A_k x^k_t + B_k y_t`, :math:`u_t = C_k x^k_t + D_k y_t` is admissible at
+:math:`\gamma` when the closed loop is stable and :math:`\|T_{zw}\|_\infty < \gamma`.
+
+The central controller is built as SLICOT's SB10DD builds it (Green & Limebeer): the
+full-information Riccati equation
+
+.. math::
+
+    X = C_1^\top C_1 + A^\top X A - (A^\top X B + C_1^\top D_1) H^{-1} (B^\top X A + D_1^\top C_1),
+    \qquad H = D_1^\top D_1 - \mathrm{diag}(\gamma^2 I, 0) + B^\top X B,
+
+with :math:`B = [B_1\ B_2]`, :math:`D_1 = [D_{11}\ D_{12}]`, must have a stabilizing solution
+with :math:`X \succeq 0`, :math:`H_{22} \succ 0` and
+:math:`\nabla = H_{11} - H_{12} H_{22}^{-1} H_{21} \prec 0`; the same conditions are then
+required of the Riccati equation :math:`Z` of the transposed problem for the plant transformed by
+:math:`X` (an output-estimation problem at level 1), which takes the place of the
+continuous-time coupling condition :math:`\rho(XY) < \gamma^2`. A nonzero :math:`D_{22}` is
+absorbed by loop shifting. The Rust core (``riccati::hinf``) documents the full derivation.
+
+Every controller returned has been verified in the core: the closed loop is Schur stable and
+the bounded real lemma holds at :math:`\gamma`; its norm is measured by bisection on verified
+Riccati equations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Dict, Optional, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from ._arrays import as_matrix
+from .controller import Controller
+from .errors import InvalidArgumentError
+from .plant import Plant
+
+GENERALIZED_NAMES = ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22")
+DISTURBANCES = ("adversary", "noise_and_adversary")
+
+#: Default relative width of the gamma-iteration's final bracket.
+DEFAULT_REL_TOL = 1e-6
+
+
+def _frozen(m: Any) -> np.ndarray:
+    m = np.array(m, dtype=np.float64, copy=True)
+    m.flags.writeable = False
+    return m
+
+
+@dataclass(frozen=True)
+class GeneralizedPlant:
+    r"""A standard-form plant :math:`(A, B_1, B_2, C_1, C_2, D_{11}, D_{12}, D_{21}, D_{22})`.
+
+    .. math::
+
+        x^+ = A x + B_1 w + B_2 u, \quad z = C_1 x + D_{11} w + D_{12} u, \quad
+        y = C_2 x + D_{21} w + D_{22} u
+
+    Parameters
+    ----------
+    A, B1, B2, C1, C2, D11, D12, D21, D22 : array_like
+        The matrices above. Shapes and finiteness are checked, and the rank conditions:
+        :math:`D_{12}` full column rank, :math:`D_{21}` full row rank.
+
+    Raises
+    ------
+    ShapeError, NonFiniteError
+        Naming the offending matrix.
+    InvalidArgumentError
+        Naming ``D12`` or ``D21`` when a rank condition fails.
+
+    Examples
+    --------
+    >>> import numpy as np, advrob
+    >>> g = advrob.GeneralizedPlant(A=[[1.2]], B1=[[1.0, 0.0]], B2=[[1.0]], C1=[[1.0], [0.0]],
+    ...                             C2=[[1.0]], D11=np.zeros((2, 2)), D12=[[0.0], [1.0]],
+    ...                             D21=[[0.0, 1.0]], D22=[[0.0]])
+    >>> g.nx, g.nw, g.nu, g.nz, g.ny
+    (1, 2, 1, 2, 1)
+    """
+
+    A: np.ndarray
+    B1: np.ndarray
+    B2: np.ndarray
+    C1: np.ndarray
+    C2: np.ndarray
+    D11: np.ndarray
+    D12: np.ndarray
+    D21: np.ndarray
+    D22: np.ndarray
+
+    def __post_init__(self) -> None:
+        mats = tuple(as_matrix(name, getattr(self, name)) for name in GENERALIZED_NAMES)
+        checked = _core.generalized_plant_validate(mats)
+        for name in GENERALIZED_NAMES:
+            object.__setattr__(self, name, _frozen(checked[name]))
+
+    @classmethod
+    def from_plant(cls, plant: Plant, disturbance: str = "adversary") -> "GeneralizedPlant":
+        r"""The standard form of a :class:`~advrob.Plant` (:math:`D_{11} = 0`, :math:`D_{22} = 0`).
+
+        Parameters
+        ----------
+        plant : Plant
+        disturbance : {"adversary", "noise_and_adversary"}
+            ``"adversary"``: :math:`w = \delta` (:math:`B_1`, :math:`D_{21}` of the plant), the
+            channel :func:`advrob.hinf_norm` measures. ``"noise_and_adversary"``:
+            :math:`w = [w;\ \delta]` (:math:`[B_0\ B_1]`, :math:`[D_{20}\ D_{21}]`), for plants whose
+            :math:`D_{21}` alone is not of full row rank.
+        """
+        if not isinstance(plant, Plant):
+            raise InvalidArgumentError(
+                f"argument `plant` must be an advrob.Plant, got {type(plant).__name__}", {"argument": "plant"}
+            )
+        if disturbance not in DISTURBANCES:
+            raise InvalidArgumentError(
+                f"argument `disturbance` must be one of {DISTURBANCES}, got {disturbance!r}",
+                {"argument": "disturbance"},
+            )
+        mats, _kind = plant._args()
+        return cls(**_core.generalized_from_plant(mats, disturbance))
+
+    @property
+    def nx(self) -> int:
+        """State dimension."""
+        return self.A.shape[0]
+
+    @property
+    def nw(self) -> int:
+        """Disturbance dimension."""
+        return self.B1.shape[1]
+
+    @property
+    def nu(self) -> int:
+        """Control dimension."""
+        return self.B2.shape[1]
+
+    @property
+    def nz(self) -> int:
+        """Performance-output dimension."""
+        return self.C1.shape[0]
+
+    @property
+    def ny(self) -> int:
+        """Measurement dimension."""
+        return self.C2.shape[0]
+
+    def matrices(self) -> Dict[str, np.ndarray]:
+        """The nine matrices by name."""
+        return {name: getattr(self, name) for name in GENERALIZED_NAMES}
+
+    def _args(self) -> Tuple[np.ndarray, ...]:
+        return tuple(getattr(self, name) for name in GENERALIZED_NAMES)
+
+    def __repr__(self) -> str:
+        return f"GeneralizedPlant(nx={self.nx}, nw={self.nw}, nu={self.nu}, nz={self.nz}, ny={self.ny})"
+
+
+@dataclass(frozen=True)
+class HinfDesign:
+    r"""A verified central H-infinity controller.
+
+    Attributes
+    ----------
+    controller : Controller
+        The central controller :math:`(A_k, B_k, C_k, D_k)`, of order :math:`n_x`.
+    gamma : float
+        The level it was designed for; :math:`\|T_{zw}\|_\infty < \gamma`.
+    closed_loop_norm : float
+        :math:`\|T_{zw}\|_\infty` of the closed loop (an upper bound within relative ``1e-9``).
+    spectral_radius : float
+        Of the closed loop, below one.
+    X, Z : ndarray
+        The control and estimation Riccati solutions (both positive semidefinite).
+    gamma_lo : float or None
+        For :func:`hinf_synthesis`: the largest level found infeasible (or 0); ``None`` for
+        :func:`hinf_controller`.
+    history : tuple of (gamma, lo, hi)
+        For :func:`hinf_synthesis`: every level tried and the bracket after it.
+    """
+
+    controller: Controller
+    gamma: float
+    closed_loop_norm: float
+    spectral_radius: float
+    X: np.ndarray
+    Z: np.ndarray
+    gamma_lo: Optional[float] = None
+    history: Tuple[Tuple[float, float, float], ...] = ()
+
+
+GeneralizedLike = Union[GeneralizedPlant, Plant]
+
+
+def _generalized(plant: GeneralizedLike) -> GeneralizedPlant:
+    if isinstance(plant, GeneralizedPlant):
+        return plant
+    if isinstance(plant, Plant):
+        return GeneralizedPlant.from_plant(plant, "adversary")
+    raise InvalidArgumentError(
+        f"argument `plant` must be an advrob.GeneralizedPlant or advrob.Plant, got {type(plant).__name__}",
+        {"argument": "plant"},
+    )
+
+
+def _design(out: Dict[str, Any], **extra: Any) -> HinfDesign:
+    k = out["controller"]
+    return HinfDesign(
+        controller=Controller(k["A"], k["B"], k["C"], k["D"]),
+        gamma=float(out["gamma"]),
+        closed_loop_norm=float(out["closed_loop_norm"]),
+        spectral_radius=float(out["spectral_radius"]),
+        X=_frozen(out["X"]),
+        Z=_frozen(out["Z"]),
+        **extra,
+    )
+
+
+def hinf_controller(plant: GeneralizedLike, gamma: float) -> HinfDesign:
+    r"""The central discrete H-infinity controller at level ``gamma``.
+
+    Parameters
+    ----------
+    plant : GeneralizedPlant or Plant
+        A :class:`~advrob.Plant` is taken with the adversary as the disturbance,
+        :math:`w = \delta` (see :meth:`GeneralizedPlant.from_plant`).
+    gamma : float
+        The level, :math:`\gamma > 0`.
+
+    Returns
+    -------
+    HinfDesign
+        With :math:`\|T_{zw}\|_\infty <` ``gamma``, verified.
+
+    Raises
+    ------
+    NoSolutionError
+        When ``gamma`` is below the optimal level: a Riccati equation has no stabilizing
+        solution (``NoSolutionError``), a sign condition fails (``NotAdmissibleError``), or
+        the assembled controller fails the closed-loop check.
+    InvalidArgumentError
+        For ``gamma <= 0`` or a plant of the wrong type.
+
+    Examples
+    --------
+    >>> import numpy as np, advrob
+    >>> g = advrob.GeneralizedPlant(A=[[1.2]], B1=[[1.0, 0.0]], B2=[[1.0]], C1=[[1.0], [0.0]],
+    ...                             C2=[[1.0]], D11=np.zeros((2, 2)), D12=[[0.0], [1.0]],
+    ...                             D21=[[0.0, 1.0]], D22=[[0.0]])
+    >>> d = advrob.hinf_controller(g, 5.0)
+    >>> d.closed_loop_norm < 5.0, d.spectral_radius < 1.0
+    (True, True)
+    """
+    g = _generalized(plant)
+    return _design(_core.hinf_controller(g._args(), float(gamma)))
+
+
+def hinf_synthesis(plant: GeneralizedLike, rel_tol: float = DEFAULT_REL_TOL) -> HinfDesign:
+    r"""The gamma-iteration: the central controller at the near-optimal level.
+
+    Bisection (in :math:`\log\gamma`) on the admissibility of :func:`hinf_controller`, from the
+    bracket :math:`(0, 1]` whose upper end is doubled until admissible, to
+    :math:`\gamma_{hi} - \gamma_{lo} \le` ``rel_tol`` :math:`\gamma_{hi}`. The optimal level
+    :math:`\gamma_{opt} = \inf_K \|T_{zw}\|_\infty` lies in :math:`[\gamma_{lo}, \gamma_{hi}]`.
+
+    Parameters
+    ----------
+    plant : GeneralizedPlant or Plant
+        As in :func:`hinf_controller`.
+    rel_tol : float, optional
+        Relative width of the final bracket. Default ``1e-6``.
+
+    Returns
+    -------
+    HinfDesign
+        At ``gamma`` :math:`= \gamma_{hi}`, with ``gamma_lo`` and the ``history``.
+
+    Examples
+    --------
+    >>> import numpy as np, advrob
+    >>> g = advrob.GeneralizedPlant(A=[[1.2]], B1=[[1.0, 0.0]], B2=[[1.0]], C1=[[1.0], [0.0]],
+    ...                             C2=[[1.0]], D11=np.zeros((2, 2)), D12=[[0.0], [1.0]],
+    ...                             D21=[[0.0, 1.0]], D22=[[0.0]])
+    >>> d = advrob.hinf_synthesis(g, rel_tol=1e-6)
+    >>> d.gamma_lo <= d.closed_loop_norm <= d.gamma
+    True
+    >>> (d.gamma - d.gamma_lo) <= 1e-6 * d.gamma
+    True
+    """
+    g = _generalized(plant)
+    out = _core.hinf_synthesis(g._args(), float(rel_tol))
+    history = tuple((float(a), float(b), float(c)) for a, b, c in out["history"])
+    return _design(out, gamma_lo=float(out["gamma_lo"]), history=history)
