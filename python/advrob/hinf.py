@@ -183,7 +183,9 @@ class HinfDesign:
     spectral_radius : float
         Of the closed loop, below one.
     X, Z : ndarray
-        The control and estimation Riccati solutions (both positive semidefinite).
+        The control and estimation Riccati solutions (both positive semidefinite); SLICOT
+        SB10DD's ``Z`` equals :math:`\gamma^2` times this one (it poses the transformed
+        problem at level :math:`\gamma`, this package at level 1).
     gamma_lo : float or None
         For :func:`hinf_synthesis`: the largest level found infeasible (or 0); ``None`` for
         :func:`hinf_controller`.

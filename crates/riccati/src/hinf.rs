@@ -273,7 +273,8 @@ pub struct HinfController {
     pub spectral_radius: f64,
     /// The X-Riccati solution (control), `>= 0`.
     pub x: Mat<f64>,
-    /// The Z-Riccati solution (estimation, for the transformed plant), `>= 0`.
+    /// The Z-Riccati solution (estimation, for the transformed plant at level 1), `>= 0`;
+    /// SB10DD's `Z` poses the same problem at level gamma and equals `gamma^2 z`.
     pub z: Mat<f64>,
 }
 

@@ -14,6 +14,9 @@
 //! their evaluation (nominal cost `NC`, soft cost, adversarial cost `AC_eps`, H-infinity norm:
 //! [`eval`]), and Algorithm 2 ([`robust_controller`]), the controller that is optimal for a
 //! hard adversary budget `eps = lim E |d_t|^2`.
+//! Discrete-time H-infinity output-feedback synthesis for standard-form plants (the central
+//! controller at a level and the gamma-iteration, verified like SLICOT's SB10DD example) is in
+//! [`hinf`].
 //!
 //! Every public solve validates its input (shapes, finiteness, symmetry) and measures its
 //! answer (relative residual, closed-loop spectral radius, and for games the saddle-point
