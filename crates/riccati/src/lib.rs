@@ -14,6 +14,9 @@
 //! their evaluation (nominal cost `NC`, soft cost, adversarial cost `AC_eps`, H-infinity norm:
 //! [`eval`]), and Algorithm 2 ([`robust_controller`]), the controller that is optimal for a
 //! hard adversary budget `eps = lim E |d_t|^2`.
+//! Discrete-time H-infinity output-feedback synthesis for standard-form plants (the central
+//! controller at a level and the gamma-iteration, verified like SLICOT's SB10DD example) is in
+//! [`hinf`].
 //!
 //! Every public solve validates its input (shapes, finiteness, symmetry) and measures its
 //! answer (relative residual, closed-loop spectral radius, and for games the saddle-point
@@ -85,6 +88,7 @@ pub mod error;
 pub mod eval;
 pub mod full_control;
 pub mod game;
+pub mod hinf;
 pub mod lyap;
 #[cfg(feature = "nalgebra")]
 pub mod nalgebra_interop;
@@ -103,6 +107,9 @@ pub use full_control::{
     FullControl, FullControlData, Minimum, NewtonOptions, Objective,
 };
 pub use game::{gamma_min_state_feedback, lemma1, GammaMin, Lemma1};
+pub use hinf::{
+    hinf_closed_loop, hinf_controller, hinf_synthesis, Disturbance, GeneralizedPlant, HinfController, HinfSynthesis,
+};
 pub use lyap::{dlyap, dlyap_obs, LyapSolution, LyapWorkspace};
 pub use output_feedback::{
     hat_system, output_feedback, output_feedback_from, HatSystem, OutputFeedback, OutputFeedbackOptions,
