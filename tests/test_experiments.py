@@ -3,7 +3,9 @@ CLI end to end (PNG and CSV files)."""
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
 import subprocess
 import sys
 
@@ -14,6 +16,7 @@ import advrob
 import advrob.experiments as ex
 from advrob.cli import _with_default_command, main
 from advrob.examples import SETTINGS, cartpole, cartpole_matrices
+from advrob.figures import FIGURES
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -115,8 +118,13 @@ def test_figure3_tradeoff_widens_as_fixation_point_decreases(fig3):
 
 def test_each_design_is_computed_once(monkeypatch):
     calls = []
-    real = ex.robust_controller
-    monkeypatch.setattr(ex, "robust_controller", lambda plant, eps: calls.append(eps) or real(plant, eps))
+    real = ex.robust_design_batch
+
+    def counting(plants, eps, eps_eval, **kw):
+        calls.extend(eps)
+        return real(plants, eps, eps_eval, **kw)
+
+    monkeypatch.setattr(ex, "robust_design_batch", counting)
     sizes = ex.GridSizes(2, 3, 3, (0.15, 1.0), (0.9,))
     rows = ex.figure2_data(sizes, progress=False)
     # curves: 3 settings x 2 rho x 3 budgets; envelope rho = 0.15, 0.575, 1.0 x {0, 0.1}, of
@@ -183,17 +191,54 @@ def _assert_png(path):
     assert float(image[..., :3].std()) > 0.01  # not blank
 
 
-def test_cli_reproduce_quick_writes_pngs_and_csvs(tmp_path, capsys):
-    assert main(["reproduce", "--quick", "--out", str(tmp_path), "--no-progress"]) == 0
-    out = capsys.readouterr().out
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    """`advrob reproduce --quick` once for the module: (output directory, stdout)."""
+    out_dir = tmp_path_factory.mktemp("reproduce")
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(["reproduce", "--quick", "--out", str(out_dir), "--no-progress"]) == 0
+    return out_dir, buf.getvalue()
+
+
+def test_cli_reproduce_quick_writes_pngs_and_csvs(quick_run):
+    tmp_path, out = quick_run
     for n, stem in [(1, "figure1_scalar_bounds"), (2, "figure2_integrator_tradeoffs"), (3, "figure3_cartpole_tradeoffs")]:
         _assert_png(tmp_path / f"{stem}.png")
         rows = _read_csv(tmp_path / f"{stem}.csv")
         assert rows and all(float(r["nominal_cost" if n > 1 else "true_gap"]) > 0 for r in rows)
         assert f"Figure {n}:" in out
-    assert len((tmp_path / "summary.txt").read_text().splitlines()) == 3
+    assert len((tmp_path / "summary.txt").read_text().splitlines()) == len(FIGURES) == 4
     fig3_rows = _read_csv(tmp_path / "figure3_cartpole_tradeoffs.csv")
     assert len(fig3_rows) == len(ex.QUICK.fixation_points) * ex.QUICK.designs_per_curve
+
+
+def test_figure4_quick_simulation_and_designs(quick_run):
+    tmp_path, out = quick_run
+    _assert_png(tmp_path / "figure4_cartpole_simulation.png")
+    rows = _read_csv(tmp_path / "figure4_cartpole_simulation.csv")
+    (l0,) = ex.QUICK.sim_fixation_points
+    designs = {r["controller"]: r for r in rows if r["panel"] == "design"}
+    assert sorted(designs) == ["adv", "mixed", "nom"]
+    plant = cartpole(l0, adversary="all")
+    lqg = advrob.lqg(plant)
+    assert float(designs["nom"]["nominal_cost"]) == pytest.approx(advrob.nominal_cost(plant, lqg), rel=1e-12)
+    assert float(designs["nom"]["hinf_norm"]) == pytest.approx(advrob.hinf_norm(plant, lqg), rel=1e-9)
+    mixed = designs["mixed"]
+    # The paper's bound 20 is far below what any controller achieves on this discrete plant.
+    assert float(mixed["hinf_optimum"]) > ex.FIG4_HINF_BOUND
+    assert float(mixed["hinf_optimum"]) <= float(mixed["hinf_norm"]) <= float(mixed["hinf_bound"]) * (1 + 1e-4)
+    assert float(designs["adv"]["hinf_norm"]) >= float(mixed["hinf_optimum"]) * (1 - 1e-6)
+    for name in ex.FIG4_CONTROLLERS:
+        finals = [float(r["final_running_average"]) for r in rows if r["panel"] == "final" and r["controller"] == name]
+        assert len(finals) == ex.QUICK.sim_seeds and all(np.isfinite(finals) & (np.array(finals) > 0))
+        series = [r for r in rows if r["panel"] == "running_average" and r["controller"] == name]
+        last = max(series, key=lambda r: float(r["time"]))
+        assert float(last["time"]) == pytest.approx(ex.QUICK.sim_seconds - 0.04)
+        assert float(last["mean"]) == pytest.approx(np.mean(finals), rel=1e-12)
+        assert float(last["min"]) <= min(finals) * (1 + 1e-12) and float(last["max"]) >= max(finals) * (1 - 1e-12)
+    line = next(x for x in out.splitlines() if x.startswith("Figure 4"))
+    assert f"l0 = {l0:g}: adv beats nom: " in line and "mixed H2/H-inf bound 20 infeasible" in line
 
 
 def test_reproduce_is_the_default_command():
@@ -241,3 +286,32 @@ def test_import_advrob_needs_no_plotting_stack():
     assert out.split() == ["False", "False"]
     with pytest.raises(ImportError, match=r"advrob\[figures\]"):
         ex.require("a_module_that_is_not_installed")
+
+
+def _fig4_rows(finals, bound=1300.0, optimum=1000.0):
+    """A Figure 4 table holding only what the claim reads: final rows and the mixed design row."""
+    rows = [{"panel": "design", "l0": l0, "controller": "mixed", "hinf_bound": bound, "hinf_bound_requested": 20.0,
+             "hinf_optimum": optimum, "hinf_norm": bound * 0.95} for l0 in finals]
+    for l0, by_name in finals.items():
+        for name, values in by_name.items():
+            rows += [{"panel": "final", "l0": l0, "controller": name, "seed": s, "final_running_average": v}
+                     for s, v in enumerate(values)]
+    return rows
+
+
+def test_figure4_claim_says_no_when_adv_does_not_beat_nom():
+    good = {0.85: {"nom": [3.0, 4.0], "adv": [1.0, 1.2], "mixed": [1.0, 1.1]},
+            0.95: {"nom": [2.0, 2.5], "adv": [1.0, 1.1], "mixed": [1.0, 1.0]}}
+    claim = ex.figure4_claim(_fig4_rows(good))
+    assert claim.holds and "l0 = 0.85: adv beats nom: yes" in claim.text and "adv < nom in 2/2 seeds" in claim.text
+    assert "gap nom - adv grows as l0 decreases: yes" in claim.text
+    assert "bound 20 infeasible (below the H-infinity optimum" in claim.text
+    bad = {**good, 0.95: {"nom": [1.0, 1.1], "adv": [1.5, 0.9], "mixed": [1.0, 1.0]}}
+    claim = ex.figure4_claim(_fig4_rows(bad))
+    assert not claim.holds and "l0 = 0.95: adv beats nom: no" in claim.text and "adv < nom in 1/2 seeds" in claim.text
+    # A run whose pole fell (NaN) counts as infinite cost.
+    nom_fell = {0.9: {"nom": [float("nan"), 1.0], "adv": [0.5, 0.5], "mixed": [0.5, 0.5]}}
+    assert ex.figure4_claim(_fig4_rows(nom_fell)).holds
+    adv_fell = {0.9: {"nom": [1.0, 1.0], "adv": [float("nan"), 0.5], "mixed": [0.5, 0.5]}}
+    claim = ex.figure4_claim(_fig4_rows(adv_fell))
+    assert not claim.holds and "adv < nom in 1/2 seeds" in claim.text

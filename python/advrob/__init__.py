@@ -6,7 +6,7 @@ are typed exceptions from :mod:`advrob.errors` carrying the measured figures.
 
 from __future__ import annotations
 
-from . import errors, examples
+from . import cartpole_sim, errors, examples, mixed
 from ._core import __version__
 from .errors import (
     AdvrobError,
@@ -61,6 +61,8 @@ __all__ = [
     "DesignPoint",
     "dlyap",
     "examples",
+    "mixed",
+    "cartpole_sim",
     "Plant",
     "Controller",
     "ClosedLoop",

@@ -12,6 +12,9 @@ dict of column -> value) and draws nothing; :mod:`advrob.figures` plots and writ
   :math:`\varepsilon = 0.1` designs for :math:`\rho \in [0.15, 1]`.
 * Figure 3 (:func:`figure3_data`): cart-pole tradeoff curves (evaluation budget 0.125) for
   several fixation points :math:`\ell_0`.
+* Figure 4 (:func:`figure4_data`): the nonlinear cart-pole simulated under LQG ("nom"), the robust
+  design for :math:`\varepsilon = 0.015` ("adv") and a mixed H2/H-infinity design ("mixed"),
+  adversary entering all states and the measurement (:mod:`advrob.cartpole_sim`, :mod:`advrob.mixed`).
 
 Each figure has a claim function (:func:`figure1_claim`, ...) that checks the paper's
 qualitative statement on the data and words the verdict with the numbers.
@@ -25,16 +28,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Hashable, Iterable, List, Sequence, Tuple
+from typing import Any, Callable, Dict, Hashable, Iterable, List, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import bounds
+from .batch import DesignPoint, robust_design_batch
 from .errors import AdvrobError, InvalidArgumentError
-from .evaluation import adversarial_cost, nominal_cost
+from .evaluation import adversarial_cost, hinf_norm, nominal_cost
 from .examples import cartpole, integrator, SETTINGS
 from .plant import MATRIX_NAMES, Plant
-from .synthesis import robust_controller
+from .synthesis import lqg, robust_controller
 
 Row = Dict[str, Any]
 Table = List[Row]
@@ -46,6 +50,13 @@ FIG1_C_RANGE = (0.25, 2.0)
 FIG2_EPS = 0.1
 FIG2_RHO_RANGE = (0.15, 1.0)
 FIG3_EPS = 0.125
+FIG4_EPS = 0.015
+#: The paper's H-infinity bound for its (continuous-time) mixed design; raised to the nearest
+#: feasible bound when the discrete LMIs are infeasible at it.
+FIG4_HINF_BOUND = 20.0
+FIG4_ACT_NOISE_STD = 0.002
+#: Every this many sampling steps a running-average point goes into the table (and the last one).
+FIG4_STRIDE = 5
 
 
 @dataclass(frozen=True)
@@ -64,6 +75,12 @@ class GridSizes:
         The :math:`\\rho` of Figure 2's tradeoff curves.
     fixation_points : tuple of float
         The :math:`\\ell_0` of Figure 3's curves.
+    sim_fixation_points : tuple of float
+        The :math:`\\ell_0` of Figure 4's simulations.
+    sim_seeds : int
+        Noise seeds per simulated controller in Figure 4.
+    sim_seconds : float
+        Simulated time in Figure 4.
     """
 
     scalar_c: int
@@ -71,10 +88,13 @@ class GridSizes:
     envelope_rhos: int
     curve_rhos: Tuple[float, ...]
     fixation_points: Tuple[float, ...]
+    sim_fixation_points: Tuple[float, ...] = (0.85, 0.9, 0.95)
+    sim_seeds: int = 10
+    sim_seconds: float = 60.0
 
 
 FULL = GridSizes(40, 11, 18, (0.15, 0.3, 0.5, 1.0), (0.5, 0.7, 0.85, 0.95))
-QUICK = GridSizes(8, 4, 4, (0.15, 0.5, 1.0), (0.5, 0.7, 0.95))
+QUICK = GridSizes(8, 4, 4, (0.15, 0.5, 1.0), (0.5, 0.7, 0.95), sim_fixation_points=(0.95,), sim_seeds=3, sim_seconds=12.0)
 
 
 def grid_sizes(quick: bool = False) -> GridSizes:
@@ -167,27 +187,54 @@ class Designer:
         """``{eps_design, gamma, nominal_cost, adversarial_cost, status}`` for one design."""
         job = (key, _k(eps), _k(eps_eval))
         if job not in self._points:
-            self._points[job] = self._compute(self.plant(key), eps, eps_eval)
+            self.run([job], "", progress=False)
         return dict(self._points[job])
 
-    @staticmethod
-    def _compute(plant: Plant, eps: float, eps_eval: float) -> Row:
-        row: Row = {"eps_design": eps, "gamma": math.nan, "nominal_cost": math.nan, "adversarial_cost": math.nan}
-        try:
-            design = robust_controller(plant, eps)
-            row["gamma"] = design.gamma
-            row["nominal_cost"] = nominal_cost(plant, design.controller)
-            row["adversarial_cost"] = adversarial_cost(plant, design.controller, eps_eval)
-            row["status"] = "at_boundary" if design.at_boundary else "ok"
-        except AdvrobError as err:
-            row["status"] = f"{type(err).__name__}: {err}"
-        return row
-
     def run(self, jobs: Sequence[Tuple[Hashable, float, float]], desc: str, progress: bool) -> None:
-        """Compute the distinct ``(key, eps, eps_eval)`` jobs, with a progress bar."""
+        """Compute the distinct ``(key, eps, eps_eval)`` jobs on every core, with a progress bar.
+
+        Jobs go to :func:`advrob.robust_design_batch` in chunks (the progress bar advances per
+        chunk); results are the bits the one-at-a-time functions give.
+        """
         todo = [j for j in dict.fromkeys((k, _k(e), _k(v)) for k, e, v in jobs) if j not in self._points]
-        for key, eps, eps_eval in _progress(todo, desc, progress):
-            self.point(key, eps, eps_eval)
+        chunks = [todo[i : i + _CHUNK] for i in range(0, len(todo), _CHUNK)]
+        bar = _progress_bar(len(todo), desc, progress)
+        try:
+            for chunk in chunks:
+                points = robust_design_batch(
+                    [self.plant(k) for k, _, _ in chunk], [e for _, e, _ in chunk], [v for _, _, v in chunk],
+                    errors="return",
+                )
+                for job, point in zip(chunk, points):
+                    self._points[job] = _row(job[1], point)
+                if bar is not None:
+                    bar.update(len(chunk))
+        finally:
+            if bar is not None:
+                bar.close()
+
+
+#: Designs per batch call: enough to keep both cores busy, small enough for a live progress bar.
+_CHUNK = 32
+
+
+def _row(eps: float, point: Union[DesignPoint, AdvrobError]) -> Row:
+    """A table row for one design: costs, or NaN costs and the error as ``status``."""
+    row: Row = {"eps_design": eps, "gamma": math.nan, "nominal_cost": math.nan, "adversarial_cost": math.nan}
+    if isinstance(point, AdvrobError):
+        row["status"] = f"{type(point).__name__}: {point}"
+        return row
+    row["gamma"] = point.design.gamma
+    row["nominal_cost"] = point.nominal_cost
+    row["adversarial_cost"] = point.adversarial_cost
+    row["status"] = "at_boundary" if point.design.at_boundary else "ok"
+    return row
+
+
+def _progress_bar(total: int, desc: str, enabled: bool):
+    if not enabled or total == 0:
+        return None
+    return require("tqdm").tqdm(total=total, desc=desc, unit="design", leave=False, dynamic_ncols=True)
 
 
 def _k(x: float) -> float:
@@ -416,6 +463,185 @@ def figure3_claim(rows: Table) -> Claim:
 
 
 # ------------------------------------------------------------------------------------------
+# Figure 4: nonlinear cart-pole simulations
+# ------------------------------------------------------------------------------------------
+
+FIG4_CONTROLLERS = ("nom", "adv", "mixed")
+
+
+def _figure4_plant(l0: float, meas_noise_std: float) -> Plant:
+    return cartpole(l0, meas_noise_std=meas_noise_std, adversary="all")
+
+
+def _figure4_designs(l0: float, meas_noise_std: float, adv, mixed) -> Tuple[Dict[str, Any], Table]:
+    """The three controllers for one fixation point and their design rows (independent evaluation)."""
+    plant = _figure4_plant(l0, meas_noise_std)
+    controllers = {"nom": lqg(plant), "adv": adv.controller, "mixed": mixed.controller}
+    zoh = _zoh_cartpole()
+    rows = []
+    for name, K in controllers.items():
+        rows.append({
+            "panel": "design", "l0": l0, "controller": name, "meas_noise_std": meas_noise_std,
+            "eps_design": FIG4_EPS if name == "adv" else (0.0 if name == "nom" else math.nan),
+            "gamma": adv.gamma if name == "adv" else math.nan,
+            "hinf_bound_requested": FIG4_HINF_BOUND if name == "mixed" else math.nan,
+            "hinf_bound": mixed.bound if name == "mixed" else math.nan,
+            "nominal_cost": nominal_cost(plant, K), "hinf_norm": hinf_norm(plant, K),
+            "lmi_h2_bound": mixed.lmi_h2_bound if name == "mixed" else math.nan,
+            "hinf_optimum": mixed.hinf_optimum if name == "mixed" and mixed.hinf_optimum is not None else math.nan,
+            "spectral_radius_euler": _loop_radius(plant.A, plant.B2, plant.C2, K),
+            "spectral_radius_zoh": _loop_radius(zoh[0], zoh[1], plant.C2, K),
+            "status": "ok" if name != "mixed" or mixed.feasible_at_request else "bound raised: " + "; ".join(
+                f"{g:.4g}: {o}" for g, o in mixed.history),
+        })
+    return controllers, rows
+
+
+def _zoh_cartpole(dt: float = 0.04) -> Tuple[np.ndarray, np.ndarray]:
+    r"""The exact zero-order-hold discretization of the linearized cart-pole, the linear model the
+    simulation actually is near the upright equilibrium (the design uses Euler)."""
+    from scipy.linalg import expm
+
+    from .examples import cartpole_matrices
+
+    A, B = cartpole_matrices(dt=1.0)  # I + Ac, Bc
+    n = A.shape[0]
+    E = expm(dt * np.block([[A - np.eye(n), B], [np.zeros((1, n + 1))]]))
+    return E[:n, :n], E[:n, n:]
+
+
+def _loop_radius(A: np.ndarray, B: np.ndarray, C: np.ndarray, K) -> float:
+    Acl = np.block([[A + B @ K.D @ C, B @ K.C], [K.B @ C, K.A]])
+    return float(max(abs(np.linalg.eigvals(Acl))))
+
+
+def _run_designs(l0s: Sequence[float], meas_noise_std: float, progress: bool):
+    # Algorithm 2 runs on every core (the batch API releases the GIL) in a helper thread while
+    # this thread solves the mixed LMIs one after another (cvxpy is not made to run concurrently).
+    from concurrent.futures import ThreadPoolExecutor
+
+    from .mixed import mixed_h2_hinf
+
+    plants = [_figure4_plant(l0, meas_noise_std) for l0 in l0s]
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        advs = pool.submit(robust_design_batch, plants, FIG4_EPS)
+        mixed = [mixed_h2_hinf(plant, FIG4_HINF_BOUND) for plant in _progress(plants, "Figure 4 mixed designs", progress, unit="l0")]
+        designs = [point.design for point in advs.result()]
+    return [_figure4_designs(l0, meas_noise_std, a, m) for l0, a, m in zip(l0s, designs, mixed)]
+
+
+def figure4_data(sizes: GridSizes = FULL, progress: bool = True, meas_noise_std: float = 0.1, seeds_from: int = 0) -> Table:
+    r"""Figure 4: running-average cost of the nonlinear cart-pole under "nom", "adv" and "mixed".
+
+    For each :math:`\ell_0` of ``sizes.sim_fixation_points``, on the plant
+    ``cartpole(l0, meas_noise_std, adversary="all")`` (Euler, step 0.04): "nom" is LQG, "adv"
+    Algorithm 2 at :math:`\varepsilon` = :data:`FIG4_EPS`, "mixed" :func:`advrob.mixed.mixed_h2_hinf`
+    at bound :data:`FIG4_HINF_BOUND` (raised to the nearest feasible bound if needed). Each is
+    simulated on the nonlinear continuous-time model (:func:`advrob.cartpole_sim.simulate`, zero-order
+    hold, actuation noise std :data:`FIG4_ACT_NOISE_STD`, no measurement noise, from rest upright)
+    for ``sizes.sim_seconds`` with ``sizes.sim_seeds`` seeds (the same noise for all three).
+
+    The costs are comparable: every design uses the plant's weights :math:`Q = I`, :math:`R = 1`,
+    the simulation's stage cost is :math:`|x_k|^2 + u_k^2`, and the mixed design's H2 objective is
+    the nominal cost :math:`NC` (:mod:`advrob.mixed`).
+
+    Parameters
+    ----------
+    sizes : GridSizes
+        ``sim_fixation_points``, ``sim_seeds`` and ``sim_seconds`` are used.
+    progress : bool, default True
+    meas_noise_std : float, default 0.1
+        The design model's measurement noise (as in Figure 3); the simulation has none.
+    seeds_from : int, default 0
+        First noise seed.
+
+    Returns
+    -------
+    Table
+        ``panel = "design"`` rows: ``l0, controller, eps_design, gamma, hinf_bound_requested,
+        hinf_bound, nominal_cost`` (= squared H2 norm from w to z) ``, hinf_norm`` (from the
+        adversary to z) ``, spectral_radius_euler, spectral_radius_zoh, status``.
+        ``panel = "running_average"`` rows: ``l0, controller, time, mean, std, min, max, fallen``
+        over the seeds, every :data:`FIG4_STRIDE` steps and the last.
+        ``panel = "final"`` rows: ``l0, controller, seed, final_running_average, fallen_step``.
+    """
+    from .cartpole_sim import simulate
+
+    l0s = [_k(l0) for l0 in sizes.sim_fixation_points]
+    designs = _run_designs(l0s, meas_noise_std, progress)
+    rows: Table = [r for _, design_rows in designs for r in design_rows]
+    loops = [(controllers[name], l0) for l0, (controllers, _) in zip(l0s, designs) for name in FIG4_CONTROLLERS]
+    steps = int(round(sizes.sim_seconds / 0.04))
+    seeds = list(range(seeds_from, seeds_from + sizes.sim_seeds))
+    sim = simulate(loops, seeds, steps, act_noise_std=FIG4_ACT_NOISE_STD, progress=progress)
+    keep = sorted(set(range(0, steps, FIG4_STRIDE)) | {steps - 1})
+    for i, (_, l0) in enumerate(loops):
+        name = FIG4_CONTROLLERS[i % len(FIG4_CONTROLLERS)]
+        ra = sim.running_average[i]
+        for k in keep:
+            col = ra[:, k]
+            rows.append({"panel": "running_average", "l0": l0, "controller": name, "time": float(sim.time[k]),
+                         "mean": float(np.mean(col)), "std": float(np.std(col)), "min": float(np.min(col)),
+                         "max": float(np.max(col)), "fallen": int(np.sum(sim.fallen_step[i] >= 0))})
+        for j, seed in enumerate(seeds):
+            rows.append({"panel": "final", "l0": l0, "controller": name, "seed": seed,
+                         "final_running_average": float(ra[j, -1]), "fallen_step": int(sim.fallen_step[i, j])})
+    return rows
+
+
+def _finals(rows: Table, l0: float, name: str) -> np.ndarray:
+    """Final running-average costs per seed; a run whose pole fell (NaN) counts as infinite cost."""
+    mine = sorted((r for r in rows if r["panel"] == "final" and r["l0"] == l0 and r["controller"] == name), key=lambda r: r["seed"])
+    values = np.array([r["final_running_average"] for r in mine], dtype=float)
+    return np.where(np.isnan(values), np.inf, values)
+
+
+def _spread(values: np.ndarray) -> float:
+    """Standard deviation over seeds (infinite when a run fell)."""
+    return float(np.std(values)) if np.all(np.isfinite(values)) else math.inf
+
+
+def _why_infeasible(designs: Table) -> str:
+    below = all(r["hinf_bound_requested"] < r["hinf_optimum"] for r in designs)
+    return "below the H-infinity optimum: no controller meets it" if below else "for the mixed LMIs"
+
+
+def figure4_claim(rows: Table) -> Claim:
+    r"""The paper's Figure 4 claim: for every :math:`\ell_0` the robust controller's running-average
+    cost ends below LQG's (mean over seeds; the count of seeds where it does is given), and it
+    performs like the mixed H2/H-infinity controller; the gap to LQG grows as :math:`\ell_0` decreases."""
+    designs = [r for r in rows if r["panel"] == "design" and r["controller"] == "mixed"]
+    l0s = sorted({r["l0"] for r in rows if r["panel"] == "final"})
+    parts, beats, gaps = [], [], []
+    for l0 in l0s:
+        nom, adv, mix = (_finals(rows, l0, n) for n in FIG4_CONTROLLERS)
+        wins = int(np.sum(adv < nom))
+        beat = bool(len(adv) and np.all(np.isfinite(adv)) and adv.mean() < nom.mean())
+        beats.append(beat)
+        gaps.append(nom.mean() - adv.mean())
+        parts.append(
+            f"l0 = {l0:g}: adv beats nom: {_yes(beat)} (final running-average cost, mean +- std over {len(adv)} seeds: "
+            f"nom {nom.mean():.3g} +- {_spread(nom):.2g}, adv {adv.mean():.3g} +- {_spread(adv):.2g}, "
+            f"mixed {mix.mean():.3g} +- {_spread(mix):.2g}; adv < nom in {wins}/{len(adv)} seeds; adv/mixed {adv.mean() / mix.mean():.2f})"
+        )
+    bounds_text = ", ".join(
+        f"{r['hinf_bound']:.4g} at l0 = {r['l0']:g} (H-inf optimum {r['hinf_optimum']:.4g}, achieved H-inf {r['hinf_norm']:.4g})"
+        for r in sorted(designs, key=lambda r: r["l0"])
+    )
+    infeasible = [r for r in designs if not r["hinf_bound"] <= r["hinf_bound_requested"]]
+    mixed_text = (
+        f"mixed H2/H-inf bound {FIG4_HINF_BOUND:g} "
+        + (f"infeasible ({_why_infeasible(infeasible)}); nearest feasible bound of the mixed LMIs used: {bounds_text}"
+           if infeasible else "feasible")
+    )
+    grows = len(gaps) > 1 and _nonincreasing(gaps, 0.0)
+    text = f"Figure 4 (nonlinear cart-pole, eps = {FIG4_EPS:g}): " + "; ".join(parts) + f"; {mixed_text}"
+    if len(gaps) > 1:
+        text += f"; gap nom - adv grows as l0 decreases: {_yes(grows)}"
+    return Claim(bool(beats) and all(beats), text)
+
+
+# ------------------------------------------------------------------------------------------
 # A user's plant
 # ------------------------------------------------------------------------------------------
 
@@ -492,6 +718,8 @@ __all__ = [
     "figure2_claim",
     "figure3_data",
     "figure3_claim",
+    "figure4_data",
+    "figure4_claim",
     "tradeoff_widths",
     "curves_monotone",
     "load_plant",

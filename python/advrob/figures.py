@@ -219,6 +219,47 @@ def plot_figure3(rows: Table, path: Path) -> Path:
     return _save(fig, path)
 
 
+_FIG4_STYLE = {
+    "nom": ("tab:red", "-", "nom (LQG)"),
+    "adv": ("tab:blue", "-", "adv ($\\varepsilon$ = 0.015)"),
+    "mixed": ("tab:green", "--", "mixed H2/H$_\\infty$"),
+}
+
+
+def plot_figure4(rows: Table, path: Path) -> Path:
+    r"""Figure 4: running-average cost against time on the nonlinear cart-pole, one panel per
+    :math:`\ell_0`; lines are the mean over seeds, bands the min-max range. The legend gives each
+    design's nominal cost (squared H2 norm) and H-infinity norm on the linear design model."""
+    plt = _pyplot()
+    series = [r for r in rows if r["panel"] == "running_average"]
+    designs = {(r["l0"], r["controller"]): r for r in rows if r["panel"] == "design"}
+    l0s = sorted({r["l0"] for r in series})
+    fig, axes = plt.subplots(1, len(l0s), figsize=(5.2 * len(l0s), 4.6), squeeze=False)
+    for ax, l0 in zip(axes[0], l0s):
+        for name, (color, style, label) in _FIG4_STYLE.items():
+            g = sorted((r for r in series if r["l0"] == l0 and r["controller"] == name), key=lambda r: r["time"])
+            if not g:
+                continue
+            t = _column(g, "time")
+            ax.fill_between(t, _column(g, "min"), _column(g, "max"), color=color, alpha=0.18, lw=0)
+            d = designs.get((l0, name), {})
+            extra = f"NC {d.get('nominal_cost', math.nan):.4g}, H$_\\infty$ {d.get('hinf_norm', math.nan):.4g}"
+            if name == "mixed":
+                extra += f", bound {d.get('hinf_bound', math.nan):.4g}"
+            ax.plot(t, _column(g, "mean"), style, color=color, lw=1.8, label=f"{label}: {extra}")
+        finals = [r["mean"] for r in series if r["l0"] == l0 and r["time"] == max(x["time"] for x in series)]
+        ax.set(yscale="log", xlabel="time (s)", ylabel="running-average cost", title=f"$\\ell_0$ = {l0:g}")
+        ax.set_ylim(bottom=min(finals) / 30)  # the first steps' tiny averages would squash the picture
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7, loc="upper left")
+    n_seeds = len({r["seed"] for r in rows if r["panel"] == "final"})
+    fig.suptitle(
+        f"Figure 4: nonlinear cart-pole under discrete controllers (ZOH, 0.04 s), actuation noise std "
+        f"{ex.FIG4_ACT_NOISE_STD:g}; mean and min-max over {n_seeds} seeds"
+    )
+    return _save(fig, path)
+
+
 def plot_tradeoff(rows: Table, path: Path) -> Path:
     """A user's tradeoff curves, one per evaluation budget."""
     plt = _pyplot()
@@ -257,12 +298,13 @@ class FigureSpec:
     claim: Callable[[Table], Claim]
 
 
-#: The figures `advrob reproduce` makes. Figure 4 (cart-pole simulations) is a later issue:
-#: it becomes one more entry here.
+#: The figures `advrob reproduce` makes. Figure 4 needs scipy (the simulation) and cvxpy with
+#: Clarabel (the mixed H2/H-infinity baseline, the ``baselines`` extra).
 FIGURES: Dict[int, FigureSpec] = {
     1: FigureSpec(1, "figure1_scalar_bounds", ex.figure1_data, plot_figure1, ex.figure1_claim),
     2: FigureSpec(2, "figure2_integrator_tradeoffs", ex.figure2_data, plot_figure2, ex.figure2_claim),
     3: FigureSpec(3, "figure3_cartpole_tradeoffs", ex.figure3_data, plot_figure3, ex.figure3_claim),
+    4: FigureSpec(4, "figure4_cartpole_simulation", ex.figure4_data, plot_figure4, ex.figure4_claim),
 }
 
 
@@ -364,5 +406,6 @@ __all__ = [
     "plot_figure1",
     "plot_figure2",
     "plot_figure3",
+    "plot_figure4",
     "plot_tradeoff",
 ]
