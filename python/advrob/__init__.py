@@ -6,7 +6,7 @@ are typed exceptions from :mod:`advrob.errors` carrying the measured figures.
 
 from __future__ import annotations
 
-from . import cartpole_sim, errors, examples, mixed
+from . import cartpole_sim, errors, examples, mixed, sweep
 from ._core import __version__
 from .errors import (
     AdvrobError,
@@ -63,6 +63,7 @@ __all__ = [
     "examples",
     "mixed",
     "cartpole_sim",
+    "sweep",
     "Plant",
     "Controller",
     "ClosedLoop",

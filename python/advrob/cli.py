@@ -1,4 +1,4 @@
-"""Command-line entry point: ``advrob [reproduce | tradeoff | demo]``.
+"""Command-line entry point: ``advrob [reproduce | tradeoff | sweep | demo]``.
 
 ``advrob`` with no subcommand (or with only options, e.g. ``advrob --quick``) runs
 ``advrob reproduce``: every figure of the paper into ``figures/``.
@@ -7,11 +7,12 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import time
 from typing import List, Optional, Sequence
 
-COMMANDS = ("reproduce", "tradeoff", "demo")
+COMMANDS = ("reproduce", "tradeoff", "sweep", "demo")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -28,6 +29,14 @@ def _parser() -> argparse.ArgumentParser:
     tra.add_argument("--designs", type=int, default=11, help="designs per curve (default: 11)")
     tra.add_argument("--out", default="tradeoff", help="output directory (default: tradeoff)")
     tra.add_argument("--no-progress", action="store_true", help="no progress bars")
+    swp = sub.add_parser("sweep", help="a study from a TOML config: robust designs for a grid of budgets on a grid of plants")
+    swp.add_argument("config", help="TOML study configuration (see examples/sweep_integrator.toml)")
+    swp.add_argument("--out", help="output .csv or .parquet (default: the config's `output`)")
+    swp.add_argument("--workers", type=int, help="local threads (default: all cores)")
+    swp.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler (needs advrob[distributed])")
+    swp.add_argument("--chunk-size", type=int, help="design points per task (default: automatic)")
+    swp.add_argument("--restart", action="store_true", help="discard an interrupted run's checkpoint instead of resuming")
+    swp.add_argument("--no-progress", action="store_true", help="no progress bar")
     demo = sub.add_parser("demo", help="solve a robust LQ game on the paper's integrator")
     demo.add_argument("--rho", type=float, default=0.5, help="integrator coupling (default 0.5)")
     demo.add_argument("--gamma", type=float, default=5.0, help="adversary penalty level (default 5)")
@@ -59,6 +68,44 @@ def _tradeoff(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from .errors import InvalidArgumentError
+    from .sweep import load_study, run_study
+
+    try:
+        study = load_study(args.config, args.out)
+    except InvalidArgumentError as err:
+        print(f"advrob sweep: error: {err}", file=sys.stderr)
+        return 2
+    start = time.perf_counter()
+    options = dict(workers=args.workers, chunk_size=args.chunk_size, progress=not args.no_progress)
+    try:
+        with _dask_client(args.scheduler) as client:
+            table = run_study(study, restart=args.restart, client=client, **options)
+    except InvalidArgumentError as err:
+        print(f"advrob sweep: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(
+            f"advrob sweep: interrupted; {study.saved()} finished design points kept in {study.checkpoint}; "
+            "run the same command again to continue",
+            file=sys.stderr,
+        )
+        return 130
+    counts = ", ".join(f"{n} {s}" for s, n in table["status"].value_counts().items())
+    print(f"{len(table)} rows ({counts}) in {time.perf_counter() - start:.1f} s -> {study.output}")
+    return 0
+
+
+def _dask_client(address: Optional[str]):
+    # A context manager either way, so a client we open is closed.
+    if address is None:
+        return contextlib.nullcontext(None)
+    from .sweep import require
+
+    return require("distributed", "distributed").Client(address)
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the ``advrob`` command; returns the process exit code."""
     args = _parser().parse_args(_with_default_command(list(sys.argv[1:] if argv is None else argv)))
@@ -66,7 +113,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         from .demo import run_demo
 
         return run_demo(rho=args.rho, gamma=args.gamma)
-    return {"reproduce": _reproduce, "tradeoff": _tradeoff}[args.command](args)
+    return {"reproduce": _reproduce, "tradeoff": _tradeoff, "sweep": _sweep}[args.command](args)
 
 
 if __name__ == "__main__":

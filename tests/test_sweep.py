@@ -1,0 +1,329 @@
+"""Sweeps (advrob.sweep): tidy tables, failures as rows, resuming, files, the CLI and Dask.
+
+Every table is checked against an independent path: the direct API calls for each row, the
+serial run for the threaded and the Dask runs, the uninterrupted run for a resumed one.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import distributed
+
+import advrob
+from advrob.cli import main
+from advrob.errors import InvalidArgumentError, NotConvergedError
+
+sw = importlib.import_module("advrob.sweep")  # the module, whatever advrob re-exports at top level
+ROOT = Path(__file__).resolve().parents[1]
+
+# rho = 0 makes the integrator's first state uncontrollable and marginally stable: no design.
+SMALL = dict(params={"setting": ["state_feedback"], "rho": [0.0, 0.5, 1.0]}, eps_design=[0.0, 0.05], eps_eval=[0.05, 0.1])
+
+
+def small(**kw):
+    return sw.sweep("integrator", **{**SMALL, "progress": False, **kw})
+
+
+def assert_same(a: pd.DataFrame, b: pd.DataFrame) -> None:
+    # Exact: same floats to the last bit, same dtypes, same order.
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
+
+
+def test_rows_are_the_direct_api_calls_in_grid_order():
+    df = small(workers=1)
+    assert list(df.columns) == ["setting", "rho", *sw.RESULT_COLUMNS]
+    assert list(zip(df.rho, df.eps_design, df.eps_eval)) == [
+        (r, e, v) for r in (0.0, 0.5, 1.0) for e in (0.0, 0.05) for v in (0.05, 0.1)
+    ]
+    for row in df[df.rho > 0].itertuples():
+        plant = advrob.examples.integrator("state_feedback", row.rho)
+        design = advrob.robust_controller(plant, row.eps_design)
+        ac = advrob.adversarial_cost_details(plant, design.controller, row.eps_eval)
+        assert row.status == "ok" and row.message == ""
+        assert (row.gamma, row.design_power, row.design_evaluations) == (design.gamma, design.power, design.evaluations)
+        assert row.nominal_cost == advrob.nominal_cost(plant, design.controller)
+        assert (row.adversarial_cost, row.eval_gamma, row.eval_power) == (ac.cost, ac.gamma, ac.power)
+    nominal = df[(df.rho == 0.5) & (df.eps_design == 0.0)]
+    assert np.all(np.isinf(nominal.gamma)) and np.allclose(nominal.nominal_cost, 7.0, rtol=1e-12)  # LQR, README value
+    robust = df[(df.rho == 0.5) & (df.eps_eval == 0.1)]
+    assert robust.adversarial_cost.iloc[1] < robust.adversarial_cost.iloc[0]  # the design budget buys robustness
+
+
+def test_threads_and_chunking_do_not_change_the_table():
+    serial = small(workers=1)
+    assert_same(small(workers=2, chunk_size=1), serial)
+    assert_same(small(workers=2, chunk_size=4), serial)
+
+
+def test_failures_are_rows_and_the_rest_is_computed(monkeypatch):
+    df = small(workers=2)
+    failed = df[df.rho == 0.0]
+    assert set(failed.status) == {"design_failed"} and len(failed) == 4
+    assert failed.message.str.match(r"(NoSolutionError|NotConvergedError): ").all()
+    assert failed[["gamma", "nominal_cost", "adversarial_cost"]].isna().all().all()
+    assert failed.design_at_boundary.isna().all() and failed.design_evaluations.isna().all()
+    assert (df[df.rho > 0].status == "ok").all()
+
+    # A plant that cannot be built (cartpole with no measurement noise) or a user factory's error.
+    bad = sw.sweep("cartpole", {"l0": [0.7], "meas_noise_std": [0.0]}, [0.0], [0.1], progress=False)
+    assert list(bad.status) == ["plant_failed"] and "meas_noise_std" in bad.message[0]
+
+    def factory(rho):
+        if rho < 0:
+            raise ValueError("negative coupling")
+        return advrob.examples.integrator("state_feedback", rho)
+
+    mixed = sw.sweep(factory, {"rho": [-1.0, 0.5]}, [0.0], [0.1], progress=False, workers=1)
+    assert list(mixed.status) == ["plant_failed", "ok"] and mixed.message[0] == "ValueError: negative coupling"
+
+    # An evaluation that fails keeps the design's columns and the other budgets' rows.
+    real = sw.adversarial_cost_details
+
+    def flaky(plant, controller, eps, rel_tol):
+        if eps == 0.1:
+            raise NotConvergedError("simulated", {})
+        return real(plant, controller, eps, rel_tol)
+
+    monkeypatch.setattr(sw, "adversarial_cost_details", flaky)
+    ev = sw.sweep("integrator", {"rho": [0.5]}, [0.05], [0.05, 0.1], progress=False, workers=1)
+    assert list(ev.status) == ["ok", "evaluation_failed"] and ev.message[1] == "NotConvergedError: simulated"
+    assert ev.nominal_cost[0] == ev.nominal_cost[1] and math.isnan(ev.adversarial_cost[1])
+    assert ev.gamma[0] == ev.gamma[1]
+
+
+@pytest.mark.parametrize(
+    "plant, params, eps_design, eps_eval, named",
+    [
+        ("integrater", None, [0.0], [0.1], "plant"),
+        ("integrator", {"rh0": [0.5]}, [0.0], [0.1], "params"),
+        ("scalar", {"a": [0.9]}, [0.0], [0.1], "params"),  # c missing
+        ("cartpole", {"l0": [0.7], "mass": [1.0]}, [0.0], [0.1], "params"),
+        ("integrator", {"rho": [0.5], "gamma": [1.0]}, [0.0], [0.1], "params"),
+        ("integrator", {"rho": [[0.5, 1.0]]}, [0.0], [0.1], "params"),
+        ("integrator", {"rho": [float("nan")]}, [0.0], [0.1], "params"),
+        ("integrator", {"rho": []}, [0.0], [0.1], "params"),
+        ("integrator", None, [-0.1], [0.1], "eps_design"),
+        ("integrator", None, [0.0], [], "eps_eval"),
+        ("integrator", None, [0.0], ["a lot"], "eps_eval"),
+        (42, None, [0.0], [0.1], "plant"),
+    ],
+)
+def test_malformed_grids_raise_before_computing(plant, params, eps_design, eps_eval, named):
+    with pytest.raises(InvalidArgumentError) as err:
+        sw.sweep(plant, params, eps_design, eps_eval, progress=False)
+    assert err.value.details["argument"] == named
+
+
+def test_bad_run_options_raise():
+    cases = [({"workers": 0}, "workers"), ({"chunk_size": 0}, "chunk_size"), ({"client": object(), "workers": 2}, "workers")]
+    for kw, named in cases:
+        with pytest.raises(InvalidArgumentError) as err:
+            small(**kw)
+        assert err.value.details["argument"] == named
+
+
+def interrupt_after(k: int):
+    seen = []
+
+    def on_chunk(rows):
+        seen.extend(rows)
+        if len(seen) >= k:
+            raise KeyboardInterrupt
+
+    return on_chunk
+
+
+def checkpoint_points(path: Path) -> int:
+    return len(path.read_text().splitlines()) - 1
+
+
+def test_interrupted_sweep_resumes_to_exactly_the_uninterrupted_table(tmp_path, monkeypatch):
+    grid = {**SMALL, "eps_design": list(np.linspace(0.0, 0.1, 8)), "progress": False}
+    full = sw.sweep("integrator", **grid, workers=1)
+    real, calls = sw.point_rows, []
+
+    def slow(*args):
+        # Slow enough that this thread consumes results as they come: then at most one
+        # finished but unconsumed and one running chunk per thread can exceed what was saved.
+        calls.append(1)
+        time.sleep(0.1)
+        return real(*args)
+
+    monkeypatch.setattr(sw, "point_rows", slow)
+    path = tmp_path / "run.jsonl"
+    with pytest.raises(KeyboardInterrupt):
+        sw.sweep("integrator", **grid, workers=2, chunk_size=1, checkpoint=path, on_chunk=interrupt_after(5))
+    assert checkpoint_points(path) == 3  # each chunk is one point, 2 rows: stopped after 6 rows
+    time.sleep(0.3)  # let the chunks that were running finish in the background
+    assert len(calls) <= 3 + 2 * 2  # what had not started was cancelled (24 points in all)
+    monkeypatch.setattr(sw, "point_rows", real)
+    computed = []
+    resumed = sw.sweep("integrator", **grid, workers=2, checkpoint=path, on_chunk=computed.extend)
+    assert len(computed) == len(full) - 2 * 3  # only what was missing
+    assert_same(resumed, full)
+    again = []
+    assert_same(sw.sweep("integrator", **grid, checkpoint=path, on_chunk=again.extend), full)  # nothing left to do
+    assert again == []
+
+
+def test_torn_last_line_is_dropped_and_other_sweeps_refused(tmp_path):
+    full = small(workers=1)
+    path = tmp_path / "run.jsonl"
+    with pytest.raises(KeyboardInterrupt):
+        small(workers=1, chunk_size=1, checkpoint=path, on_chunk=interrupt_after(4))
+    with path.open("a") as fh:
+        fh.write('{"point": 5, "rows": [{"rho"')  # a process killed mid-write
+    assert_same(small(checkpoint=path), full)
+    assert all(json.loads(line) for line in path.read_text().splitlines())
+
+    with pytest.raises(InvalidArgumentError, match="different sweep"):
+        small(checkpoint=path, eps_eval=[0.05])
+    lines = path.read_text().splitlines()
+    path.write_text("\n".join([lines[0], "garbage", *lines[1:]]) + "\n")
+    with pytest.raises(InvalidArgumentError, match="line 2 is corrupt"):
+        small(checkpoint=path)
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_tables_round_trip_exactly(tmp_path, suffix):
+    df = small(workers=1)
+    output_feedback = sw.sweep("integrator", {"setting": ["output_feedback"], "rho": [0.5]}, [0.0], [1e6], progress=False)
+    df = pd.concat([df, output_feedback])
+    df = df.reset_index(drop=True)
+    assert df.gamma.isin([math.inf]).any() and df.gamma.isna().any() and df.design_at_boundary.isna().any()
+    back = sw.read_table(sw.write_table(df, tmp_path / f"t{suffix}"))
+    assert_same(back, df)
+    with pytest.raises(InvalidArgumentError):
+        sw.write_table(df, tmp_path / "t.xlsx")
+
+
+TINY = """
+example = "integrator"
+output = "unused.csv"
+
+[params]
+setting = ["state_feedback"]
+rho = { linspace = [0.5, 1.0, 2] }
+
+[budgets]
+design = { linspace = [0.0, 0.1, 3] }
+eval = [0.1]
+"""
+
+
+def test_cli_runs_a_config_and_resumes_after_ctrl_c(tmp_path, monkeypatch, capsys):
+    cfg = tmp_path / "tiny.toml"
+    cfg.write_text(TINY)
+    out = tmp_path / "out.parquet"
+    params = {"setting": ["state_feedback"], "rho": [0.5, 1.0]}
+    expect = sw.sweep("integrator", params, [0.0, 0.05, 0.1], [0.1], progress=False)
+
+    real, calls = sw.point_rows, []
+
+    def interrupted(*args):
+        calls.append(1)
+        if len(calls) == 4:
+            raise KeyboardInterrupt
+        return real(*args)
+
+    monkeypatch.setattr(sw, "point_rows", interrupted)
+    assert main(["sweep", str(cfg), "--out", str(out), "--workers", "1", "--chunk-size", "1", "--no-progress"]) == 130
+    assert "3 finished design points kept" in capsys.readouterr().err and not out.exists()
+    monkeypatch.setattr(sw, "point_rows", real)
+    assert main(["sweep", str(cfg), "--out", str(out)]) == 0  # with the progress bar, from 3 of 6
+    captured = capsys.readouterr()
+    assert "6 rows (6 ok)" in captured.out and "6/6" in captured.err
+    assert_same(sw.read_table(out), expect)
+    assert not Path(str(out) + ".checkpoint.jsonl").exists()
+
+    cfg.write_text(TINY.replace("[budgets]", "[budget]"))
+    assert main(["sweep", str(cfg), "--out", str(out)]) == 2
+    assert "unknown keys ['budget']" in capsys.readouterr().err
+
+
+def test_ctrl_c_on_a_threaded_cli_run_keeps_finished_designs(tmp_path):
+    # A real SIGINT to a real process running on two threads.
+    cfg = tmp_path / "of.toml"
+    cfg.write_text(TINY.replace("state_feedback", "output_feedback").replace("[0.0, 0.1, 3]", "[0.0, 0.1, 12]"))
+    out = tmp_path / "of.csv"
+    ckpt = Path(str(out) + ".checkpoint.jsonl")
+    cmd = [sys.executable, "-m", "advrob.cli", "sweep", str(cfg), "--out", str(out)]
+    cmd += ["--workers", "2", "--chunk-size", "1", "--no-progress"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 30
+    while not (ckpt.exists() and checkpoint_points(ckpt) >= 2) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    saved = checkpoint_points(ckpt)
+    assert 2 <= saved < 24 and f"{saved} finished design points kept" in err
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    params = {"setting": ["output_feedback"], "rho": [0.5, 1.0]}
+    expect = sw.sweep("integrator", params, sw.load_study(cfg).grid.eps_design, [0.1], progress=False)
+    assert_same(sw.read_table(out), expect)
+
+
+def test_example_config_is_the_integrator_study():
+    study = sw.load_study(ROOT / "examples" / "sweep_integrator.toml")
+    g = study.grid
+    assert g.factory == "integrator" and len(g.points()) == 3 * 18 * 11
+    assert g.eps_design[3] == 0.03 and g.plants[1] == {"setting": "state_feedback", "rho": 0.2}
+    assert g.eps_eval == (0.05, 0.1, 0.2) and study.output == Path("sweep_integrator.csv")
+
+
+def test_config_with_a_users_plant_file_or_factory(tmp_path):
+    p = advrob.examples.integrator("state_feedback", 0.5)
+    np.savez(tmp_path / "plant.npz", A=p.A, B0=p.B0, B1=p.B1, B2=p.B2, Q=np.eye(2), R=np.eye(1))
+    (tmp_path / "sweep_test_user_plants.py").write_text(
+        "import advrob\n\ndef make(coupling):\n    return advrob.examples.integrator('state_feedback', coupling)\n"
+    )
+    budgets = "[budgets]\ndesign = [0.0, 0.05]\neval = [0.1]\n"
+    (tmp_path / "file.toml").write_text('plant_file = "plant.npz"\n' + budgets)
+    (tmp_path / "fac.toml").write_text('factory = "sweep_test_user_plants:make"\n[params]\ncoupling = 0.5\n' + budgets)
+    expect = sw.sweep("integrator", {"rho": [0.5]}, [0.0, 0.05], [0.1], progress=False)
+    results = ["nominal_cost", "adversarial_cost", "gamma", "status"]
+    from_file = sw.run_study(sw.load_study(tmp_path / "file.toml", tmp_path / "file.csv"), progress=False)
+    assert_same(from_file[results], expect[results])
+    from_factory = sw.run_study(sw.load_study(tmp_path / "fac.toml", tmp_path / "fac.csv"), progress=False)
+    assert_same(from_factory[results], expect[results])
+    assert list(from_factory.coupling) == [0.5, 0.5]
+    (tmp_path / "two.toml").write_text('example = "integrator"\nplant_file = "plant.npz"\n')
+    with pytest.raises(InvalidArgumentError, match="exactly one of"):
+        sw.load_study(tmp_path / "two.toml")
+
+
+def test_dask_local_cluster_gives_exactly_the_local_table(tmp_path):
+    params = {"setting": ["state_feedback", "output_feedback"], "rho": [0.0, 0.5, 1.0]}
+    grid = dict(params=params, eps_design=[0.0, 0.05, 0.1], eps_eval=[0.05, 0.1])
+    local = sw.sweep("integrator", **grid, progress=False)
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            assert len(set(client.run(os.getpid).values())) == 2
+            assert_same(sw.sweep("integrator", **grid, client=client, progress=False), local)
+            cfg, out = tmp_path / "tiny.toml", tmp_path / "tiny.csv"
+            cfg.write_text(TINY)
+            cli = ["sweep", str(cfg), "--out", str(out), "--scheduler", cluster.scheduler_address, "--no-progress"]
+            assert main(cli) == 0
+            g = sw.load_study(cfg).grid
+            assert_same(sw.read_table(out), sw.sweep("integrator", list(g.plants), g.eps_design, g.eps_eval, progress=False))
+            path = tmp_path / "dask.jsonl"
+            with pytest.raises(KeyboardInterrupt):
+                stop = interrupt_after(2)
+                sw.sweep("integrator", **grid, client=client, chunk_size=1, checkpoint=path, on_chunk=stop, progress=False)
+    assert checkpoint_points(path) == 1  # one point (2 rows) per task: stopped after the first
+    assert_same(sw.sweep("integrator", **grid, checkpoint=path, progress=False), local)  # resumed locally
