@@ -33,3 +33,18 @@ def as_matrix(name: str, value: Any) -> np.ndarray:
             {"argument": name, "expected": "2-D", "got": str(arr.shape)},
         )
     return np.asarray(arr, dtype=np.float64)
+
+
+def as_scalar(name: str, value: Any) -> float:
+    """Return ``value`` as a Python float, or raise :class:`InvalidArgumentError` naming ``name``.
+
+    Accepts real numbers and 0-d or one-element real arrays; refuses strings, complex numbers,
+    ``None`` and arrays of several elements (which ``float()`` would reject with an error that
+    does not say which argument was wrong). Finiteness and range are the core's to check.
+    """
+    arr = np.asarray(value) if value is not None else None
+    if arr is None or arr.dtype.kind not in "fiub" or arr.size != 1:
+        raise InvalidArgumentError(
+            f"argument `{name}` must be a real number, got {value!r}", {"argument": name}
+        )
+    return float(arr.reshape(()))

@@ -23,6 +23,7 @@ from typing import Any, List, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
+from ._arrays import as_scalar
 from .errors import AdvrobError, InvalidArgumentError, ShapeError
 from .plant import Plant
 from .riccati import _METHODS
@@ -186,7 +187,7 @@ def dare_batch(
         _stack("Q", Q),
         _stack("R", R),
         None if S is None else _stack("S", S),
-        float(residual_tol),
+        as_scalar("residual_tol", residual_tol),
         method,
         None if maximizer_inputs is None else int(maximizer_inputs),
         _threads(threads),
@@ -262,11 +263,11 @@ def robust_design_batch(
                 f"argument `plants` must hold advrob.Plant objects, entry {i} is {type(p).__name__}",
                 {"argument": "plants", "index": i},
             )
-    budgets = [float(e) for e in _broadcast("eps", eps, k)]
-    evals = [None if e is None else float(e) for e in _broadcast("eps_eval", eps_eval, k)]
+    budgets = [as_scalar("eps", e) for e in _broadcast("eps", eps, k)]
+    evals = [None if e is None else as_scalar("eps_eval", e) for e in _broadcast("eps_eval", eps_eval, k)]
     args = [p._args() for p in plant_list]
     out = _core.design_batch(
-        [a[0] for a in args], [a[1] for a in args], budgets, evals, float(rel_tol), _threads(threads)
+        [a[0] for a in args], [a[1] for a in args], budgets, evals, as_scalar("rel_tol", rel_tol), _threads(threads)
     )
     results = [_point(o) for o in out]
     if mode == "raise":

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from ._arrays import as_matrix
-from .errors import InvalidArgumentError, ShapeError
+from .errors import InvalidArgumentError, NonFiniteError, ShapeError
 
 
 @dataclass(frozen=True)
@@ -52,6 +52,14 @@ class Controller:
         for name, shape in expect.items():
             if mats[name].shape != shape:
                 raise ShapeError(f"argument `{name}` has shape {mats[name].shape}, expected {shape}", {"argument": name})
+        for name, m in mats.items():
+            bad = np.argwhere(~np.isfinite(m))
+            if bad.size:
+                i, j = (int(v) for v in bad[0])
+                raise NonFiniteError(
+                    f"argument `{name}` has a non-finite entry (NaN or infinity) at ({i}, {j})",
+                    {"argument": name, "index": (i, j)},
+                )
         for name, m in mats.items():
             object.__setattr__(self, name, m)
 

@@ -60,7 +60,13 @@ class NotAdmissibleError(NoSolutionError):
 
 
 class NotConvergedError(NoSolutionError):
-    """An iteration hit its bound before meeting its tolerance."""
+    r"""An iteration hit its bound before meeting its tolerance.
+
+    ``details['iterations']`` is the bound that was hit, ``details['last_change']`` the last
+    relative update (for a level search: the relative bracket width), and
+    ``details['history']`` the levels :math:`\gamma` evaluated, in order (empty for
+    iterations that are not searches over :math:`\gamma`).
+    """
 
 
 __all__ = [

@@ -27,7 +27,8 @@ import numpy as np
 
 from . import _core
 from .controller import Controller
-from .plant import Plant
+from ._arrays import as_scalar
+from .plant import Plant, plant_args
 
 DEFAULT_REL_TOL = 1e-9
 
@@ -63,7 +64,7 @@ def closed_loop(plant: Plant, controller: Controller) -> ClosedLoop:
     >>> advrob.closed_loop(plant, advrob.lqr(plant)).A.shape
     (2, 2)
     """
-    mats, kind = plant._args()
+    mats, kind = plant_args(plant)
     return ClosedLoop(**_core.closed_loop_matrices(mats, kind, controller._args()))
 
 
@@ -83,7 +84,7 @@ def nominal_cost(plant: Plant, controller: Controller) -> float:
     >>> round(advrob.nominal_cost(plant, advrob.lqr(plant)), 6)
     7.0
     """
-    mats, kind = plant._args()
+    mats, kind = plant_args(plant)
     return float(_core.nominal_cost(mats, kind, controller._args()))
 
 
@@ -140,8 +141,8 @@ def soft_cost(plant: Plant, controller: Controller, gamma: float) -> SoftCost:
     >>> round(s.cost, 6), round(s.power, 6)
     (9.62795, 0.127885)
     """
-    mats, kind = plant._args()
-    return SoftCost(**_core.soft_cost(mats, kind, controller._args(), float(gamma)))
+    mats, kind = plant_args(plant)
+    return SoftCost(**_core.soft_cost(mats, kind, controller._args(), as_scalar("gamma", gamma)))
 
 
 @dataclass(frozen=True)
@@ -182,8 +183,8 @@ def adversarial_cost_details(plant: Plant, controller: Controller, eps: float, r
     >>> round(d.cost, 6), round(d.gamma, 4), d.at_boundary
     (13.194689, 6.2089, False)
     """
-    mats, kind = plant._args()
-    return AdversarialCost(**_core.adversarial_cost(mats, kind, controller._args(), float(eps), float(rel_tol)))
+    mats, kind = plant_args(plant)
+    return AdversarialCost(**_core.adversarial_cost(mats, kind, controller._args(), as_scalar("eps", eps), as_scalar("rel_tol", rel_tol)))
 
 
 def adversarial_cost(plant: Plant, controller: Controller, eps: float, rel_tol: float = DEFAULT_REL_TOL) -> float:
@@ -222,6 +223,6 @@ def hinf_norm(plant: Plant, controller: Controller, rel_tol: float = DEFAULT_REL
     >>> round(advrob.hinf_norm(plant, advrob.lqr(plant)), 4)
     4.8442
     """
-    mats, kind = plant._args()
-    norm, _lo = _core.hinf_norm(mats, kind, controller._args(), float(rel_tol))
+    mats, kind = plant_args(plant)
+    norm, _lo = _core.hinf_norm(mats, kind, controller._args(), as_scalar("rel_tol", rel_tol))
     return float(norm)

@@ -41,7 +41,7 @@ from typing import Any, Dict, Optional, Tuple, Union
 import numpy as np
 
 from . import _core
-from ._arrays import as_matrix
+from ._arrays import as_matrix, as_scalar
 from .controller import Controller
 from .errors import InvalidArgumentError
 from .plant import Plant
@@ -266,7 +266,7 @@ def hinf_controller(plant: GeneralizedLike, gamma: float) -> HinfDesign:
     (True, True)
     """
     g = _generalized(plant)
-    return _design(_core.hinf_controller(g._args(), float(gamma)))
+    return _design(_core.hinf_controller(g._args(), as_scalar("gamma", gamma)))
 
 
 def hinf_synthesis(plant: GeneralizedLike, rel_tol: float = DEFAULT_REL_TOL) -> HinfDesign:
@@ -302,6 +302,6 @@ def hinf_synthesis(plant: GeneralizedLike, rel_tol: float = DEFAULT_REL_TOL) -> 
     True
     """
     g = _generalized(plant)
-    out = _core.hinf_synthesis(g._args(), float(rel_tol))
+    out = _core.hinf_synthesis(g._args(), as_scalar("rel_tol", rel_tol))
     history = tuple((float(a), float(b), float(c)) for a, b, c in out["history"])
     return _design(out, gamma_lo=float(out["gamma_lo"]), history=history)

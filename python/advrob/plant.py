@@ -17,6 +17,7 @@ import numpy as np
 
 from . import _core
 from ._arrays import as_matrix
+from .errors import InvalidArgumentError
 
 MATRIX_NAMES = ("A", "B0", "B1", "B2", "C1", "D12", "C2", "D20", "D21")
 KINDS = ("state_feedback", "state_prediction", "output_feedback")
@@ -154,3 +155,12 @@ class Plant:
 
     def __repr__(self) -> str:
         return f"Plant(kind={self.kind!r}, nx={self.nx}, nu={self.nu}, ny={self.ny}, nw={self.nw}, nd={self.nd}, nz={self.nz})"
+
+
+def plant_args(plant: Any) -> Tuple[Tuple[np.ndarray, ...], str]:
+    """The matrices and kind of ``plant`` for the core; a clear error when it is not a Plant."""
+    if not isinstance(plant, Plant):
+        raise InvalidArgumentError(
+            f"argument `plant` must be an advrob.Plant, got {type(plant).__name__}", {"argument": "plant"}
+        )
+    return plant._args()

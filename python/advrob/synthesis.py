@@ -18,7 +18,8 @@ import numpy as np
 
 from . import _core
 from .controller import Controller
-from .plant import Plant
+from ._arrays import as_scalar
+from .plant import Plant, plant_args
 
 DEFAULT_REL_TOL = 1e-9
 
@@ -39,7 +40,7 @@ def lqr(plant: Plant) -> Controller:
     >>> K.order, K.D.shape
     (0, (1, 2))
     """
-    mats, kind = plant._args()
+    mats, kind = plant_args(plant)
     return _controller(_core.baseline(mats, kind, "lqr"))
 
 
@@ -57,7 +58,7 @@ def kalman_predictor(plant: Plant) -> Controller:
     >>> L.D.shape, round(advrob.nominal_cost(plant, L), 6)
     ((2, 1), 7.0)
     """
-    mats, kind = plant._args()
+    mats, kind = plant_args(plant)
     return _controller(_core.baseline(mats, kind, "kalman_predictor"))
 
 
@@ -76,7 +77,7 @@ def lqg(plant: Plant) -> Controller:
     >>> K.order, round(advrob.nominal_cost(plant, K), 6)
     (2, 21.75)
     """
-    mats, kind = plant._args()
+    mats, kind = plant_args(plant)
     return _controller(_core.baseline(mats, kind, "lqg"))
 
 
@@ -134,8 +135,8 @@ def lemma1(plant: Plant, gamma: float) -> Lemma1:
     >>> round(advrob.lemma1(plant, 6.0).cost, 6)
     9.251996
     """
-    mats, kind = plant._args()
-    return Lemma1(**_core.lemma1(mats, kind, float(gamma)))
+    mats, kind = plant_args(plant)
+    return Lemma1(**_core.lemma1(mats, kind, as_scalar("gamma", gamma)))
 
 
 def gamma_min(plant: Plant, rel_tol: float = DEFAULT_REL_TOL) -> float:
@@ -148,8 +149,8 @@ def gamma_min(plant: Plant, rel_tol: float = DEFAULT_REL_TOL) -> float:
     >>> round(advrob.gamma_min(advrob.examples.integrator("state_feedback", rho=0.5)), 4)
     3.284
     """
-    mats, kind = plant._args()
-    return float(_core.gamma_min_state_feedback(mats, kind, float(rel_tol))[0])
+    mats, kind = plant_args(plant)
+    return float(_core.gamma_min_state_feedback(mats, kind, as_scalar("rel_tol", rel_tol))[0])
 
 
 def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
@@ -165,8 +166,8 @@ def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
     >>> advrob.soft_robust_controller(plant, 25.0).order
     2
     """
-    mats, kind = plant._args()
-    return _controller(_core.soft_robust_controller(mats, kind, float(gamma)))
+    mats, kind = plant_args(plant)
+    return _controller(_core.soft_robust_controller(mats, kind, as_scalar("gamma", gamma)))
 
 
 @dataclass(frozen=True)
@@ -217,8 +218,8 @@ def soft_robust_design(plant: Plant, gamma: float) -> SoftRobustDesign:
     >>> round(d.algorithm_value, 4), round(d.soft_cost, 4)  # D21 != 0: they differ
     (22.8672, 22.8839)
     """
-    mats, kind = plant._args()
-    out = _core.soft_design(mats, kind, float(gamma))
+    mats, kind = plant_args(plant)
+    out = _core.soft_design(mats, kind, as_scalar("gamma", gamma))
     scalars = ("gamma", "algorithm_value", "soft_cost", "iterations", "final_change", "gradient_norm", "levels")
     extra = {k: v for k, v in out.items() if k not in scalars and k != "controller"}
     return SoftRobustDesign(_controller(out["controller"]), matrices=extra, **{k: out[k] for k in scalars})
@@ -281,7 +282,7 @@ def robust_controller(plant: Plant, eps: float, rel_tol: float = DEFAULT_REL_TOL
     >>> round(d.gamma, 5)
     6.66145
     """
-    mats, kind = plant._args()
-    out = _core.robust_controller(mats, kind, float(eps), float(rel_tol))
+    mats, kind = plant_args(plant)
+    out = _core.robust_controller(mats, kind, as_scalar("eps", eps), as_scalar("rel_tol", rel_tol))
     out["controller"] = _controller(out["controller"])
     return RobustDesign(**out)

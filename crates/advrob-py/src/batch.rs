@@ -63,7 +63,12 @@ pub fn dare_batch<'py>(
     maximizer_inputs: Option<usize>,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (a, b, q, r) = (mats(a.as_array()), mats(b.as_array()), mats(q.as_array()), mats(r.as_array()));
+    let (a, b, q, r) = (
+        mats(a.as_array()),
+        mats(b.as_array()),
+        mats(q.as_array()),
+        mats(r.as_array()),
+    );
     let s = s.map(|s| mats(s.as_array()));
     let k = a.len();
     for (name, len) in [("B", b.len()), ("Q", q.len()), ("R", r.len())] {

@@ -72,6 +72,20 @@ fn build(py: Python<'_>, err: &Error) -> PyResult<PyErr> {
             details.set_item("what", *what)?;
             details.set_item("iterations", *iterations)?;
             details.set_item("last_change", *last_change)?;
+            // Not a level search: no levels to show, but the key is always present.
+            details.set_item("history", Vec::<f64>::new())?;
+            "NotConvergedError"
+        }
+        Error::SearchNotConverged {
+            what,
+            iterations,
+            last_change,
+            history,
+        } => {
+            details.set_item("what", *what)?;
+            details.set_item("iterations", *iterations)?;
+            details.set_item("last_change", *last_change)?;
+            details.set_item("history", history.clone())?;
             "NotConvergedError"
         }
         Error::NoAdmissibleGain {
@@ -84,6 +98,11 @@ fn build(py: Python<'_>, err: &Error) -> PyResult<PyErr> {
             details.set_item("lowest_gamma_reached", *lowest_gamma_reached)?;
             details.set_item("attempts", *attempts)?;
             details.set_item("reason", reason)?;
+            "NoSolutionError"
+        }
+        Error::Overflow { what, value } => {
+            details.set_item("what", *what)?;
+            details.set_item("value", *value)?;
             "NoSolutionError"
         }
         // The core's error enum is non-exhaustive; a future variant still reaches Python typed.

@@ -15,7 +15,11 @@ fn bench_synthesis(c: &mut Criterion) {
     let of = common::integrator_of(0.5, true);
     let mut group = c.benchmark_group("synthesis");
     group.bench_function("lemma1/gamma=10", |b| b.iter(|| riccati::lemma1(black_box(&sf), 10.0)));
-    for (name, plant) in [("state_feedback", &sf), ("state_prediction", &sp), ("output_feedback", &of)] {
+    for (name, plant) in [
+        ("state_feedback", &sf),
+        ("state_prediction", &sp),
+        ("output_feedback", &of),
+    ] {
         group.bench_function(format!("algorithm2/{name}/eps=0.1"), |b| {
             b.iter(|| riccati::robust_controller(black_box(plant), 0.1, 1e-6))
         });

@@ -40,7 +40,10 @@ pub struct Bracket {
 /// Smallest gamma in `(lo, inf)` with `feasible(gamma)`, assuming feasibility is monotone.
 ///
 /// `lo` must be infeasible (or a known lower bound, e.g. `0`); the upper end is found by
-/// doubling from `start`. Returns the bracket whose `hi` is feasible.
+/// doubling from `start`. Returns the bracket whose `hi` is feasible, of relative width
+/// `rel_tol`; when `lo = 0` and every level is feasible, `[0, hi]` with `hi <= rel_tol` times
+/// the first feasible level. Fails with [`Error::SearchNotConverged`] (carrying the levels
+/// tried) after `max_iter` bisection steps or 80 doublings.
 pub fn smallest_feasible(
     lo: f64,
     start: f64,
@@ -62,10 +65,11 @@ pub fn smallest_feasible(
         hi *= 2.0;
         expansions += 1;
         if expansions > MAX_EXPANSIONS {
-            return Err(Error::NotConverged {
+            return Err(Error::SearchNotConverged {
                 what: "search for a feasible gamma",
                 iterations: expansions,
                 last_change: hi,
+                history: levels(&history),
             });
         }
     }
@@ -87,16 +91,19 @@ pub fn crossing(
 /// Find an upper end `hi >= start` with `below_target(hi)`, doubling.
 pub fn expand_until(start: f64, mut below_target: impl FnMut(f64) -> bool) -> Result<f64> {
     let mut hi = start.max(f64::MIN_POSITIVE);
+    let mut tried = Vec::with_capacity(MAX_EXPANSIONS);
     for _ in 0..MAX_EXPANSIONS {
         if below_target(hi) {
             return Ok(hi);
         }
+        tried.push(hi);
         hi *= 2.0;
     }
-    Err(Error::NotConverged {
+    Err(Error::SearchNotConverged {
         what: "search for an upper gamma",
         iterations: MAX_EXPANSIONS,
         last_change: hi,
+        history: tried,
     })
 }
 
@@ -108,8 +115,13 @@ fn bisect(
     max_iter: usize,
     mut history: Vec<BracketStep>,
 ) -> Result<Bracket> {
+    // From lo = 0 the relative width never closes when every level is feasible (a loop with
+    // no transfer from d to z): stop once hi is below rel_tol times the starting level, where
+    // [0, hi] brackets the answer to the same absolute accuracy.
+    let floor = rel_tol * hi;
+    let closed = |lo: f64, hi: f64| hi - lo <= rel_tol * hi || (lo == 0.0 && hi <= floor);
     for _ in 0..max_iter {
-        if hi - lo <= rel_tol * hi {
+        if closed(lo, hi) {
             return Ok(Bracket { lo, hi, history });
         }
         // Geometric midpoint; arithmetic when lo is 0.
@@ -121,12 +133,58 @@ fn bisect(
         }
         history.push(BracketStep { lo, hi, gamma: mid });
     }
-    if hi - lo <= rel_tol * hi {
+    if closed(lo, hi) {
         return Ok(Bracket { lo, hi, history });
     }
-    Err(Error::NotConverged {
+    Err(Error::SearchNotConverged {
         what: "gamma bisection",
         iterations: max_iter,
         last_change: (hi - lo) / hi,
+        history: levels(&history),
     })
+}
+
+/// The levels evaluated by a run, in order.
+pub fn levels(history: &[BracketStep]) -> Vec<f64> {
+    history.iter().map(|s| s.gamma).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn all_feasible_from_zero_closes_at_the_floor() {
+        let b = smallest_feasible(0.0, 1.0, |_| true, 1e-9, DEFAULT_MAX_ITER).unwrap();
+        assert_eq!(b.lo, 0.0);
+        assert!(b.hi > 0.0 && b.hi <= 1e-9, "hi = {}", b.hi);
+    }
+
+    #[test]
+    fn monotone_threshold_is_bracketed() {
+        let b = smallest_feasible(0.0, 1.0, |g| g >= 3.7, 1e-12, DEFAULT_MAX_ITER).unwrap();
+        assert!(b.lo < 3.7 && b.hi >= 3.7 && b.hi - b.lo <= 1e-12 * b.hi);
+    }
+
+    #[test]
+    fn bound_reached_carries_every_level() {
+        // A width below the spacing of doubles cannot close: the bound must stop it.
+        let err = smallest_feasible(0.0, 1.0, |g| g >= 3.7, 1e-300, 50).unwrap_err();
+        let Error::SearchNotConverged {
+            iterations, history, ..
+        } = err
+        else {
+            panic!("unexpected {err:?}")
+        };
+        assert_eq!(iterations, 50);
+        // Two doublings (1, 2 infeasible), the first feasible level 4, then 50 bisection steps.
+        assert_eq!(history.len(), 2 + 1 + 50);
+        assert_eq!(&history[..3], &[1.0, 2.0, 4.0]);
+    }
+
+    #[test]
+    fn never_feasible_stops_after_the_doublings() {
+        let err = smallest_feasible(0.0, 1.0, |_| false, 1e-9, DEFAULT_MAX_ITER).unwrap_err();
+        assert!(matches!(err, Error::SearchNotConverged { ref history, .. } if history.len() == MAX_EXPANSIONS + 1));
+    }
 }

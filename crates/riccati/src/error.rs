@@ -108,6 +108,35 @@ pub enum Error {
         /// Size of the last update, relative.
         last_change: f64,
     },
+    /// A search over the level gamma hit its bound before its bracket closed.
+    ///
+    /// Same meaning as [`Error::NotConverged`], with the levels evaluated, in order, so a
+    /// caller can see where the search went (e.g. levels shrinking towards 0 when every level
+    /// is feasible, or growing without bound when none is).
+    #[error(
+        "{what} did not converge in {iterations} iterations (last change {last_change:.3e}; {} levels tried, last {:.6e})",
+        history.len(),
+        history.last().copied().unwrap_or(f64::NAN)
+    )]
+    SearchNotConverged {
+        /// Which search.
+        what: &'static str,
+        /// Iterations (levels evaluated) performed.
+        iterations: usize,
+        /// Relative width of the last bracket, or the last level when no bracket was found.
+        last_change: f64,
+        /// Every level gamma evaluated, in order.
+        history: Vec<f64>,
+    },
+    /// A figure computed from finite data is not finite: the data's scale exceeds the range
+    /// of `f64` (e.g. entries near 1e300 whose products overflow).
+    #[error("the {what} overflowed to {value} (the data's scale exceeds the range of f64)")]
+    Overflow {
+        /// Which figure.
+        what: &'static str,
+        /// The non-finite value obtained.
+        value: f64,
+    },
 }
 
 /// Shorthand for results of this crate.

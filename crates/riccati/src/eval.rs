@@ -31,7 +31,17 @@ use faer::Mat;
 /// with no adversary. Fails with [`Error::NotStable`] when the closed loop is unstable.
 pub fn nominal_cost(cl: &ClosedLoop) -> Result<f64> {
     let sigma = stationary_covariance(cl)?;
-    Ok((&cl.c * &sigma * cl.c.transpose()).diagonal().column_vector().sum() + cl.d0.squared_norm_l2())
+    let nc = (&cl.c * &sigma * cl.c.transpose()).diagonal().column_vector().sum() + cl.d0.squared_norm_l2();
+    finite_figure("nominal cost", nc)
+}
+
+/// `value`, or [`Error::Overflow`] when finite data produced a non-finite figure.
+fn finite_figure(what: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::Overflow { what, value })
+    }
 }
 
 /// Stationary state covariance `Sigma = Acl Sigma Acl' + B0cl B0cl'` of the nominal loop.
@@ -112,6 +122,10 @@ pub fn soft_cost(cl: &ClosedLoop, gamma: f64) -> Result<SoftCost> {
         .column_vector()
         .sum();
     let power = kw.squared_norm_l2() + (&kx * &sigma * kx.transpose()).diagonal().column_vector().sum();
+    let (cost, power) = (
+        finite_figure("soft cost", cost)?,
+        finite_figure("adversary power", power)?,
+    );
     let (phi_min_eig, _) = check::eig_range(phi.as_ref())?;
     Ok(SoftCost {
         cost,
@@ -213,7 +227,7 @@ pub fn adversarial_cost(cl: &ClosedLoop, eps: f64, rel_tol: f64) -> Result<Adver
     let g_min = hinf.norm;
     let at_min = soft_cost(cl, g_min)?;
     if at_min.power <= eps {
-        let cost = at_min.cost + g_min * g_min * eps;
+        let cost = finite_figure("adversarial cost", at_min.cost + g_min * g_min * eps)?;
         return Ok(AdversarialCost {
             cost,
             gamma: g_min,
@@ -226,7 +240,7 @@ pub fn adversarial_cost(cl: &ClosedLoop, eps: f64, rel_tol: f64) -> Result<Adver
     let hi = bisection::expand_until(g_min * 2.0, below)?;
     let bracket = bisection::crossing(g_min, hi, below, rel_tol, bisection::DEFAULT_MAX_ITER)?;
     let at = soft_cost(cl, bracket.hi)?;
-    let cost = at.cost + bracket.hi * bracket.hi * eps;
+    let cost = finite_figure("adversarial cost", at.cost + bracket.hi * bracket.hi * eps)?;
     Ok(AdversarialCost {
         cost,
         gamma: bracket.hi,
@@ -234,4 +248,44 @@ pub fn adversarial_cost(cl: &ClosedLoop, eps: f64, rel_tol: f64) -> Result<Adver
         at_boundary: false,
         bracket: Some(bracket),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::mat;
+
+    fn scalar_loop(a: f64, b0: f64, c: f64, d0: f64) -> ClosedLoop {
+        ClosedLoop {
+            a: mat![[a]],
+            b0: mat![[b0]],
+            b1: mat![[0.0]],
+            c: mat![[c]],
+            d0: mat![[d0]],
+            d1: mat![[0.0]],
+        }
+    }
+
+    #[test]
+    fn nominal_cost_of_a_scalar_loop() {
+        // Sigma = b0^2 / (1 - a^2), NC = c^2 Sigma + d0^2.
+        let nc = nominal_cost(&scalar_loop(0.5, 1.0, 2.0, 3.0)).unwrap();
+        assert!((nc - (4.0 / 0.75 + 9.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn overflowing_figures_are_typed_errors() {
+        let huge = scalar_loop(0.5, 1.0, 1.0, 1e200);
+        assert!(matches!(
+            nominal_cost(&huge),
+            Err(Error::Overflow {
+                what: "nominal cost",
+                ..
+            })
+        ));
+        assert!(matches!(
+            adversarial_cost(&huge, 0.0, 1e-9),
+            Err(Error::Overflow { .. })
+        ));
+    }
 }

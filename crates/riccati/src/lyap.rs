@@ -166,7 +166,14 @@ fn smith(ws: &mut LyapWorkspace, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Resu
     ws.x.copy_from(w);
     ws.ak.copy_from(a);
     for k in 1..=MAX_DOUBLINGS {
-        matmul(ws.tmp.as_mut(), Accum::Replace, ws.ak.as_ref(), ws.x.as_ref(), 1.0, Par::Seq);
+        matmul(
+            ws.tmp.as_mut(),
+            Accum::Replace,
+            ws.ak.as_ref(),
+            ws.x.as_ref(),
+            1.0,
+            Par::Seq,
+        );
         matmul(
             ws.inc.as_mut(),
             Accum::Replace,
@@ -176,7 +183,14 @@ fn smith(ws: &mut LyapWorkspace, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Resu
             Par::Seq,
         );
         ws.x += &ws.inc;
-        matmul(ws.next.as_mut(), Accum::Replace, ws.ak.as_ref(), ws.ak.as_ref(), 1.0, Par::Seq);
+        matmul(
+            ws.next.as_mut(),
+            Accum::Replace,
+            ws.ak.as_ref(),
+            ws.ak.as_ref(),
+            1.0,
+            Par::Seq,
+        );
         std::mem::swap(&mut ws.ak, &mut ws.next);
         let a_norm = ws.ak.norm_l2();
         if !(a_norm.is_finite() && check::all_finite(ws.x.as_ref())) {
@@ -188,9 +202,17 @@ fn smith(ws: &mut LyapWorkspace, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Resu
             return Ok(k);
         }
     }
+    let spectral_radius = check::spectral_radius(a)?;
+    if spectral_radius < 1.0 && !check::all_finite(ws.x.as_ref()) {
+        // A stable A whose series still overflows: W's scale, not instability, is the cause.
+        return Err(Error::Overflow {
+            what: "Stein solution (dlyap)",
+            value: ws.x.norm_max(),
+        });
+    }
     Err(Error::NotStable {
         name: "A",
-        spectral_radius: check::spectral_radius(a)?,
+        spectral_radius,
     })
 }
 

@@ -247,6 +247,10 @@ fn rows_match(name: &'static str, m: MatRef<'_, f64>, nx: usize) -> Result<()> {
 /// Symmetric square root `V diag(sqrt(l)) V'` of a PSD matrix (PD when `strict`).
 fn psd_sqrt(name: &'static str, m: MatRef<'_, f64>, strict: bool) -> Result<Mat<f64>> {
     let m = check::symmetric(name, m, check::DEFAULT_SYMMETRY_TOL)?;
+    if m.nrows() == 0 {
+        // Nothing to factor; the plant's shape check names the empty input.
+        return Ok(Mat::zeros(0, 0));
+    }
     let evd = m.self_adjoint_eigen(Side::Lower).map_err(|_| Error::NotConverged {
         what: "symmetric eigendecomposition",
         iterations: 0,

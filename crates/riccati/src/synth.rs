@@ -131,7 +131,12 @@ pub fn algorithm2(
         history: Vec::new(),
         evaluations: 0,
     };
-    let (lo, hi) = search.bracket()?;
+    // A bracket that never closes upwards usually means no level is feasible because the
+    // plant cannot be stabilized at all; the nominal design says so in plain terms.
+    let (lo, hi) = match search.bracket() {
+        Err(e @ Error::SearchNotConverged { .. }) => return Err(nominal().err().unwrap_or(e)),
+        other => other?,
+    };
     let (lo, hi) = search.refine(lo, hi, rel_tol)?;
     let at_boundary = lo.1.is_none() && hi.power < eps;
     Ok(RobustDesign {
@@ -161,10 +166,11 @@ impl Search<'_, '_> {
     fn eval(&mut self, gamma: f64, warm: Option<&WarmStart>) -> Result<Option<Point>> {
         self.evaluations += 1;
         if self.evaluations > MAX_EVALUATIONS {
-            return Err(Error::NotConverged {
+            return Err(Error::SearchNotConverged {
                 what: "Algorithm 2 level search",
                 iterations: MAX_EVALUATIONS,
                 last_change: gamma,
+                history: crate::bisection::levels(&self.history),
             });
         }
         Ok(evaluate(self.plant, gamma, self.design, warm))
@@ -203,33 +209,120 @@ impl Search<'_, '_> {
             }
             self.record(g, 0.0, hi.gamma);
             if hi.gamma < f64::MIN_POSITIVE * 1e10 {
-                return Err(Error::NotConverged {
+                return Err(Error::SearchNotConverged {
                     what: "Algorithm 2 downward search",
                     iterations: self.evaluations,
                     last_change: hi.gamma,
+                    history: crate::bisection::levels(&self.history),
                 });
             }
         }
     }
 
     /// Shrink `[lo, hi]` to relative width `rel_tol` around `power = eps`.
+    ///
+    /// Regula falsi on `log power - log eps` against `log gamma`, with the Illinois rule: when
+    /// the same end is replaced twice running, the value kept at the other end is halved, so
+    /// that end moves too (plain regula falsi keeps one end fixed on a curved function and
+    /// converges only linearly). Bisection wherever the lower end has no design, or when the
+    /// bracket has not halved in three steps.
     fn refine(&mut self, mut lo: Low, mut hi: Point, rel_tol: f64) -> Result<(Low, Point)> {
         let mut widths = vec![hi.gamma - lo.0];
+        let mut fold = Illinois::default();
         while hi.gamma - lo.0 > rel_tol * hi.gamma {
-            let stalled = widths.len() >= 3 && widths[widths.len() - 1] > 0.5 * widths[widths.len() - 3];
+            let stalled = widths.len() >= 4 && widths[widths.len() - 1] > 0.5 * widths[widths.len() - 4];
             let g = match lo.1 {
-                Some(p_lo) if !stalled => secant(lo.0, p_lo, &hi, self.eps),
+                Some(p_lo) if !stalled => close_in(fold.point(lo.0, p_lo, &hi, self.eps), lo.0, hi.gamma, rel_tol),
                 _ => midpoint(lo.0, hi.gamma),
             };
             match self.eval(g, hi.design.warm.as_ref())? {
-                Some(p) if p.power <= self.eps => hi = p,
-                other => lo = (g, other.map(|p| p.power)),
+                Some(p) if p.power <= self.eps => {
+                    hi = p;
+                    fold.replaced(End::Hi);
+                }
+                other => {
+                    lo = (g, other.map(|p| p.power));
+                    fold.replaced(End::Lo);
+                }
             }
             self.record(g, lo.0, hi.gamma);
             widths.push(hi.gamma - lo.0);
         }
         Ok((lo, hi))
     }
+}
+
+/// Which end of the bracket a step replaced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum End {
+    Lo,
+    Hi,
+}
+
+/// The Illinois weights of regula falsi: the factors on the kept ends' values.
+#[derive(Debug)]
+struct Illinois {
+    last: Option<End>,
+    lo_weight: f64,
+    hi_weight: f64,
+}
+
+impl Default for Illinois {
+    fn default() -> Self {
+        Self {
+            last: None,
+            lo_weight: 1.0,
+            hi_weight: 1.0,
+        }
+    }
+}
+
+impl Illinois {
+    fn replaced(&mut self, end: End) {
+        // A fresh value at the replaced end; the kept end's value is halved if it was kept
+        // last time too.
+        match end {
+            End::Hi => {
+                self.hi_weight = 1.0;
+                self.lo_weight = if self.last == Some(End::Hi) {
+                    0.5 * self.lo_weight
+                } else {
+                    1.0
+                };
+            }
+            End::Lo => {
+                self.lo_weight = 1.0;
+                self.hi_weight = if self.last == Some(End::Lo) {
+                    0.5 * self.hi_weight
+                } else {
+                    1.0
+                };
+            }
+        }
+        self.last = Some(end);
+    }
+
+    /// Where the line through `(log lo, w_lo (log p_lo - log eps))` and
+    /// `(log hi, w_hi (log p_hi - log eps))` meets zero, kept strictly inside the bracket.
+    fn point(&self, lo: f64, p_lo: f64, hi: &Point, eps: f64) -> f64 {
+        let (x0, x1) = (lo.ln(), hi.gamma.ln());
+        let y0 = self.lo_weight * (p_lo.ln() - eps.ln());
+        let y1 = self.hi_weight * (hi.power.max(f64::MIN_POSITIVE).ln() - eps.ln());
+        let t = if (y0 - y1).abs() > 0.0 { y0 / (y0 - y1) } else { 0.5 };
+        let t = if t.is_finite() { t.clamp(0.01, 0.99) } else { 0.5 };
+        (x0 + t * (x1 - x0)).exp()
+    }
+}
+
+/// Keep a regula falsi point at least `rel_tol / 4` (relative) inside the bracket: once the
+/// estimate has converged to one end, the next level lands just past the root and closes the
+/// bracket instead of creeping up on it.
+fn close_in(g: f64, lo: f64, hi: f64, rel_tol: f64) -> f64 {
+    let margin = 0.25 * rel_tol * hi;
+    if hi - lo <= 4.0 * margin {
+        return midpoint(lo, hi);
+    }
+    g.clamp(lo + margin, hi - margin)
 }
 
 /// Geometric midpoint of `[lo, hi]` (arithmetic from `0`).
@@ -239,16 +332,6 @@ fn midpoint(lo: f64, hi: f64) -> f64 {
     } else {
         0.5 * hi
     }
-}
-
-/// Where the line through `(log lo, log p_lo)` and `(log hi, log p_hi)` meets `log eps`,
-/// kept strictly inside the bracket.
-fn secant(lo: f64, p_lo: f64, hi: &Point, eps: f64) -> f64 {
-    let (x0, x1) = (lo.ln(), hi.gamma.ln());
-    let (y0, y1) = (p_lo.ln() - eps.ln(), hi.power.max(f64::MIN_POSITIVE).ln() - eps.ln());
-    let t = if (y0 - y1).abs() > 0.0 { y0 / (y0 - y1) } else { 0.5 };
-    let t = if t.is_finite() { t.clamp(0.01, 0.99) } else { 0.5 };
-    (x0 + t * (x1 - x0)).exp()
 }
 
 /// The nominal design of the plant's kind: LQR, the Kalman predictor, or LQG.

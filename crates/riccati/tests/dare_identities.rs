@@ -247,13 +247,22 @@ fn workspace_reuse_matches_fresh_solves() {
         let s = randn(&mut g, n, m) * faer::Scale(0.1);
         let opts = DareOptions::default();
         let fresh = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), Some(s.as_ref()), &opts).unwrap();
-        let reused = ws.solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), Some(s.as_ref()), &opts).unwrap();
+        let reused = ws
+            .solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), Some(s.as_ref()), &opts)
+            .unwrap();
         assert!(fresh.x == reused.x && fresh.gain == reused.gain, "seed {seed}");
         check_solution(&a, &b, &q, &r, &s, &reused);
     }
     let small = Mat::<f64>::identity(3, 3);
     let err = ws
-        .solve(small.as_ref(), small.as_ref(), small.as_ref(), small.as_ref(), None, &DareOptions::default())
+        .solve(
+            small.as_ref(),
+            small.as_ref(),
+            small.as_ref(),
+            small.as_ref(),
+            None,
+            &DareOptions::default(),
+        )
         .unwrap_err();
     assert!(matches!(err, riccati::Error::ShapeMismatch { name: "A", .. }), "{err}");
 }

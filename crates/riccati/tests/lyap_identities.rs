@@ -109,7 +109,10 @@ fn workspace_reuse_matches_fresh_solves() {
     }
     let unstable = Mat::<f64>::identity(n, n) * faer::Scale(1.5);
     let w = Mat::<f64>::identity(n, n);
-    assert!(matches!(ws.dlyap(unstable.as_ref(), w.as_ref()), Err(Error::NotStable { .. })));
+    assert!(matches!(
+        ws.dlyap(unstable.as_ref(), w.as_ref()),
+        Err(Error::NotStable { .. })
+    ));
     let small = Mat::<f64>::identity(2, 2);
     assert!(matches!(
         ws.dlyap(small.as_ref(), small.as_ref()),

@@ -387,3 +387,12 @@ fn random_plants_value_equals_closed_loop_when_d21_is_zero() {
     }
     assert!(solved >= 6, "only {solved} of 8 random plants solved");
 }
+
+/// An unstabilizable plant (rho = 0 leaves x_1 an uncontrolled integrator): Algorithm 2 ends
+/// with the nominal design's "no stabilizing solution", not a search that ran out of levels.
+#[test]
+fn unstabilizable_plant_is_reported_as_such() {
+    let plant = common::integrator_sf(0.0);
+    let err = robust_controller(&plant, 0.1, 1e-6).unwrap_err();
+    assert!(matches!(err, Error::NoStabilizingSolution { .. }), "{err}");
+}

@@ -347,7 +347,10 @@ impl<'a> Problem<'a> {
                 c.residual, opts.residual_tol
             ));
         }
-        if c.spectral_radius.is_nan() || c.spectral_radius >= 1.0 {
+        // An eigenvalue is only known to within rounding of ||Acl||: a closed loop within that
+        // margin of the unit circle is not certified stable.
+        let margin = 64.0 * f64::EPSILON * c.acl.norm_l2().max(1.0);
+        if c.spectral_radius.is_nan() || c.spectral_radius >= 1.0 - margin {
             return Err(format!(
                 "closed loop not stable, spectral radius {:.6}",
                 c.spectral_radius

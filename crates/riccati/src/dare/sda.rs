@@ -117,7 +117,9 @@ pub(crate) struct Workspace {
 
 impl std::fmt::Debug for Workspace {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Workspace").field("n", &self.dim()).finish_non_exhaustive()
+        f.debug_struct("Workspace")
+            .field("n", &self.dim())
+            .finish_non_exhaustive()
     }
 }
 

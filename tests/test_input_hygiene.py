@@ -1,0 +1,315 @@
+"""Every public entry point on bad input: a typed exception naming the argument, never a crash.
+
+For each array argument of each constructor/solver in ``advrob.__all__``: wrong shape, 1-D and
+3-D arrays, empty arrays, complex/object/string data, NaN and infinities, huge values, a
+non-symmetric matrix where symmetry is required; integer data, Fortran order and strided views
+must give the same bits as the float64 C-ordered original. For the scalar arguments (levels,
+budgets, tolerances): NaN, infinities, zero, negative values. No call may modify its inputs,
+raise ``pyo3_runtime.PanicException`` (a ``BaseException``, so it escapes every
+``pytest.raises`` below and fails the test) or return NaN. Finally, determinism: the same design
+computed twice, and in several threads at once, gives identical bits.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import fields, is_dataclass
+
+import numpy as np
+import pytest
+
+import advrob
+
+RNG = np.random.default_rng(7)
+NX, NU, NY, ND, NW = 2, 1, 1, 2, 3
+
+
+def _sym(n, shift=1.0):
+    c = RNG.standard_normal((n, n))
+    return c @ c.T + shift * np.eye(n)
+
+
+A = np.array([[1.0, 0.5], [0.0, 1.0]])
+B = np.array([[0.0], [1.0]])
+PLANT = dict(
+    A=A, B0=np.hstack([np.eye(NX), np.zeros((NX, NY))]), B1=RNG.standard_normal((NX, ND)), B2=B,
+    C1=np.vstack([np.eye(NX), np.zeros((NU, NX))]), D12=np.vstack([np.zeros((NX, NU)), np.eye(NU)]),
+    C2=RNG.standard_normal((NY, NX)), D20=np.hstack([np.zeros((NY, NX)), np.eye(NY)]),
+    D21=0.3 * RNG.standard_normal((NY, ND)),
+)
+
+# name -> (callable taking keyword arrays, valid keyword arrays, arguments that must be symmetric,
+#          arguments whose shape fixes the others', so that a wrong one may be reported on another)
+ENTRY_POINTS = {
+    "dare": (lambda **k: advrob.dare(**k), dict(A=A, B=B, Q=_sym(2), R=_sym(1), S=0.01 * np.ones((2, 1))),
+             {"Q", "R"}, set()),
+    "dlyap": (lambda **k: advrob.dlyap(**k), dict(A=0.5 * A, W=RNG.standard_normal((2, 2))), set(), set()),
+    "Plant": (lambda **k: advrob.Plant(**k), PLANT, set(), set()),
+    "Plant.state_feedback": (lambda **k: advrob.Plant.state_feedback(**k),
+                             dict(A=A, B0=np.eye(2), B1=np.eye(2), B2=B, Q=_sym(2), R=_sym(1)), {"Q", "R"}, {"B2"}),
+    "Plant.state_prediction": (lambda **k: advrob.Plant.state_prediction(**k),
+                               dict(A=A, B0=PLANT["B0"], B1=PLANT["B1"], C2=PLANT["C2"], D20=PLANT["D20"],
+                                    D21=PLANT["D21"]), set(), set()),
+    "Controller": (lambda **k: advrob.Controller(**k),
+                   dict(A=np.array([[0.5]]), B=np.array([[1.0]]), C=np.array([[0.2]]), D=np.array([[-0.1]])),
+                   set(), {"A", "D"}),
+    "Controller.static": (lambda **k: advrob.Controller.static(**k), dict(D=np.array([[-0.5, -1.0]])), set(), set()),
+}
+#: Arguments any 2-D shape of which is valid on its own (it only has to fit a plant later).
+FREE_SHAPE = {("Controller.static", "D")}
+
+CASES = [(ep, arg) for ep, (_, valid, _, _) in ENTRY_POINTS.items() for arg in valid]
+
+
+def call(ep, **replace):
+    """Call entry point ``ep`` with its valid arguments, some replaced; check inputs are untouched."""
+    f, valid, _, _ = ENTRY_POINTS[ep]
+    kwargs = {**valid, **replace}
+    before = {k: np.array(v, copy=True) for k, v in kwargs.items()}
+    try:
+        return f(**kwargs)
+    finally:
+        for k, v in kwargs.items():
+            v = np.asarray(v)
+            numeric = v.dtype.kind in "fciub"
+            same = v.shape == before[k].shape and np.array_equal(v, before[k], equal_nan=numeric)
+            assert same, f"{ep}: argument {k} was modified in place"
+
+
+def leaves(out):
+    """Every array and float of a result, for bitwise comparison and NaN checks."""
+    if isinstance(out, np.ndarray):
+        return [out]
+    if isinstance(out, (float, int, np.floating)):
+        return [np.array(out, dtype=float)]
+    if is_dataclass(out):
+        return [x for f in fields(out) for x in leaves(getattr(out, f.name))]
+    if isinstance(out, dict):
+        return [x for k in sorted(out) for x in leaves(out[k])]
+    if isinstance(out, (list, tuple)):
+        return [x for v in out for x in leaves(v)]
+    return []
+
+
+def same_bits(a, b):
+    la, lb = leaves(a), leaves(b)
+    return len(la) == len(lb) and all(x.shape == y.shape and x.tobytes() == y.tobytes() for x, y in zip(la, lb))
+
+
+def assert_names(err, ep, arg):
+    """The error names ``arg`` (or, for a dimension-fixing argument, some argument of the call)."""
+    named = err.details.get("argument")
+    allowed = set(ENTRY_POINTS[ep][1]) if arg in ENTRY_POINTS[ep][3] else {arg}
+    assert named in allowed, f"{ep}({arg}=...): error names {named!r}: {err}"
+    assert f"`{named}`" in str(err)
+
+
+@pytest.mark.parametrize("ep", ENTRY_POINTS)
+def test_valid_call_is_finite(ep):
+    for x in leaves(call(ep)):
+        assert np.all(np.isfinite(x)), f"{ep} returned a non-finite figure"
+
+
+@pytest.mark.parametrize("ep, arg", CASES)
+def test_wrong_shape(ep, arg):
+    wrong_2d = () if (ep, arg) in FREE_SHAPE else (np.ones((7, 5)),)
+    for bad in (*wrong_2d, np.ones(3), np.ones((2, 2, 2))):
+        with pytest.raises(advrob.ShapeError) as info:
+            call(ep, **{arg: bad})
+        assert_names(info.value, ep, arg)
+
+
+@pytest.mark.parametrize("ep, arg", CASES)
+def test_empty(ep, arg):
+    if (ep, arg) in FREE_SHAPE:
+        # A 0 x 0 gain is a controller from nothing to nothing: refused when it meets a plant.
+        with pytest.raises(advrob.ShapeError):
+            advrob.nominal_cost(advrob.examples.integrator("state_feedback"), call(ep, **{arg: np.zeros((0, 0))}))
+        return
+    with pytest.raises(advrob.AdvrobError) as info:
+        call(ep, **{arg: np.zeros((0, 0))})
+    assert isinstance(info.value, ValueError), f"{type(info.value).__name__}: {info.value}"
+    assert info.value.details.get("argument") in ENTRY_POINTS[ep][1], str(info.value)
+
+
+@pytest.mark.parametrize("ep, arg", CASES)
+@pytest.mark.parametrize("dtype", [complex, object, str])
+def test_wrong_dtype(ep, arg, dtype):
+    valid = ENTRY_POINTS[ep][1][arg]
+    bad = valid.astype(dtype) if dtype is not object else np.array(valid.tolist(), dtype=object)
+    with pytest.raises(advrob.InvalidArgumentError) as info:
+        call(ep, **{arg: bad})
+    assert_names(info.value, ep, arg)
+
+
+@pytest.mark.parametrize("ep, arg", CASES)
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf])
+def test_non_finite(ep, arg, value):
+    bad = np.array(ENTRY_POINTS[ep][1][arg], dtype=float)
+    bad[-1, -1] = value
+    with pytest.raises(advrob.NonFiniteError) as info:
+        call(ep, **{arg: bad})
+    assert_names(info.value, ep, arg)
+
+
+@pytest.mark.parametrize("ep, arg", CASES)
+def test_huge_values_typed_or_finite(ep, arg):
+    bad = np.array(ENTRY_POINTS[ep][1][arg], dtype=float) * 1e300
+    bad[bad == 0] = 1e300
+    try:
+        out = call(ep, **{arg: bad})
+    except advrob.AdvrobError:
+        return
+    for x in leaves(out):
+        assert np.all(np.isfinite(x)), f"{ep}({arg} ~ 1e300) returned a non-finite figure"
+
+
+@pytest.mark.parametrize("ep, arg", [(ep, a) for ep, (_, _, sym, _) in ENTRY_POINTS.items() for a in sym])
+def test_non_symmetric(ep, arg):
+    bad = np.array(ENTRY_POINTS[ep][1][arg], dtype=float)
+    if bad.shape[0] == 1:
+        pytest.skip("1 x 1 is always symmetric")
+    bad[0, -1] += 1.0
+    with pytest.raises(advrob.NotSymmetricError) as info:
+        call(ep, **{arg: bad})
+    assert_names(info.value, ep, arg)
+
+
+def _layouts(m):
+    m = np.asarray(m, dtype=float)
+    big = np.zeros((2 * m.shape[0], 3 * m.shape[1]))
+    big[::2, ::3] = m
+    yield "fortran", np.asfortranarray(m)
+    yield "strided", big[::2, ::3]
+    yield "transposed view", np.ascontiguousarray(m.T).T
+    if np.array_equal(m, np.round(m)):
+        yield "int", m.astype(np.int64)
+
+
+@pytest.mark.parametrize("ep", ENTRY_POINTS)
+def test_layout_and_integer_data_give_the_same_bits(ep):
+    valid = ENTRY_POINTS[ep][1]
+    ref = call(ep)
+    for arg, m in valid.items():
+        for label, alt in _layouts(m):
+            assert same_bits(call(ep, **{arg: alt}), ref), f"{ep}: {arg} as {label} changed the result"
+
+
+# --- scalar arguments of the synthesis and evaluation entry points -------------------------
+
+SF = advrob.examples.integrator("state_feedback", rho=0.5)
+OF = advrob.examples.integrator("output_feedback", rho=0.5)
+K_SF = advrob.lqr(SF)
+
+SCALAR_CALLS = {
+    "soft_cost.gamma": (lambda v: advrob.soft_cost(SF, K_SF, v), "gamma"),
+    "adversarial_cost.eps": (lambda v: advrob.adversarial_cost(SF, K_SF, v), "eps"),
+    "adversarial_cost.rel_tol": (lambda v: advrob.adversarial_cost(SF, K_SF, 0.1, rel_tol=v), "rel_tol"),
+    "adversarial_cost_details.eps": (lambda v: advrob.adversarial_cost_details(SF, K_SF, v), "eps"),
+    "hinf_norm.rel_tol": (lambda v: advrob.hinf_norm(SF, K_SF, rel_tol=v), "rel_tol"),
+    "lemma1.gamma": (lambda v: advrob.lemma1(SF, v), "gamma"),
+    "gamma_min.rel_tol": (lambda v: advrob.gamma_min(SF, rel_tol=v), "rel_tol"),
+    "soft_robust_controller.gamma": (lambda v: advrob.soft_robust_controller(SF, v), "gamma"),
+    "soft_robust_design.gamma": (lambda v: advrob.soft_robust_design(SF, v), "gamma"),
+    "robust_controller.eps": (lambda v: advrob.robust_controller(SF, v), "eps"),
+    "robust_controller.rel_tol": (lambda v: advrob.robust_controller(SF, 0.1, rel_tol=v), "rel_tol"),
+}
+# eps = 0 is valid (the nominal design); every other argument must be strictly positive.
+ZERO_OK = {"adversarial_cost.eps", "adversarial_cost_details.eps", "robust_controller.eps"}
+
+
+@pytest.mark.parametrize("which", SCALAR_CALLS)
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf, -1.0, 0.0])
+def test_bad_scalar(which, value):
+    f, name = SCALAR_CALLS[which]
+    if value == 0.0 and which in ZERO_OK:
+        out = f(value)
+        assert all(np.all(~np.isnan(x)) for x in leaves(out))
+        return
+    with pytest.raises(advrob.InvalidArgumentError) as info:
+        f(value)
+    assert info.value.details["argument"] == name, str(info.value)
+
+
+# Non-numeric scalars and a wrong object for `plant` are refused naming the argument.
+
+
+@pytest.mark.parametrize("which", SCALAR_CALLS)
+@pytest.mark.parametrize("value", ["abc", 1 + 2j, np.array([1.0, 2.0]), None])
+def test_non_numeric_scalar(which, value):
+    f, name = SCALAR_CALLS[which]
+    with pytest.raises(advrob.InvalidArgumentError) as info:
+        f(value)
+    assert info.value.details["argument"] == name
+
+
+@pytest.mark.parametrize("f", [advrob.lqr, advrob.lqg, advrob.kalman_predictor, lambda p: advrob.lemma1(p, 5.0),
+                               lambda p: advrob.nominal_cost(p, K_SF)])
+def test_wrong_plant_object(f):
+    with pytest.raises(advrob.InvalidArgumentError) as info:
+        f(np.eye(2))
+    assert info.value.details["argument"] == "plant"
+
+
+def test_controller_that_does_not_fit_the_plant():
+    wrong = advrob.Controller.static(np.ones((1, 3)))
+    for f in (advrob.closed_loop, advrob.nominal_cost, advrob.hinf_norm):
+        with pytest.raises(advrob.ShapeError):
+            f(SF, wrong)
+
+
+# --- bounded searches and determinism -------------------------------------------------------
+
+def test_bisection_bound_raises_not_converged_with_history():
+    """A bracket width below the spacing of doubles cannot close: the iteration bound stops it,
+    and the error carries every level tried (doublings, then the bisection steps)."""
+    with pytest.raises(advrob.NotConvergedError) as info:
+        advrob.gamma_min(SF, rel_tol=1e-300)
+    d = info.value.details
+    history = d["history"]
+    assert d["iterations"] == 200 and len(history) > 200
+    assert all(np.isfinite(history)) and all(g > 0 for g in history)
+    # The final levels are stuck between two adjacent doubles around gamma_min.
+    g = advrob.gamma_min(SF)
+    assert abs(history[-1] - g) <= 1e-8 * g
+
+
+def test_zero_transfer_has_a_tiny_norm_not_an_error():
+    """No path from d to z: every level is admissible, and the search stops at the floor."""
+    p = SF.matrices()
+    p["B1"] = np.zeros_like(p["B1"])
+    plant = advrob.Plant(**p)
+    norm = advrob.hinf_norm(plant, advrob.lqr(plant))
+    assert 0.0 < norm <= 1e-8
+
+
+def _designs():
+    return (
+        advrob.robust_controller(SF, 0.05),
+        advrob.robust_controller(OF, 0.05),
+        advrob.dare(*(m for m in (A, B, _FIXED_Q, _FIXED_R))),
+        advrob.hinf_norm(SF, K_SF),
+    )
+
+
+_FIXED_Q, _FIXED_R = np.array([[2.0, 0.3], [0.3, 1.0]]), np.array([[0.7]])
+
+
+def test_same_input_same_bits_sequential_and_threaded():
+    first = _designs()
+    assert same_bits(_designs(), first)
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        results = list(pool.map(lambda _: _designs(), range(4)))
+    for r in results:
+        assert same_bits(r, first), "a concurrent run gave different bits"
+
+
+def test_overflowing_cost_is_a_typed_error_not_inf():
+    """Finite data whose cost overflows f64: D0cl = D12 Dk D20 = 1e160, squared in the cost, while
+    the loop itself is tame (Acl = 0.5 + 1e-160, B0cl = 2)."""
+    n = 1
+    plant = advrob.Plant(A=0.5 * np.eye(n), B0=np.eye(n), B1=np.eye(n), B2=1e-160 * np.eye(n), C1=np.eye(n),
+                         D12=np.eye(n), C2=np.eye(n), D20=1e160 * np.eye(n), D21=np.zeros((n, n)))
+    with pytest.raises(advrob.NoSolutionError) as info:
+        advrob.nominal_cost(plant, advrob.Controller.static(np.eye(n)))
+    assert info.value.details["what"] == "nominal cost"
