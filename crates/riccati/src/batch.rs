@@ -65,7 +65,7 @@ pub struct DareProblem<'a> {
     pub s: Option<MatRef<'a, f64>>,
 }
 
-/// [`crate::dare`] on every problem; a per-worker [`DareWorkspace`] is reused while the
+/// [`crate::dare()`] on every problem; a per-worker [`DareWorkspace`] is reused while the
 /// state dimension stays the same.
 pub fn dare_batch(
     problems: &[DareProblem<'_>],
