@@ -9,6 +9,22 @@ import numpy as np
 from .errors import InvalidArgumentError, ShapeError
 
 
+def real_array(name: str, value: Any) -> np.ndarray:
+    """``np.asarray(value)``, refusing ragged nesting and non-real dtypes by ``name``."""
+    try:
+        arr = np.asarray(value)
+    except ValueError as exc:  # ragged sequences
+        raise ShapeError(
+            f"argument `{name}` must be an array of equally shaped rows: {exc}", {"argument": name}
+        ) from None
+    if arr.dtype.kind not in "fiub":
+        raise InvalidArgumentError(
+            f"argument `{name}` must be real numeric, got dtype {arr.dtype}",
+            {"argument": name, "dtype": str(arr.dtype)},
+        )
+    return arr
+
+
 def as_matrix(name: str, value: Any) -> np.ndarray:
     """Return ``value`` as a 2-D float64 array, or raise an error naming ``name``.
 
@@ -19,12 +35,7 @@ def as_matrix(name: str, value: Any) -> np.ndarray:
     """
     if value is None:
         raise InvalidArgumentError(f"argument `{name}` is required, got None", {"argument": name})
-    arr = np.asarray(value)
-    if arr.dtype.kind not in "fiub":
-        raise InvalidArgumentError(
-            f"argument `{name}` must be real numeric, got dtype {arr.dtype}",
-            {"argument": name, "dtype": str(arr.dtype)},
-        )
+    arr = real_array(name, value)
     if arr.ndim == 0:
         arr = arr.reshape(1, 1)
     if arr.ndim != 2:

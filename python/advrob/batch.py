@@ -23,7 +23,7 @@ from typing import Any, List, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
-from ._arrays import as_scalar
+from ._arrays import as_scalar, real_array
 from .errors import AdvrobError, InvalidArgumentError, ShapeError
 from .plant import Plant
 from .riccati import _METHODS
@@ -102,17 +102,7 @@ def _errors_mode(errors: str) -> str:
 
 def _stack(name: str, value: Any) -> np.ndarray:
     """``value`` as a ``(k, rows, cols)`` float64 stack (a sequence of matrices is stacked)."""
-    try:
-        arr = np.asarray(value)
-    except ValueError as exc:  # ragged sequences
-        raise ShapeError(
-            f"argument `{name}` must be a stack of equally shaped matrices: {exc}", {"argument": name}
-        ) from None
-    if arr.dtype.kind not in "fiub":
-        raise InvalidArgumentError(
-            f"argument `{name}` must be real numeric, got dtype {arr.dtype}",
-            {"argument": name, "dtype": str(arr.dtype)},
-        )
+    arr = real_array(name, value)
     if arr.ndim != 3:
         raise ShapeError(
             f"argument `{name}` must be a 3-D stack (k, rows, cols), got an array of shape {arr.shape}",

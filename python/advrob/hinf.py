@@ -44,7 +44,7 @@ from . import _core
 from ._arrays import as_matrix, as_scalar
 from .controller import Controller
 from .errors import InvalidArgumentError
-from .plant import Plant
+from .plant import Plant, plant_args
 
 GENERALIZED_NAMES = ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22")
 DISTURBANCES = ("adversary", "noise_and_adversary")
@@ -120,16 +120,12 @@ class GeneralizedPlant:
             :math:`w = [w;\ \delta]` (:math:`[B_0\ B_1]`, :math:`[D_{20}\ D_{21}]`), for plants whose
             :math:`D_{21}` alone is not of full row rank.
         """
-        if not isinstance(plant, Plant):
-            raise InvalidArgumentError(
-                f"argument `plant` must be an advrob.Plant, got {type(plant).__name__}", {"argument": "plant"}
-            )
+        mats, _kind = plant_args(plant)
         if disturbance not in DISTURBANCES:
             raise InvalidArgumentError(
                 f"argument `disturbance` must be one of {DISTURBANCES}, got {disturbance!r}",
                 {"argument": "disturbance"},
             )
-        mats, _kind = plant._args()
         return cls(**_core.generalized_from_plant(mats, disturbance))
 
     @property

@@ -6,6 +6,7 @@
 
 use crate::convert::{to_mat, to_numpy};
 use crate::errors::{to_pyerr, to_pyerr_invalid};
+use faer::Mat;
 use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -48,20 +49,25 @@ fn parse_kind(kind: &str) -> PyResult<PlantKind> {
     }
 }
 
+/// Copy a tuple of nine matrices (a plant, or a generalized plant) into faer matrices.
+pub fn nine_mats(t: &PlantArgs<'_>) -> [Mat<f64>; 9] {
+    [
+        to_mat(&t.0),
+        to_mat(&t.1),
+        to_mat(&t.2),
+        to_mat(&t.3),
+        to_mat(&t.4),
+        to_mat(&t.5),
+        to_mat(&t.6),
+        to_mat(&t.7),
+        to_mat(&t.8),
+    ]
+}
+
 /// Build and validate a core plant. `kind = "infer"` keeps the inferred kind; a named kind
 /// must match the matrices' structure, except that any plant may be posed as output feedback.
 pub fn plant_from(py: Python<'_>, p: &PlantArgs<'_>, kind: &str) -> PyResult<Plant> {
-    let m = [
-        to_mat(&p.0),
-        to_mat(&p.1),
-        to_mat(&p.2),
-        to_mat(&p.3),
-        to_mat(&p.4),
-        to_mat(&p.5),
-        to_mat(&p.6),
-        to_mat(&p.7),
-        to_mat(&p.8),
-    ];
+    let m = nine_mats(p);
     let mut plant = Plant::new(
         m[0].as_ref(),
         m[1].as_ref(),

@@ -3,41 +3,19 @@
 //! A generalized plant crosses the boundary as the tuple `(A, B1, B2, C1, C2, D11, D12, D21, D22)`;
 //! results come back as dicts that `advrob.hinf` wraps in dataclasses.
 
-use crate::control::{controller_dict, plant_from, PlantArgs};
-use crate::convert::{to_mat, to_numpy};
+use crate::control::{controller_dict, nine_mats, plant_from, PlantArgs};
+use crate::convert::to_numpy;
 use crate::errors::{to_pyerr, to_pyerr_invalid};
-use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use riccati::{Disturbance, GeneralizedPlant, HinfController};
 
-type Arr<'py> = PyReadonlyArray2<'py, f64>;
-
-/// The generalized-plant tuple as Python passes it.
-pub type GeneralizedArgs<'py> = (
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-);
+/// The generalized-plant tuple `(A, B1, B2, C1, C2, D11, D12, D21, D22)` as Python passes it:
+/// nine matrices, like a plant's.
+pub type GeneralizedArgs<'py> = PlantArgs<'py>;
 
 fn generalized_from(py: Python<'_>, g: &GeneralizedArgs<'_>) -> PyResult<GeneralizedPlant> {
-    let m = [
-        to_mat(&g.0),
-        to_mat(&g.1),
-        to_mat(&g.2),
-        to_mat(&g.3),
-        to_mat(&g.4),
-        to_mat(&g.5),
-        to_mat(&g.6),
-        to_mat(&g.7),
-        to_mat(&g.8),
-    ];
+    let m = nine_mats(g);
     GeneralizedPlant::new(
         m[0].as_ref(),
         m[1].as_ref(),

@@ -116,3 +116,12 @@ pub fn positive(name: &'static str, value: f64) -> Result<()> {
     }
     Ok(())
 }
+
+/// `(L')^-1` for lower triangular `L`, i.e. the inverse of the upper factor of `L L'`, by one
+/// triangular solve: `(L')^-1 = (L^-1)'`.
+pub(crate) fn upper_inverse(l: MatRef<'_, f64>) -> Mat<f64> {
+    let n = l.nrows();
+    let mut inv = Mat::<f64>::identity(n, n);
+    l.solve_lower_triangular_in_place(inv.as_mut());
+    inv.transpose().to_owned()
+}

@@ -427,7 +427,7 @@ fn central(p: &GeneralizedPlant, gamma: f64) -> Result<Central> {
     let h21 = step1.h.as_ref().submatrix(nw, 0, nu, nw);
     // U'U = R3 and Delta'Delta = -nabla, from the lower Cholesky factors.
     let u = step1.r3_chol.transpose().to_owned();
-    let delta_inv = upper_inverse(step1.neg_nabla_chol.as_ref());
+    let delta_inv = check::upper_inverse(step1.neg_nabla_chol.as_ref());
     let at = &p.a + &p.b1 * f1;
     let bt = &p.b1 * &delta_inv;
     let c1t = -(&u * f2);
@@ -569,14 +569,6 @@ fn solve_spd(l: MatRef<'_, f64>, rhs: MatRef<'_, f64>) -> Mat<f64> {
     l.solve_lower_triangular_in_place(out.as_mut());
     l.transpose().solve_upper_triangular_in_place(out.as_mut());
     out
-}
-
-/// `(L')^-1` for lower triangular `L`: `(L')^-1 = (L^-1)'`.
-fn upper_inverse(l: MatRef<'_, f64>) -> Mat<f64> {
-    let n = l.nrows();
-    let mut inv = Mat::<f64>::identity(n, n);
-    l.solve_lower_triangular_in_place(inv.as_mut());
-    inv.transpose().to_owned()
 }
 
 /// `m^-1 rhs` by LU with partial pivoting (`m` is a triangular factor or a small square block).

@@ -80,8 +80,8 @@ pub fn hat_system(plant: &Plant, gamma: f64) -> Result<HatSystem> {
     let mut t21 = psi21.to_owned();
     l22.solve_lower_triangular_in_place(t21.as_mut());
     let l11 = lower_cholesky("T21'T21 - Psi11", (t21.transpose() * &t21 - psi11).as_ref())?;
-    let t11_inv = upper_inverse(l11.as_ref());
-    let t22_inv = upper_inverse(l22.as_ref());
+    let t11_inv = check::upper_inverse(l11.as_ref());
+    let t22_inv = check::upper_inverse(l22.as_ref());
     let e = &l1.e;
     Ok(HatSystem {
         a: &plant.a + &plant.b1 * e,
@@ -109,15 +109,6 @@ fn lower_cholesky(name: &'static str, m: MatRef<'_, f64>) -> Result<Mat<f64>> {
             reason: "must be positive definite for the factorization Psi = T' diag(-I, I) T".into(),
         })?;
     Ok(llt.L().to_owned())
-}
-
-/// `(L')^-1` for lower triangular `L`, i.e. the inverse of the upper factor, by one
-/// triangular solve: `(L')^-1 = (L^-1)'`.
-fn upper_inverse(l: MatRef<'_, f64>) -> Mat<f64> {
-    let n = l.nrows();
-    let mut inv = Mat::<f64>::identity(n, n);
-    l.solve_lower_triangular_in_place(inv.as_mut());
-    inv.transpose().to_owned()
 }
 
 impl HatSystem {
