@@ -1,11 +1,17 @@
 """Figure data regenerated in quick mode, the paper's qualitative trends checked on it, and the
-CLI end to end (PNG and CSV files)."""
+CLI end to end (PNG and CSV files).
+
+A verdict is a statement about the grid it was computed on: the tests assert what holds on the
+grid they run (the quick grid, or the full grid's Figure 2 envelope, where the output feedback
+tradeoff is not monotone) and that quick-grid verdicts are labelled as such."""
 
 from __future__ import annotations
 
 import contextlib
 import csv
+import dataclasses
 import io
+from pathlib import Path
 import subprocess
 import sys
 
@@ -16,7 +22,7 @@ import advrob
 import advrob.experiments as ex
 from advrob.cli import _with_default_command, main
 from advrob.examples import SETTINGS, cartpole, cartpole_matrices
-from advrob.figures import FIGURES
+from advrob.figures import FIGURES, FigureResult, tally
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -71,9 +77,40 @@ def test_figure1_trends(fig1):
     assert sum(r["lower_valid"] for r in rows) >= 3
     claim = ex.figure1_claim(fig1)
     assert claim.text.startswith("Figure 1: excess filtering cost grows as c decreases: yes")
+    # On this grid the lower bound is within a factor 2 of the true gap at 2 of its 5 valid c
+    # (ratio 0.023 at c = 0.61): it does not track, and the figure does not support the paper.
+    ratios = [r["lower"] / r["true_gap"] for r in rows if r["lower_valid"]]
+    assert min(ratios) < ex.FIG1_TRACK_RATIO <= max(ratios)
+    assert "lower bound tracks the true gap (lower/true >= 0.5 wherever it is non-vacuous): no" in claim.text
+    assert f"lower/true >= 0.5 at {sum(x >= 0.5 for x in ratios)}/{len(ratios)} of them" in claim.text
+    assert "upper bound orders of magnitude above the true gap (upper/true >= 100 wherever its condition holds): yes" in claim.text
+    assert not claim.holds
 
 
-def test_figure2_tradeoffs_widen_as_rho_decreases(fig2):
+def _fig1_rows(lower_over_true, upper_over_true=1e5):
+    """A Figure 1 table with a decreasing true gap and both bounds at the given ratios to it."""
+    cs = np.geomspace(0.5, 2.0, len(lower_over_true))
+    gaps = 1.0 / cs**3
+    return [{"c": c, "true_gap": g, "lower": k * g, "lower_valid": True, "upper": upper_over_true * g, "upper_valid": True}
+            for c, g, k in zip(cs, gaps, lower_over_true)]
+
+
+def test_figure1_claim_tracking_is_a_ratio_not_monotonicity():
+    close = ex.figure1_claim(_fig1_rows([0.6, 0.7, 0.8, 0.9]))
+    assert close.holds and "lower bound tracks the true gap (lower/true >= 0.5 wherever it is non-vacuous): yes" in close.text
+    # Monotone in c like the true gap, but a thousand times below it: grows, does not track.
+    far = ex.figure1_claim(_fig1_rows([1e-3] * 4))
+    assert "lower bound grows as c decreases: yes" in far.text
+    assert "tracks the true gap (lower/true >= 0.5 wherever it is non-vacuous): no" in far.text and not far.holds
+    assert "smallest lower/true 0.001" in far.text
+    # An upper bound only 3 times the true gap is not orders of magnitude above it.
+    near = ex.figure1_claim(_fig1_rows([0.6, 0.7, 0.8, 0.9], upper_over_true=3.0))
+    assert not near.holds and "(upper/true >= 100 wherever its condition holds): no" in near.text
+
+
+def test_figure2_tradeoffs_widen_on_the_quick_grid(fig2):
+    # True of the quick grid's envelope (rho = 0.15, 0.43, 0.72, 1), not of the full grid's
+    # (test_figure2_full_envelope_output_feedback_is_not_monotone); hence the label.
     for setting in SETTINGS:
         for panel in ("curve", "envelope"):
             rows = [r for r in fig2 if r["setting"] == setting and r["panel"] == panel]
@@ -81,7 +118,27 @@ def test_figure2_tradeoffs_widen_as_rho_decreases(fig2):
             widths = _widths(rows, "rho")
             assert [w for _, w in widths] == sorted((w for _, w in widths), reverse=True), (setting, panel, widths)
             assert widths[0][1] > 2 * widths[-1][1]
-    assert ex.figure2_claim(fig2).holds
+    claim = ex.on_grid(ex.figure2_claim(fig2), ex.QUICK)
+    assert claim.holds and claim.grid == "quick" and not claim.is_paper_verdict
+    assert claim.text.startswith("Figure 2 [quick grid: a check of this grid's data, not the paper's verdict")
+
+
+def test_figure2_full_envelope_output_feedback_is_not_monotone():
+    # The full grid's 18 envelope values of rho (the curves cut to one rho, two designs, which
+    # the envelope's verdict does not read): output feedback's width has its minimum at 0.95.
+    sizes = dataclasses.replace(ex.FULL, curve_rhos=(1.0,), designs_per_curve=2)
+    rows = ex.figure2_data(sizes, progress=False)
+    env = [r for r in rows if r["panel"] == "envelope" and r["setting"] == "output_feedback"]
+    widths = dict(_widths(env, "rho"))
+    assert len(widths) == ex.FULL.envelope_rhos
+    at = min(widths, key=widths.get)
+    assert at == pytest.approx(0.95) and widths[at] == pytest.approx(0.7723, abs=5e-5) and widths[at] < widths[1.0]
+    claim = ex.figure2_claim(rows)
+    assert not claim.holds
+    assert "output feedback: no" in claim.text and "(not monotone: minimum 0.7723 at rho = 0.95)" in claim.text
+    assert "state feedback: yes" in claim.text and "state prediction: yes" in claim.text
+    # A copy of FULL with fields changed is not FULL: its verdict is labelled.
+    assert ex.on_grid(claim, sizes).grid == "custom" and "[custom grid:" in ex.on_grid(claim, sizes).text
 
 
 def test_figure2_curves_trade_nominal_for_adversarial_cost(fig2):
@@ -207,10 +264,41 @@ def test_cli_reproduce_quick_writes_pngs_and_csvs(quick_run):
         _assert_png(tmp_path / f"{stem}.png")
         rows = _read_csv(tmp_path / f"{stem}.csv")
         assert rows and all(float(r["nominal_cost" if n > 1 else "true_gap"]) > 0 for r in rows)
-        assert f"Figure {n}:" in out
-    assert len((tmp_path / "summary.txt").read_text().splitlines()) == len(FIGURES) == 4
+        assert f"Figure {n} [quick grid:" in out
+    summary = (tmp_path / "summary.txt").read_text().splitlines()
+    assert len(summary) == len(FIGURES) == 4
     fig3_rows = _read_csv(tmp_path / "figure3_cartpole_tradeoffs.csv")
     assert len(fig3_rows) == len(ex.QUICK.fixation_points) * ex.QUICK.designs_per_curve
+
+
+def test_cli_reproduce_quick_labels_every_verdict(quick_run):
+    _, out = quick_run
+    summary = (quick_run[0] / "summary.txt").read_text().splitlines()
+    label = ex.grid_label("quick")
+    assert label.startswith("[quick grid: a check of this grid's data, not the paper's verdict")
+    for n, line in enumerate(summary, start=1):
+        assert line.startswith(f"Figure {n}") and label in line and line in out
+    # What holds on the quick grid: Figures 2 and 3 trend as claimed; Figure 1's lower bound
+    # does not track; Figure 4's gap cannot grow over a single fixation point.
+    verdicts = {n: line for n, line in enumerate(summary, start=1)}
+    assert ": no (" in verdicts[1].split("lower bound tracks the true gap")[1]
+    assert "state feedback: yes" in verdicts[2] and "output feedback: yes" in verdicts[2]
+    assert "gap nom - adv grows as l0 decreases: not checked (1 fixation point), so no" in verdicts[4]
+
+
+def _result(n, holds, grid):
+    claim = dataclasses.replace(ex.Claim(holds, f"Figure {n}: x"), grid=grid)
+    return FigureResult(n, claim, Path("x.png"), Path("x.csv"), 0.0)
+
+
+def test_tally_says_whether_it_is_the_papers_verdict():
+    full = [_result(1, True, "full"), _result(2, False, "full")]
+    assert tally(full) == "1/2 figures support the paper's claim"
+    quick = [_result(1, True, "quick"), _result(2, True, "quick")]
+    line = tally(quick)
+    assert line.startswith("2/2 figures' checks hold on the quick grid; not a verdict on the paper's claims")
+    assert "support the paper" not in line
+    assert "support the paper" not in tally([_result(1, True, "full"), _result(2, True, "custom")])
 
 
 def test_figure4_quick_simulation_and_designs(quick_run):
@@ -239,6 +327,12 @@ def test_figure4_quick_simulation_and_designs(quick_run):
         assert float(last["min"]) <= min(finals) * (1 + 1e-12) and float(last["max"]) >= max(finals) * (1 - 1e-12)
     line = next(x for x in out.splitlines() if x.startswith("Figure 4"))
     assert f"l0 = {l0:g}: adv beats nom: " in line and "mixed H2/H-inf bound 20 infeasible" in line
+    nom, adv, mix = ([float(r["final_running_average"]) for r in rows if r["panel"] == "final" and r["controller"] == n]
+                     for n in ex.FIG4_CONTROLLERS)
+    ratio = np.mean(adv) / np.mean(mix)
+    like = 1 / (1 + ex.FIG4_LIKE_MIXED_RTOL) <= ratio <= 1 + ex.FIG4_LIKE_MIXED_RTOL
+    assert f"adv like mixed: {'yes' if like else 'no'} (adv/mixed {ratio:.3f})" in line
+    assert line.startswith("Figure 4 (nonlinear cart-pole, eps = 0.015) [quick grid:")
 
 
 def test_reproduce_is_the_default_command():
@@ -299,19 +393,40 @@ def _fig4_rows(finals, bound=1300.0, optimum=1000.0):
     return rows
 
 
-def test_figure4_claim_says_no_when_adv_does_not_beat_nom():
-    good = {0.85: {"nom": [3.0, 4.0], "adv": [1.0, 1.2], "mixed": [1.0, 1.1]},
-            0.95: {"nom": [2.0, 2.5], "adv": [1.0, 1.1], "mixed": [1.0, 1.0]}}
-    claim = ex.figure4_claim(_fig4_rows(good))
+GOOD_FIG4 = {0.85: {"nom": [3.0, 4.0], "adv": [1.0, 1.2], "mixed": [1.0, 1.1]},   # adv/mixed 1.048
+             0.95: {"nom": [2.0, 2.5], "adv": [1.0, 1.1], "mixed": [1.0, 1.0]}}   # adv/mixed 1.050
+
+
+def test_figure4_claim_holds_only_when_all_three_sub_claims_do():
+    claim = ex.figure4_claim(_fig4_rows(GOOD_FIG4))
     assert claim.holds and "l0 = 0.85: adv beats nom: yes" in claim.text and "adv < nom in 2/2 seeds" in claim.text
-    assert "gap nom - adv grows as l0 decreases: yes" in claim.text
+    assert "adv like mixed: yes (adv/mixed 1.048)" in claim.text and "gap nom - adv grows as l0 decreases: yes" in claim.text
     assert "bound 20 infeasible (below the H-infinity optimum" in claim.text
-    bad = {**good, 0.95: {"nom": [1.0, 1.1], "adv": [1.5, 0.9], "mixed": [1.0, 1.0]}}
+    # Beats nom at both l0 and the gap grows, but 50% above mixed at l0 = 0.85: not "like".
+    unlike = {**GOOD_FIG4, 0.85: {"nom": [3.0, 4.0], "adv": [1.5, 1.65], "mixed": [1.0, 1.1]}}
+    claim = ex.figure4_claim(_fig4_rows(unlike))
+    assert not claim.holds and "adv like mixed: no (adv/mixed 1.500)" in claim.text
+    assert "adv performs like mixed (adv/mixed within 10%) at every l0: no" in claim.text
+    # "Like" is both ways: half of mixed's cost is not like it either.
+    better = {**GOOD_FIG4, 0.85: {"nom": [3.0, 4.0], "adv": [0.5, 0.55], "mixed": [1.0, 1.1]}}
+    assert not ex.figure4_claim(_fig4_rows(better)).holds
+    # Beats nom and like mixed everywhere, but the gap shrinks as l0 decreases.
+    shrinks = {**GOOD_FIG4, 0.85: {"nom": [1.2, 1.3], "adv": [1.0, 1.2], "mixed": [1.0, 1.1]}}
+    claim = ex.figure4_claim(_fig4_rows(shrinks))
+    assert not claim.holds and "gap nom - adv grows as l0 decreases: no" in claim.text
+    # One fixation point: the gap's growth is not checked, so the claim is not supported.
+    claim = ex.figure4_claim(_fig4_rows({0.95: GOOD_FIG4[0.95]}))
+    assert not claim.holds and "grows as l0 decreases: not checked (1 fixation point), so no" in claim.text
+
+
+def test_figure4_claim_says_no_when_adv_does_not_beat_nom():
+    bad = {**GOOD_FIG4, 0.95: {"nom": [1.0, 1.1], "adv": [1.5, 0.9], "mixed": [1.0, 1.0]}}
     claim = ex.figure4_claim(_fig4_rows(bad))
     assert not claim.holds and "l0 = 0.95: adv beats nom: no" in claim.text and "adv < nom in 1/2 seeds" in claim.text
-    # A run whose pole fell (NaN) counts as infinite cost.
-    nom_fell = {0.9: {"nom": [float("nan"), 1.0], "adv": [0.5, 0.5], "mixed": [0.5, 0.5]}}
+    # A run whose pole fell (NaN) counts as infinite cost: an infinite gap at the smaller l0 grows.
+    nom_fell = {0.85: {"nom": [float("nan"), 1.0], "adv": [0.5, 0.5], "mixed": [0.5, 0.5]},
+                0.95: {"nom": [1.0, 1.0], "adv": [0.5, 0.5], "mixed": [0.5, 0.5]}}
     assert ex.figure4_claim(_fig4_rows(nom_fell)).holds
-    adv_fell = {0.9: {"nom": [1.0, 1.0], "adv": [float("nan"), 0.5], "mixed": [0.5, 0.5]}}
+    adv_fell = {**nom_fell, 0.95: {"nom": [1.0, 1.0], "adv": [float("nan"), 0.5], "mixed": [0.5, 0.5]}}
     claim = ex.figure4_claim(_fig4_rows(adv_fell))
     assert not claim.holds and "adv < nom in 1/2 seeds" in claim.text

@@ -17,18 +17,23 @@ dict of column -> value) and draws nothing; :mod:`advrob.figures` plots and writ
   adversary entering all states and the measurement (:mod:`advrob.cartpole_sim`, :mod:`advrob.mixed`).
 
 Each figure has a claim function (:func:`figure1_claim`, ...) that checks the paper's
-qualitative statement on the data and words the verdict with the numbers.
+qualitative statement on the data and words the verdict with the numbers. A figure supports
+the paper only when every sub-claim holds; each sub-claim's criterion is a stated number
+(:data:`FIG1_TRACK_RATIO`, :data:`FIG1_UPPER_FACTOR`, :data:`FIG4_LIKE_MIXED_RTOL`).
 
 Grid sizes are parameters (:class:`GridSizes`): :data:`FULL` for the figures, :data:`QUICK`
-for tests. Designs are cached per (plant, budget), so each figure computes exactly the
-designs it plots, once.
+for tests. A verdict is a statement about the grid it was computed on (Figure 2's output
+feedback envelope is monotone on the quick grid's four values of rho and not on the full
+grid's eighteen), so :func:`on_grid` labels every verdict not computed on :data:`FULL` as a
+check of that grid, not the paper's verdict. Designs are cached per (plant, budget), so each
+figure computes exactly the designs it plots, once.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Hashable, Iterable, List, Sequence, Tuple, Union
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable, Dict, Hashable, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -57,6 +62,12 @@ FIG4_HINF_BOUND = 20.0
 FIG4_ACT_NOISE_STD = 0.002
 #: Every this many sampling steps a running-average point goes into the table (and the last one).
 FIG4_STRIDE = 5
+#: "adv performs like mixed": adv's mean final running-average cost within this relative
+#: distance of mixed's, both ways (adv/mixed in [1/1.1, 1.1]). A stated choice: the paper's claim
+#: is read off a log-scale plot, where 10% is 0.04 decade, while the nom/adv gaps the figure is
+#: about are factors of 2 to 17 in our full run; "like" is symmetric, so adv far below mixed
+#: is not "like" it either.
+FIG4_LIKE_MIXED_RTOL = 0.10
 
 
 @dataclass(frozen=True)
@@ -102,6 +113,16 @@ def grid_sizes(quick: bool = False) -> GridSizes:
     return QUICK if quick else FULL
 
 
+def grid_name(sizes: GridSizes) -> str:
+    """``"full"`` for :data:`FULL` (the grid of the paper's verdicts), ``"quick"`` for
+    :data:`QUICK`, ``"custom"`` for any other grid, however close to these.
+
+    By value, not by a name stored in the grid: a copy of :data:`FULL` with one field changed
+    must not pass for it.
+    """
+    return {FULL: "full", QUICK: "quick"}.get(sizes, "custom")
+
+
 @dataclass(frozen=True)
 class Claim:
     """A figure's qualitative claim checked on its data.
@@ -109,12 +130,60 @@ class Claim:
     Attributes
     ----------
     holds : bool
+        Every sub-claim holds on the data it was computed from.
     text : str
         One line: the claim, yes/no, and the numbers behind the verdict.
+    grid : str, optional
+        :func:`grid_name` of the grid the data came from, once :func:`on_grid` has labelled
+        the claim; ``None`` before.
     """
 
     holds: bool
     text: str
+    grid: Optional[str] = None
+
+    @property
+    def is_paper_verdict(self) -> bool:
+        """Whether this is a verdict on the paper's claim: computed on :data:`FULL`."""
+        return self.grid == "full"
+
+
+def grid_label(grid: str) -> str:
+    """The tag a verdict computed on the grid named ``grid`` (:func:`grid_name`) carries;
+    empty for ``"full"``."""
+    if grid == "full":
+        return ""
+    return f"[{grid} grid: a check of this grid's data, not the paper's verdict, which the full grid can reverse]"
+
+
+def on_grid(claim: Claim, sizes: GridSizes) -> Claim:
+    """``claim`` labelled with the grid its data were computed on.
+
+    A verdict on a smaller grid can differ from the full grid's (Figure 2's output feedback
+    envelope is monotone on four values of rho and not on eighteen), so a verdict not computed
+    on :data:`FULL` says so right after its ``"Figure N"``: the text then reads
+    ``"Figure 2 [quick grid: ...]: ..."``.
+
+    Parameters
+    ----------
+    claim : Claim
+        As a claim function returns it.
+    sizes : GridSizes
+        The grid the claim's data were computed on.
+
+    Returns
+    -------
+    Claim
+        With ``grid = grid_name(sizes)`` and, unless ``sizes`` is :data:`FULL`, the label in
+        its text.
+    """
+    grid = grid_name(sizes)
+    label = grid_label(grid)
+    if not label:
+        return replace(claim, grid=grid)
+    head, sep, rest = claim.text.partition(":")
+    text = f"{head} {label}{sep}{rest}" if sep else f"{label} {claim.text}"
+    return replace(claim, text=text, grid=grid)
 
 
 # ------------------------------------------------------------------------------------------
@@ -302,11 +371,28 @@ def _yes(flag: bool) -> str:
     return "yes" if flag else "no"
 
 
+#: "The lower bound closely tracks the true gap": lower/true at least this at every c where
+#: Theorem 8's conditions hold. A factor of 2 is 0.3 decade on the figure's log axis, against an
+#: upper bound the paper calls orders of magnitude off; monotonicity alone cannot say "closely"
+#: (a bound a thousand times too small can be monotone), and a rank correlation of two
+#: monotone curves is 1 whatever their distance, so the criterion is a ratio.
+FIG1_TRACK_RATIO = 0.5
+#: "The upper bound is orders of magnitude above it": upper/true at least this (two decades) at
+#: every c where Theorem 7's conditions hold.
+FIG1_UPPER_FACTOR = 100.0
+
+
 def figure1_claim(rows: Table) -> Claim:
-    r"""The paper's Figure 1 claims, each checked: (i) the excess cost grows as :math:`c`
-    (observability) decreases; (ii) the bounds bracket it where their conditions hold; (iii)
-    both bounds grow as :math:`c` decreases too; (iv) the lower bound closely tracks the true
-    gap, the upper bound is orders of magnitude above it."""
+    r"""The paper's Figure 1 claims, each checked.
+
+    (i) The excess cost grows as :math:`c` (observability) decreases; (ii) the bounds bracket
+    it where their conditions hold; (iii) both bounds grow as :math:`c` decreases too; (iv) the
+    lower bound closely tracks the true gap: lower/true :math:`\ge` :data:`FIG1_TRACK_RATIO`
+    (within a factor 2) at every :math:`c` where Theorem 8's conditions hold; (v) the upper
+    bound is orders of magnitude above it: upper/true :math:`\ge` :data:`FIG1_UPPER_FACTOR`
+    where Theorem 7's conditions hold. The claim holds only when all five do, each on at least
+    two values of :math:`c`.
+    """
     ok = sorted((r for r in rows if np.isfinite(r["true_gap"])), key=lambda r: r["c"])
     if len(ok) < 2:
         return Claim(False, "Figure 1: fewer than two feasible values of c")
@@ -316,29 +402,32 @@ def figure1_claim(rows: Table) -> Claim:
     up = [r for r in ok if r["upper_valid"]]
     bracket = all(r["lower"] <= r["true_gap"] * (1 + 1e-6) for r in low) and all(r["upper"] >= r["true_gap"] for r in up)
     low_grows, up_grows = (_nonincreasing([r[k] for r in g]) for g, k in ((low, "lower"), (up, "upper")))
-    ratios = [r["lower"] / r["true_gap"] for r in low]
+    tracks, tracks_text = _ratio_at_least(low, "lower", FIG1_TRACK_RATIO, len(ok))
+    far, far_text = _ratio_at_least(up, "upper", FIG1_UPPER_FACTOR, len(ok))
     text = (
         f"Figure 1: excess filtering cost grows as c decreases: {_yes(grows)}, {gaps[0]:.3g} at c = {ok[0]['c']:.3g} "
         f"vs {gaps[-1]:.3g} at c = {ok[-1]['c']:.3g}; lower <= true <= upper where the conditions hold: {_yes(bracket)}; "
-        f"upper bound grows as c decreases: {_yes(up_grows)} (its condition holds for c >= {_min_c(up)}, "
-        f"{len(up)}/{len(ok)} c; median upper/true {_median([r['upper'] / r['true_gap'] for r in up]):.3g}); "
-        f"lower bound grows as c decreases and tracks the true gap: {_yes(low_grows)} (non-vacuous for "
-        f"c >= {_min_c(low)}, {len(low)}/{len(ok)} c; lower/true {_first(ratios):.2g} at its smallest c, "
-        f"{_last(ratios):.2g} at c = {ok[-1]['c']:.3g})"
+        f"upper bound grows as c decreases: {_yes(up_grows)}; upper bound orders of magnitude above the true gap "
+        f"(upper/true >= {FIG1_UPPER_FACTOR:g} wherever its condition holds): {_yes(far)} ({far_text}); "
+        f"lower bound grows as c decreases: {_yes(low_grows)}; lower bound tracks the true gap "
+        f"(lower/true >= {FIG1_TRACK_RATIO:g} wherever it is non-vacuous): {_yes(tracks)} ({tracks_text})"
     )
-    return Claim(grows and bracket and up_grows and low_grows, text)
+    return Claim(grows and bracket and up_grows and far and low_grows and tracks, text)
 
 
-def _median(values: Sequence[float]) -> float:
-    return float(np.median(values)) if len(values) else math.nan
-
-
-def _first(values: Sequence[float]) -> float:
-    return values[0] if len(values) else math.nan
-
-
-def _last(values: Sequence[float]) -> float:
-    return values[-1] if len(values) else math.nan
+def _ratio_at_least(rows: Table, kind: str, bound: float, of: int) -> Tuple[bool, str]:
+    """Whether ``rows[kind] / true_gap`` is ``>= bound`` on every row (at least two rows), and
+    the numbers: where the bound's conditions hold, the ratio's range and where it is worst."""
+    if not rows:
+        return False, "its conditions hold at no c"
+    ratios = [r[kind] / r["true_gap"] for r in rows]
+    worst = int(np.argmin(ratios))
+    passing = sum(x >= bound for x in ratios)
+    holds = len(rows) >= 2 and passing == len(rows)
+    text = (f"conditions hold for c >= {_min_c(rows)}, {len(rows)}/{of} c; {kind}/true >= {bound:g} at "
+            f"{passing}/{len(rows)} of them; smallest {kind}/true {ratios[worst]:.3g} at c = {rows[worst]['c']:.3g}, "
+            f"largest {max(ratios):.3g}")
+    return holds, text
 
 
 def _min_c(rows: Table) -> str:
@@ -607,38 +696,61 @@ def _why_infeasible(designs: Table) -> str:
 
 
 def figure4_claim(rows: Table) -> Claim:
-    r"""The paper's Figure 4 claim: for every :math:`\ell_0` the robust controller's running-average
-    cost ends below LQG's (mean over seeds; the count of seeds where it does is given), and it
-    performs like the mixed H2/H-infinity controller; the gap to LQG grows as :math:`\ell_0` decreases."""
-    designs = [r for r in rows if r["panel"] == "design" and r["controller"] == "mixed"]
+    r"""The paper's Figure 4 claim, three sub-claims, each checked on the final running-average
+    costs (mean over seeds; a run whose pole fell counts as infinite cost).
+
+    (i) For every :math:`\ell_0` the robust controller beats LQG: adv's mean below nom's (the
+    count of seeds where it is, is given). (ii) For every :math:`\ell_0` it performs like the
+    mixed H2/H-infinity controller: adv/mixed within :data:`FIG4_LIKE_MIXED_RTOL` of 1, both
+    ways. (iii) The gap nom - adv grows as :math:`\ell_0` decreases; with one fixation point
+    this cannot be checked and does not hold. The claim holds only when all three do.
+    """
     l0s = sorted({r["l0"] for r in rows if r["panel"] == "final"})
-    parts, beats, gaps = [], [], []
-    for l0 in l0s:
-        nom, adv, mix = (_finals(rows, l0, n) for n in FIG4_CONTROLLERS)
-        wins = int(np.sum(adv < nom))
-        beat = bool(len(adv) and np.all(np.isfinite(adv)) and adv.mean() < nom.mean())
-        beats.append(beat)
-        gaps.append(nom.mean() - adv.mean())
-        parts.append(
-            f"l0 = {l0:g}: adv beats nom: {_yes(beat)} (final running-average cost, mean +- std over {len(adv)} seeds: "
-            f"nom {nom.mean():.3g} +- {_spread(nom):.2g}, adv {adv.mean():.3g} +- {_spread(adv):.2g}, "
-            f"mixed {mix.mean():.3g} +- {_spread(mix):.2g}; adv < nom in {wins}/{len(adv)} seeds; adv/mixed {adv.mean() / mix.mean():.2f})"
-        )
-    bounds_text = ", ".join(
-        f"{r['hinf_bound']:.4g} at l0 = {r['l0']:g} (H-inf optimum {r['hinf_optimum']:.4g}, achieved H-inf {r['hinf_norm']:.4g})"
-        for r in sorted(designs, key=lambda r: r["l0"])
+    stats = [_figure4_stats(rows, l0) for l0 in l0s]
+    beats = bool(stats) and all(st["beats"] for st in stats)
+    like = bool(stats) and all(st["like"] for st in stats)
+    gaps = [st["gap"] for st in stats]
+    # Not _nonincreasing: a gap is infinite where nom's pole fell, and that is the largest gap.
+    grows = len(gaps) > 1 and all(a >= b for a, b in zip(gaps, gaps[1:]))
+    grows_text = _yes(grows) if len(gaps) > 1 else f"not checked ({len(gaps)} fixation point), so no"
+    text = (
+        f"Figure 4 (nonlinear cart-pole, eps = {FIG4_EPS:g}): " + "; ".join(st["text"] for st in stats)
+        + f"; {_figure4_mixed_text(rows)}; adv beats nom at every l0: {_yes(beats)}; adv performs like mixed "
+        f"(adv/mixed within {FIG4_LIKE_MIXED_RTOL:.0%}) at every l0: {_yes(like)}; "
+        f"gap nom - adv grows as l0 decreases: {grows_text}"
     )
+    return Claim(beats and like and grows, text)
+
+
+def _figure4_stats(rows: Table, l0: float) -> Dict[str, Any]:
+    """One fixation point's sub-claims (i) and (ii), its gap nom - adv, and their line of text."""
+    nom, adv, mix = (_finals(rows, l0, n) for n in FIG4_CONTROLLERS)
+    wins = int(np.sum(adv < nom))
+    finite = bool(len(adv) and np.all(np.isfinite(adv)))
+    beats = finite and bool(adv.mean() < nom.mean())
+    ratio = adv.mean() / mix.mean() if finite and np.all(np.isfinite(mix)) else math.nan
+    like = bool(1 / (1 + FIG4_LIKE_MIXED_RTOL) <= ratio <= 1 + FIG4_LIKE_MIXED_RTOL)
+    text = (
+        f"l0 = {l0:g}: adv beats nom: {_yes(beats)} (final running-average cost, mean +- std over {len(adv)} seeds: "
+        f"nom {nom.mean():.3g} +- {_spread(nom):.2g}, adv {adv.mean():.3g} +- {_spread(adv):.2g}, "
+        f"mixed {mix.mean():.3g} +- {_spread(mix):.2g}; adv < nom in {wins}/{len(adv)} seeds); "
+        f"adv like mixed: {_yes(like)} (adv/mixed {ratio:.3f})"
+    )
+    return {"beats": beats, "like": like, "gap": nom.mean() - adv.mean(), "text": text}
+
+
+def _figure4_mixed_text(rows: Table) -> str:
+    """Whether the paper's H-infinity bound was feasible, and the bounds used where it was not."""
+    designs = sorted((r for r in rows if r["panel"] == "design" and r["controller"] == "mixed"), key=lambda r: r["l0"])
     infeasible = [r for r in designs if not r["hinf_bound"] <= r["hinf_bound_requested"]]
-    mixed_text = (
-        f"mixed H2/H-inf bound {FIG4_HINF_BOUND:g} "
-        + (f"infeasible ({_why_infeasible(infeasible)}); nearest feasible bound of the mixed LMIs used: {bounds_text}"
-           if infeasible else "feasible")
+    if not infeasible:
+        return f"mixed H2/H-inf bound {FIG4_HINF_BOUND:g} feasible"
+    used = ", ".join(
+        f"{r['hinf_bound']:.4g} at l0 = {r['l0']:g} (H-inf optimum {r['hinf_optimum']:.4g}, achieved H-inf {r['hinf_norm']:.4g})"
+        for r in designs
     )
-    grows = len(gaps) > 1 and _nonincreasing(gaps, 0.0)
-    text = f"Figure 4 (nonlinear cart-pole, eps = {FIG4_EPS:g}): " + "; ".join(parts) + f"; {mixed_text}"
-    if len(gaps) > 1:
-        text += f"; gap nom - adv grows as l0 decreases: {_yes(grows)}"
-    return Claim(bool(beats) and all(beats), text)
+    return (f"mixed H2/H-inf bound {FIG4_HINF_BOUND:g} infeasible ({_why_infeasible(infeasible)}); "
+            f"nearest feasible bound of the mixed LMIs used: {used}")
 
 
 # ------------------------------------------------------------------------------------------
@@ -709,7 +821,10 @@ __all__ = [
     "FULL",
     "QUICK",
     "grid_sizes",
+    "grid_name",
     "Claim",
+    "grid_label",
+    "on_grid",
     "Designer",
     "design_budgets",
     "figure1_data",
@@ -720,6 +835,9 @@ __all__ = [
     "figure3_claim",
     "figure4_data",
     "figure4_claim",
+    "FIG1_TRACK_RATIO",
+    "FIG1_UPPER_FACTOR",
+    "FIG4_LIKE_MIXED_RTOL",
     "tradeoff_widths",
     "curves_monotone",
     "load_plant",

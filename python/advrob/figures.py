@@ -3,7 +3,9 @@ r"""The paper's figures: PNG pictures, CSV data and a one-line verdict per figur
 :func:`reproduce` computes each figure's data (:mod:`advrob.experiments`), writes
 ``figureN_*.csv`` and ``figureN_*.png`` into the output directory, checks the paper's
 qualitative claim on the data and returns (and writes to ``summary.txt``) one line per figure
-saying whether the claim holds, with the numbers.
+saying whether the claim holds, with the numbers. Only the full grid gives verdicts on the
+paper's claims; ``quick=True`` lines say they are checks of the quick grid (:func:`tally`
+words the count the same way).
 
 matplotlib (Agg backend, no display needed) and tqdm are imported only when a figure is made,
 so ``import advrob`` works without them; without them this module raises an ImportError that
@@ -320,12 +322,42 @@ class FigureResult:
 
 
 def make_figure(spec: FigureSpec, out: Path, sizes: GridSizes, progress: bool = True) -> FigureResult:
-    """Compute, write and check one figure."""
+    """Compute, write and check one figure.
+
+    The verdict is labelled with the grid it was computed on (:func:`advrob.experiments.on_grid`):
+    on any grid but :data:`~advrob.experiments.FULL` it is a check of that grid's data, not a
+    verdict on the paper's claim.
+    """
     start = time.perf_counter()
     rows = spec.compute(sizes, progress)
     csv_path = write_csv(rows, out / f"{spec.stem}.csv")
     png = spec.plot(rows, out / f"{spec.stem}.png")
-    return FigureResult(spec.number, spec.claim(rows), png, csv_path, time.perf_counter() - start)
+    claim = ex.on_grid(spec.claim(rows), sizes)
+    return FigureResult(spec.number, claim, png, csv_path, time.perf_counter() - start)
+
+
+def tally(results: Sequence[FigureResult]) -> str:
+    """The count of figures whose claim holds, worded for the grid it was computed on.
+
+    On :data:`~advrob.experiments.FULL`: ``"2/4 figures support the paper's claim"``. On any
+    other grid the count is of checks of that grid's data, and the line says it is no verdict
+    on the paper (Figure 2 holds on the quick grid and not on the full one).
+
+    Parameters
+    ----------
+    results : sequence of FigureResult
+        As :func:`reproduce` returns them.
+
+    Returns
+    -------
+    str
+    """
+    held = sum(r.claim.holds for r in results)
+    grids = sorted({r.claim.grid or "unlabelled" for r in results})
+    if grids == ["full"]:
+        return f"{held}/{len(results)} figures support the paper's claim"
+    return (f"{held}/{len(results)} figures' checks hold on the {', '.join(grids)} grid; not a verdict on the "
+            "paper's claims, which needs the full grid (run without --quick)")
 
 
 def reproduce(
@@ -344,7 +376,8 @@ def reproduce(
     out : path-like, default "figures"
         Output directory (created).
     quick : bool, default False
-        Small grids (:data:`advrob.experiments.QUICK`), for tests.
+        Small grids (:data:`advrob.experiments.QUICK`), for tests; every verdict line then
+        says it was computed on the quick grid and is no verdict on the paper's claim.
     progress : bool, default True
         tqdm progress bars on stderr.
     echo : callable, default print
@@ -401,6 +434,7 @@ __all__ = [
     "FigureResult",
     "reproduce",
     "make_figure",
+    "tally",
     "tradeoff",
     "write_csv",
     "plot_figure1",
