@@ -136,23 +136,44 @@ def test_sb10dd_example_reproduces_the_documented_controller():
     assert (SB10DD_GAMMA - d.closed_loop_norm) / SB10DD_GAMMA < 1e-4
 
 
-def test_sb10dd_agrees_with_slycot_at_full_precision():
+#: What the README states of the SB10DD comparison: relative agreement (largest entry difference
+#: over the largest entry of SB10DD's matrix) of Ak, Bk and of Ck, Dk, and the two closed-loop
+#: norms (numpy grid norm, ours and SB10DD's).
+README_AK_BK_REL, README_CK_DK_REL = 3.6e-8, 3.1e-10
+README_NORM_OURS, README_NORM_SB10DD = 111.29389064743, 111.29389064729
+#: Headroom over the README's figures, which are measured values (3.56e-8, 3.13e-10, a norm
+#: difference of 1.29e-12 relative) rounded to two digits: a factor 2 leaves room for another
+#: BLAS's rounding and still fails on a real loss of agreement (the bounds this test had, 1e-5
+#: on the matrices and 1e-4 on the norms, were 280 to 3e4 and 8e7 times the README's figures).
+HEADROOM = 2.0
+
+
+def _rel_max(a, b):
+    return np.max(np.abs(a - b)) / np.max(np.abs(b))
+
+
+def test_sb10dd_agrees_with_slycot_at_the_readme_precision():
     slycot = pytest.importorskip("slycot")
     g = sb10dd_plant()
     _, Ak, Bk, Ck, Dk, X, Z, _ = slycot.sb10dd(6, 5, 5, 2, 2, SB10DD_GAMMA, SB10DD_A, SB10DD_B, SB10DD_C, SB10DD_D)
-    ref = grid_norm(*closed_loop(g, Ak, Bk, Ck, Dk))
     d = advrob.hinf_controller(g, SB10DD_GAMMA)
-    ours = design_norm(g, d)
-    assert abs(ours - ref) <= 1e-4 * ref, (ours, ref)
-    # SB10DD returns the same realization; near the optimum the entries are sensitive, so the
-    # comparison is relative to each matrix's size.
     k = d.controller
-    for a, b in [(k.A, Ak), (k.B, Bk), (k.C, Ck), (k.D, Dk)]:
-        assert np.max(np.abs(a - b)) <= 1e-5 * np.max(np.abs(b))
+    # SB10DD returns the same realization. Near the optimum Ak, Bk are ill-conditioned in the
+    # data (the README's 3.6e-8), Ck, Dk much less so (3.1e-10).
+    for ours, theirs, stated in [(k.A, Ak, README_AK_BK_REL), (k.B, Bk, README_AK_BK_REL),
+                                 (k.C, Ck, README_CK_DK_REL), (k.D, Dk, README_CK_DK_REL)]:
+        assert _rel_max(ours, theirs) <= HEADROOM * stated
     # Both Riccati solutions are SB10DD's: X as is, Z scaled by gamma^2 (SB10DD poses the
-    # transformed problem at level gamma, this package at level 1).
-    assert np.max(np.abs(d.X - X)) <= 1e-8 * np.max(np.abs(X))
-    assert np.max(np.abs(SB10DD_GAMMA**2 * d.Z - Z)) <= 1e-6 * np.max(np.abs(Z))
+    # transformed problem at level gamma, this package at level 1). Measured 4.4e-14 and 4.5e-9.
+    assert _rel_max(d.X, X) <= 1e-13
+    assert _rel_max(SB10DD_GAMMA**2 * d.Z, Z) <= 1e-8
+    # The closed-loop norms, both from the numpy grid: the README's digits (to twice half a
+    # unit of their last digit) and their difference (1.29e-12 relative).
+    ours, ref = design_norm(g, d), grid_norm(*closed_loop(g, Ak, Bk, Ck, Dk))
+    assert abs(ours - README_NORM_OURS) <= HEADROOM * 0.5e-11 and abs(ref - README_NORM_SB10DD) <= HEADROOM * 0.5e-11
+    assert abs(ours - ref) <= HEADROOM * (README_NORM_OURS - README_NORM_SB10DD + 0.5e-11), (ours, ref)
+    # The grid is a lower bound on the norm; advrob's is an upper bound within 1e-9 (HinfDesign).
+    assert d.closed_loop_norm * (1 - 1e-9) <= ours <= d.closed_loop_norm * (1 + 1e-15)
 
 
 def test_sb10dd_gamma_iteration_brackets_the_documented_level():

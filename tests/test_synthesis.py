@@ -7,6 +7,7 @@ import pytest
 
 import advrob
 from advrob.examples import integrator
+from reference import numpy_ref as ref
 
 
 def rel(a, b):
@@ -122,12 +123,41 @@ def of():
     return integrator("output_feedback", 0.5)
 
 
+#: Relative width of Algorithm 2's final bracket on gamma, in advrob and in the numpy reference
+#: alike (``robust_controller``'s and ``adv_control``'s ``rtol``).
+BRACKET_RTOL = 1e-9
+
+
+def _elasticity(plant, gamma, cost):
+    """``|d log cost / d log gamma|`` of the soft design at ``gamma``, by central differences
+    over a relative step 1e-6 (the costs' rounding, 1e-15, is 1e-9 of the differences)."""
+    h = 1e-6
+    lo, hi = (cost(advrob.soft_robust_controller(plant, gamma * (1 + s * h))) for s in (-1, 1))
+    return abs(hi - lo) / (2 * h * cost(advrob.soft_robust_controller(plant, gamma)))
+
+
 def test_reference_robust_predictor(sp):
     d = advrob.robust_controller(sp, 0.05)
-    assert d.gamma == pytest.approx(6.5403, rel=1e-4)
-    # The reference's L-step was derivative-free: a correct solver matches or beats it.
-    assert advrob.nominal_cost(sp, d.controller) <= 7.0989 * (1 + 1e-4)
-    assert advrob.adversarial_cost(sp, d.controller, 0.1) <= 12.6678 * (1 + 1e-4)
+    nc = advrob.nominal_cost(sp, d.controller)
+    ac = advrob.adversarial_cost(sp, d.controller, 0.1)
+    # MATH.md's values, two-sided: within half a unit of their last printed digit.
+    assert abs(d.gamma - 6.5403) <= 0.5e-4
+    assert abs(nc - 7.0989) <= 0.5e-4
+    assert abs(ac - 12.6678) <= 0.5e-4
+    # The same design by the independent numpy reference. Both levels are roots of power = 0.05
+    # bracketed to a relative BRACKET_RTOL, so they differ by at most 2 BRACKET_RTOL; a cost then
+    # moves by its elasticity in gamma times that (measured here: 0.061 for NC, 0.025 for AC),
+    # and by a factor 4 more for headroom (the reference's inner L-step stops at a gradient
+    # tolerance, not at the exact minimizer).
+    ref_plant = ref.integrator_state_prediction(0.5)
+    r = ref.adv_control(ref_plant, 0.05, "state_prediction")
+    cl = ref.closed_loop(ref_plant, r.controller)
+    assert d.gamma == pytest.approx(r.gamma, rel=2 * BRACKET_RTOL)
+    for cost, ours, theirs in [(lambda K: advrob.nominal_cost(sp, K), nc, ref.nominal_cost(cl)),
+                               (lambda K: advrob.adversarial_cost(sp, K, 0.1), ac, ref.adversarial_cost(cl, 0.1))]:
+        elasticity = _elasticity(sp, d.gamma, cost)
+        assert 1e-3 < elasticity < 1.0  # the tolerance below is not vacuous, nor loose
+        assert ours == pytest.approx(theirs, rel=4 * elasticity * 2 * BRACKET_RTOL + 1e-13)
 
 
 def _with_d21(plant, d21):
