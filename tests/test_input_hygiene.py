@@ -313,3 +313,229 @@ def test_overflowing_cost_is_a_typed_error_not_inf():
     with pytest.raises(advrob.NoSolutionError) as info:
         advrob.nominal_cost(plant, advrob.Controller.static(np.eye(n)))
     assert info.value.details["what"] == "nominal cost"
+
+
+# --- argument types and ranges: typed errors naming the argument, no silent coercion ---------
+#
+# A wrong type is an advrob.errors.ArgumentTypeError: a TypeError and an InvalidArgumentError
+# (so a ValueError), never a bare TypeError, AttributeError or OverflowError from float(), a
+# missing attribute or the binding. A wrong value is an InvalidArgumentError naming the
+# argument and, for counts, the allowed range.
+
+G = advrob.GeneralizedPlant(A=[[1.2]], B1=[[1.0, 0.0]], B2=[[1.0]], C1=[[1.0], [0.0]], C2=[[1.0]],
+                            D11=np.zeros((2, 2)), D12=[[0.0], [1.0]], D21=[[0.0, 1.0]], D22=[[0.0]])
+SP = advrob.examples.integrator("state_prediction", rho=0.5)
+_DARE = dict(A=A, B=B, Q=_FIXED_Q, R=_FIXED_R)
+_STACK = {k: np.stack([v, v]) for k, v in _DARE.items()}
+
+#: Every real scalar argument of the public functions: label -> (call with the value, name).
+REAL_CALLS = {
+    **SCALAR_CALLS,
+    "adversarial_cost_details.rel_tol": (lambda v: advrob.adversarial_cost_details(SF, K_SF, 0.1, rel_tol=v), "rel_tol"),
+    "dare.residual_tol": (lambda v: advrob.dare(**_DARE, residual_tol=v), "residual_tol"),
+    "dare_batch.residual_tol": (lambda v: advrob.dare_batch(**_STACK, residual_tol=v), "residual_tol"),
+    "hinf_controller.gamma": (lambda v: advrob.hinf_controller(G, v), "gamma"),
+    "hinf_synthesis.rel_tol": (lambda v: advrob.hinf_synthesis(G, rel_tol=v), "rel_tol"),
+    "robust_design_batch.eps": (lambda v: advrob.robust_design_batch(SF, v), "eps"),
+    "robust_design_batch.eps[1]": (lambda v: advrob.robust_design_batch(SF, [0.1, v]), "eps"),
+    "robust_design_batch.eps_eval": (lambda v: advrob.robust_design_batch(SF, 0.1, eps_eval=v), "eps_eval"),
+    "robust_design_batch.rel_tol": (lambda v: advrob.robust_design_batch(SF, 0.1, rel_tol=v), "rel_tol"),
+}
+NOT_REAL = [None, 1 + 2j, np.complex128(1.0), "1e-3", b"1", True, np.bool_(False), [0.1], (0.1,),
+            np.array([0.1]), np.array([0.1, 0.2]), np.ma.masked, np.ma.array(0.1)]
+
+
+def _is_sequence(value):
+    return isinstance(value, (list, tuple)) or (type(value) is np.ndarray and value.ndim == 1)
+
+
+def _valid_there(which, value):
+    """A per-job budget of the batch may be a sequence (one entry per job); eps_eval=None skips
+    the evaluation."""
+    per_job = which in ("robust_design_batch.eps", "robust_design_batch.eps_eval")
+    return (per_job and _is_sequence(value)) or (which == "robust_design_batch.eps_eval" and value is None)
+
+
+_NOT_REAL_CASES = [pytest.param(w, v, id=f"{w}-{v!r}") for w in REAL_CALLS for v in NOT_REAL if not _valid_there(w, v)]
+
+
+def assert_type_error(info, name):
+    err = info.value
+    assert isinstance(err, advrob.errors.ArgumentTypeError), f"{type(err).__name__}: {err}"
+    assert isinstance(err, advrob.InvalidArgumentError) and isinstance(err, ValueError)
+    assert err.details["argument"] == name and f"`{name}`" in str(err), str(err)
+
+
+@pytest.mark.parametrize("which, value", _NOT_REAL_CASES)
+def test_real_argument_of_wrong_type_is_a_type_error_naming_it(which, value):
+    """Before: float(None) leaked a bare TypeError (dare), "1e-3" was parsed, True was 1.0 and
+    [6.0] was 6.0 (as_scalar), np.ma.masked was 0.0."""
+    f, name = REAL_CALLS[which]
+    with pytest.raises(TypeError) as info:
+        f(value)
+    assert_type_error(info, name)
+
+
+@pytest.mark.parametrize("which", REAL_CALLS)
+def test_real_argument_beyond_float64_is_a_value_error_naming_it(which):
+    f, name = REAL_CALLS[which]
+    with pytest.raises(advrob.InvalidArgumentError) as info:
+        f(10**400)
+    assert not isinstance(info.value, TypeError), "10**400 is a real number, only out of range"
+    assert info.value.details["argument"] == name and f"`{name}`" in str(info.value)
+
+
+@pytest.mark.parametrize("which", ["dare.residual_tol", "soft_cost.gamma", "robust_controller.eps",
+                                   "hinf_norm.rel_tol", "robust_design_batch.eps"])
+@pytest.mark.parametrize("cast", [np.float32, np.float64, np.array, np.longdouble], ids=lambda c: c.__name__)
+def test_real_argument_numpy_scalars_give_the_same_bits(which, cast):
+    f, _ = REAL_CALLS[which]
+    value = {"dare.residual_tol": 0.5, "soft_cost.gamma": 6.0, "hinf_norm.rel_tol": 0.5}.get(which, 0.25)
+    assert same_bits(f(cast(value)), f(value)), f"{which}: {cast.__name__}({value}) changed the result"
+
+
+#: Every integer argument: label -> (call with the value, name, largest valid value).
+INT_CALLS = {
+    "dare.maximizer_inputs": (lambda v: advrob.dare(**_DARE, maximizer_inputs=v), "maximizer_inputs", 1),
+    "dare_batch.maximizer_inputs": (lambda v: advrob.dare_batch(**_STACK, maximizer_inputs=v), "maximizer_inputs", 1),
+    "dare_batch.threads": (lambda v: advrob.dare_batch(**_STACK, threads=v), "threads", None),
+    "robust_design_batch.threads": (lambda v: advrob.robust_design_batch(SF, 0.1, threads=v), "threads", None),
+}
+
+
+@pytest.mark.parametrize("which", INT_CALLS)
+@pytest.mark.parametrize("value", [1.7, 1.0, np.float64(1.0), "1", True, np.bool_(True), [1], np.array([1]),
+                                   1 + 0j, np.ma.masked], ids=repr)
+def test_integer_argument_of_wrong_type_is_a_type_error_naming_it(which, value):
+    """Before: dare_batch truncated int(1.7) = 1 and parsed int("1"); dare took True for 1."""
+    f, name, _ = INT_CALLS[which]
+    with pytest.raises(TypeError) as info:
+        f(value)
+    assert_type_error(info, name)
+
+
+@pytest.mark.parametrize("which", INT_CALLS)
+@pytest.mark.parametrize("value", [2**64, 10**30, -1], ids=repr)
+def test_integer_argument_out_of_range_names_it_and_the_range(which, value):
+    """Before: 2**64 and -1 reached the binding's usize conversion: a bare OverflowError."""
+    f, name, _ = INT_CALLS[which]
+    with pytest.raises(advrob.InvalidArgumentError) as info:
+        f(value)
+    err = info.value
+    assert not isinstance(err, TypeError), f"{value} is an int, only out of range"
+    lo, hi = err.details["range"]
+    assert err.details["argument"] == name and f"`{name}`" in str(err) and f"[{lo}, {hi}]" in str(err)
+    assert not lo <= value <= hi
+
+
+def test_integer_argument_bounds_are_exact():
+    """maximizer_inputs is at most B's column count; threads at most what the pool supports
+    (rayon silently caps a larger count: refused instead). Values beyond are refused before any
+    thread is started."""
+    for which in ("dare.maximizer_inputs", "dare_batch.maximizer_inputs"):
+        f, name, hi = INT_CALLS[which]
+        for same in (np.int64(0), np.uint8(0), np.array(0)):  # numpy integers are integers
+            assert same_bits(f(same), f(0)), f"{which}: {same!r}"
+        # The largest count reaches the core, which finds that this R (positive) is no game.
+        with pytest.raises(advrob.NoSolutionError):
+            f(hi)
+        with pytest.raises(advrob.InvalidArgumentError) as info:
+            f(hi + 1)
+        assert info.value.details == {"argument": name, "range": (0, hi)}
+    for which in ("dare_batch.threads", "robust_design_batch.threads"):
+        f, name, _ = INT_CALLS[which]
+        for bad in (0, advrob.batch.MAX_THREADS + 1):
+            with pytest.raises(advrob.InvalidArgumentError) as info:
+                f(bad)
+            assert info.value.details == {"argument": name, "range": (1, advrob.batch.MAX_THREADS)}
+        assert same_bits(f(np.int32(2)), f(1))
+
+
+#: Every entry point that takes a controller.
+CONTROLLER_CALLS = {
+    "closed_loop": lambda k: advrob.closed_loop(SF, k),
+    "nominal_cost": lambda k: advrob.nominal_cost(SF, k),
+    "soft_cost": lambda k: advrob.soft_cost(SF, k, 6.0),
+    "adversarial_cost": lambda k: advrob.adversarial_cost(SF, k, 0.1),
+    "adversarial_cost_details": lambda k: advrob.adversarial_cost_details(SF, k, 0.1),
+    "hinf_norm": lambda k: advrob.hinf_norm(SF, k),
+}
+
+
+@pytest.mark.parametrize("which", CONTROLLER_CALLS)
+@pytest.mark.parametrize("value", [K_SF.D, None, "lqr", SF, advrob.lemma1(SF, 6.0)],
+                         ids=["gain ndarray", "None", "str", "Plant", "Lemma1"])
+def test_non_controller_is_a_type_error_naming_it(which, value):
+    """Before: AttributeError: 'numpy.ndarray' object has no attribute '_args'."""
+    with pytest.raises(TypeError) as info:
+        CONTROLLER_CALLS[which](value)
+    assert_type_error(info, "controller")
+
+
+def _masked_variants(m):
+    m = np.asarray(m, dtype=float)
+    one = np.zeros(m.shape, dtype=bool)
+    one.flat[-1] = True
+    return {"one entry masked": np.ma.array(m, mask=one), "nothing masked": np.ma.array(m)}
+
+
+_MATRIX_CASES = CASES + [("GeneralizedPlant", n) for n in advrob.hinf.GENERALIZED_NAMES]
+
+
+def _call_matrix(ep, arg, value):
+    if ep == "GeneralizedPlant":
+        return advrob.GeneralizedPlant(**{**G.matrices(), arg: value})
+    return ENTRY_POINTS[ep][0](**{**ENTRY_POINTS[ep][1], arg: value})
+
+
+@pytest.mark.parametrize("ep, arg", _MATRIX_CASES)
+def test_masked_matrix_is_refused_naming_it(ep, arg):
+    """Before: np.asarray dropped the mask and the hidden entries were used. Refused whether or
+    not an entry is masked, so that success depends on the type, not on the mask's contents."""
+    valid = G.matrices()[arg] if ep == "GeneralizedPlant" else ENTRY_POINTS[ep][1][arg]
+    for label, bad in _masked_variants(valid).items():
+        with pytest.raises(TypeError) as info:
+            _call_matrix(ep, arg, bad)
+        assert_type_error(info, arg)
+
+
+@pytest.mark.parametrize("arg", list(_STACK) + ["S"])
+def test_masked_stack_is_refused_naming_it(arg):
+    stacks = {**_STACK, "S": np.zeros((2, 2, 1))}
+    for label, bad in _masked_variants(stacks[arg]).items():
+        with pytest.raises(TypeError) as info:
+            advrob.dare_batch(**{**stacks, arg: bad})
+        assert_type_error(info, arg)
+
+
+@pytest.mark.parametrize("arg", ["eps", "eps_eval"])
+def test_masked_budget_sequence_is_refused_naming_it(arg):
+    """Before: list() of a masked array handed out the hidden value of the masked entry."""
+    budgets = dict(eps=[0.05, 0.1], eps_eval=[0.1, 0.1])
+    budgets[arg] = np.ma.array(budgets[arg], mask=[False, True])
+    with pytest.raises(TypeError) as info:
+        advrob.robust_design_batch(SF, **budgets)
+    assert_type_error(info, arg)
+
+
+#: Every string option: label -> (call with the value, name).
+CHOICE_CALLS = {
+    "dare.method": (lambda v: advrob.dare(**_DARE, method=v), "method"),
+    "dare_batch.method": (lambda v: advrob.dare_batch(**_STACK, method=v), "method"),
+    "dare_batch.errors": (lambda v: advrob.dare_batch(**_STACK, errors=v), "errors"),
+    "robust_design_batch.errors": (lambda v: advrob.robust_design_batch(SF, 0.1, errors=v), "errors"),
+    "dlyap.form": (lambda v: advrob.dlyap(0.5 * A, np.eye(2), form=v), "form"),
+    "GeneralizedPlant.from_plant.disturbance": (lambda v: advrob.GeneralizedPlant.from_plant(OF, v), "disturbance"),
+}
+
+
+@pytest.mark.parametrize("which", CHOICE_CALLS)
+@pytest.mark.parametrize("value", [None, 3, np.array(["auto", "raise"]), np.array(["covariance"]), ["adversary"]],
+                         ids=repr)
+def test_option_of_wrong_type_is_a_type_error_naming_it(which, value):
+    """Before: `value in options` compared an array elementwise, so ["auto"] passed to the
+    binding (a bare TypeError) and a longer array raised numpy's ambiguous-truth ValueError."""
+    f, name = CHOICE_CALLS[which]
+    with pytest.raises(TypeError) as info:
+        f(value)
+    assert_type_error(info, name)

@@ -1,16 +1,69 @@
-"""Coercion of user arrays to the float64 matrices the core takes, with named errors."""
+"""Coercion of user arguments to what the core takes, with errors naming the argument.
+
+Every public entry point converts its arguments here, so that a wrong type is an
+:class:`~advrob.errors.ArgumentTypeError` (a ``TypeError``) and a wrong value an
+:class:`~advrob.errors.InvalidArgumentError` (a ``ValueError``), both naming the argument,
+instead of whatever ``float()``, ``np.asarray`` or the binding would raise (or silently do).
+"""
 
 from __future__ import annotations
 
-from typing import Any
+import math
+import numbers
+from typing import Any, Sequence
 
 import numpy as np
 
-from .errors import InvalidArgumentError, ShapeError
+from .errors import ArgumentTypeError, InvalidArgumentError, ShapeError
+
+_F64 = np.finfo(np.float64)
+
+
+def _describe(value: Any) -> str:
+    """A short description of ``value`` for an error message (never a whole array)."""
+    if isinstance(value, np.ndarray):
+        return f"{type(value).__name__} of shape {value.shape} and dtype {value.dtype}"
+    text = repr(value)
+    return f"{type(value).__name__} {text if len(text) <= 40 else text[:37] + '...'}"
+
+
+def refuse_masked(name: str, value: Any) -> None:
+    """Refuse a masked array: ``np.asarray`` drops the mask and would compute with the hidden data.
+
+    Refused whatever its mask, so that whether a call succeeds depends on the argument's type,
+    not on which entries happen to be masked.
+    """
+    if isinstance(value, np.ma.MaskedArray):  # np.ma.masked is one too
+        raise ArgumentTypeError(
+            f"argument `{name}` is a masked array; advrob would ignore the mask and use the hidden "
+            f"values: pass `{name}.filled(value)` or a plain ndarray",
+            {"argument": name, "type": type(value).__name__},
+        )
+
+
+def _unwrap_0d(value: Any) -> Any:
+    """The element of a 0-d array (numpy's scalar-as-array), so the type checks see the element."""
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        return value[()]
+    return value
+
+
+def _is_bool(value: Any) -> bool:
+    # bool is an int subclass: True would pass for the number 1 without this.
+    return isinstance(value, (bool, np.bool_))
 
 
 def real_array(name: str, value: Any) -> np.ndarray:
-    """``np.asarray(value)``, refusing ragged nesting and non-real dtypes by ``name``."""
+    """``np.asarray(value)``, refusing masked arrays, ragged nesting and non-real dtypes by ``name``.
+
+    Raises
+    ------
+    ArgumentTypeError
+        A masked array, or complex, object or string data.
+    ShapeError
+        Ragged nesting.
+    """
+    refuse_masked(name, value)
     try:
         arr = np.asarray(value)
     except ValueError as exc:  # ragged sequences
@@ -18,7 +71,7 @@ def real_array(name: str, value: Any) -> np.ndarray:
             f"argument `{name}` must be an array of equally shaped rows: {exc}", {"argument": name}
         ) from None
     if arr.dtype.kind not in "fiub":
-        raise InvalidArgumentError(
+        raise ArgumentTypeError(
             f"argument `{name}` must be real numeric, got dtype {arr.dtype}",
             {"argument": name, "dtype": str(arr.dtype)},
         )
@@ -29,12 +82,20 @@ def as_matrix(name: str, value: Any) -> np.ndarray:
     """Return ``value`` as a 2-D float64 array, or raise an error naming ``name``.
 
     Scalars become 1 x 1 matrices. Integer, boolean and float arrays of any memory order are
-    accepted; complex, object and string data are refused rather than silently truncated.
-    The result never aliases a caller's array that the core could modify (the core never
-    writes to its inputs; the copy only happens where a dtype change requires one).
+    accepted; complex, object and string data, masked arrays and ``None`` are refused rather
+    than silently truncated or unmasked. The result never aliases a caller's array that the
+    core could modify (the core never writes to its inputs; the copy only happens where a
+    dtype change requires one).
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``None``, a masked array, or data that is not real numeric.
+    ShapeError
+        Not 0-d or 2-D, or ragged.
     """
     if value is None:
-        raise InvalidArgumentError(f"argument `{name}` is required, got None", {"argument": name})
+        raise ArgumentTypeError(f"argument `{name}` is required, got None", {"argument": name})
     arr = real_array(name, value)
     if arr.ndim == 0:
         arr = arr.reshape(1, 1)
@@ -46,16 +107,94 @@ def as_matrix(name: str, value: Any) -> np.ndarray:
     return np.asarray(arr, dtype=np.float64)
 
 
-def as_scalar(name: str, value: Any) -> float:
-    """Return ``value`` as a Python float, or raise :class:`InvalidArgumentError` naming ``name``.
+def real_scalar(name: str, value: Any) -> float:
+    """Return the real number ``value`` as a Python float, or raise an error naming ``name``.
 
-    Accepts real numbers and 0-d or one-element real arrays; refuses strings, complex numbers,
-    ``None`` and arrays of several elements (which ``float()`` would reject with an error that
-    does not say which argument was wrong). Finiteness and range are the core's to check.
+    Accepts ints, floats, numpy real scalars and 0-d real arrays. Refuses bools, strings
+    (``"1e-3"`` is not parsed), complex numbers, ``None``, lists and arrays of any size and
+    masked values, none of which is a real number even where ``float()`` would convert it.
+    NaN and infinities pass: finiteness and range are checked by the caller or the core,
+    which know the argument's domain.
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``value`` is not a real number.
+    InvalidArgumentError
+        A finite number beyond the float64 range (``10**400``).
     """
-    arr = np.asarray(value) if value is not None else None
-    if arr is None or arr.dtype.kind not in "fiub" or arr.size != 1:
-        raise InvalidArgumentError(
-            f"argument `{name}` must be a real number, got {value!r}", {"argument": name}
+    refuse_masked(name, value)
+    x = _unwrap_0d(value)
+    if _is_bool(x) or not isinstance(x, numbers.Real):
+        raise ArgumentTypeError(
+            f"argument `{name}` must be a real number (int or float), got {_describe(value)}",
+            {"argument": name, "type": type(value).__name__},
         )
-    return float(arr.reshape(()))
+    try:
+        out = float(x)
+    except OverflowError:  # an int or Fraction beyond float64
+        out = math.inf
+    if math.isinf(out) and not (isinstance(x, (float, np.floating)) and np.isinf(x)):
+        raise InvalidArgumentError(
+            f"argument `{name}` is outside the float64 range (|x| <= {float(_F64.max):.4e}), "
+            f"got {_describe(value)}",
+            {"argument": name},
+        )
+    return out
+
+
+def integer(name: str, value: Any, lo: int, hi: int) -> int:
+    """Return ``value`` as a Python int in ``[lo, hi]``, or raise an error naming ``name``.
+
+    Accepts Python and numpy integers and 0-d integer arrays. Refuses bools, floats (also
+    integral ones such as ``1.0``: a count given as a float is usually a computed value whose
+    truncation would go unnoticed), strings, ``None`` and arrays. The explicit upper bound keeps
+    values that do not fit the core's integer type from reaching the binding, which would raise
+    a bare ``OverflowError``.
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``value`` is not an integer.
+    InvalidArgumentError
+        Outside ``[lo, hi]`` (``details['range']``).
+    """
+    refuse_masked(name, value)
+    x = _unwrap_0d(value)
+    if _is_bool(x) or not isinstance(x, numbers.Integral):
+        raise ArgumentTypeError(
+            f"argument `{name}` must be an int, got {_describe(value)}",
+            {"argument": name, "type": type(value).__name__},
+        )
+    n = int(x)
+    if not lo <= n <= hi:
+        raise InvalidArgumentError(
+            f"argument `{name}` must be an int in [{lo}, {hi}], got {n}",
+            {"argument": name, "range": (lo, hi)},
+        )
+    return n
+
+
+def choice(name: str, value: Any, options: Sequence[str]) -> str:
+    """Return ``value`` if it is one of the strings ``options``, else raise an error naming ``name``.
+
+    The type is checked first: ``value in options`` with an array compares elementwise and
+    raises numpy's ambiguous-truth ``ValueError`` instead.
+
+    Raises
+    ------
+    ArgumentTypeError
+        Not a string.
+    InvalidArgumentError
+        Not one of ``options``.
+    """
+    if not isinstance(value, str):
+        raise ArgumentTypeError(
+            f"argument `{name}` must be one of {tuple(options)}, got {_describe(value)}",
+            {"argument": name, "type": type(value).__name__},
+        )
+    if value not in options:
+        raise InvalidArgumentError(
+            f"argument `{name}` must be one of {tuple(options)}, got {value!r}", {"argument": name}
+        )
+    return value

@@ -17,19 +17,23 @@ number: the failed entries of a :class:`DareBatch` are NaN and flagged ``ok = Fa
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from typing import Any, List, Optional, Sequence, Union
 
 import numpy as np
 
 from . import _core
-from ._arrays import as_scalar, real_array
-from .errors import AdvrobError, InvalidArgumentError, ShapeError
+from ._arrays import refuse_masked, choice, integer, real_array, real_scalar
+from .errors import AdvrobError, ArgumentTypeError, ShapeError
 from .plant import Plant
-from .riccati import _METHODS
+from .riccati import _METHODS, _maximizer_count
 from .synthesis import DEFAULT_REL_TOL, RobustDesign, _controller
 
 _ERRORS = ("raise", "return")
+#: The most workers a pool may have: rayon (rayon-core 1.13, sleep/counters.rs THREADS_MAX)
+#: silently caps larger counts at this, and the binding's usize cannot hold more than 2**64 - 1.
+MAX_THREADS = 0xFFFF if sys.maxsize > 2**32 else 0xFF
 
 
 @dataclass(frozen=True)
@@ -83,21 +87,7 @@ class DesignPoint:
 
 
 def _threads(threads: Optional[int]) -> Optional[int]:
-    if threads is None:
-        return None
-    if not isinstance(threads, (int, np.integer)) or isinstance(threads, bool) or threads < 1:
-        raise InvalidArgumentError(
-            f"argument `threads` must be a positive int or None, got {threads!r}", {"argument": "threads"}
-        )
-    return int(threads)
-
-
-def _errors_mode(errors: str) -> str:
-    if errors not in _ERRORS:
-        raise InvalidArgumentError(
-            f"argument `errors` must be one of {_ERRORS}, got {errors!r}", {"argument": "errors"}
-        )
-    return errors
+    return None if threads is None else integer("threads", threads, 1, MAX_THREADS)
 
 
 def _stack(name: str, value: Any) -> np.ndarray:
@@ -153,11 +143,23 @@ def dare_batch(
         ``"raise"``: raise the first failure (``details["index"]`` names the problem) after
         the batch ran. ``"return"``: return the failures in :attr:`DareBatch.errors`.
     threads : int, optional
-        Worker threads; default one per core.
+        Worker threads, ``1 <= threads <=`` :data:`MAX_THREADS`; default one per core.
 
     Returns
     -------
     DareBatch
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``residual_tol`` is not a real number, ``maximizer_inputs`` or ``threads`` not an int
+        (bools and floats are refused, not truncated), ``method`` or ``errors`` not a string, or
+        a stack is masked or not real numeric.
+    InvalidArgumentError
+        ``maximizer_inputs`` is outside ``[0, m]``, ``threads`` outside
+        ``[1, MAX_THREADS]``, or ``method`` or ``errors`` is not one of its options.
+    ShapeError
+        A stack is not 3-D or the stacks do not fit together.
 
     Examples
     --------
@@ -168,18 +170,17 @@ def dare_batch(
     >>> bool(out.ok.all()), round(float(out.x[1, 0, 0]), 12)
     (True, 1.61803398875)
     """
-    if method not in _METHODS:
-        raise InvalidArgumentError(f"argument `method` must be one of {_METHODS}, got {method!r}", {"argument": "method"})
-    mode = _errors_mode(errors)
+    mode = choice("errors", errors, _ERRORS)
+    b = _stack("B", B)
     out = _core.dare_batch(
         _stack("A", A),
-        _stack("B", B),
+        b,
         _stack("Q", Q),
         _stack("R", R),
         None if S is None else _stack("S", S),
-        as_scalar("residual_tol", residual_tol),
-        method,
-        None if maximizer_inputs is None else int(maximizer_inputs),
+        real_scalar("residual_tol", residual_tol),
+        choice("method", method, _METHODS),
+        _maximizer_count(maximizer_inputs, b.shape[2]),
         _threads(threads),
     )
     if mode == "raise":
@@ -187,8 +188,15 @@ def dare_batch(
     return DareBatch(**out)
 
 
-def _broadcast(name: str, value: Any, k: int) -> list:
-    items = list(value) if isinstance(value, (list, tuple, np.ndarray)) else [value]
+def _entries(name: str, value: Any) -> list:
+    """The entries of a per-job argument: a list, tuple or array, or one value for every job."""
+    refuse_masked(name, value)  # list() would hand out the masked entries' hidden values
+    if isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.ndim > 0):
+        return list(value)
+    return [value]
+
+
+def _broadcast(name: str, items: list, k: int) -> list:
     if len(items) == 1:
         items = items * k
     if len(items) != k:
@@ -196,6 +204,16 @@ def _broadcast(name: str, value: Any, k: int) -> list:
             f"argument `{name}` has {len(items)} entries but the batch has {k}",
             {"argument": name, "expected": str(k), "got": str(len(items))},
         )
+    return items
+
+
+def _plant_entries(items: list) -> list:
+    for i, p in enumerate(items):
+        if not isinstance(p, Plant):
+            raise ArgumentTypeError(
+                f"argument `plants` must hold advrob.Plant objects, entry {i} is {type(p).__name__}",
+                {"argument": "plants", "index": i},
+            )
     return items
 
 
@@ -227,13 +245,28 @@ def robust_design_batch(
     errors : {"raise", "return"}, default "raise"
         ``"return"`` puts each failed job's typed exception in its place in the list.
     threads : int, optional
-        Worker threads; default one per core.
+        Worker threads, ``1 <= threads <=`` :data:`MAX_THREADS`; default one per core.
 
     A single plant or budget is broadcast against the others' length.
 
     Returns
     -------
     list of DesignPoint (or AdvrobError with ``errors="return"``)
+
+    Raises
+    ------
+    ArgumentTypeError
+        Raised before any job runs: an entry of ``plants`` is not a :class:`~advrob.Plant`,
+        an entry of ``eps``, ``eps_eval`` or ``rel_tol`` is not a real number (bools,
+        strings, arrays), ``threads`` is not an int, ``errors`` not a string, or an argument
+        is a masked array.
+    InvalidArgumentError
+        ``threads`` outside ``[1, MAX_THREADS]`` or ``errors`` not one of the two (at once);
+        a job's ``eps`` or ``eps_eval`` that is negative or not finite, or an invalid
+        ``rel_tol`` (as that job's failure: raised after the batch with
+        ``errors="raise"``, ``details["index"]`` naming the job).
+    ShapeError
+        The per-job arguments have different lengths.
 
     Examples
     --------
@@ -243,21 +276,17 @@ def robust_design_batch(
     >>> [round(p.nominal_cost, 6) for p in pts]
     [7.0, 7.08338]
     """
-    mode = _errors_mode(errors)
-    plant_list = list(plants) if isinstance(plants, (list, tuple)) else [plants]
-    k = max(len(plant_list), len(eps) if isinstance(eps, (list, tuple, np.ndarray)) else 1)
-    plant_list = _broadcast("plants", plant_list, k)
-    for i, p in enumerate(plant_list):
-        if not isinstance(p, Plant):
-            raise InvalidArgumentError(
-                f"argument `plants` must hold advrob.Plant objects, entry {i} is {type(p).__name__}",
-                {"argument": "plants", "index": i},
-            )
-    budgets = [as_scalar("eps", e) for e in _broadcast("eps", eps, k)]
-    evals = [None if e is None else as_scalar("eps_eval", e) for e in _broadcast("eps_eval", eps_eval, k)]
+    mode = choice("errors", errors, _ERRORS)
+    plant_list, eps_list = _entries("plants", plants), _entries("eps", eps)
+    k = max(len(plant_list), len(eps_list))
+    plant_list = _plant_entries(_broadcast("plants", plant_list, k))
+    budgets = [real_scalar("eps", e) for e in _broadcast("eps", eps_list, k)]
+    eval_list = _broadcast("eps_eval", _entries("eps_eval", eps_eval), k)
+    evals = [None if e is None else real_scalar("eps_eval", e) for e in eval_list]
     args = [p._args() for p in plant_list]
     out = _core.design_batch(
-        [a[0] for a in args], [a[1] for a in args], budgets, evals, as_scalar("rel_tol", rel_tol), _threads(threads)
+        [a[0] for a in args], [a[1] for a in args], budgets, evals,
+        real_scalar("rel_tol", rel_tol), _threads(threads),
     )
     results = [_point(o) for o in out]
     if mode == "raise":

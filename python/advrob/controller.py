@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from ._arrays import as_matrix
-from .errors import InvalidArgumentError, NonFiniteError, ShapeError
+from .errors import ArgumentTypeError, InvalidArgumentError, NonFiniteError, ShapeError
 
 
 @dataclass(frozen=True)
@@ -96,3 +96,22 @@ class Controller:
 
     def __repr__(self) -> str:
         return f"Controller(order={self.order}, nu={self.D.shape[0]}, ny={self.D.shape[1]})"
+
+
+def controller_args(controller: Any) -> tuple:
+    """The four matrices of ``controller`` for the core; an error naming it when it is not one.
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``controller`` is not a :class:`Controller` (a bare gain matrix is not accepted:
+        whether it maps states or measurements, and with which sign, is for
+        :meth:`Controller.static` to make explicit).
+    """
+    if not isinstance(controller, Controller):
+        raise ArgumentTypeError(
+            f"argument `controller` must be an advrob.Controller, got {type(controller).__name__}"
+            " (wrap a static gain with advrob.Controller.static(D))",
+            {"argument": "controller"},
+        )
+    return controller._args()

@@ -1,8 +1,9 @@
 """Exceptions raised by advrob.
 
 Every failure is an :class:`AdvrobError`. Input mistakes are also :class:`ValueError`
-(``except ValueError`` keeps working); numerical outcomes that leave no verified answer are
-:class:`NoSolutionError`. Each exception carries the measured figures in ``.details``.
+(``except ValueError`` keeps working); an argument of the wrong type is an
+:class:`ArgumentTypeError`, which is a :class:`TypeError` as well. Numerical outcomes that leave
+no verified answer are :class:`NoSolutionError`. Each exception carries the measured figures in ``.details``.
 """
 
 from __future__ import annotations
@@ -39,7 +40,15 @@ class NotSymmetricError(AdvrobError, ValueError):
 
 
 class InvalidArgumentError(AdvrobError, ValueError):
-    """An argument has the wrong type or a value outside its domain."""
+    """An argument has a value outside its domain; ``details['argument']`` names it."""
+
+
+class ArgumentTypeError(InvalidArgumentError, TypeError):
+    """An argument has the wrong type (a string for a number, a float for a count, ...).
+
+    A :class:`TypeError`, and an :class:`InvalidArgumentError` so that code catching the
+    latter (or ``ValueError``) for every input mistake keeps working.
+    """
 
 
 class NoSolutionError(AdvrobError):
@@ -75,6 +84,7 @@ __all__ = [
     "NonFiniteError",
     "NotSymmetricError",
     "InvalidArgumentError",
+    "ArgumentTypeError",
     "NoSolutionError",
     "NotStableError",
     "NotAdmissibleError",

@@ -26,8 +26,8 @@ from typing import List, Tuple
 import numpy as np
 
 from . import _core
-from .controller import Controller
-from ._arrays import as_scalar
+from .controller import Controller, controller_args
+from ._arrays import real_scalar
 from .plant import Plant, plant_args
 
 DEFAULT_REL_TOL = 1e-9
@@ -57,6 +57,16 @@ def closed_loop(plant: Plant, controller: Controller) -> ClosedLoop:
     :math:`C_{cl} = [C_1 + D_{12} D_k C_2,\; D_{12} C_k]`, :math:`D_{0,cl} = D_{12} D_k D_{20}`,
     :math:`D_{1,cl} = D_{12} D_k D_{21}`.
 
+    Raises
+    ------
+    ArgumentTypeError
+        ``controller`` is not a :class:`~advrob.Controller` (wrap a gain matrix with
+        :meth:`~advrob.Controller.static`).
+    InvalidArgumentError
+        ``plant`` is not a :class:`~advrob.Plant`.
+    ShapeError
+        The controller does not fit the plant.
+
     Examples
     --------
     >>> import advrob
@@ -65,7 +75,7 @@ def closed_loop(plant: Plant, controller: Controller) -> ClosedLoop:
     (2, 2)
     """
     mats, kind = plant_args(plant)
-    return ClosedLoop(**_core.closed_loop_matrices(mats, kind, controller._args()))
+    return ClosedLoop(**_core.closed_loop_matrices(mats, kind, controller_args(controller)))
 
 
 def nominal_cost(plant: Plant, controller: Controller) -> float:
@@ -76,6 +86,8 @@ def nominal_cost(plant: Plant, controller: Controller) -> float:
     ------
     NotStableError
         The closed loop is unstable (``details['spectral_radius']``).
+    ArgumentTypeError, InvalidArgumentError, ShapeError
+        As :func:`closed_loop`.
 
     Examples
     --------
@@ -85,7 +97,7 @@ def nominal_cost(plant: Plant, controller: Controller) -> float:
     7.0
     """
     mats, kind = plant_args(plant)
-    return float(_core.nominal_cost(mats, kind, controller._args()))
+    return float(_core.nominal_cost(mats, kind, controller_args(controller)))
 
 
 @dataclass(frozen=True)
@@ -132,6 +144,10 @@ def soft_cost(plant: Plant, controller: Controller, gamma: float) -> SoftCost:
         to :math:`z`: the adversary's gain is unbounded.
     NotStableError
         The nominal closed loop is unstable.
+    ArgumentTypeError
+        ``gamma`` is not a real number (a bool, a string, an array), or as :func:`closed_loop`.
+    InvalidArgumentError
+        ``gamma`` is not finite and positive.
 
     Examples
     --------
@@ -142,7 +158,7 @@ def soft_cost(plant: Plant, controller: Controller, gamma: float) -> SoftCost:
     (9.62795, 0.127885)
     """
     mats, kind = plant_args(plant)
-    return SoftCost(**_core.soft_cost(mats, kind, controller._args(), as_scalar("gamma", gamma)))
+    return SoftCost(**_core.soft_cost(mats, kind, controller_args(controller), real_scalar("gamma", gamma)))
 
 
 @dataclass(frozen=True)
@@ -175,6 +191,8 @@ def adversarial_cost_details(plant: Plant, controller: Controller, eps: float, r
     r"""Hard adversarial cost :math:`AC_\varepsilon(K) = \lim \frac1T E \max_{\|\delta\|^2 \le T\varepsilon} \sum |z_t|^2`
     with the level and bracket history (bisection on :math:`\gamma` for :math:`p_\gamma = \varepsilon`).
 
+    Parameters and errors as :func:`adversarial_cost`.
+
     Examples
     --------
     >>> import advrob
@@ -184,7 +202,8 @@ def adversarial_cost_details(plant: Plant, controller: Controller, eps: float, r
     (13.194689, 6.2089, False)
     """
     mats, kind = plant_args(plant)
-    return AdversarialCost(**_core.adversarial_cost(mats, kind, controller._args(), as_scalar("eps", eps), as_scalar("rel_tol", rel_tol)))
+    eps, rel_tol = real_scalar("eps", eps), real_scalar("rel_tol", rel_tol)
+    return AdversarialCost(**_core.adversarial_cost(mats, kind, controller_args(controller), eps, rel_tol))
 
 
 def adversarial_cost(plant: Plant, controller: Controller, eps: float, rel_tol: float = DEFAULT_REL_TOL) -> float:
@@ -198,6 +217,13 @@ def adversarial_cost(plant: Plant, controller: Controller, eps: float, rel_tol: 
         Adversary budget (average power), :math:`\ge 0`; ``eps = 0`` gives the nominal cost.
     rel_tol : float, default 1e-9
         Relative width of the final :math:`\gamma` bracket.
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``eps`` or ``rel_tol`` is not a real number, or as :func:`closed_loop`.
+    InvalidArgumentError
+        ``eps`` is negative or not finite, ``rel_tol`` not positive and finite.
 
     Examples
     --------
@@ -216,6 +242,13 @@ def hinf_norm(plant: Plant, controller: Controller, rel_tol: float = DEFAULT_REL
     admissible stabilizing solution (bounded real lemma), by bisection on verified DAREs; no
     frequency grid is involved. The returned value is an upper bound within ``rel_tol``.
 
+    Raises
+    ------
+    ArgumentTypeError
+        ``rel_tol`` is not a real number, or as :func:`closed_loop`.
+    InvalidArgumentError
+        ``rel_tol`` is not positive and finite.
+
     Examples
     --------
     >>> import advrob
@@ -224,5 +257,5 @@ def hinf_norm(plant: Plant, controller: Controller, rel_tol: float = DEFAULT_REL
     4.8442
     """
     mats, kind = plant_args(plant)
-    norm, _lo = _core.hinf_norm(mats, kind, controller._args(), as_scalar("rel_tol", rel_tol))
+    norm, _lo = _core.hinf_norm(mats, kind, controller_args(controller), real_scalar("rel_tol", rel_tol))
     return float(norm)

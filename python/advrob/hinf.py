@@ -41,9 +41,9 @@ from typing import Any, Dict, Optional, Tuple, Union
 import numpy as np
 
 from . import _core
-from ._arrays import as_matrix, as_scalar
+from ._arrays import as_matrix, choice, real_scalar
 from .controller import Controller
-from .errors import InvalidArgumentError
+from .errors import ArgumentTypeError
 from .plant import Plant, plant_args
 
 GENERALIZED_NAMES = ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22")
@@ -119,14 +119,16 @@ class GeneralizedPlant:
             channel :func:`advrob.hinf_norm` measures. ``"noise_and_adversary"``:
             :math:`w = [w;\ \delta]` (:math:`[B_0\ B_1]`, :math:`[D_{20}\ D_{21}]`), for plants whose
             :math:`D_{21}` alone is not of full row rank.
+
+        Raises
+        ------
+        ArgumentTypeError
+            ``disturbance`` is not a string.
+        InvalidArgumentError
+            ``plant`` is not a :class:`~advrob.Plant`, or ``disturbance`` not one of the two.
         """
         mats, _kind = plant_args(plant)
-        if disturbance not in DISTURBANCES:
-            raise InvalidArgumentError(
-                f"argument `disturbance` must be one of {DISTURBANCES}, got {disturbance!r}",
-                {"argument": "disturbance"},
-            )
-        return cls(**_core.generalized_from_plant(mats, disturbance))
+        return cls(**_core.generalized_from_plant(mats, choice("disturbance", disturbance, DISTURBANCES)))
 
     @property
     def nx(self) -> int:
@@ -207,7 +209,7 @@ def _generalized(plant: GeneralizedLike) -> GeneralizedPlant:
         return plant
     if isinstance(plant, Plant):
         return GeneralizedPlant.from_plant(plant, "adversary")
-    raise InvalidArgumentError(
+    raise ArgumentTypeError(
         f"argument `plant` must be an advrob.GeneralizedPlant or advrob.Plant, got {type(plant).__name__}",
         {"argument": "plant"},
     )
@@ -248,8 +250,11 @@ def hinf_controller(plant: GeneralizedLike, gamma: float) -> HinfDesign:
         When ``gamma`` is below the optimal level: a Riccati equation has no stabilizing
         solution (``NoSolutionError``), a sign condition fails (``NotAdmissibleError``), or
         the assembled controller fails the closed-loop check.
+    ArgumentTypeError
+        ``gamma`` is not a real number (a bool, a string, an array), or ``plant`` is of the
+        wrong type.
     InvalidArgumentError
-        For ``gamma <= 0`` or a plant of the wrong type.
+        ``gamma`` is not finite and positive.
 
     Examples
     --------
@@ -262,7 +267,7 @@ def hinf_controller(plant: GeneralizedLike, gamma: float) -> HinfDesign:
     (True, True)
     """
     g = _generalized(plant)
-    return _design(_core.hinf_controller(g._args(), as_scalar("gamma", gamma)))
+    return _design(_core.hinf_controller(g._args(), real_scalar("gamma", gamma)))
 
 
 def hinf_synthesis(plant: GeneralizedLike, rel_tol: float = DEFAULT_REL_TOL) -> HinfDesign:
@@ -285,6 +290,15 @@ def hinf_synthesis(plant: GeneralizedLike, rel_tol: float = DEFAULT_REL_TOL) -> 
     HinfDesign
         At ``gamma`` :math:`= \gamma_{hi}`, with ``gamma_lo`` and the ``history``.
 
+    Raises
+    ------
+    ArgumentTypeError
+        ``rel_tol`` is not a real number, or ``plant`` is of the wrong type.
+    InvalidArgumentError
+        ``rel_tol`` is not positive and finite.
+    NoSolutionError
+        No admissible level was found (``NotConvergedError`` when the search hit its bound).
+
     Examples
     --------
     >>> import numpy as np, advrob
@@ -298,6 +312,6 @@ def hinf_synthesis(plant: GeneralizedLike, rel_tol: float = DEFAULT_REL_TOL) -> 
     True
     """
     g = _generalized(plant)
-    out = _core.hinf_synthesis(g._args(), as_scalar("rel_tol", rel_tol))
+    out = _core.hinf_synthesis(g._args(), real_scalar("rel_tol", rel_tol))
     history = tuple((float(a), float(b), float(c)) for a, b, c in out["history"])
     return _design(out, gamma_lo=float(out["gamma_lo"]), history=history)

@@ -7,8 +7,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._arrays import as_matrix
-from .errors import InvalidArgumentError
+from ._arrays import as_matrix, choice
 
 _FORMS = ("covariance", "observability")
 
@@ -44,6 +43,10 @@ def dlyap(A: Any, W: Any, *, form: str = "covariance") -> np.ndarray:
         :math:`\rho(A) \ge 1`: no stationary solution exists (``details['spectral_radius']``).
     ShapeError, NonFiniteError
         Bad input, naming the argument.
+    ArgumentTypeError
+        A masked or non-real matrix, or ``form`` not a string.
+    InvalidArgumentError
+        ``form`` is not one of the two.
 
     Examples
     --------
@@ -52,9 +55,6 @@ def dlyap(A: Any, W: Any, *, form: str = "covariance") -> np.ndarray:
     >>> round(float(X[0, 0]), 12)  # 1 / (1 - 0.5**2)
     1.333333333333
     """
-    if form not in _FORMS:
-        raise InvalidArgumentError(
-            f"argument `form` must be one of {_FORMS}, got {form!r}", {"argument": "form"}
-        )
+    form = choice("form", form, _FORMS)
     x, _residual, _iterations = _core.dlyap(as_matrix("A", A), as_matrix("W", W), form)
     return x

@@ -8,8 +8,7 @@ from typing import Any, Optional
 import numpy as np
 
 from . import _core
-from ._arrays import as_matrix
-from .errors import InvalidArgumentError
+from ._arrays import as_matrix, choice, integer, real_scalar
 
 _METHODS = ("auto", "doubling", "ordered-qz")
 
@@ -89,8 +88,8 @@ def dare(
         Largest accepted relative residual (see :class:`DareSolution`).
     method : {"auto", "doubling", "ordered-qz"}, default "auto"
     maximizer_inputs : int, optional
-        Number of leading columns of ``B`` that belong to the maximizing player of a game;
-        enables the admissibility check.
+        Number of leading columns of ``B`` that belong to the maximizing player of a game,
+        ``0 <= maximizer_inputs <= m``; enables the admissibility check.
 
     Returns
     -------
@@ -104,6 +103,13 @@ def dare(
         An argument has NaN or infinity.
     NotSymmetricError
         ``Q`` or ``R`` is not symmetric.
+    ArgumentTypeError
+        ``residual_tol`` is not a real number, ``maximizer_inputs`` not an int (a bool or a
+        float is refused, not truncated), ``method`` not a string, or a matrix is masked or
+        not real numeric.
+    InvalidArgumentError
+        ``residual_tol`` is not positive and finite, ``maximizer_inputs`` is outside
+        ``[0, m]``, or ``method`` is not one of the three.
     NoSolutionError
         No candidate passed verification (no stabilizing solution, or too ill-conditioned);
         ``.details`` holds the best residual and spectral radius seen.
@@ -117,25 +123,20 @@ def dare(
     >>> round(float(sol.x[0, 0]), 12)  # the golden ratio
     1.61803398875
     """
-    if method not in _METHODS:
-        raise InvalidArgumentError(
-            f"argument `method` must be one of {_METHODS}, got {method!r}", {"argument": "method"}
-        )
-    if maximizer_inputs is not None and (
-        not isinstance(maximizer_inputs, (int, np.integer)) or maximizer_inputs < 0
-    ):
-        raise InvalidArgumentError(
-            f"argument `maximizer_inputs` must be a non-negative int, got {maximizer_inputs!r}",
-            {"argument": "maximizer_inputs"},
-        )
+    b = as_matrix("B", B)
     out = _core.dare(
         as_matrix("A", A),
-        as_matrix("B", B),
+        b,
         as_matrix("Q", Q),
         as_matrix("R", R),
         None if S is None else as_matrix("S", S),
-        float(residual_tol),
-        method,
-        None if maximizer_inputs is None else int(maximizer_inputs),
+        real_scalar("residual_tol", residual_tol),
+        choice("method", method, _METHODS),
+        _maximizer_count(maximizer_inputs, b.shape[1]),
     )
     return DareSolution(**out)
+
+
+def _maximizer_count(value: Optional[int], m: int) -> Optional[int]:
+    """``maximizer_inputs`` checked against the ``m`` columns of ``B`` (``None`` passes)."""
+    return None if value is None else integer("maximizer_inputs", value, 0, m)

@@ -18,7 +18,7 @@ import numpy as np
 
 from . import _core
 from .controller import Controller
-from ._arrays import as_scalar
+from ._arrays import real_scalar
 from .plant import Plant, plant_args
 
 DEFAULT_REL_TOL = 1e-9
@@ -127,6 +127,11 @@ def lemma1(plant: Plant, gamma: float) -> Lemma1:
     ------
     NotAdmissibleError, NoSolutionError
         :math:`\gamma` is below the smallest admissible level (:func:`gamma_min`).
+    ArgumentTypeError
+        ``gamma`` is not a real number (a bool, a string, an array).
+    InvalidArgumentError
+        ``gamma`` is not finite and positive; or
+        ``plant`` is not a :class:`~advrob.Plant`.
 
     Examples
     --------
@@ -136,12 +141,19 @@ def lemma1(plant: Plant, gamma: float) -> Lemma1:
     9.251996
     """
     mats, kind = plant_args(plant)
-    return Lemma1(**_core.lemma1(mats, kind, as_scalar("gamma", gamma)))
+    return Lemma1(**_core.lemma1(mats, kind, real_scalar("gamma", gamma)))
 
 
 def gamma_min(plant: Plant, rel_tol: float = DEFAULT_REL_TOL) -> float:
     r"""Smallest level :math:`\gamma` at which Lemma 1 is admissible (state feedback), to
     relative tolerance ``rel_tol`` (an admissible upper bound is returned).
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``rel_tol`` is not a real number.
+    InvalidArgumentError
+        ``rel_tol`` is not positive and finite.
 
     Examples
     --------
@@ -150,7 +162,7 @@ def gamma_min(plant: Plant, rel_tol: float = DEFAULT_REL_TOL) -> float:
     3.284
     """
     mats, kind = plant_args(plant)
-    return float(_core.gamma_min_state_feedback(mats, kind, as_scalar("rel_tol", rel_tol))[0])
+    return float(_core.gamma_min_state_feedback(mats, kind, real_scalar("rel_tol", rel_tol))[0])
 
 
 def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
@@ -158,6 +170,14 @@ def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
 
     Dispatches on ``plant.kind``: Lemma 1 (``"state_feedback"``), the robust predictor
     (``"state_prediction"``), Lemma 2 with Algorithm 1 (``"output_feedback"``).
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``gamma`` is not a real number (a bool, a string, an array).
+    InvalidArgumentError
+        ``gamma`` is not finite and positive; or
+        ``plant`` is not a :class:`~advrob.Plant`.
 
     Examples
     --------
@@ -167,7 +187,7 @@ def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
     2
     """
     mats, kind = plant_args(plant)
-    return _controller(_core.soft_robust_controller(mats, kind, as_scalar("gamma", gamma)))
+    return _controller(_core.soft_robust_controller(mats, kind, real_scalar("gamma", gamma)))
 
 
 @dataclass(frozen=True)
@@ -211,6 +231,14 @@ class SoftRobustDesign:
 def soft_robust_design(plant: Plant, gamma: float) -> SoftRobustDesign:
     r""":func:`soft_robust_controller` with the algorithm's diagnostics and matrices.
 
+    Raises
+    ------
+    ArgumentTypeError
+        ``gamma`` is not a real number (a bool, a string, an array).
+    InvalidArgumentError
+        ``gamma`` is not finite and positive; or
+        ``plant`` is not a :class:`~advrob.Plant`.
+
     Examples
     --------
     >>> import advrob
@@ -219,7 +247,7 @@ def soft_robust_design(plant: Plant, gamma: float) -> SoftRobustDesign:
     (22.8672, 22.8839)
     """
     mats, kind = plant_args(plant)
-    out = _core.soft_design(mats, kind, as_scalar("gamma", gamma))
+    out = _core.soft_design(mats, kind, real_scalar("gamma", gamma))
     scalars = ("gamma", "algorithm_value", "soft_cost", "iterations", "final_change", "gradient_norm", "levels")
     extra = {k: v for k, v in out.items() if k not in scalars and k != "controller"}
     return SoftRobustDesign(_controller(out["controller"]), matrices=extra, **{k: out[k] for k in scalars})
@@ -274,6 +302,13 @@ def robust_controller(plant: Plant, eps: float, rel_tol: float = DEFAULT_REL_TOL
     rel_tol : float, default 1e-9
         Relative width of the final :math:`\gamma` bracket.
 
+    Raises
+    ------
+    ArgumentTypeError
+        ``eps`` or ``rel_tol`` is not a real number.
+    InvalidArgumentError
+        ``eps`` is negative or not finite, ``rel_tol`` not positive and finite.
+
     Examples
     --------
     >>> import advrob
@@ -283,6 +318,6 @@ def robust_controller(plant: Plant, eps: float, rel_tol: float = DEFAULT_REL_TOL
     6.66145
     """
     mats, kind = plant_args(plant)
-    out = _core.robust_controller(mats, kind, as_scalar("eps", eps), as_scalar("rel_tol", rel_tol))
+    out = _core.robust_controller(mats, kind, real_scalar("eps", eps), real_scalar("rel_tol", rel_tol))
     out["controller"] = _controller(out["controller"])
     return RobustDesign(**out)
