@@ -518,6 +518,64 @@ def test_masked_budget_sequence_is_refused_naming_it(arg):
     assert_type_error(info, arg)
 
 
+#: Every entry point that takes a level gamma (which the core squares).
+LEVEL_CALLS = {
+    "soft_cost": lambda g: advrob.soft_cost(SF, K_SF, g),
+    "lemma1": lambda g: advrob.lemma1(SF, g),
+    "soft_robust_controller.state_feedback": lambda g: advrob.soft_robust_controller(SF, g),
+    "soft_robust_controller.state_prediction": lambda g: advrob.soft_robust_controller(SP, g),
+    "soft_robust_controller.output_feedback": lambda g: advrob.soft_robust_controller(OF, g),
+    "soft_robust_design": lambda g: advrob.soft_robust_design(SF, g),
+    "hinf_controller.GeneralizedPlant": lambda g: advrob.hinf_controller(G, g),
+    "hinf_controller.Plant": lambda g: advrob.hinf_controller(OF, g),
+}
+# The core forms gamma**2 and adds it to itself ((R + R')/2): 2 gamma**2 must be finite, and
+# gamma**2 normal (a subnormal or zero square makes R singular).
+_LO, _HI = np.sqrt(np.finfo(float).tiny), np.sqrt(np.finfo(float).max / 2)
+
+
+@pytest.mark.parametrize("which", LEVEL_CALLS)
+@pytest.mark.parametrize("gamma", [1e308, 1e200, 1e154, np.nextafter(_HI, np.inf), 1e-200, np.nextafter(_LO, 0.0)],
+                         ids=repr)
+def test_level_beyond_what_its_square_can_hold_is_named_gamma(which, gamma):
+    """Before: gamma = 1e308 made R = -gamma**2 I infinite in the core, reported as
+    NonFiniteError naming `R` (an argument the caller never passed)."""
+    with pytest.raises(advrob.InvalidArgumentError) as info:
+        LEVEL_CALLS[which](gamma)
+    assert info.value.details["argument"] == "gamma" and "`gamma`" in str(info.value), str(info.value)
+    assert info.value.details["range"] == (_LO, _HI)
+
+
+@pytest.mark.parametrize("which", LEVEL_CALLS)
+@pytest.mark.parametrize("gamma", [_HI, _LO], ids=["largest", "smallest"])
+def test_level_at_the_ends_of_its_range_is_not_blamed_on_another_argument(which, gamma):
+    """At the ends of the range the core computes: an answer, or no verified one (a numerical
+    outcome), never an input error about a matrix the caller did not pass."""
+    try:
+        out = LEVEL_CALLS[which](gamma)
+    except advrob.NoSolutionError:
+        return
+    for x in leaves(out):
+        assert not np.any(np.isnan(x)), f"{which}({gamma!r}) returned NaN"
+
+
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf, -1.0])
+def test_invalid_eps_eval_is_named_eps_eval(value):
+    """Before: the core's evaluation reported a NaN eps_eval as `eps`. As a job's failure: the
+    other jobs keep their results, and errors="raise" names the job."""
+    good = advrob.robust_design_batch(SF, [0.05, 0.1], eps_eval=0.1)
+    with pytest.raises(advrob.InvalidArgumentError) as info:
+        advrob.robust_design_batch(SF, [0.05, 0.1], eps_eval=[0.1, value])
+    assert info.value.details == {"argument": "eps_eval", "index": 1}, str(info.value)
+    assert "`eps_eval`" in str(info.value)
+    out = advrob.robust_design_batch(SF, [0.05, 0.1], eps_eval=[0.1, value], errors="return")
+    assert same_bits(out[0], good[0])
+    assert isinstance(out[1], advrob.InvalidArgumentError) and out[1].details["argument"] == "eps_eval"
+    # A design that fails keeps its own error (the design comes before its evaluation).
+    out = advrob.robust_design_batch(SF, [-1.0, 0.1], eps_eval=value, errors="return")
+    assert [e.details["argument"] for e in out] == ["eps", "eps_eval"]
+
+
 #: Every string option: label -> (call with the value, name).
 CHOICE_CALLS = {
     "dare.method": (lambda v: advrob.dare(**_DARE, method=v), "method"),

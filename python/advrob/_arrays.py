@@ -17,6 +17,10 @@ import numpy as np
 from .errors import ArgumentTypeError, InvalidArgumentError, ShapeError
 
 _F64 = np.finfo(np.float64)
+#: The levels gamma the core can represent: it forms gamma**2 (R = -gamma**2 I) and adds that
+#: to itself when it symmetrizes R as (R + R')/2, so 2 gamma**2 must be finite; below the lower
+#: end gamma**2 is subnormal or zero and R singular.
+LEVEL_RANGE = (math.sqrt(float(_F64.tiny)), math.sqrt(float(_F64.max) / 2))
 
 
 def _describe(value: Any) -> str:
@@ -173,6 +177,56 @@ def integer(name: str, value: Any, lo: int, hi: int) -> int:
             {"argument": name, "range": (lo, hi)},
         )
     return n
+
+
+def level(name: str, value: Any) -> float:
+    r"""Return the level :math:`\gamma` as a float: finite, positive and within :data:`LEVEL_RANGE`.
+
+    The core forms :math:`\gamma^2` (in :math:`R = -\gamma^2 I` and :math:`\Phi`) and
+    :math:`R + R^\top`; where those overflow it reports a non-finite ``R`` the caller never
+    passed (or no solution), and a square that underflows to zero makes ``R`` singular. Both
+    are refused here, naming ``name``: :math:`\gamma` must lie in :data:`LEVEL_RANGE`, about
+    ``[1.5e-154, 9.5e153]``.
+
+    Raises
+    ------
+    ArgumentTypeError
+        Not a real number.
+    InvalidArgumentError
+        NaN, infinite, not positive, or outside :data:`LEVEL_RANGE`.
+    """
+    g = real_scalar(name, value)
+    if not (math.isfinite(g) and g > 0):
+        raise InvalidArgumentError(
+            f"argument `{name}` must be finite and positive, got {g}", {"argument": name}
+        )
+    square = g * g  # float multiplication gives inf on overflow, 0 on underflow
+    if not (math.isfinite(2 * square) and square >= _F64.tiny):
+        lo, hi = LEVEL_RANGE
+        raise InvalidArgumentError(
+            f"argument `{name}` = {g:.6e} is outside [{lo:.4e}, {hi:.4e}]: the equations hold "
+            f"gamma**2 = {square:.6e}, which float64 cannot carry through them",
+            {"argument": name, "range": LEVEL_RANGE},
+        )
+    return g
+
+
+def budget(name: str, value: Any) -> float:
+    """Return the adversary budget ``value`` as a float: finite and ``>= 0``.
+
+    Raises
+    ------
+    ArgumentTypeError
+        Not a real number.
+    InvalidArgumentError
+        NaN, infinite or negative.
+    """
+    eps = real_scalar(name, value)
+    if not (math.isfinite(eps) and eps >= 0):
+        raise InvalidArgumentError(
+            f"argument `{name}` must be finite and >= 0, got {eps}", {"argument": name}
+        )
+    return eps
 
 
 def choice(name: str, value: Any, options: Sequence[str]) -> str:

@@ -19,13 +19,13 @@ from __future__ import annotations
 
 import sys
 from dataclasses import dataclass
-from typing import Any, List, Optional, Sequence, Union
+from typing import Any, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _core
-from ._arrays import refuse_masked, choice, integer, real_array, real_scalar
-from .errors import AdvrobError, ArgumentTypeError, ShapeError
+from ._arrays import budget, choice, integer, real_array, real_scalar, refuse_masked
+from .errors import AdvrobError, ArgumentTypeError, InvalidArgumentError, ShapeError
 from .plant import Plant
 from .riccati import _METHODS, _maximizer_count
 from .synthesis import DEFAULT_REL_TOL, RobustDesign, _controller
@@ -217,6 +217,25 @@ def _plant_entries(items: list) -> list:
     return items
 
 
+def _eval_budget(value: Any) -> Tuple[Optional[float], Optional[InvalidArgumentError]]:
+    """``eps_eval`` of one job for the core, and the error naming it when its value is invalid.
+
+    The core checks the evaluation budget only after the design, and reports it as ``eps``
+    (it calls the same adversarial-cost routine as :func:`advrob.adversarial_cost`). An invalid
+    value is therefore kept from the core (``None``: no evaluation) and its error, naming
+    ``eps_eval``, takes the place of that job's result if the design succeeded: the outcome the
+    core would give, named correctly, and per job as ``errors="return"`` promises. A value of
+    the wrong type is refused at once, as for ``eps``.
+    """
+    if value is None:
+        return None, None
+    x = real_scalar("eps_eval", value)
+    try:
+        return budget("eps_eval", x), None
+    except InvalidArgumentError as err:
+        return None, err
+
+
 def robust_design_batch(
     plants: Union[Plant, Sequence[Plant]],
     eps: Union[float, Sequence[float]],
@@ -281,14 +300,14 @@ def robust_design_batch(
     k = max(len(plant_list), len(eps_list))
     plant_list = _plant_entries(_broadcast("plants", plant_list, k))
     budgets = [real_scalar("eps", e) for e in _broadcast("eps", eps_list, k)]
-    eval_list = _broadcast("eps_eval", _entries("eps_eval", eps_eval), k)
-    evals = [None if e is None else real_scalar("eps_eval", e) for e in eval_list]
+    evals = [_eval_budget(e) for e in _broadcast("eps_eval", _entries("eps_eval", eps_eval), k)]
     args = [p._args() for p in plant_list]
     out = _core.design_batch(
-        [a[0] for a in args], [a[1] for a in args], budgets, evals,
+        [a[0] for a in args], [a[1] for a in args], budgets, [v for v, _ in evals],
         real_scalar("rel_tol", rel_tol), _threads(threads),
     )
     results = [_point(o) for o in out]
+    results = [e if e is not None and isinstance(r, DesignPoint) else r for r, (_, e) in zip(results, evals)]
     if mode == "raise":
         _raise_first([r if isinstance(r, BaseException) else None for r in results])
     return results

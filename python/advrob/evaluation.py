@@ -27,7 +27,7 @@ import numpy as np
 
 from . import _core
 from .controller import Controller, controller_args
-from ._arrays import real_scalar
+from ._arrays import level, real_scalar
 from .plant import Plant, plant_args
 
 DEFAULT_REL_TOL = 1e-9
@@ -147,7 +147,8 @@ def soft_cost(plant: Plant, controller: Controller, gamma: float) -> SoftCost:
     ArgumentTypeError
         ``gamma`` is not a real number (a bool, a string, an array), or as :func:`closed_loop`.
     InvalidArgumentError
-        ``gamma`` is not finite and positive.
+        ``gamma`` is not finite and positive, or outside about ``[1.5e-154, 9.5e153]``, where
+        :math:`\gamma^2` (which the equations hold) under- or overflows float64.
 
     Examples
     --------
@@ -158,7 +159,7 @@ def soft_cost(plant: Plant, controller: Controller, gamma: float) -> SoftCost:
     (9.62795, 0.127885)
     """
     mats, kind = plant_args(plant)
-    return SoftCost(**_core.soft_cost(mats, kind, controller_args(controller), real_scalar("gamma", gamma)))
+    return SoftCost(**_core.soft_cost(mats, kind, controller_args(controller), level("gamma", gamma)))
 
 
 @dataclass(frozen=True)

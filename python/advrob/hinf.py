@@ -41,7 +41,7 @@ from typing import Any, Dict, Optional, Tuple, Union
 import numpy as np
 
 from . import _core
-from ._arrays import as_matrix, choice, real_scalar
+from ._arrays import as_matrix, choice, level, real_scalar
 from .controller import Controller
 from .errors import ArgumentTypeError
 from .plant import Plant, plant_args
@@ -254,7 +254,8 @@ def hinf_controller(plant: GeneralizedLike, gamma: float) -> HinfDesign:
         ``gamma`` is not a real number (a bool, a string, an array), or ``plant`` is of the
         wrong type.
     InvalidArgumentError
-        ``gamma`` is not finite and positive.
+        ``gamma`` is not finite and positive, or outside about ``[1.5e-154, 9.5e153]``, where
+        :math:`\gamma^2` (which the equations hold) under- or overflows float64.
 
     Examples
     --------
@@ -267,7 +268,7 @@ def hinf_controller(plant: GeneralizedLike, gamma: float) -> HinfDesign:
     (True, True)
     """
     g = _generalized(plant)
-    return _design(_core.hinf_controller(g._args(), real_scalar("gamma", gamma)))
+    return _design(_core.hinf_controller(g._args(), level("gamma", gamma)))
 
 
 def hinf_synthesis(plant: GeneralizedLike, rel_tol: float = DEFAULT_REL_TOL) -> HinfDesign:

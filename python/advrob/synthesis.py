@@ -18,7 +18,7 @@ import numpy as np
 
 from . import _core
 from .controller import Controller
-from ._arrays import real_scalar
+from ._arrays import level, real_scalar
 from .plant import Plant, plant_args
 
 DEFAULT_REL_TOL = 1e-9
@@ -130,7 +130,8 @@ def lemma1(plant: Plant, gamma: float) -> Lemma1:
     ArgumentTypeError
         ``gamma`` is not a real number (a bool, a string, an array).
     InvalidArgumentError
-        ``gamma`` is not finite and positive; or
+        ``gamma`` is not finite and positive, or outside about ``[1.5e-154, 9.5e153]``, where
+        :math:`\gamma^2` (which the equations hold) under- or overflows float64; or
         ``plant`` is not a :class:`~advrob.Plant`.
 
     Examples
@@ -141,7 +142,7 @@ def lemma1(plant: Plant, gamma: float) -> Lemma1:
     9.251996
     """
     mats, kind = plant_args(plant)
-    return Lemma1(**_core.lemma1(mats, kind, real_scalar("gamma", gamma)))
+    return Lemma1(**_core.lemma1(mats, kind, level("gamma", gamma)))
 
 
 def gamma_min(plant: Plant, rel_tol: float = DEFAULT_REL_TOL) -> float:
@@ -176,7 +177,8 @@ def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
     ArgumentTypeError
         ``gamma`` is not a real number (a bool, a string, an array).
     InvalidArgumentError
-        ``gamma`` is not finite and positive; or
+        ``gamma`` is not finite and positive, or outside about ``[1.5e-154, 9.5e153]``, where
+        :math:`\gamma^2` (which the equations hold) under- or overflows float64; or
         ``plant`` is not a :class:`~advrob.Plant`.
 
     Examples
@@ -187,7 +189,7 @@ def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
     2
     """
     mats, kind = plant_args(plant)
-    return _controller(_core.soft_robust_controller(mats, kind, real_scalar("gamma", gamma)))
+    return _controller(_core.soft_robust_controller(mats, kind, level("gamma", gamma)))
 
 
 @dataclass(frozen=True)
@@ -236,7 +238,8 @@ def soft_robust_design(plant: Plant, gamma: float) -> SoftRobustDesign:
     ArgumentTypeError
         ``gamma`` is not a real number (a bool, a string, an array).
     InvalidArgumentError
-        ``gamma`` is not finite and positive; or
+        ``gamma`` is not finite and positive, or outside about ``[1.5e-154, 9.5e153]``, where
+        :math:`\gamma^2` (which the equations hold) under- or overflows float64; or
         ``plant`` is not a :class:`~advrob.Plant`.
 
     Examples
@@ -247,7 +250,7 @@ def soft_robust_design(plant: Plant, gamma: float) -> SoftRobustDesign:
     (22.8672, 22.8839)
     """
     mats, kind = plant_args(plant)
-    out = _core.soft_design(mats, kind, real_scalar("gamma", gamma))
+    out = _core.soft_design(mats, kind, level("gamma", gamma))
     scalars = ("gamma", "algorithm_value", "soft_cost", "iterations", "final_change", "gradient_norm", "levels")
     extra = {k: v for k, v in out.items() if k not in scalars and k != "controller"}
     return SoftRobustDesign(_controller(out["controller"]), matrices=extra, **{k: out[k] for k in scalars})
