@@ -1,18 +1,26 @@
-"""advrob.dare / advrob.dlyap vs scipy and python-control (SLICOT), same process, same systems.
+"""advrob.dare / advrob.dlyap vs scipy and SLICOT (slycot, python-control), same process, same systems.
 
-Run: ``.venv/bin/python benches/bench_solvers.py`` (after ``./test.sh`` or ``./run.sh`` built
-the extension). Prints Markdown tables of medians, the speed ratios and every residual:
-dare against ``scipy.linalg.solve_discrete_are`` and ``control.dare(..., method="slycot")``
-(SLICOT SB02OD through slycot), and a flops-based estimate of how far each advrob solve is
-from the machine's single-core peak.
+Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benches/bench_solvers.py [--out FILE.md]`` (after
+``./test.sh`` or ``./run.sh`` built the extension). Prints Markdown tables of medians, the
+speed ratios and every residual: dare against
+
+* ``scipy.linalg.solve_discrete_are``;
+* ``control.dare(..., method="slycot")``: python-control's wrapper, which checks shapes and
+  symmetry in Python, calls SLICOT **SG02AD** (the generalized-pencil solver, with ``E = I``),
+  then forms the closed-loop eigenvalues in a Python loop and solves for the gain;
+* ``slycot.sb02od(n, m, A, B, Q, R, "D")``: SLICOT **SB02OD** called directly, the Fortran
+  solver with only slycot's argument handling around it;
+
+and a flops-based estimate of how far each advrob solve is from the machine's single-core peak.
 The machine is noisy: each cell is the median of ``--repeat`` timings of a loop sized so that
-one timing takes about ``--target`` seconds; advrob and scipy alternate per repeat so drift hits
-both alike.
+one timing takes about ``--target`` seconds; the solvers alternate per repeat so drift hits all
+alike. ``--out`` also writes the tables, with the command and the versions, to a file.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import statistics
 import sys
@@ -79,8 +87,23 @@ def stein_residual(A, W, X):
     return np.linalg.norm(axa + W - X) / (np.linalg.norm(axa) + np.linalg.norm(W) + np.linalg.norm(X))
 
 
-def _slycot_dare(A, B, Q, R):
+def _control_dare(A, B, Q, R):
+    """python-control's ``dare``: its Python checks around SLICOT SG02AD (not SB02OD)."""
     return control.dare(A, B, Q, R, method="slycot")[0]
+
+
+def _sb02od(A, B, Q, R):
+    """SLICOT SB02OD through slycot, nothing else: discrete, Q and R given (not factored)."""
+    return slycot.sb02od(A.shape[0], B.shape[1], A, B, Q, R, "D")[0]
+
+
+#: The dare competitors, in column order: (column label, solve(A, B, Q, R) -> X).
+DARE_SOLVERS = (
+    ("advrob", lambda A, B, Q, R: advrob.dare(A, B, Q, R).x),
+    ("scipy", lambda A, B, Q, R: sla.solve_discrete_are(A, B, Q, R)),
+    ("control.dare", _control_dare),
+    ("sb02od", _sb02od),
+)
 
 
 def bench_dare(sizes, repeat, target):
@@ -89,17 +112,11 @@ def bench_dare(sizes, repeat, target):
     for n in sizes:
         m = max(1, n // 4)
         A, B, Q, R = random_system(rng, n, m)
-        t_adv, t_sp, t_sly = compare(
-            lambda: advrob.dare(A, B, Q, R),
-            lambda: sla.solve_discrete_are(A, B, Q, R),
-            lambda: _slycot_dare(A, B, Q, R),
-            repeat=repeat if n <= 64 else max(3, repeat // 2),
-            target=target,
-        )
-        sol = advrob.dare(A, B, Q, R)
-        residuals = [dare_residual(A, B, Q, R, x) for x in
-                     (sol.x, sla.solve_discrete_are(A, B, Q, R), _slycot_dare(A, B, Q, R))]
-        rows.append((n, m, t_adv, t_sp, t_sly, residuals, dare_flops(n, m, sol.iterations)))
+        # Bind this system now: a bare lambda would see the loop's last (A, B, Q, R).
+        calls = [lambda f=f: f(A, B, Q, R) for _, f in DARE_SOLVERS]
+        times = compare(*calls, repeat=repeat if n <= 64 else max(3, repeat // 2), target=target)
+        residuals = [dare_residual(A, B, Q, R, call()) for call in calls]
+        rows.append((n, m, times, residuals, dare_flops(n, m, advrob.dare(A, B, Q, R).iterations)))
     return rows
 
 
@@ -118,15 +135,21 @@ def bench_dlyap(sizes, repeat, target):
 
 
 def dare_table(rows):
+    """Markdown: per n the median times, advrob's speed-up against each competitor, every
+    solver's residual (our normalization, recomputed in numpy) and advrob's share of peak."""
     peak = peak_flops()
-    out = ["### dare (m = max(1, n/4)): advrob vs scipy vs python-control/slycot (SB02OD)", "",
-           "| n | m | advrob | scipy | slycot | vs scipy | vs slycot | residual advrob | scipy | slycot |"
-           " advrob GFLOP/s | peak-bound time | of peak |",
-           "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    for n, m, ta, ts, tl, (ra, rs, rl), flops in rows:
-        out.append(f"| {n} | {m} | {_us(ta)} | {_us(ts)} | {_us(tl)} | {ts / ta:.1f}x | {tl / ta:.1f}x | "
-                   f"{ra:.1e} | {rs:.1e} | {rl:.1e} | {flops / ta / 1e9:.2f} | {_us(flops / peak)} | "
-                   f"{100 * flops / peak / ta:.1f}% |")
+    names = [name for name, _ in DARE_SOLVERS]
+    others = names[1:]
+    header = (["n", "m"] + [f"`{x}`" for x in names] + [f"advrob vs `{x}`" for x in others]
+              + [f"residual `{x}`" for x in names] + ["advrob GFLOP/s", "peak-bound time", "of peak"])
+    out = ["### dare (m = max(1, n/4)): advrob vs scipy vs control.dare (SG02AD) vs slycot.sb02od (SB02OD)", "",
+           "| " + " | ".join(header) + " |", "|" + "---:|" * len(header)]
+    for n, m, times, residuals, flops in rows:
+        ta = times[0]
+        cells = ([str(n), str(m)] + [_us(t) for t in times] + [f"{t / ta:.1f}x" for t in times[1:]]
+                 + [f"{r:.1e}" for r in residuals]
+                 + [f"{flops / ta / 1e9:.2f}", _us(flops / peak), f"{100 * flops / peak / ta:.1f}%"])
+        out.append("| " + " | ".join(cells) + " |")
     out.append("")
     out.append(f"Peak-bound time: advrob's flop count (`dare_flops`) at the single-core peak "
                f"{peak / 1e9:.0f} GFLOP/s (`peak_flops`).")
@@ -150,13 +173,30 @@ def main(argv=None):
     p.add_argument("--sizes", type=int, nargs="+", default=[2, 4, 8, 16, 32, 64, 128, 256])
     p.add_argument("--repeat", type=int, default=7)
     p.add_argument("--target", type=float, default=0.2, help="seconds per timing")
+    p.add_argument("--out", type=Path, help="also write the report (command, versions, tables) here")
     args = p.parse_args(argv)
-    print(f"machine: {platform.machine()} {platform.processor() or ''}, python {platform.python_version()}, "
-          f"numpy {np.__version__}, scipy {scipy.__version__}, control {control.__version__}, "
-          f"slycot {slycot.__version__}, advrob {advrob.__version__}")
-    print(dare_table(bench_dare(args.sizes, args.repeat, args.target)))
-    print()
-    print(table("dlyap (W = I, rho(A) = 0.95)", bench_dlyap(args.sizes, args.repeat, args.target)))
+    report = "\n".join([
+        f"command: OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', '(unset)')} "
+        f".venv/bin/python benches/bench_solvers.py {' '.join(sys.argv[1:] if argv is None else argv)}",
+        f"date: {time.strftime('%Y-%m-%d %H:%M')}; load average before: {_load()}",
+        f"machine: {platform.machine()} {platform.processor() or ''}, python {platform.python_version()}, "
+        f"numpy {np.__version__}, scipy {scipy.__version__}, control {control.__version__}, "
+        f"slycot {slycot.__version__}, advrob {advrob.__version__}",
+        "",
+        dare_table(bench_dare(args.sizes, args.repeat, args.target)),
+        "",
+        table("dlyap (W = I, rho(A) = 0.95)", bench_dlyap(args.sizes, args.repeat, args.target)),
+        "",
+        f"load average after: {_load()}",
+    ])
+    print(report)
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(report + "\n")
+
+
+def _load():
+    return " ".join(f"{x:.2f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "n/a"
 
 
 if __name__ == "__main__":
