@@ -112,7 +112,7 @@ def bench_dare(sizes, repeat, target):
     for n in sizes:
         m = max(1, n // 4)
         A, B, Q, R = random_system(rng, n, m)
-        # Bind this system now: a bare lambda would see the loop's last (A, B, Q, R).
+        # f=f: a comprehension's variable is read when the lambda runs, so each keeps its own solver.
         calls = [lambda f=f: f(A, B, Q, R) for _, f in DARE_SOLVERS]
         times = compare(*calls, repeat=repeat if n <= 64 else max(3, repeat // 2), target=target)
         residuals = [dare_residual(A, B, Q, R, call()) for call in calls]
