@@ -153,26 +153,32 @@ def checkpoint_points(path: Path) -> int:
 def test_interrupted_sweep_resumes_to_exactly_the_uninterrupted_table(tmp_path, monkeypatch):
     grid = {**SMALL, "eps_design": list(np.linspace(0.0, 0.1, 8)), "progress": False}
     full = sw.sweep("integrator", **grid, workers=1)
-    real, calls = sw.point_rows, []
+    real, calls, finished = sw.point_rows, [], []
 
-    def slow(*args):
+    def slow(plant, point, *args):
         # Slow enough that this thread consumes results as they come: then at most one
-        # finished but unconsumed and one running chunk per thread can exceed what was saved.
+        # finished but unconsumed and one running point per thread can exceed what was seen.
         calls.append(1)
         time.sleep(0.1)
-        return real(*args)
+        rows = real(plant, point, *args)
+        finished.append(point.index)
+        return rows
 
     monkeypatch.setattr(sw, "point_rows", slow)
     path = tmp_path / "run.jsonl"
     with pytest.raises(KeyboardInterrupt):
         sw.sweep("integrator", **grid, workers=2, chunk_size=1, checkpoint=path, on_chunk=interrupt_after(5))
-    assert checkpoint_points(path) == 3  # each chunk is one point, 2 rows: stopped after 6 rows
-    time.sleep(0.3)  # let the chunks that were running finish in the background
+    # Stopped after 6 rows (3 points) were seen; every point finished by then is kept, the
+    # running ones too (each takes 0.1 s, well within the stop's grace).
+    saved = [json.loads(line)["point"] for line in path.read_text().splitlines()[1:]]
+    assert sorted(saved) == sorted(finished) and len(saved) >= 3
+    time.sleep(0.3)  # a point still running would finish in the background
+    assert sorted(finished) == sorted(saved)  # none was: the threads stopped with the sweep
     assert len(calls) <= 3 + 2 * 2  # what had not started was cancelled (24 points in all)
     monkeypatch.setattr(sw, "point_rows", real)
     computed = []
     resumed = sw.sweep("integrator", **grid, workers=2, checkpoint=path, on_chunk=computed.extend)
-    assert len(computed) == len(full) - 2 * 3  # only what was missing
+    assert len(computed) == len(full) - 2 * len(saved)  # only what was missing
     assert_same(resumed, full)
     again = []
     assert_same(sw.sweep("integrator", **grid, checkpoint=path, on_chunk=again.extend), full)  # nothing left to do
@@ -186,7 +192,8 @@ def test_torn_last_line_is_dropped_and_other_sweeps_refused(tmp_path):
         small(workers=1, chunk_size=1, checkpoint=path, on_chunk=interrupt_after(4))
     with path.open("a") as fh:
         fh.write('{"point": 5, "rows": [{"rho"')  # a process killed mid-write
-    assert_same(small(checkpoint=path), full)
+    with pytest.warns(sw.CheckpointWarning, match="cut short"):
+        assert_same(small(checkpoint=path), full)
     assert all(json.loads(line) for line in path.read_text().splitlines())
 
     with pytest.raises(InvalidArgumentError, match="different sweep"):
@@ -195,6 +202,232 @@ def test_torn_last_line_is_dropped_and_other_sweeps_refused(tmp_path):
     path.write_text("\n".join([lines[0], "garbage", *lines[1:]]) + "\n")
     with pytest.raises(InvalidArgumentError, match="line 2 is corrupt"):
         small(checkpoint=path)
+
+
+def full_checkpoint(path: Path) -> list:
+    """A finished checkpoint of SMALL at ``path`` (one thread: points in order); its lines."""
+    small(workers=1, checkpoint=path)
+    return path.read_bytes().splitlines(keepends=True)
+
+
+def resumed_with_last_line(path: Path, lines: list, last: bytes):
+    """SMALL resumed from ``lines`` without point 5 but with ``last`` at the end: the table
+    and the rows it computed."""
+    path.write_bytes(b"".join(lines[:-1]) + last)
+    computed = []
+    return small(workers=1, checkpoint=path, on_chunk=computed.extend), computed
+
+
+def wrong_budget(line: bytes) -> bytes:
+    record = json.loads(line)
+    record["rows"][0]["eps_eval"] = 0.07  # valid JSON, right shape, another grid's row
+    return (json.dumps(record) + "\n").encode()
+
+
+@pytest.mark.parametrize(
+    "last",
+    [
+        b"[1, 2]\n",  # valid JSON, not a record
+        b'{"point": 5}\n',
+        b'{"point": 5, "rows": 5}\n',
+        b'\xff\xfe{"point": 5}\n',  # not UTF-8
+        b'{"point": 5, "rows": []}\n',  # would shorten the table
+        b'{"point": 99, "rows": []}\n',
+        b'{"point": true, "rows": []}\n',
+        "wrong budget",
+        "duplicate",
+        '{"point": 5, "rows": [{"rho"',  # cut short
+    ],
+)
+def test_invalid_last_checkpoint_line_is_dropped_with_a_warning_and_repaired(tmp_path, last):
+    full, path = small(workers=1), tmp_path / "run.jsonl"
+    lines = full_checkpoint(path)
+    if last == "wrong budget":
+        last = wrong_budget(lines[-1])
+    elif last == "duplicate":
+        last = lines[3]
+    elif isinstance(last, str):
+        last = last.encode()
+    with pytest.warns(sw.CheckpointWarning, match="dropped its last line 7"):
+        table, computed = resumed_with_last_line(path, lines, last)
+    assert_same(table, full)
+    assert [(r["rho"], r["eps_design"]) for r in computed] == [(1.0, 0.05)] * 2  # point 5 only, computed again
+    repaired = [json.loads(line) for line in path.read_text().splitlines()]  # all valid now
+    assert sorted(r["point"] for r in repaired[1:]) == list(range(6))
+
+
+def test_a_complete_last_line_without_its_newline_is_kept(tmp_path):
+    full, path = small(workers=1), tmp_path / "run.jsonl"
+    lines = full_checkpoint(path)
+    path.write_bytes(b"".join(lines)[:-1])  # killed between the record and its newline
+    computed = []
+    assert_same(small(checkpoint=path, on_chunk=computed.extend), full)
+    assert computed == [] and path.read_bytes() == b"".join(lines)
+
+
+def test_invalid_line_before_the_last_is_refused(tmp_path):
+    path = tmp_path / "run.jsonl"
+    lines = full_checkpoint(path)
+    path.write_bytes(b"".join([lines[0], lines[1], b'{"point": 1, "rows": []}\n', *lines[3:]]))
+    with pytest.raises(InvalidArgumentError, match=r"line 3 is corrupt \(point 1 has 0 rows"):
+        small(checkpoint=path)
+
+
+def test_torn_header_is_rewritten_and_the_points_after_it_kept(tmp_path):
+    full, path = small(workers=1), tmp_path / "run.jsonl"
+    path.write_bytes(b'{"advrob_sweep": 2, "finger')  # killed while writing the header
+    with pytest.warns(sw.CheckpointWarning, match="line 1 .cut short.; it held no finished point"):
+        with pytest.raises(KeyboardInterrupt):
+            small(workers=1, chunk_size=1, checkpoint=path, on_chunk=interrupt_after(2))
+    header = json.loads(path.read_text().splitlines()[0])
+    assert header["fingerprint"] == sw.make_grid("integrator", **SMALL).fingerprint()
+    kept = checkpoint_points(path)
+    computed = []
+    assert_same(small(checkpoint=path, on_chunk=computed.extend), full)  # resumed, not refused
+    assert kept >= 1 and len(computed) == len(full) - 2 * kept
+
+
+def test_a_file_that_is_not_a_checkpoint_is_not_overwritten(tmp_path):
+    path = tmp_path / "notes.txt"
+    path.write_text("my notes")
+    with pytest.raises(InvalidArgumentError, match="is not a sweep checkpoint"):
+        small(checkpoint=path)
+    assert path.read_text() == "my notes"
+
+
+SCALE = {"rho": 1.0}
+
+
+def scaled_integrator(rho):
+    """A user factory whose matrices depend on data outside its arguments."""
+    return advrob.examples.integrator("state_feedback", rho * SCALE["rho"])
+
+
+def save_integrator(path: Path, rho: float) -> None:
+    p = advrob.examples.integrator("state_feedback", rho)
+    np.savez(path, A=p.A, B0=p.B0, B1=p.B1, B2=p.B2, Q=np.eye(2), R=np.eye(1))
+
+
+def test_resuming_on_changed_plant_data_is_refused(tmp_path, monkeypatch):
+    cfg, out = tmp_path / "file.toml", tmp_path / "file.csv"
+    cfg.write_text('plant_file = "plant.npz"\n[budgets]\ndesign = [0.0, 0.05, 0.1]\neval = [0.1]\n')
+    save_integrator(tmp_path / "plant.npz", 0.5)
+    with pytest.raises(KeyboardInterrupt):
+        sw.run_study(sw.load_study(cfg, out), workers=1, chunk_size=1, progress=False, on_chunk=interrupt_after(1))
+    before = (tmp_path / "plant.npz").read_bytes()
+    p = advrob.examples.integrator("state_feedback", 0.5)  # the same matrices, saved differently
+    np.savez(tmp_path / "plant.npz", R=np.eye(1, dtype=int), Q=np.eye(2, dtype=int), B2=p.B2, B1=p.B1, B0=p.B0, A=p.A)
+    assert (tmp_path / "plant.npz").read_bytes() != before
+    study = sw.load_study(cfg, out)
+    record = sw.Checkpoint(study.checkpoint, study.grid)  # accepted
+    assert record.done
+    record.close()
+    save_integrator(tmp_path / "plant.npz", 1.0)  # edited
+    study = sw.load_study(cfg, out)
+    with pytest.raises(InvalidArgumentError, match="other plant data"):
+        sw.run_study(study, progress=False)
+    fresh = sw.run_study(study, restart=True, progress=False)  # starting over only when asked
+    expect = sw.sweep("integrator", {"rho": [1.0]}, [0.0, 0.05, 0.1], [0.1], progress=False)
+    assert_same(fresh, expect.drop(columns=["rho"]))
+
+    # A factory's name is the same after an edit; its matrices are not.
+    path = tmp_path / "factory.jsonl"
+    with pytest.raises(KeyboardInterrupt):
+        sw.sweep(scaled_integrator, {"rho": [0.5, 1.0]}, [0.0], [0.1], checkpoint=path, workers=1, chunk_size=1,
+                 progress=False, on_chunk=interrupt_after(1))
+    monkeypatch.setitem(SCALE, "rho", 2.0)
+    with pytest.raises(InvalidArgumentError, match="other plant data"):
+        sw.sweep(scaled_integrator, {"rho": [0.5, 1.0]}, [0.0], [0.1], checkpoint=path, progress=False)
+
+
+def test_plant_digest_hashes_the_matrices_each_parameter_set_gives(monkeypatch):
+    grid = sw.make_grid(scaled_integrator, {"rho": [0.5, 1.0]})
+    digest = sw.plant_digest(grid)
+    assert sw.plant_digest(sw.make_grid(scaled_integrator, {"rho": [0.5, 1.0]}, eps_design=[0.3])) == digest
+    monkeypatch.setitem(SCALE, "rho", 2.0)  # rho 0.5 now gives the plant rho 1.0 gave
+    assert sw.plant_digest(grid) != digest
+    assert sw.plant_digest(sw.make_grid(scaled_integrator, {"rho": [0.25, 0.5]})) == digest
+
+
+def test_outputs_are_checked_before_the_sweep_runs(tmp_path):
+    cfg = tmp_path / "tiny.toml"
+    cfg.write_text(TINY)
+    (tmp_path / "taken.csv").mkdir()
+    (tmp_path / "afile").write_text("")
+    for out, problem in [
+        ("out.xlsx", "must end in .csv or .parquet"),
+        ("taken.csv", "is a directory"),
+        ("afile/out.csv", "afile is not a directory"),
+    ]:
+        computed = []
+        with pytest.raises(InvalidArgumentError, match=problem):
+            sw.run_study(sw.Study(sw.load_study(cfg).grid, tmp_path / out), progress=False, on_chunk=computed.extend)
+        assert computed == []
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile", "taken.csv", "tiny.toml"]  # no checkpoint
+
+
+def test_a_run_in_which_every_row_failed_writes_nothing_and_leaves_no_new_directory(tmp_path):
+    grid = sw.make_grid("integrator", {"rho": [0.0]}, [0.0, 0.05], [0.1])  # rho = 0: unstabilizable
+    study = sw.Study(grid, tmp_path / "new" / "deeper" / "out.csv")
+    with pytest.raises(sw.StudyFailedError, match=r"all 2 rows failed; rho = 0.0: \(A, B2\) is not stabilizable"):
+        sw.run_study(study, write_failed=False, progress=False)
+    assert list(tmp_path.iterdir()) == []
+    table = sw.run_study(study, progress=False)  # the default writes the failures' table
+    assert list(table.status) == ["design_failed"] * 2
+    assert_same(sw.read_table(study.output), table)
+
+
+ROTATION, _ = np.linalg.qr(np.random.default_rng(7).standard_normal((2, 2)))  # so A is not diagonal
+
+
+def controlled(eigs, B2):
+    """State feedback on A = T diag(eigs) T' with input matrix T B2."""
+    A, B2 = ROTATION @ np.diag(eigs) @ ROTATION.T, ROTATION @ np.array(B2)
+    return advrob.Plant.state_feedback(A, np.eye(2), np.eye(2), B2, np.eye(2), np.eye(1))
+
+
+def measured(eigs, C2):
+    """State prediction on A = T diag(eigs) T' measured by C2 T', with measurement noise."""
+    A, C2 = ROTATION @ np.diag(eigs) @ ROTATION.T, np.array(C2) @ ROTATION.T
+    bw, dy = np.hstack([np.eye(2), np.zeros((2, 1))]), np.array([[0.0, 0.0, 1.0]])
+    return advrob.Plant.state_prediction(A, bw, bw, C2, dy, dy)
+
+
+def test_diagnosis_tells_unstabilizable_from_merely_uncontrollable():
+    u_misses_stable_mode = controlled([0.5, 1.2], [[0.0], [1.0]])
+    u_misses_unstable_mode = controlled([1.2, 0.5], [[0.0], [1.0]])
+    y_sees_unstable_mode = measured([0.5, 1.2], [[0.0, 1.0]])
+    y_misses_unstable_mode = measured([0.5, 1.2], [[1.0, 0.0]])
+    for fine in (u_misses_stable_mode, y_sees_unstable_mode):
+        assert sw.diagnose_plant(fine) is None
+        advrob.robust_controller(fine, 0.0)  # and a design exists
+    for plant, words in [
+        (u_misses_unstable_mode, "(A, B2) is not stabilizable: the mode of A at eigenvalue 1.2 "),
+        (y_misses_unstable_mode, "(A, C2) is not detectable: the mode of A at eigenvalue 1.2 "),
+    ]:
+        assert sw.diagnose_plant(plant).startswith(words)
+        with pytest.raises(advrob.errors.NoSolutionError):  # and indeed no design exists
+            advrob.robust_controller(plant, 0.0)
+
+
+def test_grids_larger_than_the_limit_are_refused_before_expanding(monkeypatch):
+    monkeypatch.setattr(sw, "MAX_ROWS", 100, raising=False)
+    with pytest.raises(InvalidArgumentError, match="more than 100") as err:
+        sw.make_grid("scalar", {"a": range(20), "c": range(20)}, eps_design=[0.0], eps_eval=[0.1])
+    assert err.value.details["argument"] == "params"
+    sw.make_grid("scalar", {"a": range(10), "c": range(10)}, eps_design=[0.0], eps_eval=[0.1])  # 100 rows: fine
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_string_parameters_that_look_missing_round_trip(tmp_path, suffix):
+    def factory(tag, rho):
+        return advrob.examples.integrator("state_feedback", rho)
+
+    tags = ["None", "NA", "null", "", "nan", "N/A"]
+    df = sw.sweep(factory, [{"tag": t, "rho": 0.5} for t in tags], [0.0], [0.1], progress=False, workers=1)
+    back = sw.read_table(sw.write_table(df, tmp_path / f"t{suffix}"))
+    assert list(back.tag) == tags
+    assert_same(back, df)
 
 
 @pytest.mark.parametrize("suffix", [".csv", ".parquet"])
@@ -276,6 +509,61 @@ def test_ctrl_c_on_a_threaded_cli_run_keeps_finished_designs(tmp_path):
     params = {"setting": ["output_feedback"], "rho": [0.5, 1.0]}
     expect = sw.sweep("integrator", params, sw.load_study(cfg).grid.eps_design, [0.1], progress=False)
     assert_same(sw.read_table(out), expect)
+
+
+SLOW_FACTORY = """
+import pathlib, threading, time
+import advrob
+
+HERE = pathlib.Path(__file__).parent
+
+
+def make(rho):
+    # A design that takes a minute: in the sweep's threads only (the checkpoint's plant digest
+    # builds every plant in the main thread first), and only while the flag file exists.
+    if rho in (0.35, 0.75) and threading.current_thread() is not threading.main_thread() and (HERE / "slow").exists():
+        (HERE / f"started-{rho}").touch()
+        time.sleep(60)
+    return advrob.examples.integrator("state_feedback", rho)
+"""
+
+
+def test_ctrl_c_returns_within_a_second_keeping_every_finished_point(tmp_path):
+    # Two threads, chunks of 8 points; each chunk's 7th point hangs. Points 0-5 and 8-13 are
+    # finished, no chunk is: all 12 must be kept, and the hung points must not hold up the exit.
+    (tmp_path / "slowplants.py").write_text(SLOW_FACTORY)
+    (tmp_path / "slow").touch()
+    rhos = [round(0.05 * k, 2) for k in range(1, 17)]
+    cfg = tmp_path / "slow.toml"
+    cfg.write_text(f'factory = "slowplants:make"\n[params]\nrho = {rhos}\n[budgets]\ndesign = [0.0]\neval = [0.1]\n')
+    out = tmp_path / "slow.csv"
+    ckpt = Path(str(out) + ".checkpoint.jsonl")
+    cmd = [sys.executable, "-m", "advrob.cli", "sweep", str(cfg), "--out", str(out)]
+    cmd += ["--workers", "2", "--chunk-size", "8", "--no-progress"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 30
+        started = [tmp_path / "started-0.35", tmp_path / "started-0.75"]
+        while not all(f.exists() for f in started) and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.02)
+        while not (ckpt.exists() and checkpoint_points(ckpt) >= 12) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        proc.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        _, err = proc.communicate(timeout=10)
+        waited = time.monotonic() - sent
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert waited < 1.0 + 1.5, waited  # STOP_GRACE, then exit; not the hung points' minute
+    saved = sorted(json.loads(line)["point"] for line in ckpt.read_text().splitlines()[1:])
+    assert saved == [*range(6), *range(8, 14)]
+    assert err.count("\n") == 1 and f"12 finished design points kept in {ckpt}" in err
+    assert "run the same command again" in err
+    (tmp_path / "slow").unlink()
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert_same(sw.read_table(out), sw.sweep("integrator", {"rho": rhos}, [0.0], [0.1], progress=False))
 
 
 def test_example_config_is_the_integrator_study():
