@@ -2,21 +2,65 @@
 
 ``advrob`` with no subcommand (or with only options, e.g. ``advrob --quick``) runs
 ``advrob reproduce``: every figure of the paper into ``figures/``.
+
+Exit status: 0 on success; 2 for a user mistake (a missing or malformed file, a bad option
+value, an output that cannot be written), told in one line on stderr, never a traceback; 1
+when the run itself produced no result (every design failed; the line says why); 130 after
+Ctrl-C.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import sys
 import time
-from typing import List, Optional, Sequence
+import warnings
+from typing import Iterator, List, Optional, Sequence
 
 COMMANDS = ("reproduce", "tradeoff", "sweep", "demo")
+#: Exit status for a user mistake (argparse's too).
+USAGE = 2
+#: Exit status of a run in which every design failed.
+FAILED = 1
+#: Exit status after Ctrl-C (128 + SIGINT), as shells report it.
+INTERRUPTED = 130
+
+
+class _Parser(argparse.ArgumentParser):
+    # One line for a mistake on the command line too; argparse's usage block adds nothing
+    # that `--help` does not say.
+    def error(self, message: str):
+        self.exit(USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _budget(text: str) -> float:
+    """An evaluation budget: a finite number >= 0 (argparse ``type``)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"a budget must be a finite number >= 0, got {text}")
+    return value
+
+
+def _designs(text: str) -> int:
+    """Designs per tradeoff curve: an integer from 2 to :data:`advrob.sweep.MAX_ROWS`."""
+    from .sweep import MAX_ROWS
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 2 <= value <= MAX_ROWS:
+        raise argparse.ArgumentTypeError(f"a curve needs from 2 to {MAX_ROWS:,} designs, got {text}")
+    return value
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="advrob", description="Adversarially robust control and estimation.")
+    parser = _Parser(prog="advrob", description="Adversarially robust control and estimation.")
     sub = parser.add_subparsers(dest="command")
     rep = sub.add_parser("reproduce", help="regenerate the paper's figures (default command)")
     rep.add_argument("--figure", type=int, action="append", metavar="N", help="figure number (repeatable; default: all)")
@@ -25,8 +69,8 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--no-progress", action="store_true", help="no progress bars")
     tra = sub.add_parser("tradeoff", help="tradeoff curves of your own plant (.npz of matrices)")
     tra.add_argument("plant", help=".npz of A, B0, B1, B2, C1, D12, C2, D20, D21 (or of A, B0, B1, B2, Q, R)")
-    tra.add_argument("--eps-eval", type=float, nargs="+", default=[0.1], metavar="EPS", help="evaluation budget(s)")
-    tra.add_argument("--designs", type=int, default=11, help="designs per curve (default: 11)")
+    tra.add_argument("--eps-eval", type=_budget, nargs="+", default=[0.1], metavar="EPS", help="evaluation budget(s)")
+    tra.add_argument("--designs", type=_designs, default=11, help="designs per curve (default: 11)")
     tra.add_argument("--out", default="tradeoff", help="output directory (default: tradeoff)")
     tra.add_argument("--no-progress", action="store_true", help="no progress bars")
     swp = sub.add_parser("sweep", help="a study from a TOML config: robust designs for a grid of budgets on a grid of plants")
@@ -50,48 +94,65 @@ def _with_default_command(argv: List[str]) -> List[str]:
     return argv
 
 
-def _reproduce(args: argparse.Namespace) -> int:
-    from .figures import reproduce
+def _say(command: str, kind: str, message: object) -> None:
+    """One line on stderr: ``advrob COMMAND: KIND: MESSAGE`` (newlines in it folded)."""
+    print(f"advrob {command}: {kind}: {' '.join(str(message).split())}", file=sys.stderr)
 
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from .figures import FIGURES, reproduce
+    from .sweep import removing_new_directories, writable_directory
+
+    unknown = sorted(set(args.figure or ()) - set(FIGURES))
+    if unknown:
+        raise _mistake(f"argument --figure: no figure {unknown}; the figures are {sorted(FIGURES)}")
+    out = writable_directory(args.out, "--out")
     start = time.perf_counter()
-    results = reproduce(args.figure, args.out, quick=args.quick, progress=not args.no_progress)
+    with removing_new_directories(out):
+        results = reproduce(args.figure, out, quick=args.quick, progress=not args.no_progress)
     held = sum(r.claim.holds for r in results)
-    print(f"{held}/{len(results)} figures support the paper's claim; files in {args.out}/ ({time.perf_counter() - start:.1f} s)")
+    print(f"{held}/{len(results)} figures support the paper's claim; files in {out}/ ({time.perf_counter() - start:.1f} s)")
     return 0
 
 
 def _tradeoff(args: argparse.Namespace) -> int:
-    from .figures import tradeoff
+    from . import experiments as ex
+    from .figures import plot_tradeoff, write_csv
+    from .sweep import MAX_ROWS, diagnose_plant, read_plant_file, removing_new_directories, writable_directory
 
-    claim, csv_path, png = tradeoff(args.plant, args.eps_eval, args.out, args.designs, progress=not args.no_progress)
-    print(f"{claim.text} [{png}, {csv_path}]")
+    plant = read_plant_file(args.plant)
+    out = writable_directory(args.out, "--out")
+    if args.designs * len(args.eps_eval) > MAX_ROWS:
+        raise _mistake(f"{args.designs:,} designs for each of {len(args.eps_eval)} budgets is more than {MAX_ROWS:,}")
+    rows = ex.tradeoff_data(plant, args.eps_eval, args.designs, progress=not args.no_progress)
+    if not any(r["status"] in ("ok", "at_boundary") for r in rows):
+        # Nothing to draw: say why and write nothing (no empty directory, no NaN curves).
+        reason = diagnose_plant(plant) or rows[0]["status"]
+        _say("tradeoff", "error", f"all {len(rows)} designs failed: {reason}; nothing written")
+        return FAILED
+    with removing_new_directories(out):
+        out.mkdir(parents=True, exist_ok=True)
+        csv_path, png = write_csv(rows, out / "tradeoff.csv"), plot_tradeoff(rows, out / "tradeoff.png")
+    print(f"{ex.tradeoff_claim(rows).text} [{png}, {csv_path}]")
     return 0
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from .errors import InvalidArgumentError
-    from .sweep import load_study, run_study
+    from .sweep import StudyFailedError, load_study, run_study
 
-    try:
-        study = load_study(args.config, args.out)
-    except InvalidArgumentError as err:
-        print(f"advrob sweep: error: {err}", file=sys.stderr)
-        return 2
+    study = load_study(args.config, args.out)
     start = time.perf_counter()
     options = dict(workers=args.workers, chunk_size=args.chunk_size, progress=not args.no_progress)
     try:
         with _dask_client(args.scheduler) as client:
-            table = run_study(study, restart=args.restart, client=client, **options)
-    except InvalidArgumentError as err:
-        print(f"advrob sweep: error: {err}", file=sys.stderr)
-        return 2
+            table = run_study(study, restart=args.restart, write_failed=False, client=client, **options)
+    except StudyFailedError as err:
+        _say("sweep", "error", f"{err}; nothing written")
+        return FAILED
     except KeyboardInterrupt:
-        print(
-            f"advrob sweep: interrupted; {study.saved()} finished design points kept in {study.checkpoint}; "
-            "run the same command again to continue",
-            file=sys.stderr,
-        )
-        return 130
+        _say("sweep", "interrupted", f"{study.saved()} finished design points kept in {study.checkpoint}; "
+             "run the same command again to continue")
+        return INTERRUPTED
     counts = ", ".join(f"{n} {s}" for s, n in table["status"].value_counts().items())
     print(f"{len(table)} rows ({counts}) in {time.perf_counter() - start:.1f} s -> {study.output}")
     return 0
@@ -106,14 +167,35 @@ def _dask_client(address: Optional[str]):
     return require("distributed", "distributed").Client(address)
 
 
+def _mistake(message: str):
+    from .errors import InvalidArgumentError
+
+    return InvalidArgumentError(message, {"argument": "command line"})
+
+
+@contextlib.contextmanager
+def _one_line_warnings(command: str) -> Iterator[None]:
+    """Warnings (a checkpoint repaired, say) as one line each, like the errors."""
+    with warnings.catch_warnings():
+        warnings.showwarning = lambda message, *_args, **_kw: _say(command, "warning", message)
+        yield
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Run the ``advrob`` command; returns the process exit code."""
+    """Run the ``advrob`` command; returns the process exit code (see the module docstring)."""
+    from .errors import InvalidArgumentError
+
     args = _parser().parse_args(_with_default_command(list(sys.argv[1:] if argv is None else argv)))
     if args.command == "demo":
         from .demo import run_demo
 
         return run_demo(rho=args.rho, gamma=args.gamma)
-    return {"reproduce": _reproduce, "tradeoff": _tradeoff, "sweep": _sweep}[args.command](args)
+    try:
+        with _one_line_warnings(args.command):
+            return {"reproduce": _reproduce, "tradeoff": _tradeoff, "sweep": _sweep}[args.command](args)
+    except InvalidArgumentError as err:  # every user mistake the commands detect
+        _say(args.command, "error", err)
+        return USAGE
 
 
 if __name__ == "__main__":
