@@ -128,11 +128,11 @@ def test_a_sweep_in_which_some_rows_failed_writes_them(workdir):
 def test_a_repaired_checkpoint_is_one_warning_line(workdir):
     study = sw.load_study(workdir / "good.toml", workdir / "out.csv")
     g = study.grid
-    sw.sweep("integrator", list(g.plants), g.eps_design, g.eps_eval, checkpoint=study.checkpoint, progress=False)
+    sw.sweep("integrator", list(g.plants), g.eps_design, g.eps_eval, checkpoint=study.checkpoint, workers=1, progress=False)
     with study.checkpoint.open("a") as fh:
         fh.write('{"point": 1, "rows": []}\n')  # not a point's rows
     lines = study.checkpoint.read_text().splitlines()
-    study.checkpoint.write_text("\n".join([lines[0], lines[1], lines[3]]) + "\n")  # point 1 replaced by it
+    study.checkpoint.write_text("\n".join([lines[0], lines[1], lines[3]]) + "\n")  # point 1 (one thread: in order) replaced
     done = advrob_cli("sweep", "good.toml", "--no-progress", cwd=workdir)
     assert done.returncode == 0, done.stderr
     assert done.stderr.count("\n") == 1 and done.stderr.startswith("advrob sweep: warning: checkpoint "), done.stderr
