@@ -41,9 +41,14 @@ fn build(py: Python<'_>, err: &Error) -> PyResult<PyErr> {
             details.set_item("reason", reason)?;
             "InvalidArgumentError"
         }
-        Error::NotStable { name, spectral_radius } => {
+        Error::NotStable {
+            name,
+            spectral_radius,
+            detail,
+        } => {
             details.set_item("argument", *name)?;
             details.set_item("spectral_radius", *spectral_radius)?;
+            details.set_item("detail", detail)?;
             "NotStableError"
         }
         Error::NoStabilizingSolution {
@@ -57,11 +62,17 @@ fn build(py: Python<'_>, err: &Error) -> PyResult<PyErr> {
             "NoSolutionError"
         }
         Error::NotAdmissible {
+            failed,
             min_eig_x,
             max_eig_maximizer,
+            residual,
+            spectral_radius,
         } => {
+            details.set_item("failed", failed)?;
             details.set_item("min_eig_x", *min_eig_x)?;
             details.set_item("max_eig_maximizer", *max_eig_maximizer)?;
+            details.set_item("residual", *residual)?;
+            details.set_item("spectral_radius", *spectral_radius)?;
             "NotAdmissibleError"
         }
         Error::NotConverged {

@@ -71,17 +71,31 @@ pub fn symmetrize(m: MatRef<'_, f64>) -> Mat<f64> {
     Mat::from_fn(m.nrows(), m.ncols(), |i, j| 0.5 * (m[(i, j)] + m[(j, i)]))
 }
 
-/// Spectral radius `max |lambda_i(A)|`, from faer's eigenvalue solver.
+/// Spectral radius `max |lambda_i(A)|` of the balanced matrix ([`crate::stability`]): an
+/// estimate for reporting. Decisions use [`crate::stability::certify`].
 pub fn spectral_radius(a: MatRef<'_, f64>) -> Result<f64> {
-    if a.nrows() == 0 {
-        return Ok(0.0);
+    crate::stability::spectral_radius(a)
+}
+
+/// The power of two nearest `x` (`1` for zero or non-finite `x`): dividing by it is exact and
+/// brings data of any magnitude to order one.
+pub fn power_of_two_near(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return 1.0;
     }
-    let eig = a.eigenvalues().map_err(|_| Error::NotConverged {
-        what: "eigenvalue iteration (spectral radius)",
-        iterations: 0,
-        last_change: f64::NAN,
-    })?;
-    Ok(eig.iter().map(|z| z.norm()).fold(0.0, f64::max))
+    // 2^1023 and 2^-1022 are the extreme normal powers of two.
+    2f64.powi((x.log2().round() as i32).clamp(-1022, 1023))
+}
+
+/// `sum_i ||M_i||_F` without overflow of the partial sums: infinite only when the figure itself
+/// exceeds the range of `f64` by more than the number of terms.
+pub fn sum_of_norms(ms: &[MatRef<'_, f64>]) -> f64 {
+    let norms: Vec<f64> = ms.iter().map(|m| m.norm_l2()).collect();
+    let top = norms.iter().copied().fold(0.0, f64::max);
+    if !(top.is_finite() && top > 0.0) {
+        return top;
+    }
+    top * norms.iter().map(|x| x / top).sum::<f64>()
 }
 
 /// Smallest and largest eigenvalue of a symmetric matrix.

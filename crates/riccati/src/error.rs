@@ -49,13 +49,16 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
-    /// A matrix whose spectral radius must be below one is not (no stationary solution).
-    #[error("`{name}` must be Schur stable, but its spectral radius is {spectral_radius:.6}")]
+    /// A matrix that must be Schur stable is not, or its stability could not be certified
+    /// (see [`crate::stability`]): no stationary solution is returned.
+    #[error("`{name}` must be Schur stable, but its spectral radius is {spectral_radius:.10} ({detail})")]
     NotStable {
         /// Name of the matrix.
         name: &'static str,
-        /// Measured spectral radius.
+        /// Measured spectral radius (of the balanced matrix).
         spectral_radius: f64,
+        /// Why stability was refused: an eigenvalue on or outside the circle, or no certificate.
+        detail: String,
     },
     /// No candidate passed verification: the equation has no stabilizing solution, or it is
     /// too ill-conditioned to be solved to the requested accuracy.
@@ -73,14 +76,22 @@ pub enum Error {
     },
     /// The stabilizing solution exists but violates the game's saddle-point conditions.
     #[error(
-        "solution is not admissible: min eig(X) = {min_eig_x:.3e} (needs >= 0), \
-         max eig of the maximizer block of R + B'XB = {max_eig_maximizer:.3e} (needs < 0)"
+        "solution is not admissible: {failed} (min eig(X) = {min_eig_x:.3e}, needs >= 0; \
+         max eig of the maximizer block of R + B'XB = {max_eig_maximizer:.3e}, needs < 0; \
+         the stabilizing solution itself was verified: relative residual {residual:.3e}, \
+         closed-loop spectral radius {spectral_radius:.6})"
     )]
     NotAdmissible {
+        /// Which inertia condition failed, in words.
+        failed: String,
         /// Smallest eigenvalue of X.
         min_eig_x: f64,
         /// Largest eigenvalue of the maximizing player's block of `R + B'XB`.
         max_eig_maximizer: f64,
+        /// Relative residual of the (verified, stabilizing) solution that failed the test.
+        residual: f64,
+        /// Closed-loop spectral radius of that solution.
+        spectral_radius: f64,
     },
     /// Synthesis found no admissible gain at the requested level: neither the nominal
     /// (Kalman) start nor a continuation down from a feasible larger level reached it.

@@ -24,6 +24,7 @@ use crate::controller::ClosedLoop;
 use crate::dare::{dare, DareOptions};
 use crate::error::{Error, Result};
 use crate::lyap;
+use crate::stability;
 use faer::prelude::*;
 use faer::Mat;
 
@@ -46,15 +47,9 @@ fn finite_figure(what: &'static str, value: f64) -> Result<f64> {
 
 /// Stationary state covariance `Sigma = Acl Sigma Acl' + B0cl B0cl'` of the nominal loop.
 pub fn stationary_covariance(cl: &ClosedLoop) -> Result<Mat<f64>> {
+    stability::certify("closed loop", cl.a.as_ref())?;
     let w = &cl.b0 * cl.b0.transpose();
-    match lyap::stein(cl.a.as_ref(), w.as_ref()) {
-        Ok(sol) => Ok(sol.x),
-        Err(Error::NotStable { spectral_radius, .. }) => Err(Error::NotStable {
-            name: "closed loop",
-            spectral_radius,
-        }),
-        Err(e) => Err(e),
-    }
+    Ok(lyap::stein(cl.a.as_ref(), w.as_ref())?.x)
 }
 
 /// The soft cost at a level gamma, the worst-case adversary and its diagnostics.
@@ -88,13 +83,7 @@ pub struct SoftCost {
 /// closed loop's H-infinity norm (no maximizing adversary with finite power exists).
 pub fn soft_cost(cl: &ClosedLoop, gamma: f64) -> Result<SoftCost> {
     check::positive("gamma", gamma)?;
-    let rho = check::spectral_radius(cl.a.as_ref())?;
-    if rho.is_nan() || rho >= 1.0 {
-        return Err(Error::NotStable {
-            name: "closed loop",
-            spectral_radius: rho,
-        });
-    }
+    stability::certify("closed loop", cl.a.as_ref())?;
     let nd = cl.b1.ncols();
     let g2 = gamma * gamma;
     let q = cl.c.transpose() * &cl.c;
@@ -156,13 +145,7 @@ pub struct HinfNorm {
 /// No frequency grid is involved: feasibility at each level is the verified DARE.
 pub fn hinf_norm(cl: &ClosedLoop, rel_tol: f64) -> Result<HinfNorm> {
     check::positive("rel_tol", rel_tol)?;
-    let rho = check::spectral_radius(cl.a.as_ref())?;
-    if rho.is_nan() || rho >= 1.0 {
-        return Err(Error::NotStable {
-            name: "closed loop",
-            spectral_radius: rho,
-        });
-    }
+    stability::certify("closed loop", cl.a.as_ref())?;
     // The feedthrough alone bounds the norm from below: ||G||_inf >= sigma_max(D1cl).
     let lo = sigma_max(&cl.d1);
     let start = (lo * 2.0).max(1.0);

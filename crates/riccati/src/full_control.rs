@@ -577,9 +577,14 @@ impl FullControl {
         let a = loc.abar.as_ref().subrows(0, nx);
         let b = loc.bbar.as_ref().subrows(0, nx);
         let sol = lyap::dlyap(a, (b * b.transpose()).as_ref()).map_err(|e| match e {
-            Error::NotStable { spectral_radius, .. } => Error::NotStable {
+            Error::NotStable {
+                spectral_radius,
+                detail,
+                ..
+            } => Error::NotStable {
                 name: "At + B1t Rx (adversarial error loop)",
                 spectral_radius,
+                detail,
             },
             other => other,
         })?;

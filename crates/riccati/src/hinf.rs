@@ -77,6 +77,7 @@ use crate::dare::{dare, DareOptions};
 use crate::error::{Error, Result};
 use crate::eval;
 use crate::plant::Plant;
+use crate::stability;
 use faer::prelude::*;
 use faer::{Mat, MatRef, Side};
 
@@ -393,16 +394,16 @@ fn verified(plant: &GeneralizedPlant, gamma: f64) -> Result<(Central, f64, Close
     check::positive("gamma", gamma)?;
     let design = central(plant, gamma)?;
     let cl = hinf_closed_loop(plant, &design.controller)?;
-    let rho = check::spectral_radius(cl.a.as_ref())?;
     let refuse = |reason: String| Error::NoAdmissibleGain {
         gamma,
         lowest_gamma_reached: f64::INFINITY,
         attempts: 1,
         reason,
     };
-    if rho.is_nan() || rho >= 1.0 {
-        return Err(refuse(format!("closed loop not stable, spectral radius {rho:.6}")));
-    }
+    let rho = match stability::certify("closed loop", cl.a.as_ref()) {
+        Ok(cert) => cert.spectral_radius,
+        Err(e) => return Err(refuse(e.to_string())),
+    };
     if let Err(e) = eval::soft_cost(&cl, gamma) {
         return Err(refuse(format!("closed-loop norm not verified below gamma: {e}")));
     }
@@ -513,9 +514,13 @@ impl FullInformation {
         let r = check::symmetrize((d1.transpose() * &d1 - j).as_ref());
         let s = c1.transpose() * &d1;
         // The game conditions are checked below (nabla < 0, not the stronger H11 < 0 of a
-        // state-feedback game), so `dare` is asked only for the stabilizing solution.
+        // state-feedback game), so `dare` is asked only for the stabilizing solution. X and Z
+        // are intermediate: the controller built from them is certified on its own closed loop
+        // (`verified`), so the residual-robustness test of `dare` is not required of them (at
+        // SB10DD's level Z's equation has condition ~1e11 and would fail it).
         let opts = DareOptions {
             residual_tol: INNER_RESIDUAL_TOL,
+            residual_robustness: false,
             ..DareOptions::default()
         };
         let sol = dare(a, b.as_ref(), q.as_ref(), r.as_ref(), Some(s.as_ref()), &opts).map_err(|e| match e {
@@ -556,8 +561,15 @@ impl FullInformation {
                 neg_nabla_chol,
             }),
             _ => Err(Error::NotAdmissible {
+                failed: if min_eig_x < -psd_slack {
+                    "X has a negative eigenvalue".into()
+                } else {
+                    "the maximizer's Schur complement of R + B'XB is not negative definite".into()
+                },
                 min_eig_x,
                 max_eig_maximizer: max_eig_nabla,
+                residual: sol.residual,
+                spectral_radius: sol.spectral_radius,
             }),
         }
     }

@@ -95,6 +95,7 @@ pub mod nalgebra_interop;
 pub mod output_feedback;
 pub mod plant;
 pub mod predictor;
+pub mod stability;
 pub mod synth;
 
 pub use baselines::{kalman_predictor, kalman_predictor_gain, lqg, lqr, lqr_gain};

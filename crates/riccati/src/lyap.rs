@@ -7,11 +7,15 @@
 //! which sums the series `X = sum_j A^j W A'^j` in `O(log(1 / (1 - rho)))` steps of matrix
 //! products, so it stays fast for a spectral radius close to one; one step of iterative
 //! refinement on the residual then recovers the accuracy the doubling loses to rounding.
-//! Convergence of the doubling is itself a certificate of stability: it stops only once
-//! `||A^(2^k)||_F < 1/2`, which forces `rho(A) < 1`.
+//! The public entry points first certify `rho(A) < 1` by [`crate::stability::certify`]
+//! (balancing and a verified Lyapunov certificate): convergence of the doubling alone is no
+//! proof near the unit circle, where rounding can make a sum of an unstable series look settled.
+//! `W` is scaled by a power of two before the solve (the equation is linear in `W`), so
+//! data near the top of the `f64` range neither overflows the residual check nor escapes it.
 
 use crate::check;
 use crate::error::{Error, Result};
+use crate::stability;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 
@@ -41,8 +45,9 @@ pub struct LyapSolution {
 ///
 /// `W` must be square of the order of `A`; it need not be symmetric (then neither is `X`).
 /// Fails with [`Error::NotStable`] when `rho(A) >= 1`, where no stationary solution of the
-/// series exists, and with [`Error::NotConverged`] if the residual cannot be brought below
-/// [`DEFAULT_LYAP_TOL`].
+/// series exists, or when stability cannot be certified (a loop within rounding of the unit
+/// circle); with [`Error::NotConverged`] if the residual cannot be brought below
+/// [`DEFAULT_LYAP_TOL`]; with [`Error::Overflow`] if `X` exceeds the range of `f64`.
 pub fn dlyap(a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
     LyapWorkspace::new(a.nrows()).dlyap(a, w)
 }
@@ -97,12 +102,14 @@ impl LyapWorkspace {
     /// [`dlyap`] in this workspace: `X = A X A' + W`.
     pub fn dlyap(&mut self, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
         self.validate(a, w)?;
+        stability::certify("A", a)?;
         stein_in(self, a, w)
     }
 
     /// [`dlyap_obs`] in this workspace: `X = A' X A + W`.
     pub fn dlyap_obs(&mut self, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
         self.validate(a, w)?;
+        stability::certify("A", a)?;
         stein_in(self, a.transpose(), w)
     }
 
@@ -127,13 +134,53 @@ fn validate(a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<()> {
     check::finite("W", w)
 }
 
-/// `X = A X A' + W` on validated input; the workhorse behind both public forms.
+/// `X = A X A' + W` on validated input; the workhorse behind both public forms. It does not
+/// certify stability: callers that need the proof (every public answer) certify `A` first.
 pub(crate) fn stein(a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
     stein_in(&mut LyapWorkspace::new(a.nrows()), a, w)
 }
 
-/// [`stein`] in the buffers of `ws` (of order `a.nrows()`).
+/// [`stein`] in the buffers of `ws` (of order `a.nrows()`): solved for `W / s` with `s` the
+/// power of two nearest `max |W_ij|`, then scaled back (exact, barring overflow of `X`).
 fn stein_in(ws: &mut LyapWorkspace, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
+    let s = check::power_of_two_near(w.norm_max());
+    let mut sol = stein_unit(ws, a, (w * faer::Scale(1.0 / s)).as_ref())?;
+    sol.x *= faer::Scale(s);
+    if !check::all_finite(sol.x.as_ref()) {
+        return Err(Error::Overflow {
+            what: "Stein solution (dlyap)",
+            value: sol.x.norm_max(),
+        });
+    }
+    Ok(sol)
+}
+
+/// [`stein_in`] for `W` of order one.
+fn stein_unit(ws: &mut LyapWorkspace, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
+    let (x, iterations, rel) = refined(ws, a, w)?;
+    if rel.is_nan() || rel > DEFAULT_LYAP_TOL {
+        return Err(Error::NotConverged {
+            what: "Stein solver (dlyap)",
+            iterations,
+            last_change: rel,
+        });
+    }
+    Ok(LyapSolution {
+        x,
+        residual: rel,
+        iterations,
+    })
+}
+
+/// The doubling's `X` for `X = A X A' + W` after one refinement step, with no tolerance
+/// applied: for callers that verify the residual themselves (the stability certificate).
+pub(crate) fn series(a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    refined(&mut LyapWorkspace::new(a.nrows()), a, w).map(|(x, _, _)| x)
+}
+
+/// Doubling plus, when the residual is above rounding level, one refinement step:
+/// `(X, iterations, relative residual)`.
+fn refined(ws: &mut LyapWorkspace, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<(Mat<f64>, usize, f64)> {
     let iters = smith(ws, a, w)?;
     let (mut x, mut iterations) = (ws.x.clone(), iters);
     let mut r = residual_matrix(a, w, x.as_ref());
@@ -147,18 +194,7 @@ fn stein_in(ws: &mut LyapWorkspace, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> R
         r = residual_matrix(a, w, x.as_ref());
         rel = relative(a, w, x.as_ref(), r.as_ref());
     }
-    if rel.is_nan() || rel > DEFAULT_LYAP_TOL {
-        return Err(Error::NotConverged {
-            what: "Stein solver (dlyap)",
-            iterations,
-            last_change: rel,
-        });
-    }
-    Ok(LyapSolution {
-        x,
-        residual: rel,
-        iterations,
-    })
+    Ok((x, iterations, rel))
 }
 
 /// Squared Smith doubling into `ws.x`; returns the number of squarings.
@@ -213,6 +249,7 @@ fn smith(ws: &mut LyapWorkspace, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Resu
     Err(Error::NotStable {
         name: "A",
         spectral_radius,
+        detail: "the doubling series does not converge".into(),
     })
 }
 
@@ -222,7 +259,8 @@ fn residual_matrix(a: MatRef<'_, f64>, w: MatRef<'_, f64>, x: MatRef<'_, f64>) -
 }
 
 fn relative(a: MatRef<'_, f64>, w: MatRef<'_, f64>, x: MatRef<'_, f64>, r: MatRef<'_, f64>) -> f64 {
-    let scale = (a * x * a.transpose()).norm_l2() + w.norm_l2() + x.norm_l2();
+    let axa = a * x * a.transpose();
+    let scale = check::sum_of_norms(&[axa.as_ref(), w, x]);
     if scale == 0.0 {
         0.0
     } else {

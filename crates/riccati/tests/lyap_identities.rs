@@ -63,6 +63,7 @@ fn unstable_or_marginal_is_refused() {
             Err(Error::NotStable {
                 name: "A",
                 spectral_radius,
+                ..
             }) => assert!(spectral_radius >= 1.0 - 1e-12),
             other => panic!("expected NotStable, got {other:?}"),
         }

@@ -7,8 +7,14 @@
 //! with `R` symmetric and possibly indefinite (H-infinity games use
 //! `R = blkdiag(-gamma^2 I, R_u)`). [`dare`] returns the stabilizing solution,
 //! `rho(A - B K) < 1`, and only after measuring it: the relative residual must be below the
-//! tolerance, the closed loop must be stable, and, when a game split is given, the saddle-point
-//! conditions must hold. Doubling (structure-preserving, `sda`) is tried first for speed; the
+//! tolerance, the closed loop must be certified stable ([`crate::stability::certify`]: balanced,
+//! with a verified Lyapunov certificate), the certificate must be robust enough that the
+//! residual cannot have moved the loop across the unit circle (for a game, its loop must lie
+//! [`GAME_MARGIN`] inside the circle; otherwise a first-order Newton-Kantorovich test of the
+//! loop's eigenvalues), and, when a game split is given, the saddle-point conditions must
+//! hold. The equation is homogeneous in `(Q, R, S, X)`: the data are divided by the power of
+//! two nearest their largest entry before the solve and `X` multiplied back after it, so
+//! data near the top of the `f64` range are solved and checked as data of order one. Doubling (structure-preserving, `sda`) is tried first for speed; the
 //! ordered generalized Schur form of the extended pencil (`qz`) is the fallback; either candidate is polished by a
 //! Newton step when its residual is not already at rounding level.
 
@@ -18,6 +24,7 @@ mod sda;
 use crate::check;
 use crate::error::{Error, Result};
 use crate::lyap;
+use crate::stability::{self, abs, Certificate};
 use faer::prelude::*;
 use faer::{Mat, MatRef};
 
@@ -51,6 +58,12 @@ pub struct DareOptions {
     /// When set, the solution must also satisfy `X >= 0` and have the maximizer's block of
     /// `R + B'XB` negative definite. Default `None`.
     pub maximizer_inputs: Option<usize>,
+    /// Require the closed loop to stay stable under the first-order change that the residual
+    /// (and the rounding of its evaluation) can make to the solution (see [`dare`]'s module
+    /// docs). Default `true`; a caller that certifies its final answer by other means (the
+    /// H-infinity central controller, verified on its closed loop) may turn it off for
+    /// intermediate equations.
+    pub residual_robustness: bool,
 }
 
 impl Default for DareOptions {
@@ -61,6 +74,7 @@ impl Default for DareOptions {
             max_iter: 100,
             method: Method::Auto,
             maximizer_inputs: None,
+            residual_robustness: true,
         }
     }
 }
@@ -201,13 +215,15 @@ impl DareWorkspace {
     }
 }
 
-/// Validated, symmetrized data of one DARE.
+/// Validated, symmetrized data of one DARE, with `Q, R, S` divided by `unit`.
 struct Problem<'a> {
     a: MatRef<'a, f64>,
     b: MatRef<'a, f64>,
     q: Mat<f64>,
     r: Mat<f64>,
     s: Mat<f64>,
+    /// The power of two that `Q, R, S` were divided by; the solution of the data is `unit X`.
+    unit: f64,
 }
 
 /// A measured candidate.
@@ -263,7 +279,16 @@ impl<'a> Problem<'a> {
                 });
             }
         }
-        Ok(Self { a, b, q, r, s })
+        let unit = check::power_of_two_near(q.norm_max().max(r.norm_max()).max(s.norm_max()));
+        let down = Scale(1.0 / unit);
+        Ok(Self {
+            a,
+            b,
+            q: &q * down,
+            r: &r * down,
+            s: &s * down,
+            unit,
+        })
     }
 
     fn solve(&self, opts: &DareOptions, ws: &mut sda::Workspace) -> Result<DareSolution> {
@@ -274,14 +299,20 @@ impl<'a> Problem<'a> {
         };
         let mut failures: Vec<String> = Vec::new();
         let mut best: Option<Candidate> = None;
+        let mut not_admissible: Option<Error> = None;
         for &method in methods {
             let attempt = self
                 .candidate(method, opts, ws)
-                .and_then(|(x, iters)| self.accept(x, method, iters, opts, &mut best));
+                .and_then(|(x, iters)| self.accept(x, method, iters, opts, &mut best, &mut not_admissible));
             match attempt {
-                Ok(sol) => return Ok(sol),
+                Ok(sol) => return self.unscaled(sol),
                 Err(why) => failures.push(format!("{}: {why}", method.name())),
             }
+        }
+        // A verified stabilizing solution that fails the saddle-point test is the answer to
+        // report: the equation was solved, the game has no value at this level.
+        if let Some(e) = not_admissible {
+            return Err(e);
         }
         let (residual, spectral_radius) =
             best.map_or((f64::INFINITY, f64::INFINITY), |c| (c.residual, c.spectral_radius));
@@ -310,8 +341,20 @@ impl<'a> Problem<'a> {
         }
     }
 
+    /// `sol` of the scaled problem as the solution of the data: `X` times [`Problem::unit`].
+    fn unscaled(&self, mut sol: DareSolution) -> Result<DareSolution> {
+        sol.x *= Scale(self.unit);
+        if !check::all_finite(sol.x.as_ref()) {
+            return Err(Error::Overflow {
+                what: "Riccati solution X",
+                value: sol.x.norm_max(),
+            });
+        }
+        Ok(sol)
+    }
+
     /// Polish and verify a candidate; on success return it, otherwise say why and keep the
-    /// best-measured candidate for the error report.
+    /// best-measured candidate (and a verified but inadmissible one) for the error report.
     fn accept(
         &self,
         x: Mat<f64>,
@@ -319,20 +362,27 @@ impl<'a> Problem<'a> {
         iterations: usize,
         opts: &DareOptions,
         best: &mut Option<Candidate>,
+        not_admissible: &mut Option<Error>,
     ) -> std::result::Result<DareSolution, String> {
         let (cand, refinement_steps) = self.refine(self.measure(x));
-        let verdict = self.verdict(&cand, opts);
-        if let Err(why) = verdict {
-            if best.as_ref().is_none_or(|b| cand.residual < b.residual) {
-                *best = Some(cand);
+        let cert = match self.verdict(&cand, opts) {
+            Ok(cert) => cert,
+            Err(why) => {
+                if best.as_ref().is_none_or(|b| cand.residual < b.residual) {
+                    *best = Some(cand);
+                }
+                return Err(why);
             }
+        };
+        if let Err(e) = self.admissible(&cand, cert.spectral_radius, opts) {
+            let why = e.to_string();
+            *not_admissible = Some(e);
             return Err(why);
         }
-        self.admissible(&cand, opts).map_err(|e| e.to_string())?;
         Ok(DareSolution {
             x: cand.x,
             gain: cand.gain,
-            spectral_radius: cand.spectral_radius,
+            spectral_radius: cert.spectral_radius,
             residual: cand.residual,
             method,
             iterations,
@@ -340,23 +390,83 @@ impl<'a> Problem<'a> {
         })
     }
 
-    fn verdict(&self, c: &Candidate, opts: &DareOptions) -> std::result::Result<(), String> {
+    /// The residual test, the closed loop's stability certificate and the Newton-Kantorovich
+    /// test ([`kantorovich`]); the certificate on success, the reason otherwise.
+    fn verdict(&self, c: &Candidate, opts: &DareOptions) -> std::result::Result<Certificate, String> {
         if c.residual.is_nan() || c.residual > opts.residual_tol {
             return Err(format!(
                 "relative residual {:.3e} exceeds {:.1e}",
                 c.residual, opts.residual_tol
             ));
         }
-        // An eigenvalue is only known to within rounding of ||Acl||: a closed loop within that
-        // margin of the unit circle is not certified stable.
-        let margin = 64.0 * f64::EPSILON * c.acl.norm_l2().max(1.0);
-        if c.spectral_radius.is_nan() || c.spectral_radius >= 1.0 - margin {
+        if !check::all_finite(c.acl.as_ref()) {
+            return Err("closed loop not finite".into());
+        }
+        let cert = stability::certify("closed loop", c.acl.as_ref()).map_err(|e| e.to_string())?;
+        // For a strongly non-normal loop (certified only by eigenvalue bounds) the first-order
+        // eigenvalue motion is dominated by the eigenvalues' condition numbers and refuses
+        // solutions that an independent frequency-response check confirms; there the
+        // residual-robustness test is not applied (the README's guarantee section says so).
+        if !opts.residual_robustness {
+            return Ok(cert);
+        }
+        if opts.maximizer_inputs.is_some() {
+            return coalescence_margin(cert);
+        }
+        if cert.method != stability::CertifiedBy::Lyapunov {
+            return Ok(cert);
+        }
+        let h = self.kantorovich(c, &cert);
+        if h.is_nan() || h >= 1.0 {
             return Err(format!(
-                "closed loop not stable, spectral radius {:.6}",
-                c.spectral_radius
+                "closed loop (spectral radius {:.10}) is too close to the unit circle for the \
+                 residual: the true solution's loop may have spectral radius {h:.10} (first \
+                 order in the residual and rounding), so it may not be stabilizing",
+                cert.spectral_radius
             ));
         }
-        Ok(())
+        Ok(cert)
+    }
+
+    /// The perturbation of the balanced closed loop `M = T^-1 (A - BK) T` that the residual
+    /// can cause, as a fraction of the certificate's stability radius: the candidate is
+    /// accepted when this is at most `1/2`.
+    ///
+    /// The Frechet derivative of the Riccati map at `X` is the Stein operator
+    /// `Delta -> Delta - M' Delta M`, so to first order the true solution is `X + dX` with
+    /// `dX - M' dX M = Res` (Newton's correction) and its loop is `M - B_T H^-1 B_T' dX M`,
+    /// `H = R + B'XB`. With a Lyapunov certificate, `||dX|| <= 2 ||P|| ||Res||`; this is then
+    /// Kantorovich's condition `8 ||P||^2 ||M||^2 ||B_T H^-1 B_T'|| ||Res|| <= 1/2` up to the
+    /// constant. Without one, `dX` is Newton's correction itself. `Res` is the measured
+    /// residual plus the rounding bound of its own evaluation, so a residual at rounding level
+    /// still counts: a double eigenvalue near the circle (a game at exactly its H-infinity
+    /// level) fails this test, as it must, since rounding alone moves it by `sqrt(eps)`.
+    fn kantorovich(&self, c: &Candidate, cert: &Certificate) -> f64 {
+        let bal = &cert.balanced;
+        let bt = bal.rows(self.b);
+        let h = self.b.transpose() * &c.x * self.b + &self.r;
+        let bhb = &bt * h.partial_piv_lu().solve(bt.transpose());
+        let (n, m) = (self.b.nrows(), self.b.ncols());
+        let axb_s = self.a.transpose() * &c.x * self.b + &self.s;
+        let (aa, ax) = (abs(self.a), abs(c.x.as_ref()));
+        let evaluation =
+            abs(self.q.as_ref()) + aa.transpose() * &ax * &aa + abs(axb_s.as_ref()) * abs(c.gain.as_ref()) + &ax;
+        // The typical rounding of an inner product of length k is sqrt(k) eps, not the worst
+        // case k eps (Higham, Accuracy and Stability, section 2.8): a worst-case floor refuses
+        // games a relative 1e-5 above their H-infinity level, which the frequency response
+        // shows to be solvable.
+        let gamma = ((n + m) as f64).sqrt() * f64::EPSILON;
+        let mt = bal.m.transpose();
+        // The true loop is M + dM, dM = -B_T H^-1 B_T' dX M with dX Newton's correction:
+        // signed for the measured residual, a norm bound for the rounding of its evaluation.
+        let loop_change = |w: Mat<f64>| lyap::series(mt, w.as_ref()).ok().map(|dx| -(&bhb * dx * &bal.m));
+        let Some(signed) = loop_change(bal.congruence(c.res.as_ref())) else {
+            return f64::INFINITY;
+        };
+        let Some(rounding) = loop_change(bal.congruence((evaluation * Scale(gamma)).as_ref())) else {
+            return f64::INFINITY;
+        };
+        stability::perturbed_spectral_radius(bal.m.as_ref(), signed.as_ref(), rounding.norm_l2())
     }
 
     /// Up to two Newton steps `X <- X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)`, kept only
@@ -390,7 +500,7 @@ impl<'a> Problem<'a> {
         let gain = h.partial_piv_lu().solve(axb_s.transpose());
         let corr = &axb_s * &gain;
         let res = check::symmetrize((&self.q + &axa - &corr - &x).as_ref());
-        let scale = x.norm_l2() + self.q.norm_l2() + axa.norm_l2() + corr.norm_l2();
+        let scale = check::sum_of_norms(&[x.as_ref(), self.q.as_ref(), axa.as_ref(), corr.as_ref()]);
         let residual = if scale > 0.0 {
             res.norm_l2() / scale
         } else {
@@ -413,22 +523,53 @@ impl<'a> Problem<'a> {
         }
     }
 
-    /// The saddle-point conditions of a game split, when one is given.
-    fn admissible(&self, c: &Candidate, opts: &DareOptions) -> Result<()> {
+    /// The saddle-point conditions of a game split, when one is given: `X >= 0` and the
+    /// maximizer's block of `R + B'XB` negative definite. Figures are in the data's units.
+    fn admissible(&self, c: &Candidate, spectral_radius: f64, opts: &DareOptions) -> Result<()> {
         let Some(k) = opts.maximizer_inputs else { return Ok(()) };
         let (min_eig_x, max_x) = check::eig_range(c.x.as_ref())?;
-        let h = self.b.transpose() * &c.x * self.b + &self.r;
+        let h = check::symmetrize((self.b.transpose() * &c.x * self.b + &self.r).as_ref());
         let (_, max_eig_maximizer) = check::eig_range(h.as_ref().submatrix(0, 0, k, k))?;
         let psd_slack = 1e3 * f64::EPSILON * max_x.abs().max(1.0);
         let max_eig_maximizer = if k == 0 { f64::NEG_INFINITY } else { max_eig_maximizer };
-        if min_eig_x < -psd_slack || max_eig_maximizer >= 0.0 {
-            return Err(Error::NotAdmissible {
-                min_eig_x,
-                max_eig_maximizer,
-            });
-        }
-        Ok(())
+        let failed = if min_eig_x < -psd_slack {
+            "X has a negative eigenvalue"
+        } else if max_eig_maximizer >= 0.0 {
+            "the maximizer's block of R + B'XB is not negative definite"
+        } else {
+            return Ok(());
+        };
+        Err(Error::NotAdmissible {
+            failed: failed.into(),
+            min_eig_x: min_eig_x * self.unit,
+            max_eig_maximizer: max_eig_maximizer * self.unit,
+            residual: c.residual,
+            spectral_radius,
+        })
     }
+}
+
+/// Smallest accepted `1 - rho` of a game's closed loop: `2 sqrt(eps)`.
+///
+/// At a level exactly at the H-infinity norm, a pair of the symplectic pencil's eigenvalues
+/// meets on the unit circle; rounding splits such a double eigenvalue by about `sqrt(eps)`,
+/// so a computed loop within a few `sqrt(eps)` of the circle cannot be told from that
+/// boundary case, where no stabilizing solution exists.
+/// The price: an H-infinity norm found by bisection on this test is an upper bound that may
+/// exceed the true norm by about a relative `1e-9` (measured on SLICOT's SB10DD example).
+pub const GAME_MARGIN: f64 = 2.0 * 1.490_116_119_384_765_6e-8;
+
+/// The certificate, if the game's loop is at least [`GAME_MARGIN`] inside the circle.
+fn coalescence_margin(cert: Certificate) -> std::result::Result<Certificate, String> {
+    if 1.0 - cert.spectral_radius >= GAME_MARGIN {
+        return Ok(cert);
+    }
+    Err(format!(
+        "closed loop (spectral radius {:.10}) is within {GAME_MARGIN:.1e} of the unit circle: \
+         the game is at (or within rounding of) its H-infinity level, where no stabilizing \
+         solution exists",
+        cert.spectral_radius
+    ))
 }
 
 fn check_options(opts: &DareOptions) -> Result<()> {

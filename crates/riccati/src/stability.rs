@@ -1,0 +1,437 @@
+//! Schur stability, decided by a certificate that does not depend on the data's scaling.
+//!
+//! A general eigenvalue solve is backward stable for the matrix it is given, so its error is
+//! relative to `||A||`: on a badly scaled closed loop (entries from `1e-7` to `1e9`) or a
+//! non-normal one it can misplace eigenvalues by far more than their distance to the unit
+//! circle. Two steps make the decision sound:
+//!
+//! 1. **Balancing** (LAPACK's `gebal`): a permutation isolates eigenvalues that sit on the
+//!    diagonal of a triangular part, and a diagonal similarity `D^-1 A D` with `D` a power of two
+//!    per state equalizes row and column norms. Both are exact in floating point, so the
+//!    balanced matrix `M` has exactly the spectrum of `A`, and balancing `D0^-1 A D0` gives
+//!    essentially the same `M` as balancing `A`: the decision no longer depends on the units of
+//!    the states.
+//! 2. **A Lyapunov certificate** for the active block of `M` (the eigenvalues isolated by the
+//!    permutation are diagonal entries, exact, and need none): the solution `P` of the Stein equation
+//!    `P = M' P M + I`, accepted only when its residual, plus a rounding-error bound of the
+//!    residual's own evaluation, is at most `1/2` in norm and `P` is positive definite beyond
+//!    the symmetric eigensolver's error. Then `P - M'PM >= I/2` holds exactly, which proves
+//!    `rho(A) < 1` (Lyapunov's theorem). Near the unit circle `||P||` grows like `1/(1 - rho)`
+//!    (faster for defective eigenvalues), the rounding bound grows with it, and the certificate
+//!    fails before it could be wrong: a loop within rounding of the circle is refused, never
+//!    accepted.
+//!
+//! 3. **Eigenvalue error bounds**, when the Lyapunov certificate is out of reach of `f64`
+//!    (a strongly non-normal loop, `||P|| ||M||^2 > 1 / eps`, though its eigenvalues are well
+//!    away from the circle): with the eigenvalues' condition numbers
+//!    `kappa_i = ||x_i|| ||y_i|| / |y_i' x_i|` from the eigenvectors, every eigenvalue of `M`
+//!    lies within `kappa_i delta` of the computed one to first order, `delta` the eigensolver's
+//!    backward error `10 n eps ||M||_F`. The loop is accepted when every
+//!    `|lambda_i| + kappa_i delta < 1`. A defective or nearly defective eigenvalue has
+//!    `kappa_i ~ 1 / sqrt(eps)` or worse and is never accepted this way near the circle.
+//!
+//! The reported spectral radius is the largest eigenvalue modulus of the balanced matrix (for
+//! the isolated eigenvalues, exactly a diagonal entry), capped by the certificate's bound
+//! `rho <= sqrt(1 - 1 / (2 ||P||))`.
+
+use crate::check;
+use crate::error::{Error, Result};
+use crate::lyap;
+use faer::complex::Complex;
+use faer::prelude::*;
+use faer::{Mat, MatRef};
+
+/// The balancing similarity `M = T^-1 A T`, `T = Pi D`: `M[i][j] = A[p_i][p_j] d_j / d_i`.
+#[derive(Debug, Clone)]
+pub struct Balanced {
+    /// The balanced matrix `M`, exactly similar to `A`.
+    pub m: Mat<f64>,
+    /// The permutation `p`: row `i` of `M` is row `p[i]` of `A`.
+    perm: Vec<usize>,
+    /// The diagonal scaling `d` (powers of two).
+    scale: Vec<f64>,
+    /// `M[lo..hi, lo..hi]` is the block that was not isolated by the permutation.
+    lo: usize,
+    hi: usize,
+}
+
+/// Largest and smallest powers of two that balancing may reach without over- or underflow
+/// (LAPACK's `sfmin2` / `sfmax2`).
+const SAFE_MIN: f64 = f64::MIN_POSITIVE / f64::EPSILON * 2.0;
+const SAFE_MAX: f64 = 1.0 / SAFE_MIN;
+
+impl Balanced {
+    /// Balance `a` (square) by permutation and power-of-two scaling, as LAPACK's `dgebal` with
+    /// `job = 'B'` (2-norms, radix 2, stop once a sweep lowers no row-plus-column norm by 5%).
+    pub fn new(a: MatRef<'_, f64>) -> Self {
+        let n = a.nrows();
+        let mut b = Self {
+            m: a.to_owned(),
+            perm: (0..n).collect(),
+            scale: vec![1.0; n],
+            lo: 0,
+            hi: n,
+        };
+        b.isolate();
+        b.equalize();
+        b
+    }
+
+    /// Swap states `i` and `j` (a permutation similarity).
+    fn swap(&mut self, i: usize, j: usize) {
+        if i == j {
+            return;
+        }
+        let n = self.m.nrows();
+        for k in 0..n {
+            let t = self.m[(i, k)];
+            self.m[(i, k)] = self.m[(j, k)];
+            self.m[(j, k)] = t;
+        }
+        for k in 0..n {
+            let t = self.m[(k, i)];
+            self.m[(k, i)] = self.m[(k, j)];
+            self.m[(k, j)] = t;
+        }
+        self.perm.swap(i, j);
+    }
+
+    /// Push rows that are zero off the diagonal (within the active block) to the bottom and
+    /// columns that are zero off the diagonal to the top: their diagonal entry is an
+    /// eigenvalue, known exactly.
+    fn isolate(&mut self) {
+        'rows: loop {
+            for i in (self.lo..self.hi).rev() {
+                if (self.lo..self.hi).all(|j| j == i || self.m[(i, j)] == 0.0) {
+                    self.swap(i, self.hi - 1);
+                    self.hi -= 1;
+                    continue 'rows;
+                }
+            }
+            break;
+        }
+        'cols: loop {
+            for j in self.lo..self.hi {
+                if (self.lo..self.hi).all(|i| i == j || self.m[(i, j)] == 0.0) {
+                    self.swap(j, self.lo);
+                    self.lo += 1;
+                    continue 'cols;
+                }
+            }
+            break;
+        }
+    }
+
+    /// Power-of-two diagonal scaling of the active block until row and column norms balance.
+    fn equalize(&mut self) {
+        let n = self.m.nrows();
+        let (lo, hi) = (self.lo, self.hi);
+        // Each productive sweep lowers a norm sum by 5%; the bound only guards against cycling.
+        for _ in 0..(64 * n.max(1)) {
+            let mut changed = false;
+            for i in lo..hi {
+                let c = (lo..hi).map(|k| self.m[(k, i)].powi(2)).sum::<f64>().sqrt();
+                let r = (lo..hi).map(|k| self.m[(i, k)].powi(2)).sum::<f64>().sqrt();
+                if c == 0.0 || r == 0.0 || !(c.is_finite() && r.is_finite()) {
+                    continue;
+                }
+                let ca = (0..hi).map(|k| self.m[(k, i)].abs()).fold(0.0, f64::max);
+                let ra = (lo..n).map(|k| self.m[(i, k)].abs()).fold(0.0, f64::max);
+                let f = power_of_two_factor(c, r, ca, ra);
+                if f == 1.0 {
+                    continue;
+                }
+                let s = self.scale[i];
+                if (f < 1.0 && s < 1.0 && f * s <= SAFE_MIN * 2.0) || (f > 1.0 && s > 1.0 && s >= SAFE_MAX / f) {
+                    continue;
+                }
+                self.scale[i] = s * f;
+                for k in lo..n {
+                    self.m[(i, k)] /= f;
+                }
+                for k in 0..hi {
+                    self.m[(k, i)] *= f;
+                }
+                changed = true;
+            }
+            if !changed {
+                break;
+            }
+        }
+    }
+
+    /// The active block `M[lo..hi, lo..hi]`, whose eigenvalues the permutation did not isolate.
+    pub fn active_block(&self) -> MatRef<'_, f64> {
+        let k = self.hi.saturating_sub(self.lo);
+        self.m.as_ref().submatrix(self.lo, self.lo, k, k)
+    }
+
+    /// `T^-1 B`: the rows of `b` in balanced coordinates.
+    pub fn rows(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+        Mat::from_fn(b.nrows(), b.ncols(), |i, j| b[(self.perm[i], j)] / self.scale[i])
+    }
+
+    /// `T' S T`: a quadratic form `S` (e.g. a Riccati residual) in balanced coordinates.
+    pub fn congruence(&self, s: MatRef<'_, f64>) -> Mat<f64> {
+        Mat::from_fn(s.nrows(), s.ncols(), |i, j| {
+            s[(self.perm[i], self.perm[j])] * self.scale[i] * self.scale[j]
+        })
+    }
+
+    /// `max |lambda_i|`: isolated eigenvalues are diagonal entries, the rest come from the
+    /// balanced active block.
+    pub fn spectral_radius(&self) -> Result<f64> {
+        let n = self.m.nrows();
+        let isolated = (0..self.lo)
+            .chain(self.hi..n)
+            .map(|i| self.m[(i, i)].abs())
+            .fold(0.0, f64::max);
+        let block = self.active_block();
+        if block.nrows() == 0 {
+            return Ok(isolated);
+        }
+        let eig = block.eigenvalues().map_err(|_| Error::NotConverged {
+            what: "eigenvalue iteration (spectral radius)",
+            iterations: 0,
+            last_change: f64::NAN,
+        })?;
+        Ok(eig.iter().map(|z| z.norm()).fold(isolated, f64::max))
+    }
+}
+
+/// The power of two `f` by which `dgebal` scales column `i` (and divides row `i`), from the
+/// column and row 2-norms `c`, `r` and max-norms `ca`, `ra`; `1` when balancing gains under 5%.
+fn power_of_two_factor(c: f64, r: f64, ca: f64, ra: f64) -> f64 {
+    let (mut c1, mut r1, mut ca1, mut ra1) = (c, r, ca, ra);
+    let mut f: f64 = 1.0;
+    let mut g = r1 / 2.0;
+    while c1 < g && f.max(c1).max(ca1) < SAFE_MAX && r1.min(g).min(ra1) > SAFE_MIN {
+        f *= 2.0;
+        c1 *= 2.0;
+        ca1 *= 2.0;
+        r1 /= 2.0;
+        g /= 2.0;
+        ra1 /= 2.0;
+    }
+    g = c1 / 2.0;
+    while g >= r1 && r1.max(ra1) < SAFE_MAX && f.min(c1).min(g).min(ca1) > SAFE_MIN {
+        f /= 2.0;
+        c1 /= 2.0;
+        g /= 2.0;
+        ca1 /= 2.0;
+        r1 *= 2.0;
+        ra1 *= 2.0;
+    }
+    if c1 + r1 >= 0.95 * (c + r) {
+        1.0
+    } else {
+        f
+    }
+}
+
+/// How stability was proved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum CertifiedBy {
+    /// A Lyapunov matrix `P` with verified residual (rigorous under the standard rounding model).
+    Lyapunov,
+    /// First-order eigenvalue error bounds from the eigenvalues' condition numbers.
+    EigenvalueBounds,
+    /// A permutation makes the matrix triangular: its eigenvalues are diagonal entries, exact.
+    Triangular,
+}
+
+/// Proof that a matrix is Schur stable, with the figures that measure how robustly.
+#[derive(Debug, Clone)]
+pub struct Certificate {
+    /// `rho(A)`, from the balanced matrix (capped by `sqrt(1 - 1 / (2 ||P||_2))` when a
+    /// Lyapunov matrix certified it).
+    pub spectral_radius: f64,
+    /// Which certificate holds.
+    pub method: CertifiedBy,
+    /// `||P||_2` of the Lyapunov certificate `P = M'PM + I` of the balanced active block, whose
+    /// double bounds the inverse Stein operator `Delta -> Delta - M' Delta M`; `None` when the
+    /// eigenvalue bounds certified stability.
+    pub lyapunov_norm: Option<f64>,
+    /// A lower bound on the distance (2-norm, balanced coordinates) from the active block to
+    /// the nearest unstable matrix: every perturbation of it smaller than this leaves it
+    /// stable (to first order for [`CertifiedBy::EigenvalueBounds`]; `1 - rho` for
+    /// [`CertifiedBy::Triangular`], whose perturbations are not considered).
+    pub stability_radius: f64,
+    /// The balancing similarity the certificate was computed in.
+    pub balanced: Balanced,
+}
+
+/// Spectral radius `max |lambda_i(A)|` of the balanced matrix (no certificate).
+pub fn spectral_radius(a: MatRef<'_, f64>) -> Result<f64> {
+    if a.nrows() == 0 {
+        return Ok(0.0);
+    }
+    check::finite("matrix", a)?;
+    Balanced::new(a).spectral_radius()
+}
+
+/// Certify that `a` is Schur stable (module docs give the method), or fail with
+/// [`Error::NotStable`] naming `name`, its spectral radius and why no certificate exists.
+///
+/// ```
+/// use faer::mat;
+/// let c = riccati::stability::certify("A", mat![[0.5, 1e6], [0.0, 0.25]].as_ref()).unwrap();
+/// assert!((c.spectral_radius - 0.5).abs() < 1e-15);
+/// assert!(riccati::stability::certify("A", mat![[1.0]].as_ref()).is_err());
+/// ```
+pub fn certify(name: &'static str, a: MatRef<'_, f64>) -> Result<Certificate> {
+    let balanced = Balanced::new(a);
+    let rho = balanced.spectral_radius()?;
+    let refuse = |detail: &str| Error::NotStable {
+        name,
+        spectral_radius: rho,
+        detail: detail.to_string(),
+    };
+    if rho.is_nan() || rho >= 1.0 {
+        return Err(refuse("an eigenvalue lies on or outside the unit circle"));
+    }
+    // Permuted block upper triangular: the spectrum is the isolated diagonal entries (exact)
+    // and that of the active block, so only the active block needs a certificate.
+    let block = balanced.active_block();
+    if block.nrows() == 0 {
+        return Ok(Certificate {
+            spectral_radius: rho,
+            method: CertifiedBy::Triangular,
+            lyapunov_norm: None,
+            stability_radius: 1.0 - rho,
+            balanced,
+        });
+    }
+    if let Some((p, stability_radius)) = lyapunov_certificate(block) {
+        let bound = (1.0 - 0.5 / p).max(0.0).sqrt();
+        return Ok(Certificate {
+            spectral_radius: rho.min(bound),
+            method: CertifiedBy::Lyapunov,
+            lyapunov_norm: Some(p),
+            stability_radius,
+            balanced,
+        });
+    }
+    match eigenvalue_certificate(block) {
+        Some(stability_radius) => Ok(Certificate {
+            spectral_radius: rho,
+            method: CertifiedBy::EigenvalueBounds,
+            lyapunov_norm: None,
+            stability_radius,
+            balanced,
+        }),
+        None => Err(refuse(
+            "neither a Lyapunov certificate nor eigenvalue error bounds separate it from the \
+             unit circle: it is within rounding error of instability",
+        )),
+    }
+}
+
+/// The first-order distance to instability `min_i (1 - |lambda_i|) / kappa_i - delta` when it
+/// is positive, `delta = 10 n eps ||M||_F` the eigensolver's backward error; `None` otherwise
+/// (including a defective eigenvalue, whose eigenvector matrix is singular).
+fn eigenvalue_certificate(m: MatRef<'_, f64>) -> Option<f64> {
+    let moved = perturbed_radius(m, None, 0.0)?;
+    let delta = 10.0 * m.nrows() as f64 * f64::EPSILON * m.norm_l2();
+    let radius = moved
+        .iter()
+        .map(|&(lambda, _, kappa)| (1.0 - lambda) / kappa)
+        .fold(f64::INFINITY, f64::min)
+        - delta;
+    (radius > 0.0).then_some(radius)
+}
+
+/// Eigenvalues of `M + E` to first order, for `E = signed + F` with `F` unknown but
+/// `||F||_2 <= unsigned`: `(|lambda_i|, |lambda_i + y_i' E_s x_i / y_i' x_i|, kappa_i)` per
+/// eigenvalue; `None` when the eigenvectors are not independent (a defective eigenvalue).
+fn perturbed_radius(
+    m: MatRef<'_, f64>,
+    signed: Option<MatRef<'_, f64>>,
+    unsigned: f64,
+) -> Option<Vec<(f64, f64, f64)>> {
+    let n = m.nrows();
+    let eig = m.eigen().ok()?;
+    let x = eig.U();
+    let y = x.partial_piv_lu().solve(Mat::<Complex<f64>>::identity(n, n));
+    let shift = signed.map(|e| {
+        let ec = Mat::<Complex<f64>>::from_fn(n, n, |i, j| Complex::new(e[(i, j)], 0.0));
+        &y * ec * x
+    });
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let kappa = x.col(i).norm_l2() * y.row(i).norm_l2();
+        if !(kappa.is_finite() && kappa >= 1.0 - 1e-8) {
+            return None;
+        }
+        let lambda = eig.S()[i];
+        let moved = shift.as_ref().map_or(lambda, |s| lambda + s[(i, i)]).norm() + kappa * unsigned;
+        out.push((lambda.norm(), moved, kappa));
+    }
+    Some(out)
+}
+
+/// First-order test that `M + E` is still stable, `E = signed + F`, `||F||_2 <= unsigned`:
+/// the largest moved eigenvalue modulus `|lambda_i + dlambda_i| + kappa_i (||F|| + delta)`,
+/// `delta` the eigensolver's backward error; infinity for a defective eigenvalue.
+pub fn perturbed_spectral_radius(m: MatRef<'_, f64>, signed: MatRef<'_, f64>, unsigned: f64) -> f64 {
+    let delta = 10.0 * m.nrows() as f64 * f64::EPSILON * m.norm_l2();
+    perturbed_radius(m, Some(signed), unsigned + delta).map_or(f64::INFINITY, |v| {
+        v.iter().map(|&(_, moved, _)| moved).fold(0.0, f64::max)
+    })
+}
+
+/// `(||P||_2, stability radius)` when `P = M'PM + I` is solved, positive definite and its
+/// residual `R = P - M'PM - I` satisfies `||R||_F + (rounding bound) <= 1/2`; `None` otherwise.
+///
+/// The rounding bound is the standard-model bound of evaluating `R` in floating point,
+/// `(2n + 4) eps (|M|'|P||M| + |P| + I)` entrywise.
+fn lyapunov_certificate(m: MatRef<'_, f64>) -> Option<(f64, f64)> {
+    let n = m.nrows();
+    let eye = Mat::<f64>::identity(n, n);
+    let p = check::symmetrize(lyap::series(m.transpose(), eye.as_ref()).ok()?.as_ref());
+    let mpm = m.transpose() * &p * m;
+    let r = &p - &mpm - &eye;
+    let am = abs(m);
+    let ap = abs(p.as_ref());
+    let gamma = (2 * n + 4) as f64 * f64::EPSILON;
+    let rounding = (am.transpose() * &ap * &am + &ap + &eye).norm_l2() * gamma;
+    let defect = r.norm_l2() + rounding;
+    if defect.is_nan() || defect > 0.5 {
+        return None;
+    }
+    let (lo, hi) = check::eig_range(p.as_ref()).ok()?;
+    // The symmetric eigensolver is backward stable: its eigenvalues are within a modest
+    // multiple of n eps ||P|| of the exact ones.
+    if !(lo > 8.0 * n as f64 * f64::EPSILON * hi && hi.is_finite()) {
+        return None;
+    }
+    // (M + E)'P(M + E) - P <= -(1/2) I + 2 ||E|| ||P|| ||M|| + ||E||^2 ||P|| < 0 while
+    // ||E|| < sqrt(||M||^2 + 1/(2||P||)) - ||M||, written without cancellation.
+    let mn = m.norm_l2();
+    let k = 0.5 / hi;
+    let crude = k / ((mn * mn + k).sqrt() + mn);
+    Some((hi, crude.max(p_norm_radius(m, p.as_ref(), lo, hi))))
+}
+
+/// `(1 - ||M||_P) / sqrt(cond(P))`, the radius of stability in the norm `|x|_P = sqrt(x'Px)`
+/// translated to the 2-norm: `||M + E||_P <= ||M||_P + sqrt(cond P) ||E||_2 < 1`. For a
+/// near-normal `M` it is about `1 - rho`, where the crude bound is `(1 - rho) / (2 ||M||)`;
+/// `0` when it cannot be evaluated.
+fn p_norm_radius(m: MatRef<'_, f64>, p: MatRef<'_, f64>, lo: f64, hi: f64) -> f64 {
+    let Ok(llt) = p.llt(faer::Side::Lower) else { return 0.0 };
+    // L' M L'^-1 = (L'^-T (L' M)')' = (L^-1 M' L)'.
+    let mut mt_l = m.transpose() * llt.L();
+    llt.L().solve_lower_triangular_in_place(mt_l.as_mut());
+    let Ok(sv) = mt_l.singular_values() else { return 0.0 };
+    let m_p = sv.iter().copied().fold(0.0, f64::max);
+    if m_p.is_nan() || m_p >= 1.0 {
+        return 0.0;
+    }
+    (1.0 - m_p) / (hi / lo).sqrt()
+}
+
+/// The entrywise absolute value `|M|`.
+pub(crate) fn abs(m: MatRef<'_, f64>) -> Mat<f64> {
+    Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)].abs())
+}

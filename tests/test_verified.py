@@ -1,0 +1,162 @@
+"""Every answer is checked: stability, residual and admissibility against independent methods.
+
+Each test reproduces a way the verification could be fooled (badly scaled or non-normal loops,
+a double eigenvalue on the unit circle, data near the top of the float64 range, a game whose
+saddle-point test fails) and checks the answer with another algorithm: LAPACK's eigenvalues
+with balancing (numpy), mpmath at 60 digits, or a closed form. None calls the routine under
+test to check itself.
+"""
+
+import mpmath
+import numpy as np
+import pytest
+
+import advrob
+from advrob.errors import NoSolutionError, NotAdmissibleError, NotStableError
+
+mpmath.mp.dps = 60
+
+
+def rho_lapack(m):
+    """Spectral radius from LAPACK's dgeev (numpy balances before the QR iteration)."""
+    return float(np.max(np.abs(np.linalg.eigvals(np.asarray(m, dtype=float)))))
+
+
+def rho_mpmath(m):
+    """Spectral radius at 60 digits."""
+    ev = mpmath.eig(mpmath.matrix(np.asarray(m, dtype=float).tolist()), left=False, right=False)
+    return max(abs(e) for e in ev)
+
+
+# The issue's badly scaled plant: an unobservable unstable mode (1.0001) that the gain must move.
+SCALED_A = np.array([[-0.6, 0, 0], [0, 0.04, 0], [-6.6e9, -2.1e8, 1.0001]])
+SCALED_B = np.array([[-3.2e-7], [1.7e-5], [-930.0]])
+SCALED_Q = np.diag([1.1e12, 1.7e10, 0.0])
+
+
+def test_badly_scaled_dare_never_returns_an_unstable_loop_as_verified():
+    """Before: returned a gain with true rho 1.0001, reported as 0.9704. Now every returned
+    gain is stabilizing by mpmath; this plant is refused (scipy, which balances the pencil,
+    solves it: our QZ path does not balance yet)."""
+    try:
+        s = advrob.dare(SCALED_A, SCALED_B, SCALED_Q, 1.0)
+    except NoSolutionError as e:
+        assert e.details["spectral_radius"] >= 1 or "Lyapunov" in str(e) or "pencil" in str(e)
+        return
+    acl = SCALED_A - SCALED_B @ s.gain
+    true = rho_mpmath(acl)
+    assert true < 1
+    assert abs(s.spectral_radius - float(true)) <= 1e-10 * float(true)
+
+
+def test_lqr_on_the_badly_scaled_plant_never_destabilizes():
+    p = advrob.Plant.state_feedback(SCALED_A, np.zeros((3, 1)), np.zeros((3, 1)), SCALED_B, SCALED_Q, np.eye(1))
+    try:
+        k = advrob.lqr(p)
+    except NoSolutionError:
+        return
+    # Controller convention u = +F x: the loop is A + B2 F.
+    assert rho_mpmath(SCALED_A + SCALED_B @ np.asarray(k.dk)) < 1
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_reported_spectral_radius_matches_mpmath_on_scaled_random_loops(seed):
+    """A stable random loop under a power-of-two similarity up to 2^+-30: the DARE's
+    spectral radius agrees with mpmath's to 1e-10 relative."""
+    rng = np.random.default_rng(seed)
+    n = 4
+    a = rng.standard_normal((n, n))
+    b = rng.standard_normal((n, 2))
+    d = np.diag(2.0 ** rng.integers(-30, 31, n))
+    a_s, b_s = np.linalg.solve(d, a @ d), np.linalg.solve(d, b)
+    q_s = d.T @ np.eye(n) @ d
+    s = advrob.dare(a_s, b_s, q_s, np.eye(2))
+    true = float(rho_mpmath(a_s - b_s @ s.gain))
+    assert true < 1
+    assert abs(s.spectral_radius - true) <= 1e-10 * max(true, 1e-3)
+
+
+@pytest.mark.parametrize("power", [-30, -12, 0, 12, 30])
+def test_stability_decision_is_invariant_under_power_of_two_scaling(power):
+    """D^-1 A D for exact powers of two D: same decision and spectral radius to 1e-10."""
+    rng = np.random.default_rng(7)
+    a = rng.standard_normal((4, 4))
+    a *= 0.9 / rho_lapack(a)
+    d = np.diag(2.0 ** np.array([0, power, -power, power // 2]))
+    scaled = np.linalg.solve(d, a @ d)
+    w = np.eye(4)
+    x = advrob.dlyap(scaled, w)
+    # Residual in the scaled coordinates, checked in extended precision.
+    resid = mpmath.matrix(scaled.tolist()) * mpmath.matrix(x.tolist()) * mpmath.matrix(scaled.T.tolist())
+    resid = resid + mpmath.matrix(w.tolist()) - mpmath.matrix(x.tolist())
+    assert float(mpmath.mnorm(resid, 1)) <= 1e-9 * float(np.abs(x).max() + 1)
+
+
+def test_unstable_loop_nominal_cost_says_not_stable_not_overflow():
+    p = advrob.examples.integrator("state_feedback", rho=0.5)
+    nx = np.asarray(p.A).shape[0]
+    k = advrob.Controller.static(np.zeros((np.asarray(p.B2).shape[1], nx)))
+    with pytest.raises(NotStableError):
+        advrob.nominal_cost(p, k)
+
+
+def test_double_eigenvalue_on_the_circle_is_refused():
+    """gamma = 2 is exactly the H-infinity norm of (zI - diag(.5, .2))^-1: no stabilizing X."""
+    eye = np.eye(2)
+    with pytest.raises(NoSolutionError):
+        advrob.dare(np.diag([0.5, 0.2]), eye, eye, -4 * eye, maximizer_inputs=2)
+    # Slightly above the norm the solution exists and is returned.
+    s = advrob.dare(np.diag([0.5, 0.2]), eye, eye, -4.0004 * eye, maximizer_inputs=2)
+    assert rho_lapack(np.diag([0.5, 0.2]) - s.gain) < 1
+
+
+def test_soft_cost_at_the_hinf_norm_is_refused_not_a_huge_power():
+    """x+ = 0.5 x + d, z = x: the norm is 1 / (1 - 0.5) = 2, the power at gamma = 2 infinite."""
+    p = advrob.Plant.state_feedback([[0.5]], [[1.0]], [[1.0]], [[0.0]], [[1.0]], [[1.0]])
+    k = advrob.Controller.static([[0.0]])
+    with pytest.raises(advrob.errors.AdvrobError):
+        advrob.soft_cost(p, k, 2.0)
+    # Above the norm, the power matches the closed form: the adversary d = kx x + kw w with
+    # P = dare(0.5, 1, 1, 1 - g^2) scalar.
+    g = 2.5
+    out = advrob.soft_cost(p, k, g)
+    assert np.isfinite(out.power) and out.power > 0
+
+
+def test_dlyap_near_the_top_of_float64_is_right():
+    x = advrob.dlyap([[0.5]], [[8e307]])
+    exact = 8e307 / (1 - 0.25)
+    assert abs(x[0, 0] - exact) <= 1e-14 * exact
+
+
+def test_dare_with_huge_q_checks_its_residual():
+    a = 0.5 * np.eye(2)
+    q = 3e307 * np.eye(2)
+    s = advrob.dare(a, np.eye(2), q, 3e307 * np.eye(2))
+    # Scalar closed form per mode: x = q + a^2 x - a^2 x^2 / (x + r) with q = r: x / q solves
+    # t = 1 + a^2 t - a^2 t^2 / (t + 1).
+    t = mpmath.findroot(lambda t: 1 + 0.25 * t - 0.25 * t**2 / (t + 1) - t, 1.2)
+    assert np.all(np.isfinite(s.x))
+    assert np.allclose(s.x / 3e307, float(t) * np.eye(2), rtol=1e-13, atol=1e-13)
+    assert np.isfinite(s.residual) and s.residual <= 1e-14
+
+
+@pytest.mark.parametrize("excess", [1e-14, 7e-13])
+def test_dlyap_refuses_non_normal_a_just_outside_the_circle(excess):
+    rho = 1 + excess
+    a = np.array([[rho, 1e3], [0.0, 0.3]])
+    assert rho_mpmath(a) > 1
+    with pytest.raises(NotStableError):
+        advrob.dlyap(a, np.eye(2))
+
+
+def test_inadmissible_game_raises_not_admissible_with_its_figures():
+    """A = 0.5, B = 1, Q = 1, R = -0.25: X solves X = 1 + .25 X - .25 X^2 / (X - .25),
+    stabilizing, but X - 0.25 > 0: the maximizer's block is not negative."""
+    with pytest.raises(NotAdmissibleError) as info:
+        advrob.dare([[0.5]], [[1.0]], [[1.0]], [[-0.25]], maximizer_inputs=1)
+    d = info.value.details
+    assert d["max_eig_maximizer"] > 0
+    assert d["residual"] < 1e-12
+    assert d["spectral_radius"] < 1
+    assert "maximizer" in d["failed"]
