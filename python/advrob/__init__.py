@@ -10,6 +10,7 @@ from . import cartpole_sim, errors, examples, mixed, sweep
 from ._core import __version__
 from .errors import (
     AdvrobError,
+    ArgumentTypeError,
     InvalidArgumentError,
     NoSolutionError,
     NonFiniteError,
@@ -94,6 +95,7 @@ __all__ = [
     "ShapeError",
     "NonFiniteError",
     "NotSymmetricError",
+    "ArgumentTypeError",
     "InvalidArgumentError",
     "NoSolutionError",
     "NotStableError",

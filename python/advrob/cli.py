@@ -100,7 +100,7 @@ def _say(command: str, kind: str, message: object) -> None:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from .figures import FIGURES, reproduce
+    from .figures import FIGURES, reproduce, tally
     from .sweep import removing_new_directories, writable_directory
 
     unknown = sorted(set(args.figure or ()) - set(FIGURES))
@@ -110,8 +110,8 @@ def _reproduce(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     with removing_new_directories(out):
         results = reproduce(args.figure, out, quick=args.quick, progress=not args.no_progress)
-    held = sum(r.claim.holds for r in results)
-    print(f"{held}/{len(results)} figures support the paper's claim; files in {out}/ ({time.perf_counter() - start:.1f} s)")
+    # The count is worded for the grid it was computed on: a quick grid's checks are no verdict.
+    print(f"{tally(results)}; files in {out}/ ({time.perf_counter() - start:.1f} s)")
     return 0
 
 

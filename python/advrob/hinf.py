@@ -177,7 +177,9 @@ class HinfDesign:
     gamma : float
         The level it was designed for; :math:`\|T_{zw}\|_\infty < \gamma`.
     closed_loop_norm : float
-        :math:`\|T_{zw}\|_\infty` of the closed loop (an upper bound within relative ``1e-9``).
+        :math:`\|T_{zw}\|_\infty` of the closed loop (an upper bound within relative ``3e-9``:
+        the bisection's ``1e-9`` plus the levels refused within rounding of the norm, where the
+        game's loop lies within ``2 sqrt(eps)`` of the unit circle).
     spectral_radius : float
         Of the closed loop, below one.
     X, Z : ndarray
