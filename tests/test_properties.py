@@ -14,8 +14,11 @@ and each kind must have produced enough verified answers to mean something.
 
 from __future__ import annotations
 
+import os
+import time
 from collections import Counter, defaultdict
 
+import mpmath
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -42,6 +45,25 @@ RESIDUAL_TOL = 1e-8
 
 TALLY: dict[str, Counter] = defaultdict(Counter)
 
+#: Seconds per robust_controller call in the budget kind, printed with the tallies.
+TIMINGS: dict[str, list] = defaultdict(list)
+
+
+def refusal_rate(counts, refused=lambda k: k != "verified"):
+    """Fraction of the counted cases whose outcome name satisfies ``refused``."""
+    total = sum(v for k, v in counts.items() if not k.startswith("info/"))
+    return sum(v for k, v in counts.items() if refused(k) and not k.startswith("info/")) / max(total, 1)
+
+
+def rho_mpmath(m):
+    """Spectral radius at 60 digits (mpmath's QR on the exact float entries)."""
+    m = np.atleast_2d(np.asarray(m, dtype=float))
+    if m.shape == (1, 1):
+        return abs(mpmath.mpf(float(m[0, 0])))
+    with mpmath.workdps(60):
+        ev = mpmath.eig(mpmath.matrix(np.asarray(m, dtype=float).tolist()), left=False, right=False)
+        return max(abs(e) for e in ev)
+
 
 @pytest.fixture(scope="module", autouse=True)
 def report_tally(request):
@@ -51,6 +73,10 @@ def report_tally(request):
     with capture.global_and_fixture_disabled():
         for kind, counts in sorted(TALLY.items()):
             print(f"\nproperties: kind={kind} cases={sum(counts.values())} {dict(sorted(counts.items()))}", end="")
+            if "verified" in counts:
+                print(f" refusal_rate={refusal_rate(counts):.3f}", end="")
+        for kind, secs in sorted(TIMINGS.items()):
+            print(f"\nproperties: timings {kind}: n={len(secs)} max={max(secs):.2f}s total={sum(secs):.2f}s", end="")
         print()
 
 
@@ -143,6 +169,22 @@ def verify_dare(A, B, Q, R, sol):
     assert rho < 1.0, f"closed loop spectral radius {rho!r} (solver reported {sol.spectral_radius!r})"
 
 
+#: Largest accepted fraction of refusals (typed errors) per kind: on these kinds a stabilizing
+#: solution exists (see the Rust twin, ``crates/riccati/tests/properties.rs``, for why per kind),
+#: so the cap is what a correct solver achieves, a little above the rate measured with
+#: ``.venv/bin/python -m pytest tests/test_properties.py -q -s`` (150 derandomized examples).
+#: ill_conditioned: measured 32/150 (0.213), but scipy solves (residual <= 1e-8, loop >= 1e-6
+#: inside by mpmath) 52 of 71 refused cases in 300 seeds and fails on 19 (0.063): solver failures,
+#: so the cap is the reference rate and the test fails until fixed. nearly_unstabilizable:
+#: measured 57/150 (0.380), at the edge of stabilizability (scipy fails on 152 of 167 refusals).
+#: marginally_stable: 20/150 (0.133), every refusal scipy solves is < 1e-6 from the circle.
+#: badly_scaled: 0/150; scipy fails on 3 of 300 (0.01).
+MAX_REFUSED = {"well_conditioned": 0.0,
+               "ill_conditioned": 0.07,
+               "nearly_unstabilizable": 0.42,
+               "marginally_stable": 0.15,
+               "badly_scaled": 0.01}
+
 KINDS = ["well_conditioned", "ill_conditioned", "nearly_unstabilizable", "marginally_stable", "badly_scaled"]
 #: Fraction of examples that must come back verified for the kind to have been exercised.
 MIN_VERIFIED = {"well_conditioned": 1.0, "ill_conditioned": 0.25, "nearly_unstabilizable": 0.25,
@@ -169,6 +211,9 @@ def test_dare_verified_or_typed(kind):
 
     prop()
     assert counts["verified"] >= MIN_VERIFIED[kind] * EXAMPLES, dict(counts)
+    rate = refusal_rate(counts)
+    print(f"\nproperties: kind=dare/{kind} refusal_rate={rate:.3f}")
+    assert rate <= MAX_REFUSED[kind], f"refusal rate {rate:.3f} above the cap {MAX_REFUSED[kind]}: {dict(counts)}"
 
 
 def random_state_feedback(n, nd, nu, seed):
@@ -231,6 +276,12 @@ def test_lemma1_near_gamma_min_was_exercised():
         pytest.skip("the property test did not run in this session")
     assert counts["verified_at_gamma_min"] >= EXAMPLES // 2, dict(counts)
     assert counts["above/verified"] >= EXAMPLES // 8, dict(counts)
+    # gamma_min is the smallest level the solver accepted: a level above it is refused only if
+    # acceptance is not monotone in gamma. Measured: 0 of 73.
+    above = {k: v for k, v in counts.items() if k.startswith("above/")}
+    rate = refusal_rate(above, lambda k: k != "above/verified")
+    print(f"\nproperties: kind=lemma1/gamma_near_min above_refusal_rate={rate:.3f}")
+    assert rate <= 0.0, dict(counts)
 
 
 @CI
@@ -252,3 +303,278 @@ def test_robust_controller_meets_its_budget(n, seed, eps):
     acl = m["A"] + m["B2"] @ d.controller.D
     assert spectral_radius(acl) < 1.0
     counts["verified"] += 1
+
+
+def test_robust_controller_budget_was_exercised():
+    """Runs after the property (file order): the random state-feedback plants have a design for
+    every budget (Algorithm 2 falls back to the smallest feasible level), so refusals are
+    failures. Measured: 0/150."""
+    counts = TALLY["robust_controller/state_feedback"]
+    if not counts:
+        pytest.skip("the property test did not run in this session")
+    rate = refusal_rate(counts)
+    print(f"\nproperties: kind=robust_controller/state_feedback refusal_rate={rate:.3f}")
+    assert rate <= 0.0, dict(counts)
+
+
+# ---------------------------------------------------------------------------------------------
+# Kinds added for "Verified means verified". Independent checks: mpmath at 60 digits, LAPACK's
+# eigenvalues (numpy balances), closed forms; never the routine under test.
+# ---------------------------------------------------------------------------------------------
+
+#: Examples per new kind (mpmath's 60-digit eigenvalues keep these slower than the others).
+NEW_EXAMPLES = 60
+CI_NEW = settings(CI, max_examples=NEW_EXAMPLES)
+
+
+#: Cases of the power-of-two kind whose decision differed from the unscaled problem's.
+MISMATCHES: list = []
+
+
+def unobservable_near_circle(rng, n, m, delta, outside):
+    """A harmless DARE with one mode at distance ``delta`` inside or outside the circle that ``Q``
+    does not see: ``A = [[lam, a12], [0, A1]]``, ``Q = blkdiag(0, Q1)``, random ``B``, ``R > 0``.
+    A stabilizing solution exists; its loop is within about ``delta`` of the circle."""
+    lam = (1.0 + delta if outside else 1.0 - delta) * (1.0 if rng.random() < 0.5 else -1.0)
+    A = np.zeros((n, n))
+    A[0, 0] = lam
+    A[0, 1:] = rng.standard_normal(n - 1)
+    A[1:, 1:] = with_radius(rng, n - 1, rng.uniform(0.3, 1.2))
+    Q = np.zeros((n, n))
+    Q[1:, 1:] = spd(rng, n - 1)
+    return A, rng.standard_normal((n, m)), Q, spd(rng, m)
+
+
+@pytest.mark.parametrize("_kind", ["power_of_two_scaled_unobservable_mode"])
+def test_dare_power_of_two_scaling_with_unobservable_mode(_kind):
+    """``D^-1 A D``, ``D^-1 B``, ``D Q D`` with ``D = diag(2^k)``, ``|k| <= 30`` (exact): a
+    returned gain's loop is stable by mpmath at 60 digits, and the decision is the unscaled
+    problem's."""
+    counts = TALLY["dare/power_of_two_scaled_unobservable_mode"]
+
+    @CI_NEW
+    @given(n=st.integers(2, 5), m=st.integers(1, 2), seed=st.integers(0, 2**63 - 1),
+           log_delta=st.floats(-10, -3), outside=st.booleans())
+    def prop(n, m, seed, log_delta, outside):
+        rng = np.random.default_rng(seed)
+        A, B, Q, R = unobservable_near_circle(rng, n, m, 10.0**log_delta, outside)
+        d = 2.0 ** rng.integers(-30, 31, n).astype(float)
+        As, Bs, Qs = A * d / d[:, None], B / d[:, None], Q * d * d[:, None]
+        decade = f"1e{int(np.floor(log_delta))}"
+        side = "outside" if outside else "inside"
+        try:
+            base = advrob.dare(A, B, Q, R)
+        except advrob.AdvrobError as err:
+            outcome_of_error(err)
+            base = None
+        try:
+            sol = advrob.dare(As, Bs, Qs, R)
+        except advrob.AdvrobError as err:
+            counts[f"refused/{side}/{decade}"] += 1
+            outcome_of_error(err)
+            if base is not None:
+                counts["info/mismatch/scaled_refused_unscaled_solved"] += 1
+                MISMATCHES.append((n, m, seed, log_delta, outside))
+            return
+        X = sol.x
+        assert np.all(np.isfinite(X)) and np.array_equal(X, X.T)
+        assert dare_residual(As, Bs, Qs, R, X) <= RESIDUAL_TOL + 1e-13
+        K = np.linalg.solve(Bs.T @ X @ Bs + R, Bs.T @ X @ As)
+        acl = As - Bs @ K
+        true = rho_mpmath(acl)
+        assert true < 1, f"returned loop has rho {true} at 60 digits (solver said {sol.spectral_radius}); seed {seed}"
+        if (spectral_radius(acl) < 1) != (true < 1):
+            counts["info/lapack_disagrees_with_mpmath"] += 1
+        if base is None:
+            counts["info/mismatch/scaled_solved_unscaled_refused"] += 1
+            MISMATCHES.append((n, m, seed, log_delta, outside))
+        counts["verified"] += 1
+
+    prop()
+    rate = refusal_rate(counts)
+    print(f"\nproperties: kind=dare/power_of_two_scaled_unobservable_mode refusal_rate={rate:.3f} "
+          f"mismatches={MISMATCHES[:3]}")
+    # Measured: 33/68 refused (0.483), 8 of them solved unscaled; the unscaled rate (25/68 = 0.37)
+    # is what a scaling-invariant solver achieves.
+    assert rate <= 0.40, dict(counts)
+    # The scaled problem is exactly similar to the unscaled one: same decision, always.
+    assert not MISMATCHES, f"the decision depends on the power-of-two scaling (n, m, seed, log_delta, outside): {MISMATCHES}"
+
+
+def closed_form_norm_system(rng, n, kmax=20):
+    """Modes ``x+ = a x + b d``, ``z = c x`` with ``a = +-(1 - 2^-k)``, ``b, c`` powers of two: the
+    H-infinity norm is ``max |b c| / (1 - |a|)``, a power of two (``gamma^2`` exact); for
+    ``n = 2, 4`` mixed by an exact Hadamard similarity. Returns ``A, B1, C'C, norm, modes``."""
+    a = (1.0 - 2.0 ** -rng.integers(1, kmax + 1, n).astype(float)) * rng.choice([-1.0, 1.0], n)
+    b = 2.0 ** rng.integers(-3, 4, n).astype(float)
+    c = 2.0 ** rng.integers(-3, 4, n).astype(float)
+    norm = float(np.max(b * c / (1.0 - np.abs(a))))
+    A, B1, C = np.diag(a), np.diag(b), np.diag(c)
+    if n > 1 and rng.random() < 0.7:
+        h = np.array([[1.0, 1.0], [1.0, -1.0]])
+        h = h if n == 2 else np.kron(h, h)
+        A, B1, C = h @ A @ h / n, h @ B1 / n, C @ h
+    return A, B1, C.T @ C, norm, list(zip(a, b * c))
+
+
+def scalar_game_gap(a, bc, gamma):
+    """``1 - |a_cl|`` of one mode's game loop at ``gamma``, from the scalar closed form."""
+    g2 = (gamma / bc) ** 2
+    p = (1.0 - a * a) * g2 + 1.0
+    x = 2.0 * g2 / (p + np.sqrt(max(p * p - 4.0 * g2, 0.0)))
+    return 1.0 - abs(a * g2 / (g2 - x))
+
+
+#: Games solvable beyond the solver's documented margin that were refused: (n, seed, gap).
+GAME_FAULTS: list = []
+
+#: riccati::dare::GAME_MARGIN, 2 sqrt(eps): the solver refuses a game loop that close to the circle.
+GAME_MARGIN = 2.0 * 1.4901161193847656e-08
+
+
+@CI_NEW
+@given(n=st.sampled_from([1, 2, 4]), seed=st.integers(0, 2**63 - 1))
+def test_game_dare_at_closed_form_hinf_norm(n, seed):
+    """At gamma = the norm no stabilizing solution exists: a typed error. At norm (1 + 1e-6) one
+    does; it must be returned unless the closed form puts its loop within 2 GAME_MARGIN of the
+    circle (the solver's documented refusal zone, tallied)."""
+    counts = TALLY["game_dare/at_closed_form_norm"]
+    rng = np.random.default_rng(seed)
+    A, B1, Q, norm, modes = closed_form_norm_system(rng, n)
+    eye = np.eye(n)
+    with pytest.raises(advrob.NoSolutionError):
+        advrob.dare(A, B1, Q, -norm**2 * eye, maximizer_inputs=n)
+    counts["at_norm/refused"] += 1
+    gamma = norm * (1 + 1e-6)
+    gap = min(scalar_game_gap(a, bc, gamma) for a, bc in modes)
+    R = -gamma**2 * eye
+    try:
+        sol = advrob.dare(A, B1, Q, R, maximizer_inputs=n)
+    except advrob.AdvrobError as err:
+        outcome_of_error(err)
+        if gap < 2 * GAME_MARGIN:
+            counts["above/refused_within_2_game_margins"] += 1
+        else:
+            counts[f"above/refused_gap_1e{int(np.floor(np.log10(gap)))}"] += 1
+            GAME_FAULTS.append((n, seed, gap))
+        return
+    X = sol.x
+    assert dare_residual(A, B1, Q, R, X) <= RESIDUAL_TOL + 1e-13
+    ev = np.linalg.eigvalsh(X)
+    assert ev[0] >= -1e3 * np.finfo(float).eps * max(abs(ev[-1]), 1.0)
+    assert np.linalg.eigvalsh(gamma**2 * eye - B1.T @ X @ B1)[0] > 0
+    K = np.linalg.solve(B1.T @ X @ B1 + R, B1.T @ X @ A)
+    rho = float(rho_mpmath(A - B1 @ K))
+    assert rho < 1 and abs(1 - rho - gap) <= 1e-3 * gap, (rho, gap)
+    counts["above/verified"] += 1
+
+
+#: Budgets for Algorithm 2 on the integrator examples, up to 1e100: a verified design or a typed
+#: error, within seconds (never a hang).
+BUDGETS = [1e-3, 1.0, 1e6, 1e20, 1e50, 1e100]
+
+
+#: Output feedback at eps >= 1e20 takes 64-84 s per call on the 2-core CI machine (34 designs,
+#: each ~2.5 s near the smallest feasible level; measured with ADVROB_SLOW=1): run only on request.
+SLOW = os.environ.get("ADVROB_SLOW") == "1"
+BUDGET_CASES = [(s, e) for s in ("state_feedback", "output_feedback", "state_prediction") for e in BUDGETS
+                if SLOW or s != "output_feedback" or e <= 1e6]
+
+
+@pytest.mark.parametrize("setting, eps", BUDGET_CASES)
+def test_robust_controller_huge_budgets(setting, eps):
+    counts = TALLY[f"robust_controller/integrator_budgets/{setting}"]
+    plant = advrob.examples.integrator(setting)
+    t0 = time.perf_counter()
+    try:
+        d = advrob.robust_controller(plant, eps)
+    except advrob.AdvrobError as err:
+        TIMINGS[f"robust_controller/{setting}"].append(time.perf_counter() - t0)
+        counts[f"eps=1e{int(np.log10(eps))}/{outcome_of_error(err)}"] += 1
+        return
+    secs = time.perf_counter() - t0
+    TIMINGS[f"robust_controller/{setting}"].append(secs)
+    assert secs < 30, f"robust_controller took {secs:.1f} s at eps = {eps}"
+    assert np.isfinite(d.gamma) and d.gamma > 0 and np.isfinite(d.power)
+    sc = advrob.soft_cost(plant, d.controller, d.gamma)
+    assert sc.power <= eps * (1 + 1e-6), (sc.power, eps)
+    m, k = plant.matrices(), d.controller
+    # Closed loop of plant and controller, formed here: [[A + B2 Dk C2, B2 Ck], [Bk C2, Ak]].
+    top = np.hstack([m["A"] + m["B2"] @ k.D @ m["C2"], m["B2"] @ k.C])
+    bottom = np.hstack([k.B @ m["C2"], k.A])
+    acl = np.vstack([top, bottom])
+    assert rho_mpmath(acl) < 1
+    counts["verified"] += 1
+
+
+def near_unit_block(rng):
+    """``F = [[f11, 2^p], [X 2^-p, f22]]`` (entries on the ``2^-52`` grid) with one eigenvalue
+    within about 1e-14 of +-1 and the other in (-0.9, 0.9); ``|f11 - f22|`` large against the
+    balanced off-diagonal makes it non-normal. The same construction as the Rust kind."""
+    grid = lambda x: np.round(x * 2.0**52) / 2.0**52  # noqa: E731
+    lam2 = rng.uniform(-0.9, 0.9)
+    h = rng.uniform(0.25, 1.0)
+    delta = 10.0 ** rng.uniform(-16.5, -14.0) * rng.choice([-1.0, 1.0])
+    f11 = grid(1.0 + h)
+    f22 = grid(1.0 - delta + lam2 - f11)
+    l2 = f11 + f22 - (1.0 - delta)
+    x = grid((1.0 - f11) * (1.0 - f22) - delta * (1.0 - l2))
+    p = int(rng.integers(-30, 31))
+    F = np.array([[f11, 2.0**p], [x * 2.0**-p, f22]])
+    return F if rng.random() < 0.5 else -F
+
+
+@CI
+@given(n=st.integers(2, 5), seed=st.integers(0, 2**63 - 1))
+def test_dlyap_non_normal_within_1e_14_of_the_circle(n, seed):
+    """``A = [[F, N], [0, U]]``, ``N`` up to 1e6, ``||U||_inf <= 0.9``: the exact spectral radius
+    (mpmath, 60 digits) is within about 1e-14 of one. Every ``A`` with true rho >= 1 must be
+    refused; refused stable ones are counted."""
+    counts = TALLY["dlyap/non_normal_within_1e-14"]
+    rng = np.random.default_rng(seed)
+    F = near_unit_block(rng)
+    k = n - 2
+    N = rng.standard_normal((2, k)) * 10.0 ** rng.uniform(0, 6)
+    U = rng.standard_normal((k, k))
+    if k:
+        U *= rng.uniform(0.1, 0.9) / np.abs(U).sum(axis=1).max()
+    A = np.block([[F, N], [np.zeros((k, 2)), U]])
+    true = rho_mpmath(A)
+    stable = true < 1
+    near = "within_1e-14" if abs(true - 1) <= 1e-14 else "beyond_1e-14"
+    truth = "stable" if stable else "unstable"
+    try:
+        X = advrob.dlyap(A, np.eye(n))
+    except advrob.AdvrobError as err:
+        outcome_of_error(err)
+        counts[f"{truth}/refused/{near}"] += 1
+        return
+    assert stable, f"dlyap solved A with true rho = {mpmath.nstr(true, 20)} >= 1 (seed {seed}): A = {A.tolist()}"
+    axa = A @ X @ A.T
+    res = np.linalg.norm(axa + np.eye(n) - X) / (np.linalg.norm(axa) + np.linalg.norm(np.eye(n)) + np.linalg.norm(X))
+    assert res <= 1e-9 + 1e-13, res
+    counts[f"{truth}/solved/{near}"] += 1
+
+
+def test_dlyap_non_normal_was_exercised():
+    counts = TALLY["dlyap/non_normal_within_1e-14"]
+    if not counts:
+        pytest.skip("the property test did not run in this session")
+    stable = sum(v for k, v in counts.items() if k.startswith("stable/"))
+    refused = sum(v for k, v in counts.items() if k.startswith("stable/refused"))
+    print(f"\nproperties: kind=dlyap/non_normal_within_1e-14 stable={stable} stable_refused={refused} "
+          f"rate={refused / max(stable, 1):.3f}")
+    assert any(k.startswith("unstable/") for k in counts) and stable > 0, dict(counts)
+
+
+def test_game_dare_at_closed_form_hinf_norm_was_exercised():
+    """Runs after the property: a game whose closed-form loop is at least 2 GAME_MARGIN inside the
+    circle is refused only by a solver fault (strict: none)."""
+    counts = TALLY["game_dare/at_closed_form_norm"]
+    if not counts:
+        pytest.skip("the property test did not run in this session")
+    above = {k: v for k, v in counts.items() if k.startswith("above/")}
+    print(f"\nproperties: kind=game_dare/at_closed_form_norm above_refusal_rate="
+          f"{refusal_rate(above, lambda k: k != 'above/verified'):.3f} outside_margin_faults={GAME_FAULTS}")
+    assert counts["above/verified"] > 0
+    assert not GAME_FAULTS, f"refused beyond the margin (n, seed, closed-form gap): {GAME_FAULTS}"

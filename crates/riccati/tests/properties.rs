@@ -39,10 +39,31 @@ impl Tally {
     fn verified(&self) -> usize {
         self.count("verified")
     }
+    /// Cases counted, leaving out `info/` entries (observations about a case, not outcomes).
+    fn total(&self) -> usize {
+        self.0.iter().filter(|(k, _)| !k.starts_with("info/")).map(|(_, v)| v).sum()
+    }
+    /// The fraction of cases whose outcome name satisfies `refused`.
+    fn rate(&self, refused: impl Fn(&str) -> bool) -> f64 {
+        let n: usize = self.0.iter().filter(|(k, _)| refused(k)).map(|(_, v)| v).sum();
+        n as f64 / self.total().max(1) as f64
+    }
     fn report(&self, kind: &str) {
-        let total: usize = self.0.values().sum();
+        let total = self.total();
         println!("properties: kind={kind} cases={total} {:?}", self.0);
     }
+}
+
+/// Fails when more than `cap` of the cases were refused: on kinds where a stabilizing solution
+/// exists, a refusal is a verified "no" to a question whose answer is "yes", so the cap is what
+/// a correct solver achieves (a little above the measured rate), not a floor on verified answers.
+fn assert_refusal_rate(tally: &Tally, kind: &str, refused: impl Fn(&str) -> bool, cap: f64) {
+    let rate = tally.rate(refused);
+    assert!(
+        rate <= cap,
+        "{kind}: refusal rate {rate:.3} above its cap {cap:.3}: {:?}",
+        tally.0
+    );
 }
 
 /// A deterministic runner: same cases on every run, no failure files.
@@ -253,7 +274,7 @@ fn verify_dare(p: &Dare, sol: &riccati::DareSolution, opts: &DareOptions) -> Res
     Ok(())
 }
 
-fn dare_property(kind: DareKind, min_verified: usize) {
+fn dare_property(kind: DareKind, max_refusal_rate: f64) {
     let tally = RefCell::new(Tally::default());
     let opts = DareOptions::default();
     let strategy = (1usize..=5, 1usize..=3, any::<u64>());
@@ -275,38 +296,59 @@ fn dare_property(kind: DareKind, min_verified: usize) {
         Ok(())
     });
     let tally = tally.into_inner();
-    tally.report(&format!("dare/{kind:?}"));
+    let name = format!("dare/{kind:?}");
+    tally.report(&name);
+    println!("properties: kind={name} refusal_rate={:.3}", tally.rate(|k| k != "verified"));
     result.unwrap();
-    assert!(
-        tally.verified() >= min_verified,
-        "only {} verified answers",
-        tally.verified()
-    );
+    assert_refusal_rate(&tally, &name, |k| k != "verified", max_refusal_rate);
 }
 
+// Refusal caps: measured with
+// `CARGO_TARGET_DIR=target cargo test --release -p riccati --features nalgebra,parallel
+//  --test properties -- --nocapture` (500 cases per kind, fixed seed), rates in the comments.
+
+/// A stabilizing solution exists (random `B`, `Q, R > 0`) and is well conditioned: no refusal.
+/// Measured: 0/500 refused (0.000).
 #[test]
 fn dare_well_conditioned() {
-    dare_property(DareKind::WellConditioned, CASES as usize);
+    dare_property(DareKind::WellConditioned, 0.0);
 }
 
+/// Exists (`Q, R > 0`), with `cond(Q)` up to 1e12 and eigenvectors of `A` with condition up
+/// to 1e6. Measured: 120/500 refused (0.240). These are solver failures, not conditioning: on the
+/// Python twin's cases scipy's `solve_discrete_are` returns, for 52 of 71 refused problems, an `X`
+/// with residual <= 1e-8 whose closed loop mpmath (60 digits) puts at least 1e-6 (often 0.2-0.6)
+/// inside the circle; scipy itself fails on 19 of 300 (0.063). The cap is that reference rate,
+/// so this test fails until the solver is fixed.
 #[test]
 fn dare_ill_conditioned() {
-    dare_property(DareKind::IllConditioned, CASES as usize / 4);
+    dare_property(DareKind::IllConditioned, 0.07);
 }
 
+/// Exists (coupling `delta > 0`), but `X` grows like `1 / delta^2`: at couplings near 1e-12
+/// the problem is deliberately at the edge of stabilizability (scipy fails or returns an
+/// unverifiable `X` on 152 of the Python twin's 167 refusals in 300 cases). Measured: 268/500
+/// refused (0.536); the other ~5% that scipy does solve are reported, not hidden.
 #[test]
 fn dare_nearly_unstabilizable() {
-    dare_property(DareKind::NearlyUnstabilizable, CASES as usize / 4);
+    dare_property(DareKind::NearlyUnstabilizable, 0.56);
 }
 
+/// About one case in ten has an unobservable mode exactly on the circle (no stabilizing
+/// solution); unobservable modes within 1e-12 of the circle leave the loop that close to it.
+/// Measured: 91/500 refused (0.182); on the Python twin every refusal that scipy solves has a
+/// loop less than 1e-6 inside the circle (37 of 51), the rest scipy cannot solve either.
 #[test]
 fn dare_marginally_stable() {
-    dare_property(DareKind::MarginallyStable, CASES as usize / 4);
+    dare_property(DareKind::MarginallyStable, 0.20);
 }
 
+/// Exists (`Q, R > 0`); only the units differ, which exact power-of-two balancing removes.
+/// Measured: 4/500 refused (0.008); scipy fails on 3 of 300 of the Python twin's cases (0.01),
+/// but also solves 2 that we refuse (reported).
 #[test]
 fn dare_badly_scaled() {
-    dare_property(DareKind::BadlyScaled, CASES as usize / 4);
+    dare_property(DareKind::BadlyScaled, 0.01);
 }
 
 /// A state-feedback plant `(A, B0 = I, B1, B2, Q, R)` with `rho(A)` in `[0.5, 1.5]`.
@@ -394,6 +436,13 @@ fn lemma1_within_1e_9_of_the_smallest_level() {
     // Above the bisected level the game is admissible in exact arithmetic; most answers there
     // must come back verified for the property to have been exercised.
     assert!(tally.count("above/verified") >= CASES as usize / 8);
+    // gamma_min is the smallest level the solver itself accepted, so a level above it is
+    // refused only if acceptance is not monotone in gamma. Measured: 0/124 refused.
+    let above: usize = tally.0.iter().filter(|(k, _)| k.starts_with("above/")).map(|(_, v)| v).sum();
+    let above_refused = above - tally.count("above/verified");
+    let rate = above_refused as f64 / above.max(1) as f64;
+    println!("properties: kind=lemma1/gamma_near_min above={above} above_refused={above_refused} rate={rate:.3}");
+    assert!(rate <= 0.0, "levels above gamma_min refused at rate {rate:.3}: {:?}", tally.0);
 }
 
 /// `X = A X A' + W` with `rho(A)` from 0.1 to `1 - 1e-12`, and beyond one (must be refused).
@@ -437,7 +486,12 @@ fn dlyap_near_and_beyond_the_unit_circle() {
                 if rho < 1.0 - 1e-6 {
                     return Err(TestCaseError::fail(format!("rho = {rho} refused: {e}")));
                 }
-                typed_failure(&e)?
+                typed_failure(&e)?;
+                if side == 0 {
+                    "unstable/refused"
+                } else {
+                    "stable/refused"
+                }
             }
         };
         tally.borrow_mut().add(outcome);
@@ -447,4 +501,356 @@ fn dlyap_near_and_beyond_the_unit_circle() {
     tally.report("dlyap/near_unit_circle");
     result.unwrap();
     assert!(tally.verified() >= CASES as usize / 4);
+    // Stable A refused: only within 1e-6 of the circle (asserted above), where the Stein
+    // equation's condition 1 / (1 - rho^2) reaches 1e12 and a random A's eigenvalues are
+    // non-normal enough to defeat a certificate. Measured: 0/407 stable refused.
+    let stable = CASES as usize - tally.count("unstable/refused");
+    let rate = tally.count("stable/refused") as f64 / stable.max(1) as f64;
+    println!("properties: kind=dlyap/near_unit_circle stable={stable} stable_refused_rate={rate:.3}");
+    assert!(rate <= 0.0, "stable A refused at rate {rate:.3}: {:?}", tally.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Kinds added for "Verified means verified": exact power-of-two scalings with an unobservable
+// mode near the circle, games exactly at a closed-form H-infinity norm, and non-normal A whose
+// spectral radius is within 1e-14 of one and known exactly.
+// ---------------------------------------------------------------------------------------------
+
+/// `D^-1 M D` for `D = diag(d)` (powers of two: exact).
+fn similarity(m: &Mat<f64>, d: &[f64]) -> Mat<f64> {
+    Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)] * d[j] / d[i])
+}
+
+/// A harmless DARE (random `B`, `R > 0`, the rest observable) with one mode `lambda` at
+/// distance `delta` inside or outside the circle that `Q` does not see: `A = [[lambda, a12],
+/// [0, A1]]`, `Q = blkdiag(0, Q1)`, so `A e1 = lambda e1`, `Q e1 = 0`. A stabilizing solution
+/// exists (the mode is off the circle and controllable); the closed loop keeps `lambda`
+/// (inside) or moves it to `1 / lambda` (outside): within about `delta` of the circle.
+fn unobservable_near_circle(g: &mut ChaCha8Rng, n: usize, m: usize, delta: f64, outside: bool) -> Dare {
+    use rand::Rng;
+    let sign = if g.gen_bool(0.5) { 1.0 } else { -1.0 };
+    let lambda = sign * if outside { 1.0 + delta } else { 1.0 - delta };
+    let radius = g.gen_range(0.3..1.2);
+    let a1 = with_radius(g, n - 1, radius);
+    let a12 = randn(g, 1, n - 1);
+    let a = Mat::from_fn(n, n, |i, j| match (i, j) {
+        (0, 0) => lambda,
+        (0, j) => a12[(0, j - 1)],
+        (_, 0) => 0.0,
+        (i, j) => a1[(i - 1, j - 1)],
+    });
+    let q1 = spd(g, n - 1);
+    let q = Mat::from_fn(n, n, |i, j| if i == 0 || j == 0 { 0.0 } else { q1[(i - 1, j - 1)] });
+    Dare {
+        a,
+        b: randn(g, n, m),
+        q,
+        r: spd(g, m),
+        s: Mat::zeros(n, m),
+    }
+}
+
+/// Diagonal power-of-two similarity `D = diag(2^k_i)`, `|k_i| <= 30`, of a problem with an
+/// unobservable mode within 1e-10..1e-3 of the circle (inside or outside). Every returned
+/// gain is checked on the loop mapped back exactly to the unscaled coordinates
+/// (`D (A_s - B_s K_s) D^-1`, eigenvalues there, where the data are of order one; the scaled
+/// loop's own unbalanced eigenvalues are compared and a disagreement tallied), and the decision
+/// (solved or refused) must be the one taken on the unscaled problem.
+#[test]
+fn dare_power_of_two_scaled_unobservable_mode() {
+    let tally = RefCell::new(Tally::default());
+    let opts = DareOptions::default();
+    let strategy = (2usize..=5, 1usize..=2, any::<u64>(), -10.0f64..=-3.0, any::<bool>());
+    let result = runner(CASES / 2).run(&strategy, |(n, m, seed, log_delta, outside)| {
+        use rand::Rng;
+        let mut g = rng(seed);
+        let base = unobservable_near_circle(&mut g, n, m, 10f64.powf(log_delta), outside);
+        let d: Vec<f64> = (0..n).map(|_| 2f64.powi(g.gen_range(-30..=30))).collect();
+        let scaled = Dare {
+            a: similarity(&base.a, &d),
+            b: Mat::from_fn(n, m, |i, j| base.b[(i, j)] / d[i]),
+            q: Mat::from_fn(n, n, |i, j| base.q[(i, j)] * d[i] * d[j]),
+            r: base.r.clone(),
+            s: Mat::zeros(n, m),
+        };
+        let solve = |p: &Dare| dare(p.a.as_ref(), p.b.as_ref(), p.q.as_ref(), p.r.as_ref(), None, &opts);
+        let decade = format!("1e{}", log_delta.floor() as i32);
+        let side = if outside { "outside" } else { "inside" };
+        let unscaled = solve(&base);
+        let outcome = match solve(&scaled) {
+            Ok(sol) => {
+                let res = residual(&scaled.a, &scaled.b, &scaled.q, &scaled.r, &scaled.s, &sol.x);
+                prop_assert!(res <= opts.residual_tol + 1e-13, "independent residual {res:e}");
+                let h = scaled.b.transpose() * &sol.x * &scaled.b + &scaled.r;
+                let k = h.partial_piv_lu().solve(scaled.b.transpose() * &sol.x * &scaled.a);
+                let acl_s = &scaled.a - &scaled.b * &k;
+                let inv: Vec<f64> = d.iter().map(|x| 1.0 / x).collect();
+                let acl = similarity(&acl_s, &inv);
+                let rho = spectral_radius(&acl);
+                prop_assert!(
+                    rho < 1.0,
+                    "returned loop unstable: rho {rho} in unscaled coordinates (solver said {}); d = {d:?}, seed {seed}",
+                    sol.spectral_radius
+                );
+                let raw = spectral_radius(&acl_s);
+                if (raw < 1.0) != (rho < 1.0) {
+                    tally.borrow_mut().add("info/unbalanced_eig_of_scaled_loop_disagrees");
+                }
+                if let Err(e) = &unscaled {
+                    println!("properties: scaling changed the decision: scaled solved, unscaled refused ({e}); case {:?}", (n, m, seed, log_delta, outside));
+                    tally.borrow_mut().add("info/mismatch/scaled_solved_unscaled_refused");
+                }
+                "verified".to_string()
+            }
+            Err(e) => {
+                typed_failure(&e)?;
+                if unscaled.is_ok() {
+                    println!("properties: scaling changed the decision: scaled refused ({e}), unscaled solved; case {:?}", (n, m, seed, log_delta, outside));
+                    tally.borrow_mut().add("info/mismatch/scaled_refused_unscaled_solved");
+                }
+                format!("refused/{side}/{decade}")
+            }
+        };
+        tally.borrow_mut().add(outcome);
+        Ok(())
+    });
+    let tally = tally.into_inner();
+    let name = "dare/power_of_two_scaled_unobservable_mode";
+    tally.report(name);
+    println!("properties: kind={name} refusal_rate={:.3}", tally.rate(|k| k.starts_with("refused")));
+    result.unwrap();
+    // Measured: 107/250 refused (0.428), 57 of them solved when unscaled: the scaling changes the
+    // decision (asserted below, strict). The cap is the unscaled problem's refusal rate
+    // (50/250 = 0.20), what a scaling-invariant solver achieves on these cases.
+    assert_refusal_rate(&tally, name, |k| k.starts_with("refused"), 0.22);
+    let mismatches: usize = tally.0.iter().filter(|(k, _)| k.starts_with("info/mismatch/")).map(|(_, v)| v).sum();
+    assert_eq!(mismatches, 0, "the decision depends on the power-of-two scaling: {:?}", tally.0);
+}
+
+/// `x+ = a_i x + b_i d`, `z = c_i x` per mode, `a_i = +-(1 - 2^-k_i)`, `b_i, c_i` powers of two:
+/// the H-infinity norm is `max_i |b_i c_i| / (1 - |a_i|)`, a power of two, so `gamma^2` is exact.
+/// For `n = 2, 4` the modes are mixed by a Hadamard similarity (`H^-1 = H / n`), exact for these
+/// entries. Returns `(A, B1, C'C, norm, per-mode (a_i, |b_i c_i|))`.
+fn closed_form_norm_system(g: &mut ChaCha8Rng, n: usize, kmax: i32) -> (Mat<f64>, Mat<f64>, Mat<f64>, f64, Vec<(f64, f64)>) {
+    use rand::Rng;
+    let modes: Vec<(f64, f64, f64)> = (0..n)
+        .map(|_| {
+            let a = 1.0 - 2f64.powi(-g.gen_range(1..=kmax));
+            let a = if g.gen_bool(0.5) { a } else { -a };
+            (a, 2f64.powi(g.gen_range(-3..=3)), 2f64.powi(g.gen_range(-3..=3)))
+        })
+        .collect();
+    let norm = modes.iter().map(|&(a, b, c)| b * c / (1.0 - a.abs())).fold(0.0, f64::max);
+    let (a, b, c) = (
+        diag(&modes.iter().map(|m| m.0).collect::<Vec<_>>()),
+        diag(&modes.iter().map(|m| m.1).collect::<Vec<_>>()),
+        diag(&modes.iter().map(|m| m.2).collect::<Vec<_>>()),
+    );
+    let (a, b, c) = if n == 1 || !g.gen_bool(0.7) {
+        (a, b, c)
+    } else {
+        let h2 = Mat::from_fn(2, 2, |i, j| if i == 1 && j == 1 { -1.0 } else { 1.0 });
+        let h = if n == 2 { h2 } else { Mat::from_fn(4, 4, |i, j| h2[(i / 2, j / 2)] * h2[(i % 2, j % 2)]) };
+        let hinv = &h * Scale(1.0 / n as f64);
+        (&hinv * &a * &h, &hinv * &b, &c * &h)
+    };
+    let q = c.transpose() * &c;
+    (a, b, q, norm, modes.iter().map(|&(a, b, c)| (a, b * c)).collect())
+}
+
+/// `1 - |a_cl|` of one mode's game loop at level `gamma`: `X` solves the scalar game DARE
+/// `X = 1 + a^2 X + a^2 X^2 / (g^2 - X)` (`g = gamma / |b c|`), and `a_cl = a g^2 / (g^2 - X)`.
+fn scalar_game_gap(a: f64, bc: f64, gamma: f64) -> f64 {
+    let g2 = (gamma / bc).powi(2);
+    // X^2 - ((1 - a^2) g^2 + 1) X + g^2 = 0, smaller root (the stabilizing one), no cancellation.
+    let p = (1.0 - a * a) * g2 + 1.0;
+    let x = 2.0 * g2 / (p + (p * p - 4.0 * g2).max(0.0).sqrt());
+    1.0 - (a * g2 / (g2 - x)).abs()
+}
+
+/// The game DARE (adversary only, `R = -gamma^2 I`) exactly at the H-infinity norm must be
+/// refused with a typed error; at `norm (1 + 1e-6)` it must be solved and pass the saddle-point
+/// checks here, unless its closed-form loop lies within `2 GAME_MARGIN` of the circle (modes
+/// with `1 - |a| < 2^-14`), where the solver's documented margin refuses it (tallied).
+#[test]
+fn game_dare_at_closed_form_hinf_norm() {
+    let tally = RefCell::new(Tally::default());
+    let strategy = (prop_oneof![Just(1usize), Just(2usize), Just(4usize)], any::<u64>());
+    let result = runner(CASES / 2).run(&strategy, |(n, seed)| {
+        let mut g = rng(seed);
+        let (a, b1, q, norm, modes) = closed_form_norm_system(&mut g, n, 20);
+        let eye = Mat::<f64>::identity(n, n);
+        let opts = DareOptions::game(n);
+        let at = dare(a.as_ref(), b1.as_ref(), q.as_ref(), (&eye * Scale(-norm * norm)).as_ref(), None, &opts);
+        match at {
+            Ok(sol) => {
+                return Err(TestCaseError::fail(format!(
+                    "gamma = H-infinity norm {norm} solved (rho {}), must be refused; A = {a:?}, B1 = {b1:?}, Q = {q:?}",
+                    sol.spectral_radius
+                )))
+            }
+            Err(e) => tally.borrow_mut().add(format!("at_norm/{}", typed_failure(&e)?)),
+        }
+        let gamma = norm * (1.0 + 1e-6);
+        let gap = modes.iter().map(|&(a, bc)| scalar_game_gap(a, bc, gamma)).fold(1.0, f64::min);
+        let r = &eye * Scale(-gamma * gamma);
+        let in_margin = gap < 2.0 * riccati::dare::GAME_MARGIN;
+        match dare(a.as_ref(), b1.as_ref(), q.as_ref(), r.as_ref(), None, &opts) {
+            Ok(sol) => {
+                let s = Mat::zeros(n, n);
+                let res = residual(&a, &b1, &q, &r, &s, &sol.x);
+                prop_assert!(res <= opts.residual_tol + 1e-13, "independent residual {res:e}");
+                let xmin = min_eig(&sol.x);
+                prop_assert!(xmin >= -1e3 * f64::EPSILON * max_eig(&sol.x).abs().max(1.0), "X not >= 0: {xmin:e}");
+                let phi = &eye * Scale(gamma * gamma) - b1.transpose() * &sol.x * &b1;
+                prop_assert!(min_eig(&phi) > 0.0, "gamma^2 I - B1'XB1 not > 0");
+                let h = b1.transpose() * &sol.x * &b1 + &r;
+                let k = h.partial_piv_lu().solve(b1.transpose() * &sol.x * &a);
+                let rho = spectral_radius(&(&a - &b1 * &k));
+                // The closed form: the loop is 1 - gap inside, gap >= 2 GAME_MARGIN >> rounding.
+                prop_assert!(rho < 1.0, "game loop rho {rho}");
+                prop_assert!((1.0 - rho - gap).abs() <= 1e-3 * gap, "loop gap {} vs closed form {gap}", 1.0 - rho);
+                tally.borrow_mut().add("above/verified");
+            }
+            Err(e) => {
+                let what = typed_failure(&e)?;
+                if in_margin {
+                    tally.borrow_mut().add(format!("above/{what}_within_2_game_margins"));
+                } else {
+                    println!(
+                        "properties: gamma = norm (1 + 1e-6) refused though its loop is {gap:e} inside the circle: {e}; A = {a:?}, B1 = {b1:?}, Q = {q:?}, norm {norm}"
+                    );
+                    tally.borrow_mut().add(format!("above/{what}_gap_1e{}", gap.log10().floor() as i32));
+                }
+            }
+        }
+        Ok(())
+    });
+    let tally = tally.into_inner();
+    tally.report("game_dare/at_closed_form_norm");
+    result.unwrap();
+    let refused_above = tally.rate(|k| k.starts_with("above/") && k != "above/verified") * 2.0;
+    let outside_margin = tally.rate(|k| k.starts_with("above/") && k.contains("_gap_")) * 2.0;
+    println!(
+        "properties: kind=game_dare/at_closed_form_norm above_refused_rate={refused_above:.3} outside_2_game_margins={outside_margin:.3}"
+    );
+    // A solvable game whose loop is at least 2 GAME_MARGIN inside the circle is refused only by
+    // a solver fault: strict cap 0.
+    assert_eq!(outside_margin, 0.0, "games solvable beyond the documented margin refused: {:?}", tally.0);
+}
+
+/// `2^52 x` as an integer, for `x` a multiple of `2^-52` with `|x| < 2^20` (checked).
+fn fixed52(x: f64) -> i128 {
+    let v = x * 2f64.powi(52);
+    assert!(v == v.trunc() && v.abs() < 2f64.powi(72), "{x} is not on the 2^-52 grid");
+    v as i128
+}
+
+/// A 2x2 block `F = [[f11, 2^p], [X 2^-p, f22]]` with one real eigenvalue within about 1e-14
+/// of `+-1` and the other in `(-0.9, 0.9)`, and the exact verdict: `(F, stable, 1 - rho)`.
+///
+/// `tau = f11 + f22` and `det = f11 f22 - X` are exact integers at scale `2^104` (all entries
+/// on the `2^-52` grid, `2^p` a power of two), so the Jury conditions `|det| < 1`,
+/// `p(1) = 1 - tau + det > 0`, `p(-1) = 1 + tau + det > 0` decide Schur stability exactly.
+/// The large `|f11 - f22|` against the balanced off-diagonal `sqrt|X|` makes `F` non-normal.
+fn near_unit_block(g: &mut ChaCha8Rng) -> (Mat<f64>, bool, f64) {
+    use rand::Rng;
+    let grid = |x: f64| (x * 2f64.powi(52)).round() / 2f64.powi(52);
+    let lambda2 = g.gen_range(-0.9..0.9);
+    let h = g.gen_range(0.25..1.0);
+    let delta = pow10(g, -16.5, -14.0) * if g.gen_bool(0.5) { 1.0 } else { -1.0 };
+    let lambda1 = 1.0 - delta;
+    let f11 = grid(1.0 + h);
+    let f22 = grid(lambda1 + lambda2 - f11);
+    // p(1) = (1 - f11)(1 - f22) - X should be (1 - lambda1)(1 - lambda2').
+    let l2 = f11 + f22 - lambda1;
+    let x = grid((1.0 - f11) * (1.0 - f22) - delta * (1.0 - l2));
+    let p = g.gen_range(-30..=30);
+    let mut f = Mat::from_fn(2, 2, |i, j| match (i, j) {
+        (0, 0) => f11,
+        (1, 1) => f22,
+        (0, 1) => 2f64.powi(p),
+        _ => x * 2f64.powi(-p),
+    });
+    let one: i128 = 1 << 104;
+    let (a, d, xi) = (fixed52(f11), fixed52(f22), fixed52(x));
+    let tau = (a + d) << 52;
+    let det = a * d - (xi << 52);
+    let p1 = one - tau + det;
+    let pm1 = one + tau + det;
+    let stable = det.abs() < one && p1 > 0 && pm1 > 0;
+    // The eigenvalue near 1 sits at 1 - p(1) / p'(1) to first order, p'(1) = 2 - tau.
+    let gap = (p1 as f64 / one as f64) / (2.0 - (f11 + f22));
+    if g.gen_bool(0.5) {
+        // -F: the eigenvalue near -1, same verdict.
+        f = &f * Scale(-1.0);
+    }
+    (f, stable, gap)
+}
+
+/// Non-normal `A = [[F, N], [0, U]]` with `F` from [`near_unit_block`] (spectral radius within
+/// about 1e-14 of one, verdict exact), `N` a coupling up to 1e6 and `U` a full block with
+/// `||U||_inf <= 0.9` (so its eigenvalues are well inside): `dlyap` must refuse every `A` whose
+/// exact spectral radius is `>= 1`; refusals of stable ones are counted.
+#[test]
+fn dlyap_non_normal_within_1e_14_of_the_circle() {
+    let tally = RefCell::new(Tally::default());
+    let strategy = (2usize..=5, any::<u64>());
+    let result = runner(CASES).run(&strategy, |(n, seed)| {
+        use rand::Rng;
+        let mut g = rng(seed);
+        let (f, stable, gap) = near_unit_block(&mut g);
+        let k = n - 2;
+        let coupling = pow10(&mut g, 0.0, 6.0);
+        let nmat = randn(&mut g, 2, k) * Scale(coupling);
+        let u = randn(&mut g, k, k);
+        let unorm = (0..k).map(|i| (0..k).map(|j| u[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
+        let u = if k > 0 { &u * Scale(g.gen_range(0.1..0.9) / unorm) } else { u };
+        let unorm = (0..k).map(|i| (0..k).map(|j| u[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
+        prop_assert!(unorm < 0.95);
+        let a = Mat::from_fn(n, n, |i, j| match (i < 2, j < 2) {
+            (true, true) => f[(i, j)],
+            (true, false) => nmat[(i, j - 2)],
+            (false, true) => 0.0,
+            (false, false) => u[(i - 2, j - 2)],
+        });
+        let w = Mat::<f64>::identity(n, n);
+        let truth = if stable { "stable" } else { "unstable" };
+        let near = if gap.abs() <= 1e-14 { "within_1e-14" } else { "beyond_1e-14" };
+        let certified = riccati::stability::certify("A", a.as_ref());
+        let outcome = match dlyap(a.as_ref(), w.as_ref()) {
+            Ok(sol) => {
+                prop_assert!(
+                    stable,
+                    "dlyap solved A whose exact spectral radius is >= 1 (1 - rho = {gap:e}); A = {a:?}"
+                );
+                prop_assert!(certified.is_ok(), "dlyap solved but certify refused");
+                let x = &sol.x;
+                let axa = &a * x * a.transpose();
+                let res = (&axa + &w - x).norm_l2() / (axa.norm_l2() + w.norm_l2() + x.norm_l2());
+                prop_assert!(res <= riccati::lyap::DEFAULT_LYAP_TOL + 1e-13, "independent residual {res:e}");
+                format!("{truth}/solved")
+            }
+            Err(e) => {
+                typed_failure(&e)?;
+                prop_assert!(certified.is_err(), "dlyap refused but certify accepted");
+                format!("{truth}/refused")
+            }
+        };
+        tally.borrow_mut().add(format!("{outcome}/{near}"));
+        Ok(())
+    });
+    let tally = tally.into_inner();
+    tally.report("dlyap/non_normal_within_1e-14");
+    result.unwrap();
+    let with = |p: &str| -> usize { tally.0.iter().filter(|(k, _)| k.starts_with(p)).map(|(_, v)| v).sum() };
+    let stable = with("stable/");
+    println!(
+        "properties: kind=dlyap/non_normal_within_1e-14 stable={stable} stable_refused={} rate={:.3} unstable={} unstable_refused={}",
+        with("stable/refused"),
+        with("stable/refused") as f64 / stable.max(1) as f64,
+        with("unstable/"),
+        with("unstable/refused")
+    );
+    assert!(with("unstable/refused") > 0 && stable > 0, "both sides exercised");
 }
