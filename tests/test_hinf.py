@@ -174,7 +174,7 @@ def test_sb10dd_agrees_with_slycot_at_the_readme_precision():
     assert abs(ours - ref) <= HEADROOM * (README_NORM_OURS - README_NORM_SB10DD + 0.5e-11), (ours, ref)
     # The grid is a lower bound on the norm; advrob's is an upper bound within 3e-9
     # (HinfDesign): the bisection's 1e-9 plus the levels refused because their game loop lies
-    # within riccati's GAME_MARGIN (2 sqrt(eps)) of the unit circle, where a double eigenvalue
+    # within riccati's GAME_MARGIN (1e-7) of the unit circle, where a double eigenvalue
     # on the circle cannot be told apart (measured 2.44e-9 here).
     assert d.closed_loop_norm * (1 - 3e-9) <= ours <= d.closed_loop_norm * (1 + 1e-15)
 

@@ -428,8 +428,9 @@ def scalar_game_gap(a, bc, gamma):
 #: Games solvable beyond the solver's documented margin that were refused: (n, seed, gap).
 GAME_FAULTS: list = []
 
-#: riccati::dare::GAME_MARGIN, 2 sqrt(eps): the solver refuses a game loop that close to the circle.
-GAME_MARGIN = 2.0 * 1.4901161193847656e-08
+#: riccati::dare::GAME_MARGIN (1e-7, the QZ path's on-circle band): the solver refuses a game loop
+#: that close to the circle.
+GAME_MARGIN = 1e-7
 
 
 @CI_NEW

@@ -179,7 +179,7 @@ class HinfDesign:
     closed_loop_norm : float
         :math:`\|T_{zw}\|_\infty` of the closed loop (an upper bound within relative ``3e-9``:
         the bisection's ``1e-9`` plus the levels refused within rounding of the norm, where the
-        game's loop lies within ``2 sqrt(eps)`` of the unit circle).
+        game's loop lies within ``1e-7`` of the unit circle).
     spectral_radius : float
         Of the closed loop, below one.
     X, Z : ndarray

@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 use riccati::{closed_loop, Controller, Convergence, Plant};
 
 fn run<T: Send>(py: Python<'_>, f: impl FnOnce() -> riccati::Result<T> + Send) -> PyResult<T> {
-    py.detach(f).map_err(|e| to_pyerr(py, e))
+    crate::solve::detached(py, f)
 }
 
 /// Validate a state-feedback plant from `(A, B0, B1, B2, Q, R)`; returns its matrices.

@@ -83,9 +83,7 @@ pub fn generalized_from_plant<'py>(
         }
     };
     let plant = plant_from(py, &p, "infer")?;
-    let g = py
-        .detach(|| GeneralizedPlant::from_plant(&plant, which))
-        .map_err(|e| to_pyerr(py, e))?;
+    let g = crate::solve::detached(py, || GeneralizedPlant::from_plant(&plant, which))?;
     generalized_dict(py, &g)
 }
 
@@ -93,9 +91,7 @@ pub fn generalized_from_plant<'py>(
 #[pyfunction]
 pub fn hinf_controller<'py>(py: Python<'py>, g: GeneralizedArgs<'py>, gamma: f64) -> PyResult<Bound<'py, PyDict>> {
     let plant = generalized_from(py, &g)?;
-    let h = py
-        .detach(|| riccati::hinf_controller(&plant, gamma))
-        .map_err(|e| to_pyerr(py, e))?;
+    let h = crate::solve::detached(py, || riccati::hinf_controller(&plant, gamma))?;
     design_dict(py, &h)
 }
 
@@ -103,9 +99,7 @@ pub fn hinf_controller<'py>(py: Python<'py>, g: GeneralizedArgs<'py>, gamma: f64
 #[pyfunction]
 pub fn hinf_synthesis<'py>(py: Python<'py>, g: GeneralizedArgs<'py>, rel_tol: f64) -> PyResult<Bound<'py, PyDict>> {
     let plant = generalized_from(py, &g)?;
-    let s = py
-        .detach(|| riccati::hinf_synthesis(&plant, rel_tol))
-        .map_err(|e| to_pyerr(py, e))?;
+    let s = crate::solve::detached(py, || riccati::hinf_synthesis(&plant, rel_tol))?;
     let d = design_dict(py, &s.design)?;
     d.set_item("gamma_lo", s.bracket.lo)?;
     d.set_item(

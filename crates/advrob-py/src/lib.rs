@@ -10,6 +10,7 @@ mod control;
 mod convert;
 mod errors;
 mod hinf;
+mod solve;
 
 use convert::{to_mat, to_numpy};
 use numpy::{PyArray2, PyReadonlyArray2};
@@ -55,7 +56,7 @@ fn dare<'py>(
     opts.residual_tol = residual_tol;
     opts.method = parse_method(method)?;
     opts.maximizer_inputs = maximizer_inputs;
-    let out = py.detach(|| {
+    let sol = solve::detached(py, || {
         riccati::dare(
             a.as_ref(),
             b.as_ref(),
@@ -64,8 +65,7 @@ fn dare<'py>(
             s.as_ref().map(|s| s.as_ref()),
             &opts,
         )
-    });
-    let sol = out.map_err(|e| errors::to_pyerr(py, e))?;
+    })?;
     let d = PyDict::new(py);
     d.set_item("x", to_numpy(py, sol.x.as_ref()))?;
     d.set_item("gain", to_numpy(py, sol.gain.as_ref()))?;
@@ -97,9 +97,7 @@ fn dlyap<'py>(
         }
     };
     let (a, w) = (to_mat(&a), to_mat(&w));
-    let sol = py
-        .detach(|| solve(a.as_ref(), w.as_ref()))
-        .map_err(|e| errors::to_pyerr(py, e))?;
+    let sol = solve::detached(py, || solve(a.as_ref(), w.as_ref()))?;
     Ok((to_numpy(py, sol.x.as_ref()), sol.residual, sol.iterations))
 }
 

@@ -56,6 +56,7 @@ pub fn smallest_feasible(
     let mut hi = start.max(lo * 2.0).max(f64::MIN_POSITIVE);
     let mut expansions = 0;
     while !feasible(hi) {
+        crate::interrupt::check()?;
         history.push(BracketStep {
             lo: hi,
             hi: f64::INFINITY,
@@ -93,6 +94,7 @@ pub fn expand_until(start: f64, mut below_target: impl FnMut(f64) -> bool) -> Re
     let mut hi = start.max(f64::MIN_POSITIVE);
     let mut tried = Vec::with_capacity(MAX_EXPANSIONS);
     for _ in 0..MAX_EXPANSIONS {
+        crate::interrupt::check()?;
         if below_target(hi) {
             return Ok(hi);
         }
@@ -121,6 +123,7 @@ fn bisect(
     let floor = rel_tol * hi;
     let closed = |lo: f64, hi: f64| hi - lo <= rel_tol * hi || (lo == 0.0 && hi <= floor);
     for _ in 0..max_iter {
+        crate::interrupt::check()?;
         if closed(lo, hi) {
             return Ok(Bracket { lo, hi, history });
         }

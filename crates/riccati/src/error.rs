@@ -148,6 +148,9 @@ pub enum Error {
         /// The non-finite value obtained.
         value: f64,
     },
+    /// The host asked to stop (see [`crate::interrupt`]): the solve was abandoned unfinished.
+    #[error("interrupted")]
+    Interrupted,
 }
 
 /// Shorthand for results of this crate.

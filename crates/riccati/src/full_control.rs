@@ -407,6 +407,7 @@ impl FullControl {
         let mut k = k0.to_owned();
         let mut loc = self.local(k.as_ref(), &w, sigma).ok_or_else(outside_domain)?;
         for it in 0..=opts.max_iter {
+            crate::interrupt::check()?;
             let g = Self::gradient(&loc, sigma);
             let gnorm = g.norm_l2();
             if stationary(gnorm, k.norm_l2(), loc.value, opts.grad_tol) {
@@ -677,6 +678,7 @@ impl FullControl {
         let (mut last_change, mut newton_iterations) = (f64::INFINITY, 0);
         let mut memory = Anderson::new(opts.anderson_depth.min(self.rows() * self.ny()));
         for it in 1..=opts.max_iter {
+            crate::interrupt::check()?;
             let sigma = self.covariance(k.as_ref(), y.as_ref())?;
             let grad = self.objective(k.as_ref(), y.as_ref(), sigma.as_ref())?.gradient;
             let (target, steps) = self.gain_step(&k, &y, &sigma, &opts.newton)?;
@@ -919,6 +921,7 @@ pub fn continuation_from(
     let mut step = 1.0;
     let mut last_error = first_error;
     while attempts < opts.max_attempts && step >= opts.min_step {
+        crate::interrupt::check()?;
         let g_try = if step >= 1.0 {
             gamma
         } else {
@@ -985,7 +988,9 @@ fn feasible_start(
 /// that no other level can, as `Err`.
 fn retryable(e: Error) -> Result<Error> {
     match e {
-        Error::ShapeMismatch { .. } | Error::NotFinite { .. } | Error::NotSymmetric { .. } => Err(e),
+        Error::ShapeMismatch { .. } | Error::NotFinite { .. } | Error::NotSymmetric { .. } | Error::Interrupted => {
+            Err(e)
+        }
         Error::InvalidArgument { name, .. } if name != "K" => Err(e),
         other => Ok(other),
     }

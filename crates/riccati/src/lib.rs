@@ -89,6 +89,7 @@ pub mod eval;
 pub mod full_control;
 pub mod game;
 pub mod hinf;
+pub mod interrupt;
 pub mod lyap;
 #[cfg(feature = "nalgebra")]
 pub mod nalgebra_interop;

@@ -202,6 +202,7 @@ fn smith(ws: &mut LyapWorkspace, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Resu
     ws.x.copy_from(w);
     ws.ak.copy_from(a);
     for k in 1..=MAX_DOUBLINGS {
+        crate::interrupt::check()?;
         matmul(
             ws.tmp.as_mut(),
             Accum::Replace,

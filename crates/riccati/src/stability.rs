@@ -333,6 +333,16 @@ pub fn certify(name: &'static str, a: MatRef<'_, f64>) -> Result<Certificate> {
 /// (including a defective eigenvalue, whose eigenvector matrix is singular).
 fn eigenvalue_certificate(m: MatRef<'_, f64>) -> Option<f64> {
     let moved = perturbed_radius(m, None, 0.0)?;
+    // The bound trusts the eigensolver's backward stability; a second algorithm must agree
+    // that the loop is stable, and place its spectral radius within half the distance to the
+    // circle (faer's QR iteration was seen to report 0.993 for a small non-normal loop whose
+    // spectral radius is 1.015), or no certificate is given.
+    let rho = moved.iter().map(|&(lambda, _, _)| lambda).fold(0.0, f64::max);
+    let powers = power_radius(m);
+    let agree = powers < 1.0 && (powers - rho).abs() < 0.5 * (1.0 - rho);
+    if !agree {
+        return None;
+    }
     let delta = 10.0 * m.nrows() as f64 * f64::EPSILON * m.norm_l2();
     let radius = moved
         .iter()
@@ -371,14 +381,22 @@ fn perturbed_radius(
     Some(out)
 }
 
-/// First-order test that `M + E` is still stable, `E = signed + F`, `||F||_2 <= unsigned`:
-/// the largest moved eigenvalue modulus `|lambda_i + dlambda_i| + kappa_i (||F|| + delta)`,
-/// `delta` the eigensolver's backward error; infinity for a defective eigenvalue.
-pub fn perturbed_spectral_radius(m: MatRef<'_, f64>, signed: MatRef<'_, f64>, unsigned: f64) -> f64 {
-    let delta = 10.0 * m.nrows() as f64 * f64::EPSILON * m.norm_l2();
-    perturbed_radius(m, Some(signed), unsigned + delta).map_or(f64::INFINITY, |v| {
-        v.iter().map(|&(_, moved, _)| moved).fold(0.0, f64::max)
-    })
+/// `rho(M)` by Gelfand's formula `lim ||M^k||^(1/k)`: 40 normalized squarings (`k = 2^40`),
+/// independent of any eigenvalue iteration. The transient factor `cond(V)^(1/k)` is 1 to
+/// within `1e-10` for any `cond(V) < 1e40`.
+fn power_radius(m: MatRef<'_, f64>) -> f64 {
+    let mut p = m.to_owned();
+    let mut log_norm = 0.0;
+    for j in 0..40 {
+        let norm = p.norm_l2();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return if norm == 0.0 { 0.0 } else { f64::INFINITY };
+        }
+        p = &p * faer::Scale(1.0 / norm);
+        log_norm += norm.ln() / 2f64.powi(j);
+        p = &p * &p;
+    }
+    (log_norm + p.norm_l2().max(f64::MIN_POSITIVE).ln() / 2f64.powi(40)).exp()
 }
 
 /// `(||P||_2, stability radius)` when `P = M'PM + I` is solved, positive definite and its

@@ -164,6 +164,15 @@ struct Search<'a, 'b> {
 
 impl Search<'_, '_> {
     fn eval(&mut self, gamma: f64, warm: Option<&WarmStart>) -> Result<Option<Point>> {
+        // A design interrupted inside looks infeasible to `evaluate`; the sticky check after
+        // it turns that into the stop it was.
+        crate::interrupt::check()?;
+        let point = self.eval_unchecked(gamma, warm)?;
+        crate::interrupt::check()?;
+        Ok(point)
+    }
+
+    fn eval_unchecked(&mut self, gamma: f64, warm: Option<&WarmStart>) -> Result<Option<Point>> {
         self.evaluations += 1;
         if self.evaluations > MAX_EVALUATIONS {
             return Err(Error::SearchNotConverged {

@@ -41,7 +41,11 @@ impl Tally {
     }
     /// Cases counted, leaving out `info/` entries (observations about a case, not outcomes).
     fn total(&self) -> usize {
-        self.0.iter().filter(|(k, _)| !k.starts_with("info/")).map(|(_, v)| v).sum()
+        self.0
+            .iter()
+            .filter(|(k, _)| !k.starts_with("info/"))
+            .map(|(_, v)| v)
+            .sum()
     }
     /// The fraction of cases whose outcome name satisfies `refused`.
     fn rate(&self, refused: impl Fn(&str) -> bool) -> f64 {
@@ -298,7 +302,10 @@ fn dare_property(kind: DareKind, max_refusal_rate: f64) {
     let tally = tally.into_inner();
     let name = format!("dare/{kind:?}");
     tally.report(&name);
-    println!("properties: kind={name} refusal_rate={:.3}", tally.rate(|k| k != "verified"));
+    println!(
+        "properties: kind={name} refusal_rate={:.3}",
+        tally.rate(|k| k != "verified")
+    );
     result.unwrap();
     assert_refusal_rate(&tally, &name, |k| k != "verified", max_refusal_rate);
 }
@@ -438,11 +445,20 @@ fn lemma1_within_1e_9_of_the_smallest_level() {
     assert!(tally.count("above/verified") >= CASES as usize / 8);
     // gamma_min is the smallest level the solver itself accepted, so a level above it is
     // refused only if acceptance is not monotone in gamma. Measured: 0/124 refused.
-    let above: usize = tally.0.iter().filter(|(k, _)| k.starts_with("above/")).map(|(_, v)| v).sum();
+    let above: usize = tally
+        .0
+        .iter()
+        .filter(|(k, _)| k.starts_with("above/"))
+        .map(|(_, v)| v)
+        .sum();
     let above_refused = above - tally.count("above/verified");
     let rate = above_refused as f64 / above.max(1) as f64;
     println!("properties: kind=lemma1/gamma_near_min above={above} above_refused={above_refused} rate={rate:.3}");
-    assert!(rate <= 0.0, "levels above gamma_min refused at rate {rate:.3}: {:?}", tally.0);
+    assert!(
+        rate <= 0.0,
+        "levels above gamma_min refused at rate {rate:.3}: {:?}",
+        tally.0
+    );
 }
 
 /// `X = A X A' + W` with `rho(A)` from 0.1 to `1 - 1e-12`, and beyond one (must be refused).
@@ -617,21 +633,37 @@ fn dare_power_of_two_scaled_unobservable_mode() {
     let tally = tally.into_inner();
     let name = "dare/power_of_two_scaled_unobservable_mode";
     tally.report(name);
-    println!("properties: kind={name} refusal_rate={:.3}", tally.rate(|k| k.starts_with("refused")));
+    println!(
+        "properties: kind={name} refusal_rate={:.3}",
+        tally.rate(|k| k.starts_with("refused"))
+    );
     result.unwrap();
     // Measured: 107/250 refused (0.428), 57 of them solved when unscaled: the scaling changes the
     // decision (asserted below, strict). The cap is the unscaled problem's refusal rate
     // (50/250 = 0.20), what a scaling-invariant solver achieves on these cases.
     assert_refusal_rate(&tally, name, |k| k.starts_with("refused"), 0.22);
-    let mismatches: usize = tally.0.iter().filter(|(k, _)| k.starts_with("info/mismatch/")).map(|(_, v)| v).sum();
-    assert_eq!(mismatches, 0, "the decision depends on the power-of-two scaling: {:?}", tally.0);
+    let mismatches: usize = tally
+        .0
+        .iter()
+        .filter(|(k, _)| k.starts_with("info/mismatch/"))
+        .map(|(_, v)| v)
+        .sum();
+    assert_eq!(
+        mismatches, 0,
+        "the decision depends on the power-of-two scaling: {:?}",
+        tally.0
+    );
 }
 
 /// `x+ = a_i x + b_i d`, `z = c_i x` per mode, `a_i = +-(1 - 2^-k_i)`, `b_i, c_i` powers of two:
 /// the H-infinity norm is `max_i |b_i c_i| / (1 - |a_i|)`, a power of two, so `gamma^2` is exact.
 /// For `n = 2, 4` the modes are mixed by a Hadamard similarity (`H^-1 = H / n`), exact for these
 /// entries. Returns `(A, B1, C'C, norm, per-mode (a_i, |b_i c_i|))`.
-fn closed_form_norm_system(g: &mut ChaCha8Rng, n: usize, kmax: i32) -> (Mat<f64>, Mat<f64>, Mat<f64>, f64, Vec<(f64, f64)>) {
+fn closed_form_norm_system(
+    g: &mut ChaCha8Rng,
+    n: usize,
+    kmax: i32,
+) -> (Mat<f64>, Mat<f64>, Mat<f64>, f64, Vec<(f64, f64)>) {
     use rand::Rng;
     let modes: Vec<(f64, f64, f64)> = (0..n)
         .map(|_| {
@@ -640,7 +672,10 @@ fn closed_form_norm_system(g: &mut ChaCha8Rng, n: usize, kmax: i32) -> (Mat<f64>
             (a, 2f64.powi(g.gen_range(-3..=3)), 2f64.powi(g.gen_range(-3..=3)))
         })
         .collect();
-    let norm = modes.iter().map(|&(a, b, c)| b * c / (1.0 - a.abs())).fold(0.0, f64::max);
+    let norm = modes
+        .iter()
+        .map(|&(a, b, c)| b * c / (1.0 - a.abs()))
+        .fold(0.0, f64::max);
     let (a, b, c) = (
         diag(&modes.iter().map(|m| m.0).collect::<Vec<_>>()),
         diag(&modes.iter().map(|m| m.1).collect::<Vec<_>>()),
@@ -650,7 +685,11 @@ fn closed_form_norm_system(g: &mut ChaCha8Rng, n: usize, kmax: i32) -> (Mat<f64>
         (a, b, c)
     } else {
         let h2 = Mat::from_fn(2, 2, |i, j| if i == 1 && j == 1 { -1.0 } else { 1.0 });
-        let h = if n == 2 { h2 } else { Mat::from_fn(4, 4, |i, j| h2[(i / 2, j / 2)] * h2[(i % 2, j % 2)]) };
+        let h = if n == 2 {
+            h2
+        } else {
+            Mat::from_fn(4, 4, |i, j| h2[(i / 2, j / 2)] * h2[(i % 2, j % 2)])
+        };
         let hinv = &h * Scale(1.0 / n as f64);
         (&hinv * &a * &h, &hinv * &b, &c * &h)
     };
@@ -736,13 +775,20 @@ fn game_dare_at_closed_form_hinf_norm() {
     );
     // A solvable game whose loop is at least 2 GAME_MARGIN inside the circle is refused only by
     // a solver fault: strict cap 0.
-    assert_eq!(outside_margin, 0.0, "games solvable beyond the documented margin refused: {:?}", tally.0);
+    assert_eq!(
+        outside_margin, 0.0,
+        "games solvable beyond the documented margin refused: {:?}",
+        tally.0
+    );
 }
 
 /// `2^52 x` as an integer, for `x` a multiple of `2^-52` with `|x| < 2^20` (checked).
 fn fixed52(x: f64) -> i128 {
     let v = x * 2f64.powi(52);
-    assert!(v == v.trunc() && v.abs() < 2f64.powi(72), "{x} is not on the 2^-52 grid");
+    assert!(
+        v == v.trunc() && v.abs() < 2f64.powi(72),
+        "{x} is not on the 2^-52 grid"
+    );
     v as i128
 }
 
@@ -804,9 +850,17 @@ fn dlyap_non_normal_within_1e_14_of_the_circle() {
         let coupling = pow10(&mut g, 0.0, 6.0);
         let nmat = randn(&mut g, 2, k) * Scale(coupling);
         let u = randn(&mut g, k, k);
-        let unorm = (0..k).map(|i| (0..k).map(|j| u[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
-        let u = if k > 0 { &u * Scale(g.gen_range(0.1..0.9) / unorm) } else { u };
-        let unorm = (0..k).map(|i| (0..k).map(|j| u[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
+        let unorm = (0..k)
+            .map(|i| (0..k).map(|j| u[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        let u = if k > 0 {
+            &u * Scale(g.gen_range(0.1..0.9) / unorm)
+        } else {
+            u
+        };
+        let unorm = (0..k)
+            .map(|i| (0..k).map(|j| u[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max);
         prop_assert!(unorm < 0.95);
         let a = Mat::from_fn(n, n, |i, j| match (i < 2, j < 2) {
             (true, true) => f[(i, j)],
@@ -816,7 +870,11 @@ fn dlyap_non_normal_within_1e_14_of_the_circle() {
         });
         let w = Mat::<f64>::identity(n, n);
         let truth = if stable { "stable" } else { "unstable" };
-        let near = if gap.abs() <= 1e-14 { "within_1e-14" } else { "beyond_1e-14" };
+        let near = if gap.abs() <= 1e-14 {
+            "within_1e-14"
+        } else {
+            "beyond_1e-14"
+        };
         let certified = riccati::stability::certify("A", a.as_ref());
         let outcome = match dlyap(a.as_ref(), w.as_ref()) {
             Ok(sol) => {
@@ -828,7 +886,10 @@ fn dlyap_non_normal_within_1e_14_of_the_circle() {
                 let x = &sol.x;
                 let axa = &a * x * a.transpose();
                 let res = (&axa + &w - x).norm_l2() / (axa.norm_l2() + w.norm_l2() + x.norm_l2());
-                prop_assert!(res <= riccati::lyap::DEFAULT_LYAP_TOL + 1e-13, "independent residual {res:e}");
+                prop_assert!(
+                    res <= riccati::lyap::DEFAULT_LYAP_TOL + 1e-13,
+                    "independent residual {res:e}"
+                );
                 format!("{truth}/solved")
             }
             Err(e) => {

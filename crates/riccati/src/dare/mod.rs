@@ -10,9 +10,8 @@
 //! tolerance, the closed loop must be certified stable ([`crate::stability::certify`]: balanced,
 //! with a verified Lyapunov certificate), the certificate must be robust enough that the
 //! residual cannot have moved the loop across the unit circle (for a game, its loop must lie
-//! [`GAME_MARGIN`] inside the circle; otherwise a first-order Newton-Kantorovich test of the
-//! loop's eigenvalues), and, when a game split is given, the saddle-point conditions must
-//! hold. The equation is homogeneous in `(Q, R, S, X)`: the data are divided by the power of
+//! [`GAME_MARGIN`] inside the circle), and, when a game split is given, the saddle-point
+//! conditions must hold. The equation is homogeneous in `(Q, R, S, X)`: the data are divided by the power of
 //! two nearest their largest entry before the solve and `X` multiplied back after it, so
 //! data near the top of the `f64` range are solved and checked as data of order one. Doubling (structure-preserving, `sda`) is tried first for speed; the
 //! ordered generalized Schur form of the extended pencil (`qz`) is the fallback; either candidate is polished by a
@@ -24,7 +23,7 @@ mod sda;
 use crate::check;
 use crate::error::{Error, Result};
 use crate::lyap;
-use crate::stability::{self, abs, Certificate};
+use crate::stability::{self, Certificate};
 use faer::prelude::*;
 use faer::{Mat, MatRef};
 
@@ -58,11 +57,11 @@ pub struct DareOptions {
     /// When set, the solution must also satisfy `X >= 0` and have the maximizer's block of
     /// `R + B'XB` negative definite. Default `None`.
     pub maximizer_inputs: Option<usize>,
-    /// Require the closed loop to stay stable under the first-order change that the residual
-    /// (and the rounding of its evaluation) can make to the solution (see [`dare`]'s module
-    /// docs). Default `true`; a caller that certifies its final answer by other means (the
-    /// H-infinity central controller, verified on its closed loop) may turn it off for
-    /// intermediate equations.
+    /// For games, require the closed loop to lie [`GAME_MARGIN`] inside the unit circle, so
+    /// that a level at (or within rounding of) the H-infinity norm is refused. Default
+    /// `true`; a caller that certifies its final answer by other means (the H-infinity
+    /// central controller, verified on its closed loop) may turn it off for intermediate
+    /// equations.
     pub residual_robustness: bool,
 }
 
@@ -301,6 +300,9 @@ impl<'a> Problem<'a> {
         let mut best: Option<Candidate> = None;
         let mut not_admissible: Option<Error> = None;
         for &method in methods {
+            // A stop request ends the solve; the sticky check also catches one that arrived
+            // inside the previous method and was reported there as a mere failure.
+            crate::interrupt::check()?;
             let attempt = self
                 .candidate(method, opts, ws)
                 .and_then(|(x, iters)| self.accept(x, method, iters, opts, &mut best, &mut not_admissible));
@@ -309,6 +311,7 @@ impl<'a> Problem<'a> {
                 Err(why) => failures.push(format!("{}: {why}", method.name())),
             }
         }
+        crate::interrupt::check()?;
         // A verified stabilizing solution that fails the saddle-point test is the answer to
         // report: the equation was solved, the game has no value at this level.
         if let Some(e) = not_admissible {
@@ -403,70 +406,37 @@ impl<'a> Problem<'a> {
             return Err("closed loop not finite".into());
         }
         let cert = stability::certify("closed loop", c.acl.as_ref()).map_err(|e| e.to_string())?;
-        // For a strongly non-normal loop (certified only by eigenvalue bounds) the first-order
-        // eigenvalue motion is dominated by the eigenvalues' condition numbers and refuses
-        // solutions that an independent frequency-response check confirms; there the
-        // residual-robustness test is not applied (the README's guarantee section says so).
-        if !opts.residual_robustness {
-            return Ok(cert);
-        }
-        if opts.maximizer_inputs.is_some() {
+        self.gain_is_determined(c)?;
+        // Games only: at a level exactly at the H-infinity norm a double eigenvalue sits on
+        // the circle and rounding moves it by sqrt(eps), which the certificate of the computed
+        // loop cannot see. (A first-order Newton-Kantorovich test for every DARE was tried
+        // and refused a quarter of the well-posed ill-conditioned problems scipy solves.)
+        if opts.residual_robustness && opts.maximizer_inputs.is_some() {
             return coalescence_margin(cert);
-        }
-        if cert.method != stability::CertifiedBy::Lyapunov {
-            return Ok(cert);
-        }
-        let h = self.kantorovich(c, &cert);
-        if h.is_nan() || h >= 1.0 {
-            return Err(format!(
-                "closed loop (spectral radius {:.10}) is too close to the unit circle for the \
-                 residual: the true solution's loop may have spectral radius {h:.10} (first \
-                 order in the residual and rounding), so it may not be stabilizing",
-                cert.spectral_radius
-            ));
         }
         Ok(cert)
     }
 
-    /// The perturbation of the balanced closed loop `M = T^-1 (A - BK) T` that the residual
-    /// can cause, as a fraction of the certificate's stability radius: the candidate is
-    /// accepted when this is at most `1/2`.
-    ///
-    /// The Frechet derivative of the Riccati map at `X` is the Stein operator
-    /// `Delta -> Delta - M' Delta M`, so to first order the true solution is `X + dX` with
-    /// `dX - M' dX M = Res` (Newton's correction) and its loop is `M - B_T H^-1 B_T' dX M`,
-    /// `H = R + B'XB`. With a Lyapunov certificate, `||dX|| <= 2 ||P|| ||Res||`; this is then
-    /// Kantorovich's condition `8 ||P||^2 ||M||^2 ||B_T H^-1 B_T'|| ||Res|| <= 1/2` up to the
-    /// constant. Without one, `dX` is Newton's correction itself. `Res` is the measured
-    /// residual plus the rounding bound of its own evaluation, so a residual at rounding level
-    /// still counts: a double eigenvalue near the circle (a game at exactly its H-infinity
-    /// level) fails this test, as it must, since rounding alone moves it by `sqrt(eps)`.
-    fn kantorovich(&self, c: &Candidate, cert: &Certificate) -> f64 {
-        let bal = &cert.balanced;
-        let bt = bal.rows(self.b);
+    /// The loop must stay stable when the gain is computed from `X` by a second solver (LU
+    /// with full pivoting instead of partial). When `R + B'XB` is so ill-conditioned that the
+    /// two disagree across the unit circle, `X` does not determine a stabilizing gain: the
+    /// property tests found such an `X` (residual 2e-13) whose partial-pivoting gain gave a
+    /// stable loop while the true stabilizing solution's loop is elsewhere.
+    fn gain_is_determined(&self, c: &Candidate) -> std::result::Result<(), String> {
         let h = self.b.transpose() * &c.x * self.b + &self.r;
-        let bhb = &bt * h.partial_piv_lu().solve(bt.transpose());
-        let (n, m) = (self.b.nrows(), self.b.ncols());
         let axb_s = self.a.transpose() * &c.x * self.b + &self.s;
-        let (aa, ax) = (abs(self.a), abs(c.x.as_ref()));
-        let evaluation =
-            abs(self.q.as_ref()) + aa.transpose() * &ax * &aa + abs(axb_s.as_ref()) * abs(c.gain.as_ref()) + &ax;
-        // The typical rounding of an inner product of length k is sqrt(k) eps, not the worst
-        // case k eps (Higham, Accuracy and Stability, section 2.8): a worst-case floor refuses
-        // games a relative 1e-5 above their H-infinity level, which the frequency response
-        // shows to be solvable.
-        let gamma = ((n + m) as f64).sqrt() * f64::EPSILON;
-        let mt = bal.m.transpose();
-        // The true loop is M + dM, dM = -B_T H^-1 B_T' dX M with dX Newton's correction:
-        // signed for the measured residual, a norm bound for the rounding of its evaluation.
-        let loop_change = |w: Mat<f64>| lyap::series(mt, w.as_ref()).ok().map(|dx| -(&bhb * dx * &bal.m));
-        let Some(signed) = loop_change(bal.congruence(c.res.as_ref())) else {
-            return f64::INFINITY;
-        };
-        let Some(rounding) = loop_change(bal.congruence((evaluation * Scale(gamma)).as_ref())) else {
-            return f64::INFINITY;
-        };
-        stability::perturbed_spectral_radius(bal.m.as_ref(), signed.as_ref(), rounding.norm_l2())
+        let other = h.full_piv_lu().solve(axb_s.transpose());
+        let acl = self.a - self.b * &other;
+        if !check::all_finite(acl.as_ref()) {
+            return Err("the gain is not determined by X (R + B'XB is singular)".into());
+        }
+        match stability::certify("closed loop", acl.as_ref()) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(format!(
+                "the gain is not determined by X: recomputed with full pivoting, {e} \
+                 (R + B'XB is too ill-conditioned)"
+            )),
+        }
     }
 
     /// Up to two Newton steps `X <- X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)`, kept only
@@ -549,15 +519,17 @@ impl<'a> Problem<'a> {
     }
 }
 
-/// Smallest accepted `1 - rho` of a game's closed loop: `2 sqrt(eps)`.
+/// Smallest accepted `1 - rho` of a game's closed loop: `1e-7`, the band in which the QZ path
+/// treats a pencil eigenvalue as on the circle.
 ///
 /// At a level exactly at the H-infinity norm, a pair of the symplectic pencil's eigenvalues
 /// meets on the unit circle; rounding splits such a double eigenvalue by about `sqrt(eps)`,
 /// so a computed loop within a few `sqrt(eps)` of the circle cannot be told from that
-/// boundary case, where no stabilizing solution exists.
-/// The price: an H-infinity norm found by bisection on this test is an upper bound that may
-/// exceed the true norm by about a relative `1e-9` (measured on SLICOT's SB10DD example).
-pub const GAME_MARGIN: f64 = 2.0 * 1.490_116_119_384_765_6e-8;
+/// boundary case, where no stabilizing solution exists. One band for both algorithms makes the
+/// decision independent of which one produced the candidate. The price: an H-infinity norm
+/// found by bisection on this test is an upper bound that may exceed the true norm by a
+/// relative few `1e-9` (measured 2.4e-9 on SLICOT's SB10DD example).
+pub const GAME_MARGIN: f64 = qz::UNIT_CIRCLE_TOL;
 
 /// The certificate, if the game's loop is at least [`GAME_MARGIN`] inside the circle.
 fn coalescence_margin(cert: Certificate) -> std::result::Result<Certificate, String> {

@@ -96,7 +96,7 @@ impl std::fmt::Display for QzFailure {
 /// such a pair masquerade as one stable and one unstable eigenvalue; anything
 /// much wider would reject fast-sampled plants whose closed-loop poles are
 /// legitimately within `1e-6` of the circle.
-const UNIT_CIRCLE_TOL: f64 = 1e-7;
+pub(crate) const UNIT_CIRCLE_TOL: f64 = 1e-7;
 
 /// `U1` with a reciprocal condition below this is treated as singular (scipy
 /// uses `eps`; we allow for the `n` in the error growth of the solve).

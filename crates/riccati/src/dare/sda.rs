@@ -36,12 +36,15 @@ pub(crate) enum SdaFailure {
     Breakdown { iteration: usize },
     /// The iterates stopped changing too slowly.
     NoConvergence { iterations: usize, last_change: f64 },
+    /// The host asked to stop ([`crate::interrupt`]).
+    Interrupted,
 }
 
 impl std::fmt::Display for SdaFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Self::SingularR => write!(f, "needs R invertible and R is (nearly) singular"),
+            Self::Interrupted => write!(f, "interrupted"),
             Self::Breakdown { iteration } => {
                 write!(f, "broke down at iteration {iteration} (singular I + G H)")
             }
@@ -71,6 +74,9 @@ pub(crate) fn dare_sda(
     let mut last_change = f64::INFINITY;
     let (mut best, mut since_best) = (f64::INFINITY, 0);
     for k in 1..=max_iter {
+        if crate::interrupt::check().is_err() {
+            return Err(SdaFailure::Interrupted);
+        }
         last_change = ws.step().ok_or(SdaFailure::Breakdown { iteration: k })?;
         if last_change <= 4.0 * f64::EPSILON || ws.ak.norm_max() == 0.0 {
             return Ok(k);

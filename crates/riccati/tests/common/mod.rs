@@ -20,8 +20,27 @@ pub fn randn(rng: &mut ChaCha8Rng, r: usize, c: usize) -> Mat<f64> {
     })
 }
 
+/// Spectral radius `max |lambda_i(A)|`.
+///
+/// Independent of the crate's eigenvalue path (balancing plus QR, which the solver uses):
+/// Gelfand's formula `rho = lim ||A^k||^(1/k)`, by 40 normalized squarings (`k = 2^40`).
+/// An unbalanced QR eigenvalue solve misplaces eigenvalues of badly scaled, non-normal loops
+/// by up to 0.2; this does not, because the transient factor `cond(V)^(1/k)` is 1 to within
+/// `1e-10` and each squaring's rounding is relative to the normalized matrix.
 pub fn spectral_radius(a: &Mat<f64>) -> f64 {
-    a.eigenvalues().unwrap().iter().map(|z| z.norm()).fold(0.0, f64::max)
+    let mut m = a.clone();
+    let mut log_norm = 0.0;
+    for j in 0..40 {
+        let norm = m.norm_l2();
+        if norm == 0.0 {
+            return 0.0;
+        }
+        m = &m * faer::Scale(1.0 / norm);
+        // log ||A^(2^j)|| accumulates as sum_i 2^(j-i) log(norm_i); keep it per unit power.
+        log_norm += norm.ln() / 2f64.powi(j);
+        m = &m * &m;
+    }
+    (log_norm + m.norm_l2().max(f64::MIN_POSITIVE).ln() / 2f64.powi(40)).exp()
 }
 
 /// A random `n x n` matrix scaled to spectral radius `rho`.
