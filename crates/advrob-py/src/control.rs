@@ -64,11 +64,13 @@ pub fn nine_mats(t: &PlantArgs<'_>) -> [Mat<f64>; 9] {
     ]
 }
 
-/// Build and validate a core plant. `kind = "infer"` keeps the inferred kind; a named kind
-/// must match the matrices' structure, except that any plant may be posed as output feedback.
+/// Build and validate a core plant. `kind = "infer"` keeps the inferred kind; a named kind is
+/// honoured when the matrices have its structure ([`Plant::with_kind`], the one rule: any plant
+/// may be posed as output feedback, and a plant with both the state-feedback and the
+/// state-prediction structure, e.g. a predictor measuring the state exactly, as either).
 pub fn plant_from(py: Python<'_>, p: &PlantArgs<'_>, kind: &str) -> PyResult<Plant> {
     let m = nine_mats(p);
-    let mut plant = Plant::new(
+    let plant = Plant::new(
         m[0].as_ref(),
         m[1].as_ref(),
         m[2].as_ref(),
@@ -84,19 +86,7 @@ pub fn plant_from(py: Python<'_>, p: &PlantArgs<'_>, kind: &str) -> PyResult<Pla
         return Ok(plant);
     }
     let wanted = parse_kind(kind)?;
-    if wanted == PlantKind::OutputFeedback {
-        // Any plant may be treated as a general output-feedback problem.
-        plant.kind = wanted;
-    } else if plant.kind != wanted {
-        return Err(to_pyerr_invalid(
-            "kind",
-            format!(
-                "plant matrices do not have the structure of {kind} (inferred {})",
-                kind_name(plant.kind)
-            ),
-        ));
-    }
-    Ok(plant)
+    plant.with_kind(wanted).map_err(|e| to_pyerr(py, e))
 }
 
 pub fn controller_from(py: Python<'_>, k: &ControllerArgs<'_>) -> PyResult<Controller> {

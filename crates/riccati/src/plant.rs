@@ -54,8 +54,9 @@ pub struct Plant {
 
 impl Plant {
     /// A general plant; shapes and finiteness are checked, the kind is inferred
-    /// ([`PlantKind::StateFeedback`] when `C2 = I`, `D20 = 0`, `D21 = 0`;
-    /// [`PlantKind::StatePrediction`] when `B2 = I`, `C1 = I`, `D12 = 0`).
+    /// ([`PlantKind::StateFeedback`] when `C2 = I`, `D20 = 0`, `D21 = 0`; else
+    /// [`PlantKind::StatePrediction`] when `B2 = I`, `C1 = I`, `D12 = 0`; else output
+    /// feedback). Another consistent kind is requested with [`Plant::with_kind`].
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         a: MatRef<'_, f64>,
@@ -138,7 +139,7 @@ impl Plant {
         let rh = psd_sqrt("R", r, true)?;
         let (c1, d12) = stack_cost(qh.as_ref(), rh.as_ref());
         let (nw, nd) = (b0.ncols(), b1.ncols());
-        let mut p = Self::new(
+        let p = Self::new(
             a,
             b0,
             b1,
@@ -149,8 +150,7 @@ impl Plant {
             Mat::<f64>::zeros(nx, nw).as_ref(),
             Mat::<f64>::zeros(nx, nd).as_ref(),
         )?;
-        p.kind = PlantKind::StateFeedback;
-        Ok(p)
+        p.with_kind(PlantKind::StateFeedback)
     }
 
     /// State prediction `x+ = A x + B0 w + B1 d`, `y = C2 x + D20 w + D21 d`, cost `|x - xhat|^2`
@@ -165,7 +165,7 @@ impl Plant {
     ) -> Result<Self> {
         let nx = check::square("A", a)?;
         let eye = Mat::<f64>::identity(nx, nx);
-        let mut p = Self::new(
+        let p = Self::new(
             a,
             b0,
             b1,
@@ -176,8 +176,9 @@ impl Plant {
             d20,
             d21,
         )?;
-        p.kind = PlantKind::StatePrediction;
-        Ok(p)
+        // With C2 = I, D20 = 0, D21 = 0 inference says state feedback; the constructor names
+        // the problem, and the structure B2 = C1 = I, D12 = 0 holds by construction.
+        p.with_kind(PlantKind::StatePrediction)
     }
 
     /// State dimension.
@@ -218,18 +219,60 @@ impl Plant {
         self.c1.transpose() * &self.d12
     }
 
-    fn infer_kind(&self) -> PlantKind {
-        let (nx, ny) = (self.nx(), self.ny());
-        let is_eye = |m: &Mat<f64>, n: usize| {
+    /// Whether the matrices have the structure of `kind`:
+    ///
+    /// ```text
+    /// StateFeedback:    C2 = I, D20 = 0, D21 = 0      (exactly, entry by entry)
+    /// StatePrediction:  B2 = I, C1 = I, D12 = 0
+    /// OutputFeedback:   always (every plant is a general output-feedback problem)
+    /// ```
+    ///
+    /// The structures overlap: a plant with `B2 = C1 = I`, `D12 = 0` and `C2 = I`,
+    /// `D20 = D21 = 0` (a predictor that measures the state exactly) has both of the first two.
+    pub fn has_structure_of(&self, kind: PlantKind) -> bool {
+        let eye = |m: &Mat<f64>, n: usize| {
             m.nrows() == n && m.ncols() == n && (m - Mat::<f64>::identity(n, n)).norm_max() == 0.0
         };
-        if ny == nx && is_eye(&self.c2, nx) && self.d20.norm_max() == 0.0 && self.d21.norm_max() == 0.0 {
-            PlantKind::StateFeedback
-        } else if is_eye(&self.b2, nx) && is_eye(&self.c1, nx) && self.d12.norm_max() == 0.0 {
-            PlantKind::StatePrediction
-        } else {
-            PlantKind::OutputFeedback
+        let nx = self.nx();
+        match kind {
+            PlantKind::StateFeedback => eye(&self.c2, nx) && self.d20.norm_max() == 0.0 && self.d21.norm_max() == 0.0,
+            PlantKind::StatePrediction => eye(&self.b2, nx) && eye(&self.c1, nx) && self.d12.norm_max() == 0.0,
+            PlantKind::OutputFeedback => true,
         }
+    }
+
+    /// The same plant posed as the problem `kind`.
+    ///
+    /// The one rule for the kind of a plant: an explicitly requested kind is honoured exactly
+    /// when the matrices have its structure ([`Plant::has_structure_of`]); inference (in
+    /// [`Plant::new`]) picks the first structure present in the order `StateFeedback`,
+    /// `StatePrediction`, `OutputFeedback`. So a plant with both structures infers as state
+    /// feedback but may be requested as state prediction, and any plant may be requested as
+    /// output feedback. Fails with [`Error::InvalidArgument`] (argument `kind`) naming the
+    /// structure that is missing.
+    pub fn with_kind(mut self, kind: PlantKind) -> Result<Self> {
+        if !self.has_structure_of(kind) {
+            let need = match kind {
+                PlantKind::StateFeedback => "state_feedback needs C2 = I, D20 = 0, D21 = 0",
+                _ => "state_prediction needs B2 = I, C1 = I, D12 = 0",
+            };
+            return Err(Error::InvalidArgument {
+                name: "kind",
+                reason: format!(
+                    "plant matrices do not have the structure of the requested kind ({need}); inferred {:?}",
+                    self.infer_kind()
+                ),
+            });
+        }
+        self.kind = kind;
+        Ok(self)
+    }
+
+    fn infer_kind(&self) -> PlantKind {
+        [PlantKind::StateFeedback, PlantKind::StatePrediction]
+            .into_iter()
+            .find(|&k| self.has_structure_of(k))
+            .unwrap_or(PlantKind::OutputFeedback)
     }
 }
 
