@@ -51,11 +51,23 @@ pub fn smallest_feasible(
     rel_tol: f64,
     max_iter: usize,
 ) -> Result<Bracket> {
+    smallest_feasible_try(lo, start, |g| Ok(feasible(g)), rel_tol, max_iter)
+}
+
+/// [`smallest_feasible`] with a probe that may also fail: `Ok(feasible)` steers the bracket,
+/// `Err(e)` (a level neither shown feasible nor infeasible) ends the search with `e`.
+pub fn smallest_feasible_try(
+    lo: f64,
+    start: f64,
+    mut feasible: impl FnMut(f64) -> Result<bool>,
+    rel_tol: f64,
+    max_iter: usize,
+) -> Result<Bracket> {
     let mut history = Vec::new();
     let mut lo = lo.max(0.0);
     let mut hi = start.max(lo * 2.0).max(f64::MIN_POSITIVE);
     let mut expansions = 0;
-    while !feasible(hi) {
+    while !feasible(hi)? {
         history.push(BracketStep {
             lo: hi,
             hi: f64::INFINITY,
@@ -74,7 +86,7 @@ pub fn smallest_feasible(
         }
     }
     history.push(BracketStep { lo, hi, gamma: hi });
-    bisect(lo, hi, &mut |g| feasible(g), rel_tol, max_iter, history)
+    bisect(lo, hi, &mut feasible, rel_tol, max_iter, history)
 }
 
 /// The gamma in `[lo, hi]` where a decreasing `f` crosses `target`; `hi` has `f <= target`.
@@ -85,7 +97,7 @@ pub fn crossing(
     rel_tol: f64,
     max_iter: usize,
 ) -> Result<Bracket> {
-    bisect(lo, hi, &mut |g| below_target(g), rel_tol, max_iter, Vec::new())
+    bisect(lo, hi, &mut |g| Ok(below_target(g)), rel_tol, max_iter, Vec::new())
 }
 
 /// Find an upper end `hi >= start` with `below_target(hi)`, doubling.
@@ -110,7 +122,7 @@ pub fn expand_until(start: f64, mut below_target: impl FnMut(f64) -> bool) -> Re
 fn bisect(
     mut lo: f64,
     mut hi: f64,
-    upper: &mut dyn FnMut(f64) -> bool,
+    upper: &mut dyn FnMut(f64) -> Result<bool>,
     rel_tol: f64,
     max_iter: usize,
     mut history: Vec<BracketStep>,
@@ -126,7 +138,7 @@ fn bisect(
         }
         // Geometric midpoint; arithmetic when lo is 0.
         let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
-        if upper(mid) {
+        if upper(mid)? {
             hi = mid;
         } else {
             lo = mid;

@@ -877,9 +877,22 @@ pub fn continuation(
     continuation_from(gamma, build, init, None, opts)
 }
 
-/// [`continuation`] with a known converged gain `(gamma_k, K_k)` from another level (a sweep's
-/// previous design): `K_k` is tried first at `gamma`, and, if that fails, the walk down starts
-/// at `gamma_k` instead of searching upward for a feasible start.
+/// [`continuation`] with a known gain `(gamma_k, K_k)` from another level (a sweep's previous
+/// design, or a start known to be admissible at `gamma_k`): `K_k` is tried first at `gamma`, and,
+/// if that fails, the walk in `log(gamma)` starts at `gamma_k`, from above (`gamma_k > gamma`:
+/// down) or from below (`gamma_k < gamma`: up) instead of searching upward for a feasible start.
+///
+/// Why a solved lower level is continued upwards rather than abandoned: the soft cost
+/// `J_gamma(K) = tr(B0cal' M B0cal) + ...` exists for a fixed controller exactly when its loop's
+/// H-infinity norm is below gamma, so a controller admissible at `gamma_k` is admissible at every
+/// `gamma > gamma_k`, and the solutions move continuously with gamma. Steps small enough keep
+/// each alternation's start near its fixed point, where it converges; a failure above a solved
+/// level is therefore a failure to converge, never evidence of infeasibility.
+///
+/// Errors: when the last failure was an alternation that hit its bound
+/// ([`Error::NotConverged`]), the run fails with [`Error::SearchNotConverged`] carrying every
+/// level attempted, in order; [`Error::NoAdmissibleGain`] is kept for runs in which no
+/// admissible gain was found at all (a start that admits no `Y`).
 pub fn continuation_from(
     gamma: f64,
     build: impl Fn(f64) -> Result<FullControl>,
@@ -899,6 +912,7 @@ pub fn continuation_from(
         Ok((problem, sol))
     };
     let mut attempts = 1;
+    let mut tried = vec![gamma];
     let known = known.map(|(g, k)| (g, k.to_owned()));
     let first_error = match solve_from(gamma, known.as_ref().map(|(_, k)| k)) {
         Ok((problem, solution)) => {
@@ -912,8 +926,8 @@ pub fn continuation_from(
         Err(e) => retryable(e)?,
     };
     let (mut g_cur, mut k_cur) = match known {
-        Some((g, k)) if g > gamma => (g, k),
-        _ => feasible_start(gamma, &solve_from, opts, &mut attempts, &first_error)?,
+        Some((g, k)) if g != gamma && g.is_finite() && g > 0.0 => (g, k),
+        _ => feasible_start(gamma, &solve_from, opts, &mut attempts, &mut tried, &first_error)?,
     };
     let mut levels = vec![g_cur];
     let mut step = 1.0;
@@ -925,6 +939,7 @@ pub fn continuation_from(
             g_cur * (gamma / g_cur).powf(step)
         };
         attempts += 1;
+        tried.push(g_try);
         match solve_from(g_try, Some(&k_cur)) {
             Ok((problem, solution)) if g_try == gamma => {
                 levels.push(gamma);
@@ -946,12 +961,30 @@ pub fn continuation_from(
             }
         }
     }
-    Err(Error::NoAdmissibleGain {
-        gamma,
-        lowest_gamma_reached: g_cur,
-        attempts,
-        reason: last_error.to_string(),
-    })
+    let reason = last_error.to_string();
+    Err(give_up(gamma, g_cur, attempts, &last_error, reason, tried))
+}
+
+/// The error of a continuation that did not reach `gamma`: [`Error::SearchNotConverged`] with
+/// the levels `tried` when the last failure was an alternation at its bound (an admissible start
+/// existed, so nothing was shown infeasible), else [`Error::NoAdmissibleGain`].
+fn give_up(gamma: f64, reached: f64, attempts: usize, last: &Error, reason: String, tried: Vec<f64>) -> Error {
+    match *last {
+        Error::NotConverged { last_change, .. } | Error::SearchNotConverged { last_change, .. } => {
+            Error::SearchNotConverged {
+                what: "continuation in gamma (Algorithm 1 alternation at its iteration bound)",
+                iterations: attempts,
+                last_change,
+                history: tried,
+            }
+        }
+        _ => Error::NoAdmissibleGain {
+            gamma,
+            lowest_gamma_reached: reached,
+            attempts,
+            reason,
+        },
+    }
 }
 
 /// Double the level from `2 gamma` until `init` gives a start that converges.
@@ -960,24 +993,22 @@ fn feasible_start(
     solve_from: &dyn Fn(f64, Option<&Mat<f64>>) -> Attempt,
     opts: &ContinuationOptions,
     attempts: &mut usize,
+    tried: &mut Vec<f64>,
     first_error: &Error,
 ) -> Result<(f64, Mat<f64>)> {
     let mut g = 2.0 * gamma;
     let mut last = first_error.clone();
     while g <= opts.max_ratio * gamma && *attempts < opts.max_attempts {
         *attempts += 1;
+        tried.push(g);
         match solve_from(g, None) {
             Ok((_, sol)) => return Ok((g, sol.k)),
             Err(e) => last = retryable(e)?,
         }
         g *= 2.0;
     }
-    Err(Error::NoAdmissibleGain {
-        gamma,
-        lowest_gamma_reached: f64::INFINITY,
-        attempts: *attempts,
-        reason: format!("no feasible start up to gamma = {:.6e}: {last}", g / 2.0),
-    })
+    let reason = format!("no feasible start up to gamma = {:.6e}: {last}", g / 2.0);
+    Err(give_up(gamma, f64::INFINITY, *attempts, &last, reason, tried.clone()))
 }
 
 /// A failed attempt that a different level or start may cure (a numerical outcome), as
