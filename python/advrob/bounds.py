@@ -34,12 +34,13 @@ from typing import Any, Callable, Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ._arrays import as_matrix
+from . import _core
+from ._arrays import as_matrix, real_scalar
 from .controller import Controller
 from .errors import InvalidArgumentError, NoSolutionError, NotConvergedError
 from .evaluation import closed_loop, hinf_norm, nominal_cost, soft_cost
 from .lyapunov import dlyap
-from .plant import Plant
+from .plant import Plant, plant_args
 from .riccati import dare
 from .synthesis import gamma_min, kalman_predictor, lemma1, lqg, lqr, soft_robust_controller
 
@@ -301,34 +302,35 @@ def gamma_inf(plant: Plant, rel_tol: float = 1e-6) -> float:
     State feedback: the smallest :math:`\gamma` admissible in Lemma 1 (the optimal closed-loop
     H-infinity norm from :math:`\delta` to :math:`z`), :func:`advrob.gamma_min`. Other plants: the
     smallest :math:`\gamma` at which :func:`advrob.soft_robust_controller` succeeds (the paper's
-    :math:`\underline\gamma` in Section 4), by bisection below :func:`nominal_hinf_norm` (where
-    the nominal design is admissible), assuming the feasible levels form a half line. Each
-    probe is a design, and infeasible probes near the edge are the slowest: this is costly.
+    :math:`\underline\gamma` in Section 4), by the core's bisection from :math:`0`
+    (``riccati::gamma_inf``), assuming the feasible levels form a half line. Each probe is a
+    design warm-started from the lowest level already solved (continuation). When every level
+    is feasible (an adversary the predictor cancels) the result is a tiny upper bound,
+    ``rel_tol`` times the first feasible level, not an error.
 
     Parameters
     ----------
     plant : Plant
     rel_tol : float, default 1e-6
         Relative width of the final bracket; its feasible end is returned.
+
+    Returns
+    -------
+    float
+        The feasible upper end of the final bracket.
+
+    Raises
+    ------
+    NotConvergedError
+        A probe's design did not converge (nothing was shown infeasible there);
+        ``details['history']`` lists the levels probed.
+    InvalidArgumentError
+        ``rel_tol`` is not positive and finite.
     """
     if plant.kind == "state_feedback":
         return gamma_min(plant, rel_tol)
-    hi = nominal_hinf_norm(plant) * (1 + 1e-6)
-    while not _feasible(plant, hi):
-        hi *= 2.0
-    lo = 0.0
-    while hi - lo > rel_tol * hi:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if _feasible(plant, mid) else (mid, hi)
-    return hi
-
-
-def _feasible(plant: Plant, gamma: float) -> bool:
-    try:
-        soft_robust_controller(plant, gamma)
-        return True
-    except NoSolutionError:
-        return False
+    mats, kind = plant_args(plant)
+    return float(_core.gamma_inf(mats, kind, real_scalar("rel_tol", rel_tol))[0])
 
 
 def nominal_hinf_norm(plant: Plant) -> float:

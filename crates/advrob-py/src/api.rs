@@ -193,6 +193,14 @@ pub fn gamma_min_state_feedback(py: Python<'_>, p: PlantArgs<'_>, kind: &str, re
     Ok((g.gamma, g.bracket.lo))
 }
 
+/// Smallest level of the plant's soft design (`riccati::gamma_inf`); returns `(gamma, lo, levels)`.
+#[pyfunction]
+pub fn gamma_inf(py: Python<'_>, p: PlantArgs<'_>, kind: &str, rel_tol: f64) -> PyResult<(f64, f64, Vec<f64>)> {
+    let plant = plant_from(py, &p, kind)?;
+    let g = run(py, || riccati::gamma_inf(&plant, rel_tol))?;
+    Ok((g.gamma, g.bracket.lo, riccati::bisection::levels(&g.bracket.history)))
+}
+
 /// Soft-constrained robust design at level gamma for the plant's kind.
 #[pyfunction]
 pub fn soft_robust_controller<'py>(

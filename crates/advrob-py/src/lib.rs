@@ -118,6 +118,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(api::baseline, m)?)?;
     m.add_function(wrap_pyfunction!(api::lemma1, m)?)?;
     m.add_function(wrap_pyfunction!(api::gamma_min_state_feedback, m)?)?;
+    m.add_function(wrap_pyfunction!(api::gamma_inf, m)?)?;
     m.add_function(wrap_pyfunction!(api::soft_robust_controller, m)?)?;
     m.add_function(wrap_pyfunction!(api::robust_controller, m)?)?;
     m.add_function(wrap_pyfunction!(api::soft_design, m)?)?;

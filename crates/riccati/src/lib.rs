@@ -118,6 +118,6 @@ pub use output_feedback::{
 pub use plant::{Plant, PlantKind};
 pub use predictor::{predictor_problem, robust_predictor, robust_predictor_from, PredictorOptions, RobustPredictor};
 pub use synth::{
-    algorithm2, nominal_controller, robust_controller, soft_robust_controller, soft_robust_design, Designer,
-    RobustDesign, SoftDesign, WarmStart,
+    algorithm2, gamma_inf, nominal_controller, robust_controller, soft_robust_controller, soft_robust_design, Designer,
+    GammaInf, RobustDesign, SoftDesign, WarmStart,
 };

@@ -19,7 +19,7 @@ use crate::baselines::kalman_predictor_gain;
 use crate::check;
 use crate::controller::{closed_loop, Controller};
 use crate::error::{Error, Result};
-use crate::eval::{soft_cost, SoftCost};
+use crate::eval::{hinf_norm, soft_cost, SoftCost};
 use crate::full_control::{continuation_from, ContinuationOptions, Convergence, FullControl, FullControlData};
 use crate::plant::{Plant, PlantKind};
 use faer::{Mat, MatRef};
@@ -88,14 +88,34 @@ pub fn robust_predictor_from(
     check::positive("gamma", gamma)?;
     require_prediction(plant)?;
     let (_, kalman) = kalman_predictor_gain(plant)?;
-    let run = continuation_from(
-        gamma,
-        |g| predictor_problem(plant, g),
-        |_| Ok(kalman.clone()),
-        known,
-        &opts.continuation,
-    )?;
-    let convergence = run.convergence();
+    // From a cold start the continuation begins at a level where the Kalman gain is known to
+    // be admissible, just above its own error loop's H-infinity norm from d to e (bounded real
+    // lemma: Y(L) exists exactly when that norm is below gamma): the design is solved there and
+    // continued down to gamma. Doubling up from gamma instead gives up at `max_ratio * gamma`,
+    // which refused every small level of a plant whose adversary a predictor can cancel
+    // (B1 + L D21 = 0 for some L, so gamma_inf = 0) while its Kalman gain, blind to d, has a
+    // norm of order one.
+    let problem = |g| predictor_problem(plant, g);
+    let kalman_start = |_: &FullControl| Ok(kalman.clone());
+    let solved_above = match known {
+        Some(_) => None,
+        None => match kalman_admissible_level(plant, kalman.as_ref()).filter(|&g| g > gamma) {
+            Some(g) => {
+                let sol = continuation_from(g, problem, kalman_start, None, &opts.continuation)?.solution;
+                Some((g, sol.k))
+            }
+            None => None,
+        },
+    };
+    let known = known.or(solved_above.as_ref().map(|(g, k)| (*g, k.as_ref())));
+    let run = continuation_from(gamma, problem, kalman_start, known, &opts.continuation)?;
+    let mut convergence = run.convergence();
+    if let Some((g, _)) = solved_above {
+        // The design was continued from the level solved first; the record shows it.
+        if convergence.levels.first() != Some(&g) {
+            convergence.levels.insert(0, g);
+        }
+    }
     let sol = run.solution;
     let controller = Controller::static_gain(sol.k.as_ref())?;
     let soft_cost = soft_cost(&closed_loop(plant, &controller)?, gamma)?;
@@ -109,6 +129,17 @@ pub fn robust_predictor_from(
         soft_cost,
         convergence,
     })
+}
+
+/// A level at which the gain `L` is admissible: `(1 + 1e-3) ||T_de(L)||_inf`, the verified upper
+/// bound of [`hinf_norm`] on the error loop `e+ = (A + L C2) e + (B1 + L D21) d`, `z = e`, with a
+/// margin; `None` when that loop is not certified stable or the norm cannot be computed (the
+/// continuation then searches upward from gamma).
+fn kalman_admissible_level(plant: &Plant, l: MatRef<'_, f64>) -> Option<f64> {
+    let controller = Controller::static_gain(l).ok()?;
+    let norm = hinf_norm(&closed_loop(plant, &controller).ok()?, 1e-6).ok()?.norm;
+    let level = norm * (1.0 + 1e-3);
+    (level.is_finite() && level > 0.0).then_some(level)
 }
 
 fn require_prediction(plant: &Plant) -> Result<()> {

@@ -14,7 +14,7 @@
 //! bisection whenever the lower end is infeasible or the secant stops halving the bracket.
 //! Each design is warm-started from the nearest feasible design above it.
 
-use crate::bisection::BracketStep;
+use crate::bisection::{Bracket, BracketStep};
 use crate::check;
 use crate::controller::{closed_loop, Controller};
 use crate::error::{Error, Result};
@@ -386,5 +386,82 @@ pub fn soft_robust_controller(plant: &Plant, gamma: f64) -> Result<Controller> {
 pub fn robust_controller(plant: &Plant, eps: f64, rel_tol: f64) -> Result<RobustDesign> {
     algorithm2(plant, eps, rel_tol, &|g, w| soft_robust_design(plant, g, w), &|| {
         nominal_controller(plant)
+    })
+}
+
+/// The smallest level `gamma_inf` at which the plant's soft-constrained design exists.
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub struct GammaInf {
+    /// The feasible upper end of the final bracket (the reported `gamma_inf`): a design was
+    /// computed and verified there.
+    pub gamma: f64,
+    /// The bracket and every level probed.
+    pub bracket: Bracket,
+    /// The design's gain at `gamma`, to continue from (`None` for state feedback, whose Lemma 1
+    /// is closed form).
+    pub warm: Option<WarmStart>,
+    /// Probed levels whose design did not converge ([`Error::NotConverged`] or
+    /// [`Error::SearchNotConverged`]): not shown infeasible, only not solved. The bisection
+    /// treats them as its lower end, so when this is non-empty `gamma` is a verified upper bound
+    /// and the true smallest level may lie below `bracket.lo`.
+    pub unconverged: Vec<f64>,
+}
+
+/// `gamma_inf = inf { gamma : soft_robust_design(plant, gamma) exists }`, by
+/// [`crate::bisection::smallest_feasible_try`] from `0` (feasible levels form a half line),
+/// to relative `rel_tol`.
+///
+/// State feedback: [`crate::game::gamma_min_state_feedback`] (Lemma 1's admissibility is the
+/// exact test). Other kinds: each probe is a design warm-started from the lowest level already
+/// solved (continuation, [`crate::full_control::continuation_from`]), which lies above every
+/// probe of the bisection. A probe whose design fails moves the lower end up; one that failed
+/// only to converge is recorded in [`GammaInf::unconverged`]. Contract violations end the
+/// search. When every level is feasible (an adversary the design cancels) the bracket closes
+/// at `[0, hi]` with `hi <= rel_tol * hi0`, `hi0` the first feasible level, and that tiny
+/// upper bound is returned.
+pub fn gamma_inf(plant: &Plant, rel_tol: f64) -> Result<GammaInf> {
+    check::positive("rel_tol", rel_tol)?;
+    if plant.kind == PlantKind::StateFeedback {
+        let g = crate::game::gamma_min_state_feedback(plant, rel_tol)?;
+        return Ok(GammaInf {
+            gamma: g.gamma,
+            bracket: g.bracket,
+            warm: None,
+            unconverged: Vec::new(),
+        });
+    }
+    let mut lowest: Option<WarmStart> = None;
+    let mut unconverged = Vec::new();
+    let bracket = crate::bisection::smallest_feasible_try(
+        0.0,
+        1.0,
+        |g| match soft_robust_design(plant, g, lowest.as_ref()) {
+            Ok(d) => {
+                if lowest.as_ref().is_none_or(|w| g < w.gamma) {
+                    lowest = d.warm;
+                }
+                Ok(true)
+            }
+            Err(Error::NotConverged { .. } | Error::SearchNotConverged { .. }) => {
+                unconverged.push(g);
+                Ok(false)
+            }
+            Err(
+                e @ (Error::ShapeMismatch { .. }
+                | Error::NotFinite { .. }
+                | Error::NotSymmetric { .. }
+                | Error::InvalidArgument { .. }),
+            ) => Err(e),
+            Err(_) => Ok(false),
+        },
+        rel_tol,
+        crate::bisection::DEFAULT_MAX_ITER,
+    )?;
+    Ok(GammaInf {
+        gamma: bracket.hi,
+        bracket,
+        warm: lowest,
+        unconverged,
     })
 }

@@ -396,3 +396,93 @@ fn unstabilizable_plant_is_reported_as_such() {
     let err = robust_controller(&plant, 0.1, 1e-6).unwrap_err();
     assert!(matches!(err, Error::NoStabilizingSolution { .. }), "{err}");
 }
+
+// --- issue "Verified means verified", item 6 -------------------------------------------------
+
+/// `x+ = 0.9 x + w1 + d`, `y = [x + w2; d + 0.1 w3]`: `L = [l, -1]` cancels the adversary
+/// (`B1 + L D21 = 0`), so every level is feasible and `gamma_inf = 0`.
+fn cancelling_sp() -> Plant {
+    Plant::state_prediction(
+        mat![[0.9]].as_ref(),
+        mat![[1.0, 0.0, 0.0]].as_ref(),
+        mat![[1.0]].as_ref(),
+        mat![[1.0], [0.0]].as_ref(),
+        mat![[0.0, 1.0, 0.0], [0.0, 0.0, 0.1]].as_ref(),
+        mat![[0.0], [1.0]].as_ref(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn predictor_that_cancels_the_adversary_is_designed_at_tiny_levels() {
+    // Refused at 1e-6 before: the cold start doubled up from gamma only to 1e6 gamma, below
+    // the Kalman gain's own norm.
+    let p = cancelling_sp();
+    for gamma in [1e-3, 1e-6] {
+        let l = soft_robust_design(&p, gamma, None).unwrap().controller.dk;
+        let b1t = &p.b1 + &l * &p.d21;
+        let at = &p.a + &l * &p.c2;
+        // Y >= I, so Phi = gamma^2 - B1t'Y B1t > 0 needs |B1t| < gamma (closed form).
+        assert!(b1t.norm_l2() < gamma, "gamma {gamma}: |B1t| = {:e}", b1t.norm_l2());
+        assert!(at[(0, 0)].abs() < 1.0);
+    }
+    let g = gamma_inf(&p, 1e-6).unwrap();
+    assert!(g.gamma > 0.0 && g.gamma <= 1e-5, "gamma_inf {}", g.gamma);
+}
+
+/// A 3-state output-feedback plant with `D21 != 0` (random, seed 3) on which the cold design
+/// just above `gamma_inf` stalls.
+fn of3() -> Plant {
+    use rand::{Rng, SeedableRng};
+    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let mut g = |n: usize, m: usize, s: f64| Mat::from_fn(n, m, |_, _| s * (r.gen::<f64>() * 2.0 - 1.0));
+    let (a, b0, b1, b2) = (g(3, 3, 0.8), g(3, 2, 1.0), g(3, 2, 1.0), g(3, 1, 1.0));
+    let c1 = Mat::from_fn(4, 3, |i, j| if i == j { 1.0 } else { 0.0 });
+    let d12 = Mat::from_fn(4, 1, |i, _| if i == 3 { 1.0 } else { 0.0 });
+    let c2 = g(1, 3, 1.0);
+    let (d20, d21) = (mat![[0.0, 0.5]], mat![[0.0, 0.7]]);
+    Plant::new(
+        a.as_ref(),
+        b0.as_ref(),
+        b1.as_ref(),
+        b2.as_ref(),
+        c1.as_ref(),
+        d12.as_ref(),
+        c2.as_ref(),
+        d20.as_ref(),
+        d21.as_ref(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn design_above_a_solved_level_continues_from_it() {
+    let p = of3();
+    let g = gamma_inf(&p, 1e-6).unwrap();
+    let warm = g.warm.clone().expect("an iterative design has a warm start");
+    for f in [1.00001, 1.0003, 1.01] {
+        let gamma = f * g.gamma;
+        let d = soft_robust_design(&p, gamma, Some(&warm)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        // Independent checks: the closed loop is stable and a frequency grid bounds its
+        // H-infinity norm from d to z below gamma (the soft cost exists only then).
+        let cl = closed_loop(&p, &d.controller).unwrap();
+        assert!(common::spectral_radius(&cl.a) < 1.0);
+        let lower = common::hinf_grid_lower_bound(&cl.a, &cl.b1, &cl.c, &cl.d1, 2000);
+        assert!(lower < gamma, "{f}: grid norm {lower} >= gamma {gamma}");
+    }
+}
+
+#[test]
+fn alternation_at_its_bound_is_not_converged_with_the_levels_tried() {
+    // One alternation cannot converge: the continuation must say so, not "no admissible gain".
+    let p = scalar_sp();
+    let mut opts = PredictorOptions::default();
+    opts.continuation.alternation.max_iter = 1;
+    match robust_predictor(&p, 4.0, &opts) {
+        Err(Error::SearchNotConverged { history, .. }) => {
+            // The levels tried (the Kalman gain's own level first: it is infeasible at 4).
+            assert!(!history.is_empty() && history.iter().all(|&g| g >= 4.0), "{history:?}");
+        }
+        other => panic!("expected SearchNotConverged, got {other:?}"),
+    }
+}
