@@ -212,3 +212,55 @@ def test_statespace_round_trip(of):
     assert np.array_equal(back.A, K.A) and np.array_equal(back.D, K.D)
     with pytest.raises(advrob.InvalidArgumentError):
         advrob.Controller.from_statespace(control.ss(-1.0, 1.0, 1.0, 0.0))  # continuous time
+
+
+# --- issue "Verified means verified", items 6(a) and 7 --------------------------------------
+
+
+def _cancelling_predictor(noise: float = 0.1) -> advrob.Plant:
+    """x+ = 0.9 x + w1 + d, y = [x + w2; d + noise w3]: L = [l, -1] cancels d (B1 + L D21 = 0)."""
+    return advrob.Plant.state_prediction(
+        [[0.9]], [[1.0, 0.0, 0.0]], [[1.0]], [[1.0], [0.0]], [[0.0, 1.0, 0.0], [0.0, 0.0, noise]], [[0.0], [1.0]]
+    )
+
+
+def test_state_prediction_with_exact_state_measurement_is_usable():
+    # Item 7: C2 = I, D20 = D21 = 0 also has the state-feedback structure; the requested kind
+    # must be honoured by every call.
+    A = np.array([[1.0, 0.5], [0.0, 0.8]])
+    B0 = np.array([[1.0, 0.0], [0.3, 1.0]])
+    B1 = np.array([[0.5], [1.0]])
+    p = advrob.Plant.state_prediction(A, B0, B1, np.eye(2), np.zeros((2, 2)), np.zeros((2, 1)))
+    assert p.kind == "state_prediction"
+    L = advrob.kalman_predictor(p)
+    # Measuring the state exactly, the one-step predictor is L = -A (error e+ = B0 w + B1 d).
+    assert np.allclose(L.D, -A, atol=1e-9)
+    # Independent closed form of the nominal cost: tr(B0 B0') with At = A + L = 0.
+    assert advrob.nominal_cost(p, L) == pytest.approx(np.trace(B0 @ B0.T), rel=1e-9)
+    K = advrob.soft_robust_controller(p, 10.0)
+    At = A + K.D
+    assert max(abs(np.linalg.eigvals(At))) < 1.0
+    # The same matrices posed as state feedback remain state feedback when inferred.
+    q = advrob.Plant(**p.matrices())
+    assert q.kind == "state_feedback"
+
+
+@pytest.mark.parametrize("gamma", [0.031, 1e-3, 1e-6])
+def test_predictor_that_cancels_the_adversary_is_feasible_at_small_levels(gamma):
+    # Item 6(a): refused at 1e-6 before (the cold start gave up at 1e6 * gamma).
+    p = _cancelling_predictor()
+    L = advrob.soft_robust_controller(p, gamma).D
+    At, B1t = p.A + L @ p.C2, p.B1 + L @ p.D21
+    assert max(abs(np.linalg.eigvals(At))) < 1.0
+    # Independent admissibility check: Y = I + At'(Y + Y B1t Phi^-1 B1t'Y) At >= I, so
+    # Phi = gamma^2 - B1t'Y B1t > 0 needs |B1t| < gamma.
+    assert np.linalg.norm(B1t) < gamma
+
+
+def test_gamma_inf_is_about_zero_when_the_adversary_is_cancelled():
+    from advrob import bounds as bd
+
+    g = bd.gamma_inf(_cancelling_predictor(), rel_tol=1e-6)
+    assert 0.0 < g <= 1e-5
+    L = advrob.soft_robust_controller(_cancelling_predictor(), g).D
+    assert np.linalg.norm(_cancelling_predictor().B1 + L @ _cancelling_predictor().D21) < g
