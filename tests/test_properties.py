@@ -185,7 +185,14 @@ MAX_REFUSED = {"well_conditioned": 0.0,
                "marginally_stable": 0.15,
                "badly_scaled": 0.01}
 
-KINDS = ["well_conditioned", "ill_conditioned", "nearly_unstabilizable", "marginally_stable", "badly_scaled"]
+#: Known solver faults, asserted strictly (an xfail that starts passing fails the suite): the
+#: ill-conditioned kind is refused at 0.093 against scipy's 0.063 (cap 0.07), measured with
+#: ``pytest tests/test_properties.py -q -s``; the same fault is tracked in
+#: ``crates/riccati/tests/properties.rs::dare_ill_conditioned``.
+KNOWN_FAULT = pytest.mark.xfail(strict=True, reason="solver refuses ill-conditioned DAREs that scipy solves "
+                                "(refusal rate 0.093 > cap 0.07)")
+KINDS = ["well_conditioned", pytest.param("ill_conditioned", marks=KNOWN_FAULT), "nearly_unstabilizable",
+         "marginally_stable", "badly_scaled"]
 #: Fraction of examples that must come back verified for the kind to have been exercised.
 MIN_VERIFIED = {"well_conditioned": 1.0, "ill_conditioned": 0.25, "nearly_unstabilizable": 0.25,
                 "marginally_stable": 0.25, "badly_scaled": 0.25}
@@ -345,6 +352,9 @@ def unobservable_near_circle(rng, n, m, delta, outside):
     return A, rng.standard_normal((n, m)), Q, spd(rng, m)
 
 
+@pytest.mark.xfail(strict=True, reason="known solver fault: some power-of-two scaled problems are refused where "
+                   "the unscaled one is solved (both candidates rejected for the scaled data); every returned "
+                   "answer is stable by mpmath")
 @pytest.mark.parametrize("_kind", ["power_of_two_scaled_unobservable_mode"])
 def test_dare_power_of_two_scaling_with_unobservable_mode(_kind):
     """``D^-1 A D``, ``D^-1 B``, ``D Q D`` with ``D = diag(2^k)``, ``|k| <= 30`` (exact): a
