@@ -140,7 +140,7 @@ def test_reference_robust_predictor(sp):
     d = advrob.robust_controller(sp, 0.05)
     nc = advrob.nominal_cost(sp, d.controller)
     ac = advrob.adversarial_cost(sp, d.controller, 0.1)
-    # MATH.md's values, two-sided: within half a unit of their last printed digit.
+    # The reference design's printed values (gamma, NC, AC), two-sided: within half a unit of their last digit.
     assert abs(d.gamma - 6.5403) <= 0.5e-4
     assert abs(nc - 7.0989) <= 0.5e-4
     assert abs(ac - 12.6678) <= 0.5e-4

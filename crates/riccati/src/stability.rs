@@ -41,13 +41,11 @@ use faer::complex::Complex;
 use faer::prelude::*;
 use faer::{Mat, MatRef};
 
-/// The balancing similarity `M = T^-1 A T`, `T = Pi D`: `M[i][j] = A[p_i][p_j] d_j / d_i`.
+/// The balancing similarity `M = T^-1 A T`, `T = Pi D` (a permutation, then powers of two).
 #[derive(Debug, Clone)]
 pub struct Balanced {
     /// The balanced matrix `M`, exactly similar to `A`.
     pub m: Mat<f64>,
-    /// The permutation `p`: row `i` of `M` is row `p[i]` of `A`.
-    perm: Vec<usize>,
     /// The diagonal scaling `d` (powers of two).
     scale: Vec<f64>,
     /// `M[lo..hi, lo..hi]` is the block that was not isolated by the permutation.
@@ -67,7 +65,6 @@ impl Balanced {
         let n = a.nrows();
         let mut b = Self {
             m: a.to_owned(),
-            perm: (0..n).collect(),
             scale: vec![1.0; n],
             lo: 0,
             hi: n,
@@ -93,7 +90,6 @@ impl Balanced {
             self.m[(k, i)] = self.m[(k, j)];
             self.m[(k, j)] = t;
         }
-        self.perm.swap(i, j);
     }
 
     /// Push rows that are zero off the diagonal (within the active block) to the bottom and
@@ -164,18 +160,6 @@ impl Balanced {
     pub fn active_block(&self) -> MatRef<'_, f64> {
         let k = self.hi.saturating_sub(self.lo);
         self.m.as_ref().submatrix(self.lo, self.lo, k, k)
-    }
-
-    /// `T^-1 B`: the rows of `b` in balanced coordinates.
-    pub fn rows(&self, b: MatRef<'_, f64>) -> Mat<f64> {
-        Mat::from_fn(b.nrows(), b.ncols(), |i, j| b[(self.perm[i], j)] / self.scale[i])
-    }
-
-    /// `T' S T`: a quadratic form `S` (e.g. a Riccati residual) in balanced coordinates.
-    pub fn congruence(&self, s: MatRef<'_, f64>) -> Mat<f64> {
-        Mat::from_fn(s.nrows(), s.ncols(), |i, j| {
-            s[(self.perm[i], self.perm[j])] * self.scale[i] * self.scale[j]
-        })
     }
 
     /// `max |lambda_i|`: isolated eigenvalues are diagonal entries, the rest come from the
@@ -253,13 +237,6 @@ pub struct Certificate {
     /// double bounds the inverse Stein operator `Delta -> Delta - M' Delta M`; `None` when the
     /// eigenvalue bounds certified stability.
     pub lyapunov_norm: Option<f64>,
-    /// A lower bound on the distance (2-norm, balanced coordinates) from the active block to
-    /// the nearest unstable matrix: every perturbation of it smaller than this leaves it
-    /// stable (to first order for [`CertifiedBy::EigenvalueBounds`]; `1 - rho` for
-    /// [`CertifiedBy::Triangular`], whose perturbations are not considered).
-    pub stability_radius: f64,
-    /// The balancing similarity the certificate was computed in.
-    pub balanced: Balanced,
 }
 
 /// Spectral radius `max |lambda_i(A)|` of the balanced matrix (no certificate).
@@ -299,86 +276,65 @@ pub fn certify(name: &'static str, a: MatRef<'_, f64>) -> Result<Certificate> {
             spectral_radius: rho,
             method: CertifiedBy::Triangular,
             lyapunov_norm: None,
-            stability_radius: 1.0 - rho,
-            balanced,
         });
     }
-    if let Some((p, stability_radius)) = lyapunov_certificate(block) {
+    if let Some(p) = lyapunov_certificate(block) {
         let bound = (1.0 - 0.5 / p).max(0.0).sqrt();
         return Ok(Certificate {
             spectral_radius: rho.min(bound),
             method: CertifiedBy::Lyapunov,
             lyapunov_norm: Some(p),
-            stability_radius,
-            balanced,
         });
     }
-    match eigenvalue_certificate(block) {
-        Some(stability_radius) => Ok(Certificate {
+    if eigenvalue_certificate(block) {
+        Ok(Certificate {
             spectral_radius: rho,
             method: CertifiedBy::EigenvalueBounds,
             lyapunov_norm: None,
-            stability_radius,
-            balanced,
-        }),
-        None => Err(refuse(
+        })
+    } else {
+        Err(refuse(
             "neither a Lyapunov certificate nor eigenvalue error bounds separate it from the \
              unit circle: it is within rounding error of instability",
-        )),
+        ))
     }
 }
 
-/// The first-order distance to instability `min_i (1 - |lambda_i|) / kappa_i - delta` when it
-/// is positive, `delta = 10 n eps ||M||_F` the eigensolver's backward error; `None` otherwise
-/// (including a defective eigenvalue, whose eigenvector matrix is singular).
-fn eigenvalue_certificate(m: MatRef<'_, f64>) -> Option<f64> {
-    let moved = perturbed_radius(m, None, 0.0)?;
+/// Whether every `|lambda_i| + kappa_i delta < 1`, `delta = 10 n eps ||M||_F` the
+/// eigensolver's backward error and `kappa_i` the eigenvalue's condition number; `false` for a
+/// defective eigenvalue (singular eigenvector matrix).
+fn eigenvalue_certificate(m: MatRef<'_, f64>) -> bool {
+    let Some(eig) = conditioned_eigenvalues(m) else {
+        return false;
+    };
     // The bound trusts the eigensolver's backward stability; a second algorithm must agree
     // that the loop is stable, and place its spectral radius within half the distance to the
     // circle (faer's QR iteration was seen to report 0.993 for a small non-normal loop whose
     // spectral radius is 1.015), or no certificate is given.
-    let rho = moved.iter().map(|&(lambda, _, _)| lambda).fold(0.0, f64::max);
+    let rho = eig.iter().map(|&(lambda, _)| lambda).fold(0.0, f64::max);
     let powers = power_radius(m);
     let agree = powers < 1.0 && (powers - rho).abs() < 0.5 * (1.0 - rho);
     if !agree {
-        return None;
+        return false;
     }
     let delta = 10.0 * m.nrows() as f64 * f64::EPSILON * m.norm_l2();
-    let radius = moved
-        .iter()
-        .map(|&(lambda, _, kappa)| (1.0 - lambda) / kappa)
-        .fold(f64::INFINITY, f64::min)
-        - delta;
-    (radius > 0.0).then_some(radius)
+    eig.iter().all(|&(lambda, kappa)| lambda + kappa * delta < 1.0)
 }
 
-/// Eigenvalues of `M + E` to first order, for `E = signed + F` with `F` unknown but
-/// `||F||_2 <= unsigned`: `(|lambda_i|, |lambda_i + y_i' E_s x_i / y_i' x_i|, kappa_i)` per
-/// eigenvalue; `None` when the eigenvectors are not independent (a defective eigenvalue).
-fn perturbed_radius(
-    m: MatRef<'_, f64>,
-    signed: Option<MatRef<'_, f64>>,
-    unsigned: f64,
-) -> Option<Vec<(f64, f64, f64)>> {
+/// `(|lambda_i|, kappa_i)` with `kappa_i = ||x_i|| ||y_i|| / |y_i' x_i|` from the right
+/// eigenvectors and the rows of their inverse; `None` when the eigenvectors are not
+/// independent.
+fn conditioned_eigenvalues(m: MatRef<'_, f64>) -> Option<Vec<(f64, f64)>> {
     let n = m.nrows();
     let eig = m.eigen().ok()?;
     let x = eig.U();
     let y = x.partial_piv_lu().solve(Mat::<Complex<f64>>::identity(n, n));
-    let shift = signed.map(|e| {
-        let ec = Mat::<Complex<f64>>::from_fn(n, n, |i, j| Complex::new(e[(i, j)], 0.0));
-        &y * ec * x
-    });
-    let mut out = Vec::with_capacity(n);
-    for i in 0..n {
-        let kappa = x.col(i).norm_l2() * y.row(i).norm_l2();
-        if !(kappa.is_finite() && kappa >= 1.0 - 1e-8) {
-            return None;
-        }
-        let lambda = eig.S()[i];
-        let moved = shift.as_ref().map_or(lambda, |s| lambda + s[(i, i)]).norm() + kappa * unsigned;
-        out.push((lambda.norm(), moved, kappa));
-    }
-    Some(out)
+    (0..n)
+        .map(|i| {
+            let kappa = x.col(i).norm_l2() * y.row(i).norm_l2();
+            (kappa.is_finite() && kappa >= 1.0 - 1e-8).then(|| (eig.S()[i].norm(), kappa))
+        })
+        .collect()
 }
 
 /// `rho(M)` by Gelfand's formula `lim ||M^k||^(1/k)`: 40 normalized squarings (`k = 2^40`),
@@ -399,12 +355,12 @@ fn power_radius(m: MatRef<'_, f64>) -> f64 {
     (log_norm + p.norm_l2().max(f64::MIN_POSITIVE).ln() / 2f64.powi(40)).exp()
 }
 
-/// `(||P||_2, stability radius)` when `P = M'PM + I` is solved, positive definite and its
+/// `||P||_2` when `P = M'PM + I` is solved, positive definite and its
 /// residual `R = P - M'PM - I` satisfies `||R||_F + (rounding bound) <= 1/2`; `None` otherwise.
 ///
 /// The rounding bound is the standard-model bound of evaluating `R` in floating point,
 /// `(2n + 4) eps (|M|'|P||M| + |P| + I)` entrywise.
-fn lyapunov_certificate(m: MatRef<'_, f64>) -> Option<(f64, f64)> {
+fn lyapunov_certificate(m: MatRef<'_, f64>) -> Option<f64> {
     let n = m.nrows();
     let eye = Mat::<f64>::identity(n, n);
     let p = check::symmetrize(lyap::series(m.transpose(), eye.as_ref()).ok()?.as_ref());
@@ -424,32 +380,10 @@ fn lyapunov_certificate(m: MatRef<'_, f64>) -> Option<(f64, f64)> {
     if !(lo > 8.0 * n as f64 * f64::EPSILON * hi && hi.is_finite()) {
         return None;
     }
-    // (M + E)'P(M + E) - P <= -(1/2) I + 2 ||E|| ||P|| ||M|| + ||E||^2 ||P|| < 0 while
-    // ||E|| < sqrt(||M||^2 + 1/(2||P||)) - ||M||, written without cancellation.
-    let mn = m.norm_l2();
-    let k = 0.5 / hi;
-    let crude = k / ((mn * mn + k).sqrt() + mn);
-    Some((hi, crude.max(p_norm_radius(m, p.as_ref(), lo, hi))))
-}
-
-/// `(1 - ||M||_P) / sqrt(cond(P))`, the radius of stability in the norm `|x|_P = sqrt(x'Px)`
-/// translated to the 2-norm: `||M + E||_P <= ||M||_P + sqrt(cond P) ||E||_2 < 1`. For a
-/// near-normal `M` it is about `1 - rho`, where the crude bound is `(1 - rho) / (2 ||M||)`;
-/// `0` when it cannot be evaluated.
-fn p_norm_radius(m: MatRef<'_, f64>, p: MatRef<'_, f64>, lo: f64, hi: f64) -> f64 {
-    let Ok(llt) = p.llt(faer::Side::Lower) else { return 0.0 };
-    // L' M L'^-1 = (L'^-T (L' M)')' = (L^-1 M' L)'.
-    let mut mt_l = m.transpose() * llt.L();
-    llt.L().solve_lower_triangular_in_place(mt_l.as_mut());
-    let Ok(sv) = mt_l.singular_values() else { return 0.0 };
-    let m_p = sv.iter().copied().fold(0.0, f64::max);
-    if m_p.is_nan() || m_p >= 1.0 {
-        return 0.0;
-    }
-    (1.0 - m_p) / (hi / lo).sqrt()
+    Some(hi)
 }
 
 /// The entrywise absolute value `|M|`.
-pub(crate) fn abs(m: MatRef<'_, f64>) -> Mat<f64> {
+fn abs(m: MatRef<'_, f64>) -> Mat<f64> {
     Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)].abs())
 }

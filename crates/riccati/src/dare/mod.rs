@@ -233,6 +233,9 @@ struct Candidate {
     acl: Mat<f64>,
     /// The residual matrix `Q + A'XA - (A'XB + S) K - X`.
     res: Mat<f64>,
+    /// `B'XB + R` and `A'XB + S`, the gain's two factors.
+    h: Mat<f64>,
+    axb_s: Mat<f64>,
     residual: f64,
     spectral_radius: f64,
 }
@@ -423,9 +426,7 @@ impl<'a> Problem<'a> {
     /// property tests found such an `X` (residual 2e-13) whose partial-pivoting gain gave a
     /// stable loop while the true stabilizing solution's loop is elsewhere.
     fn gain_is_determined(&self, c: &Candidate) -> std::result::Result<(), String> {
-        let h = self.b.transpose() * &c.x * self.b + &self.r;
-        let axb_s = self.a.transpose() * &c.x * self.b + &self.s;
-        let other = h.full_piv_lu().solve(axb_s.transpose());
+        let other = c.h.full_piv_lu().solve(c.axb_s.transpose());
         let acl = self.a - self.b * &other;
         if !check::all_finite(acl.as_ref()) {
             return Err("the gain is not determined by X (R + B'XB is singular)".into());
@@ -488,6 +489,8 @@ impl<'a> Problem<'a> {
             gain,
             acl,
             res,
+            h,
+            axb_s,
             residual,
             spectral_radius,
         }
@@ -498,7 +501,7 @@ impl<'a> Problem<'a> {
     fn admissible(&self, c: &Candidate, spectral_radius: f64, opts: &DareOptions) -> Result<()> {
         let Some(k) = opts.maximizer_inputs else { return Ok(()) };
         let (min_eig_x, max_x) = check::eig_range(c.x.as_ref())?;
-        let h = check::symmetrize((self.b.transpose() * &c.x * self.b + &self.r).as_ref());
+        let h = check::symmetrize(c.h.as_ref());
         let (_, max_eig_maximizer) = check::eig_range(h.as_ref().submatrix(0, 0, k, k))?;
         let psd_slack = 1e3 * f64::EPSILON * max_x.abs().max(1.0);
         let max_eig_maximizer = if k == 0 { f64::NEG_INFINITY } else { max_eig_maximizer };
