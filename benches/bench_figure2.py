@@ -2,7 +2,7 @@
 
 Run: ``.venv/bin/python benches/bench_figure2.py``. Prints
 
-- the median wall time of ``advrob.experiments.figure2_data`` (all designs through the batch
+- the median wall time of ``advrob.paper.figure2.figure2_data`` (all designs through the batch
   path, both cores) and of the same call with one rayon thread (``RAYON_NUM_THREADS=1`` in a
   child process, so the pool is fresh);
 - the independent numpy/scipy implementation of the same algorithms (``tests/reference``:
@@ -24,7 +24,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 import advrob  # noqa: E402
-from advrob import experiments as ex  # noqa: E402
+from advrob.paper import experiments as ex  # noqa: E402
+from advrob.paper import figure2  # noqa: E402
+
 from reference import numpy_ref as ref  # noqa: E402
 
 REF_PLANTS = {
@@ -38,7 +40,7 @@ def figure2_seconds(repeat: int) -> float:
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        ex.figure2_data(progress=False)
+        figure2.figure2_data(progress=False)
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
 
@@ -54,7 +56,7 @@ def figure2_jobs():
 
     ex.robust_design_batch = spy
     try:
-        ex.figure2_data(progress=False)
+        figure2.figure2_data(progress=False)
     finally:
         ex.robust_design_batch = real
     return jobs

@@ -1,4 +1,4 @@
-"""The paper's tradeoff bounds (advrob.bounds): ingredients, identities, and the bounds
+"""The paper's tradeoff bounds (advrob.paper.bounds): ingredients, identities, and the bounds
 themselves against the true gap on seeded grids of systems."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import advrob
-import advrob.bounds as bd
+import advrob.paper.bounds as bd
 from advrob.examples import scalar
 
 from conftest import spectral_radius
@@ -102,7 +102,7 @@ def test_predictor_cost_gap_identity_needs_the_observability_form(rng):
     """Section 4: tr(Sigma_L) - tr(Sigma*) = tr(X (L-L*) D* (L-L*)'), X the observability-form
     gramian of A + L C2 (the paper's intermediate display has the covariance form)."""
     plant = _predictor_plant(rng, 3, 1, 2)
-    pr = bd._predictor(plant, 1.5 * bd.nominal_hinf_norm(plant))
+    pr = bd.state_prediction._predictor(plant, 1.5 * bd.nominal_hinf_norm(plant))
     dL = pr.L - pr.L_star
     D_star = plant.D20 @ plant.D20.T + plant.C2 @ pr.Sigma_star @ plant.C2.T
     M = dL @ D_star @ dL.T
@@ -117,7 +117,7 @@ def test_adversary_on_state_gives_kalman_form_gain(rng):
     Sigma_gamma - Sigma_L = dlyap(A + L C2, Sigma_gamma - Sigma~) (covariance form)."""
     for _ in range(4):
         plant = _predictor_plant(rng, 3, 2, 2)
-        pr = bd._predictor(plant, 1.3 * bd.nominal_hinf_norm(plant))
+        pr = bd.state_prediction._predictor(plant, 1.3 * bd.nominal_hinf_norm(plant))
         A, C, D = plant.A, plant.C2, plant.D20 @ plant.D20.T
         kalman_form = -A @ pr.Sigma @ C.T @ np.linalg.inv(D + C @ pr.Sigma @ C.T)
         assert np.allclose(pr.L, kalman_form, rtol=1e-6, atol=1e-8)
@@ -129,7 +129,7 @@ def test_scalar_gain_solves_the_papers_quadratic(c):
     """Section 4.2: 0 = gamma^2 (L(1 + c^2 S) + a c S) + ((a^2 - c^2) L + a c (L^2 - 1)) S Y, and
     the exact identity Sigma_L - Sigma* = (L - L*)^2 (1 + c^2 Sigma*) / (1 - (a + L c)^2)."""
     a, gamma = 0.9, 4.0
-    sc = bd._scalar(a, c, gamma)
+    sc = bd.scalar._scalar(a, c, gamma)
     L, S, Y = sc.L, sc.Sigma, sc.Y
     residual = gamma**2 * (L * (1 + c**2 * S) + a * c * S) + ((a**2 - c**2) * L + a * c * (L**2 - 1)) * S * Y
     assert abs(residual) < 1e-8 * gamma**2 * (1 + abs(L))

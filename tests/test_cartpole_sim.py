@@ -10,8 +10,8 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 import advrob
-from advrob.cartpole_sim import CartPoleParams, derivative, energy, integrate_held, simulate
 from advrob.examples import cartpole, cartpole_matrices
+from advrob.paper.cartpole_sim import CartPoleParams, derivative, energy, integrate_held, simulate
 
 FREE = CartPoleParams(d_h=0.0, d_theta=0.0)  # no damping: a conservative system
 

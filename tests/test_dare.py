@@ -7,7 +7,8 @@ import pytest
 import scipy.linalg as sla
 
 import advrob
-import advrob.demo
+import advrob.paper.demo
+
 from conftest import dare_residual, random_system, spectral_radius
 from darex_cases import CASES
 
@@ -70,7 +71,7 @@ def test_any_memory_order_and_integer_dtype():
 
 
 def _kalman_predictor_closed_loop(rho):
-    """The state-prediction closed loop of MATH.md's trap, built with scipy."""
+    """The state-prediction closed loop of the theory page's trap, built with scipy."""
     A = np.array([[1.0, rho], [0.0, 1.0]])
     B0 = np.hstack([np.eye(2), np.zeros((2, 1))])
     C2 = np.array([[1.0, 0.0]])
@@ -81,7 +82,7 @@ def _kalman_predictor_closed_loop(rho):
 
 
 def test_scipy_trap_is_solved_or_refused():
-    """scipy returns a non-solution here silently (MATH.md, Traps); advrob must not."""
+    """scipy returns a non-solution here silently (theory page: where the usual tools fail); advrob must not."""
     Acl, B1cl = _kalman_predictor_closed_loop(0.15)
     Q, R = np.eye(2), -16.0 * np.eye(3)
     ref = sla.solve_discrete_are(Acl, B1cl, Q, R)
@@ -98,7 +99,7 @@ def test_scipy_trap_is_solved_or_refused():
 
 
 def test_game_above_optimal_level_is_admissible():
-    A, B, Q, R = advrob.demo.integrator_game(0.5, 5.0)
+    A, B, Q, R = advrob.paper.demo.integrator_game(0.5, 5.0)
     sol = advrob.dare(A, B, Q, R, maximizer_inputs=2)
     P = sol.x
     assert min(np.linalg.eigvalsh(P)) >= 0
@@ -107,7 +108,7 @@ def test_game_above_optimal_level_is_admissible():
 
 
 def test_game_below_optimal_level_is_refused():
-    A, B, Q, R = advrob.demo.integrator_game(0.5, 1.0)
+    A, B, Q, R = advrob.paper.demo.integrator_game(0.5, 1.0)
     with pytest.raises(advrob.NoSolutionError) as info:
         advrob.dare(A, B, Q, R, maximizer_inputs=2)
     assert "residual" in info.value.details or "min_eig_x" in info.value.details

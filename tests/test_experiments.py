@@ -11,18 +11,19 @@ import contextlib
 import csv
 import dataclasses
 import io
-from pathlib import Path
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import advrob
-import advrob.experiments as ex
+import advrob.paper.experiments as ex
 from advrob.cli import _with_default_command, main
 from advrob.examples import SETTINGS, cartpole, cartpole_matrices
-from advrob.figures import FIGURES, FigureResult, tally
+from advrob.paper import figure1, figure2, figure3, figure4
+from advrob.paper.figures import FIGURES, FigureResult, tally
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -43,17 +44,17 @@ def _widths(rows, by):
 
 @pytest.fixture(scope="module")
 def fig1():
-    return ex.figure1_data(ex.QUICK, progress=False)
+    return figure1.figure1_data(ex.QUICK, progress=False)
 
 
 @pytest.fixture(scope="module")
 def fig2():
-    return ex.figure2_data(ex.QUICK, progress=False)
+    return figure2.figure2_data(ex.QUICK, progress=False)
 
 
 @pytest.fixture(scope="module")
 def fig3():
-    return ex.figure3_data(ex.QUICK, progress=False)
+    return figure3.figure3_data(ex.QUICK, progress=False)
 
 
 # ------------------------------------------------------------------------------------------
@@ -75,12 +76,12 @@ def test_figure1_trends(fig1):
     upper = [r["upper"] for r in rows if r["upper_valid"]]
     assert len(upper) >= 2 and _nonincreasing(upper, 0)
     assert sum(r["lower_valid"] for r in rows) >= 3
-    claim = ex.figure1_claim(fig1)
+    claim = figure1.figure1_claim(fig1)
     assert claim.text.startswith("Figure 1: excess filtering cost grows as c decreases: yes")
     # On this grid the lower bound is within a factor 2 of the true gap at 2 of its 5 valid c
     # (ratio 0.023 at c = 0.61): it does not track, and the figure does not support the paper.
     ratios = [r["lower"] / r["true_gap"] for r in rows if r["lower_valid"]]
-    assert min(ratios) < ex.FIG1_TRACK_RATIO <= max(ratios)
+    assert min(ratios) < figure1.FIG1_TRACK_RATIO <= max(ratios)
     assert "lower bound tracks the true gap (lower/true >= 0.5 wherever it is non-vacuous): no" in claim.text
     assert f"lower/true >= 0.5 at {sum(x >= 0.5 for x in ratios)}/{len(ratios)} of them" in claim.text
     assert "upper bound orders of magnitude above the true gap (upper/true >= 100 wherever its condition holds): yes" in claim.text
@@ -96,15 +97,15 @@ def _fig1_rows(lower_over_true, upper_over_true=1e5):
 
 
 def test_figure1_claim_tracking_is_a_ratio_not_monotonicity():
-    close = ex.figure1_claim(_fig1_rows([0.6, 0.7, 0.8, 0.9]))
+    close = figure1.figure1_claim(_fig1_rows([0.6, 0.7, 0.8, 0.9]))
     assert close.holds and "lower bound tracks the true gap (lower/true >= 0.5 wherever it is non-vacuous): yes" in close.text
     # Monotone in c like the true gap, but a thousand times below it: grows, does not track.
-    far = ex.figure1_claim(_fig1_rows([1e-3] * 4))
+    far = figure1.figure1_claim(_fig1_rows([1e-3] * 4))
     assert "lower bound grows as c decreases: yes" in far.text
     assert "tracks the true gap (lower/true >= 0.5 wherever it is non-vacuous): no" in far.text and not far.holds
     assert "smallest lower/true 0.001" in far.text
     # An upper bound only 3 times the true gap is not orders of magnitude above it.
-    near = ex.figure1_claim(_fig1_rows([0.6, 0.7, 0.8, 0.9], upper_over_true=3.0))
+    near = figure1.figure1_claim(_fig1_rows([0.6, 0.7, 0.8, 0.9], upper_over_true=3.0))
     assert not near.holds and "(upper/true >= 100 wherever its condition holds): no" in near.text
 
 
@@ -118,7 +119,7 @@ def test_figure2_tradeoffs_widen_on_the_quick_grid(fig2):
             widths = _widths(rows, "rho")
             assert [w for _, w in widths] == sorted((w for _, w in widths), reverse=True), (setting, panel, widths)
             assert widths[0][1] > 2 * widths[-1][1]
-    claim = ex.on_grid(ex.figure2_claim(fig2), ex.QUICK)
+    claim = ex.on_grid(figure2.figure2_claim(fig2), ex.QUICK)
     assert claim.holds and claim.grid == "quick" and not claim.is_paper_verdict
     assert claim.text.startswith("Figure 2 [quick grid: a check of this grid's data, not the paper's verdict")
 
@@ -127,13 +128,13 @@ def test_figure2_full_envelope_output_feedback_is_not_monotone():
     # The full grid's 18 envelope values of rho (the curves cut to one rho, two designs, which
     # the envelope's verdict does not read): output feedback's width has its minimum at 0.95.
     sizes = dataclasses.replace(ex.FULL, curve_rhos=(1.0,), designs_per_curve=2)
-    rows = ex.figure2_data(sizes, progress=False)
+    rows = figure2.figure2_data(sizes, progress=False)
     env = [r for r in rows if r["panel"] == "envelope" and r["setting"] == "output_feedback"]
     widths = dict(_widths(env, "rho"))
     assert len(widths) == ex.FULL.envelope_rhos
     at = min(widths, key=widths.get)
     assert at == pytest.approx(0.95) and widths[at] == pytest.approx(0.7723, abs=5e-5) and widths[at] < widths[1.0]
-    claim = ex.figure2_claim(rows)
+    claim = figure2.figure2_claim(rows)
     assert not claim.holds
     assert "output feedback: no" in claim.text and "(not monotone: minimum 0.7723 at rho = 0.95)" in claim.text
     assert "state feedback: yes" in claim.text and "state prediction: yes" in claim.text
@@ -156,13 +157,13 @@ def test_figure2_endpoints_are_the_nominal_and_robust_designs(fig2):
     for setting in SETTINGS:
         plant = advrob.examples.integrator(setting, rho)
         nominal = {"state_feedback": advrob.lqr, "state_prediction": advrob.kalman_predictor}.get(setting, advrob.lqg)(plant)
-        robust = advrob.robust_controller(plant, ex.FIG2_EPS).controller
+        robust = advrob.robust_controller(plant, figure2.FIG2_EPS).controller
         mine = [r for r in fig2 if r["setting"] == setting and r["rho"] == rho and r["panel"] == "curve"]
         g = sorted(mine, key=lambda r: r["eps_design"])
         assert g[0]["nominal_cost"] == pytest.approx(advrob.nominal_cost(plant, nominal), rel=1e-9)
-        assert g[-1]["adversarial_cost"] == pytest.approx(advrob.adversarial_cost(plant, robust, ex.FIG2_EPS), rel=1e-9)
+        assert g[-1]["adversarial_cost"] == pytest.approx(advrob.adversarial_cost(plant, robust, figure2.FIG2_EPS), rel=1e-9)
     sf = [r for r in fig2 if r["setting"] == "state_feedback" and r["rho"] == 0.5 and r["eps_design"] == 0.0]
-    assert sf[0]["nominal_cost"] == pytest.approx(7.0, rel=1e-6)  # MATH.md reference value
+    assert sf[0]["nominal_cost"] == pytest.approx(7.0, rel=1e-6)  # the theory page's reference value
     assert sf[0]["adversarial_cost"] == pytest.approx(13.194689, rel=1e-6)
 
 
@@ -170,7 +171,7 @@ def test_figure3_tradeoff_widens_as_fixation_point_decreases(fig3):
     assert all(r["status"] == "ok" for r in fig3)
     widths = _widths(fig3, "l0")
     assert [w for _, w in widths] == sorted((w for _, w in widths), reverse=True), widths
-    assert ex.curves_monotone(fig3, "l0") and ex.figure3_claim(fig3).holds
+    assert ex.curves_monotone(fig3, "l0") and figure3.figure3_claim(fig3).holds
 
 
 def test_each_design_is_computed_once(monkeypatch):
@@ -183,7 +184,7 @@ def test_each_design_is_computed_once(monkeypatch):
 
     monkeypatch.setattr(ex, "robust_design_batch", counting)
     sizes = ex.GridSizes(2, 3, 3, (0.15, 1.0), (0.9,))
-    rows = ex.figure2_data(sizes, progress=False)
+    rows = figure2.figure2_data(sizes, progress=False)
     # curves: 3 settings x 2 rho x 3 budgets; envelope rho = 0.15, 0.575, 1.0 x {0, 0.1}, of
     # which rho = 0.15 and 1.0 with both budgets are curve points already.
     assert len(calls) == 3 * (2 * 3 + 2)
@@ -314,10 +315,10 @@ def test_figure4_quick_simulation_and_designs(quick_run):
     assert float(designs["nom"]["hinf_norm"]) == pytest.approx(advrob.hinf_norm(plant, lqg), rel=1e-9)
     mixed = designs["mixed"]
     # The paper's bound 20 is far below what any controller achieves on this discrete plant.
-    assert float(mixed["hinf_optimum"]) > ex.FIG4_HINF_BOUND
+    assert float(mixed["hinf_optimum"]) > figure4.FIG4_HINF_BOUND
     assert float(mixed["hinf_optimum"]) <= float(mixed["hinf_norm"]) <= float(mixed["hinf_bound"]) * (1 + 1e-4)
     assert float(designs["adv"]["hinf_norm"]) >= float(mixed["hinf_optimum"]) * (1 - 1e-6)
-    for name in ex.FIG4_CONTROLLERS:
+    for name in figure4.FIG4_CONTROLLERS:
         finals = [float(r["final_running_average"]) for r in rows if r["panel"] == "final" and r["controller"] == name]
         assert len(finals) == ex.QUICK.sim_seeds and all(np.isfinite(finals) & (np.array(finals) > 0))
         series = [r for r in rows if r["panel"] == "running_average" and r["controller"] == name]
@@ -328,9 +329,9 @@ def test_figure4_quick_simulation_and_designs(quick_run):
     line = next(x for x in out.splitlines() if x.startswith("Figure 4"))
     assert f"l0 = {l0:g}: adv beats nom: " in line and "mixed H2/H-inf bound 20 infeasible" in line
     nom, adv, mix = ([float(r["final_running_average"]) for r in rows if r["panel"] == "final" and r["controller"] == n]
-                     for n in ex.FIG4_CONTROLLERS)
+                     for n in figure4.FIG4_CONTROLLERS)
     ratio = np.mean(adv) / np.mean(mix)
-    like = 1 / (1 + ex.FIG4_LIKE_MIXED_RTOL) <= ratio <= 1 + ex.FIG4_LIKE_MIXED_RTOL
+    like = 1 / (1 + figure4.FIG4_LIKE_MIXED_RTOL) <= ratio <= 1 + figure4.FIG4_LIKE_MIXED_RTOL
     assert f"adv like mixed: {'yes' if like else 'no'} (adv/mixed {ratio:.3f})" in line
     assert line.startswith("Figure 4 (nonlinear cart-pole, eps = 0.015) [quick grid:")
 
@@ -375,7 +376,7 @@ def test_demo_still_works(capsys):
 
 
 def test_import_advrob_needs_no_plotting_stack():
-    code = "import sys, advrob, advrob.bounds, advrob.experiments; print('matplotlib' in sys.modules, 'tqdm' in sys.modules)"
+    code = "import sys, advrob, advrob.paper.bounds, advrob.paper.experiments, advrob.paper.figures; print('matplotlib' in sys.modules, 'tqdm' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False", "False"]
     with pytest.raises(ImportError, match=r"advrob\[figures\]"):
@@ -398,35 +399,35 @@ GOOD_FIG4 = {0.85: {"nom": [3.0, 4.0], "adv": [1.0, 1.2], "mixed": [1.0, 1.1]}, 
 
 
 def test_figure4_claim_holds_only_when_all_three_sub_claims_do():
-    claim = ex.figure4_claim(_fig4_rows(GOOD_FIG4))
+    claim = figure4.figure4_claim(_fig4_rows(GOOD_FIG4))
     assert claim.holds and "l0 = 0.85: adv beats nom: yes" in claim.text and "adv < nom in 2/2 seeds" in claim.text
     assert "adv like mixed: yes (adv/mixed 1.048)" in claim.text and "gap nom - adv grows as l0 decreases: yes" in claim.text
     assert "bound 20 infeasible (below the H-infinity optimum" in claim.text
     # Beats nom at both l0 and the gap grows, but 50% above mixed at l0 = 0.85: not "like".
     unlike = {**GOOD_FIG4, 0.85: {"nom": [3.0, 4.0], "adv": [1.5, 1.65], "mixed": [1.0, 1.1]}}
-    claim = ex.figure4_claim(_fig4_rows(unlike))
+    claim = figure4.figure4_claim(_fig4_rows(unlike))
     assert not claim.holds and "adv like mixed: no (adv/mixed 1.500)" in claim.text
     assert "adv performs like mixed (adv/mixed within 10%) at every l0: no" in claim.text
     # "Like" is both ways: half of mixed's cost is not like it either.
     better = {**GOOD_FIG4, 0.85: {"nom": [3.0, 4.0], "adv": [0.5, 0.55], "mixed": [1.0, 1.1]}}
-    assert not ex.figure4_claim(_fig4_rows(better)).holds
+    assert not figure4.figure4_claim(_fig4_rows(better)).holds
     # Beats nom and like mixed everywhere, but the gap shrinks as l0 decreases.
     shrinks = {**GOOD_FIG4, 0.85: {"nom": [1.2, 1.3], "adv": [1.0, 1.2], "mixed": [1.0, 1.1]}}
-    claim = ex.figure4_claim(_fig4_rows(shrinks))
+    claim = figure4.figure4_claim(_fig4_rows(shrinks))
     assert not claim.holds and "gap nom - adv grows as l0 decreases: no" in claim.text
     # One fixation point: the gap's growth is not checked, so the claim is not supported.
-    claim = ex.figure4_claim(_fig4_rows({0.95: GOOD_FIG4[0.95]}))
+    claim = figure4.figure4_claim(_fig4_rows({0.95: GOOD_FIG4[0.95]}))
     assert not claim.holds and "grows as l0 decreases: not checked (1 fixation point), so no" in claim.text
 
 
 def test_figure4_claim_says_no_when_adv_does_not_beat_nom():
     bad = {**GOOD_FIG4, 0.95: {"nom": [1.0, 1.1], "adv": [1.5, 0.9], "mixed": [1.0, 1.0]}}
-    claim = ex.figure4_claim(_fig4_rows(bad))
+    claim = figure4.figure4_claim(_fig4_rows(bad))
     assert not claim.holds and "l0 = 0.95: adv beats nom: no" in claim.text and "adv < nom in 1/2 seeds" in claim.text
     # A run whose pole fell (NaN) counts as infinite cost: an infinite gap at the smaller l0 grows.
     nom_fell = {0.85: {"nom": [float("nan"), 1.0], "adv": [0.5, 0.5], "mixed": [0.5, 0.5]},
                 0.95: {"nom": [1.0, 1.0], "adv": [0.5, 0.5], "mixed": [0.5, 0.5]}}
-    assert ex.figure4_claim(_fig4_rows(nom_fell)).holds
+    assert figure4.figure4_claim(_fig4_rows(nom_fell)).holds
     adv_fell = {**nom_fell, 0.95: {"nom": [1.0, 1.0], "adv": [float("nan"), 0.5], "mixed": [0.5, 0.5]}}
-    claim = ex.figure4_claim(_fig4_rows(adv_fell))
+    claim = figure4.figure4_claim(_fig4_rows(adv_fell))
     assert not claim.holds and "adv < nom in 1/2 seeds" in claim.text

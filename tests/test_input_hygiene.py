@@ -479,7 +479,7 @@ def _masked_variants(m):
     return {"one entry masked": np.ma.array(m, mask=one), "nothing masked": np.ma.array(m)}
 
 
-_MATRIX_CASES = CASES + [("GeneralizedPlant", n) for n in advrob.hinf.GENERALIZED_NAMES]
+_MATRIX_CASES = CASES + [("GeneralizedPlant", n) for n in advrob.baselines.hinf.GENERALIZED_NAMES]
 
 
 def _call_matrix(ep, arg, value):

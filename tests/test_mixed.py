@@ -11,7 +11,7 @@ import pytest
 from scipy.linalg import solve_discrete_lyapunov
 
 import advrob
-from advrob.mixed import hinf_optimum, mixed_h2_hinf, mixed_lmi
+from advrob.baselines.mixed import hinf_optimum, mixed_h2_hinf, mixed_lmi
 
 pytest.importorskip("cvxpy")
 
@@ -53,7 +53,7 @@ def test_loose_bound_gives_the_h2_optimum_lqg(integrator):
     lqg_cost = advrob.nominal_cost(integrator, advrob.lqg(integrator))
     d = mixed_h2_hinf(integrator, 1e4)
     assert d.feasible_at_request and d.bound == 1e4
-    assert d.nominal_cost == pytest.approx(lqg_cost, rel=1e-3)  # 21.75, MATH.md's LQG value
+    assert d.nominal_cost == pytest.approx(lqg_cost, rel=1e-3)  # 21.75, the theory page's LQG value
     assert d.nominal_cost >= lqg_cost * (1 - 1e-9)  # nothing beats the H2 optimum
 
 
@@ -117,6 +117,6 @@ def test_missing_cvxpy_names_the_extra(integrator, monkeypatch):
 
 
 def test_core_package_does_not_import_cvxpy():
-    code = "import sys, advrob, advrob.mixed, advrob.experiments; print('cvxpy' in sys.modules)"
+    code = "import sys, advrob, advrob.baselines.mixed, advrob.paper.experiments, advrob.paper.figure4; print('cvxpy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False"]

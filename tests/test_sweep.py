@@ -16,17 +16,19 @@ import sys
 import time
 from pathlib import Path
 
+import distributed
 import numpy as np
 import pandas as pd
 import pytest
-
-import distributed
 
 import advrob
 from advrob.cli import main
 from advrob.errors import InvalidArgumentError, NotConvergedError
 
-sw = importlib.import_module("advrob.sweep")  # the module, whatever advrob re-exports at top level
+sw = importlib.import_module("advrob.sweep")  # the package, whatever advrob re-exports at top level
+# The modules whose globals the tests patch: the design point's rows and the grid's size limit.
+backends = importlib.import_module("advrob.sweep.backends")
+grid_module = importlib.import_module("advrob.sweep.grid")
 ROOT = Path(__file__).resolve().parents[1]
 
 # rho = 0 makes the integrator's first state uncontrollable and marginally stable: no design.
@@ -90,14 +92,14 @@ def test_failures_are_rows_and_the_rest_is_computed(monkeypatch):
     assert list(mixed.status) == ["plant_failed", "ok"] and mixed.message[0] == "ValueError: negative coupling"
 
     # An evaluation that fails keeps the design's columns and the other budgets' rows.
-    real = sw.adversarial_cost_details
+    real = backends.adversarial_cost_details
 
     def flaky(plant, controller, eps, rel_tol):
         if eps == 0.1:
             raise NotConvergedError("simulated", {})
         return real(plant, controller, eps, rel_tol)
 
-    monkeypatch.setattr(sw, "adversarial_cost_details", flaky)
+    monkeypatch.setattr(backends, "adversarial_cost_details", flaky)
     ev = sw.sweep("integrator", {"rho": [0.5]}, [0.05], [0.05, 0.1], progress=False, workers=1)
     assert list(ev.status) == ["ok", "evaluation_failed"] and ev.message[1] == "NotConvergedError: simulated"
     assert ev.nominal_cost[0] == ev.nominal_cost[1] and math.isnan(ev.adversarial_cost[1])
@@ -164,7 +166,7 @@ def test_interrupted_sweep_resumes_to_exactly_the_uninterrupted_table(tmp_path, 
         finished.append(point.index)
         return rows
 
-    monkeypatch.setattr(sw, "point_rows", slow)
+    monkeypatch.setattr(backends, "point_rows", slow)
     path = tmp_path / "run.jsonl"
     with pytest.raises(KeyboardInterrupt):
         sw.sweep("integrator", **grid, workers=2, chunk_size=1, checkpoint=path, on_chunk=interrupt_after(5))
@@ -175,7 +177,7 @@ def test_interrupted_sweep_resumes_to_exactly_the_uninterrupted_table(tmp_path, 
     time.sleep(0.3)  # a point still running would finish in the background
     assert sorted(finished) == sorted(saved)  # none was: the threads stopped with the sweep
     assert len(calls) <= 3 + 2 * 2  # what had not started was cancelled (24 points in all)
-    monkeypatch.setattr(sw, "point_rows", real)
+    monkeypatch.setattr(backends, "point_rows", real)
     computed = []
     resumed = sw.sweep("integrator", **grid, workers=2, checkpoint=path, on_chunk=computed.extend)
     assert len(computed) == len(full) - 2 * len(saved)  # only what was missing
@@ -411,7 +413,7 @@ def test_diagnosis_tells_unstabilizable_from_merely_uncontrollable():
 
 
 def test_grids_larger_than_the_limit_are_refused_before_expanding(monkeypatch):
-    monkeypatch.setattr(sw, "MAX_ROWS", 100, raising=False)
+    monkeypatch.setattr(grid_module, "MAX_ROWS", 100, raising=False)
     with pytest.raises(InvalidArgumentError, match="more than 100") as err:
         sw.make_grid("scalar", {"a": range(20), "c": range(20)}, eps_design=[0.0], eps_eval=[0.1])
     assert err.value.details["argument"] == "params"
@@ -472,10 +474,10 @@ def test_cli_runs_a_config_and_resumes_after_ctrl_c(tmp_path, monkeypatch, capsy
             raise KeyboardInterrupt
         return real(*args)
 
-    monkeypatch.setattr(sw, "point_rows", interrupted)
+    monkeypatch.setattr(backends, "point_rows", interrupted)
     assert main(["sweep", str(cfg), "--out", str(out), "--workers", "1", "--chunk-size", "1", "--no-progress"]) == 130
     assert "3 finished design points kept" in capsys.readouterr().err and not out.exists()
-    monkeypatch.setattr(sw, "point_rows", real)
+    monkeypatch.setattr(backends, "point_rows", real)
     assert main(["sweep", str(cfg), "--out", str(out)]) == 0  # with the progress bar, from 3 of 6
     captured = capsys.readouterr()
     assert "6 rows (6 ok)" in captured.out and "6/6" in captured.err

@@ -1,4 +1,4 @@
-"""Synthesis and evaluation: MATH.md's reference values and the defining identities."""
+"""Synthesis and evaluation: the theory page's reference values and the defining identities."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import pytest
 
 import advrob
 from advrob.examples import integrator
+
 from reference import numpy_ref as ref
 
 
@@ -258,7 +259,7 @@ def test_predictor_that_cancels_the_adversary_is_feasible_at_small_levels(gamma)
 
 
 def test_gamma_inf_is_about_zero_when_the_adversary_is_cancelled():
-    from advrob import bounds as bd
+    from advrob.paper import bounds as bd
 
     g = bd.gamma_inf(_cancelling_predictor(), rel_tol=1e-6)
     assert 0.0 < g <= 1e-5

@@ -2,26 +2,37 @@
 
 The solvers (:func:`dare`, :func:`dlyap`) verify every answer before returning it; failures
 are typed exceptions from :mod:`advrob.errors` carrying the measured figures.
+
+The package is the library: plants, controllers, solvers, synthesis, evaluation, errors. Three
+subpackages sit beside it and are imported on first use (``advrob.sweep`` works after
+``import advrob``; of them ``import advrob`` loads only the H-infinity synthesis it exports):
+
+* :mod:`advrob.paper`: the paper reproduced (examples, bounds, one module per figure, the
+  cart-pole simulation, the demo); its example plants are also ``advrob.examples``;
+* :mod:`advrob.sweep`: studies over grids of plants and budgets, as tidy tables;
+* :mod:`advrob.baselines`: H-infinity and mixed H2/H-infinity synthesis.
 """
 
 from __future__ import annotations
 
-from . import cartpole_sim, errors, examples, mixed, sweep
+from . import errors
 from ._core import __version__
+from ._modules import lazy_submodules
+from .baselines.hinf import GeneralizedPlant, HinfDesign, hinf_controller, hinf_synthesis
+from .batch import DareBatch, DesignPoint, dare_batch, robust_design_batch
+from .controller import Controller
 from .errors import (
     AdvrobError,
     ArgumentTypeError,
     InvalidArgumentError,
-    NoSolutionError,
     NonFiniteError,
+    NoSolutionError,
     NotAdmissibleError,
     NotConvergedError,
     NotStableError,
     NotSymmetricError,
     ShapeError,
 )
-from .batch import DareBatch, DesignPoint, dare_batch, robust_design_batch
-from .controller import Controller
 from .evaluation import (
     AdversarialCost,
     ClosedLoop,
@@ -33,7 +44,6 @@ from .evaluation import (
     nominal_cost,
     soft_cost,
 )
-from .hinf import GeneralizedPlant, HinfDesign, hinf_controller, hinf_synthesis
 from .lyapunov import dlyap
 from .plant import Plant
 from .riccati import DareSolution, dare
@@ -62,9 +72,9 @@ __all__ = [
     "DesignPoint",
     "dlyap",
     "examples",
-    "mixed",
-    "cartpole_sim",
+    "paper",
     "sweep",
+    "baselines",
     "Plant",
     "Controller",
     "ClosedLoop",
@@ -102,3 +112,12 @@ __all__ = [
     "NotAdmissibleError",
     "NotConvergedError",
 ]
+
+# The subpackages, and the flat module names of release 0.1, are imported when first named:
+# ``advrob.sweep.sweep(...)`` and ``advrob.examples.integrator(...)`` work after ``import advrob``
+# without ``import advrob`` paying for them. The 0.1 names (advrob.bounds, ...) warn (see
+# advrob._modules); ``advrob.examples`` is the public alias of advrob.paper.examples.
+__getattr__ = lazy_submodules(
+    __name__,
+    ("paper", "sweep", "baselines", "examples", "bounds", "experiments", "figures", "cartpole_sim", "demo", "hinf", "mixed"),
+)

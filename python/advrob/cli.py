@@ -100,7 +100,7 @@ def _say(command: str, kind: str, message: object) -> None:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from .figures import FIGURES, reproduce, tally
+    from .paper.figures import FIGURES, reproduce, tally
     from .sweep import removing_new_directories, writable_directory
 
     unknown = sorted(set(args.figure or ()) - set(FIGURES))
@@ -116,8 +116,8 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _tradeoff(args: argparse.Namespace) -> int:
-    from . import experiments as ex
-    from .figures import plot_tradeoff, write_csv
+    from .paper import experiments as ex
+    from .paper.plotting import plot_tradeoff, write_csv
     from .sweep import MAX_ROWS, diagnose_plant, read_plant_file, removing_new_directories, writable_directory
 
     plant = read_plant_file(args.plant)
@@ -187,7 +187,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
     args = _parser().parse_args(_with_default_command(list(sys.argv[1:] if argv is None else argv)))
     if args.command == "demo":
-        from .demo import run_demo
+        from .paper.demo import run_demo
 
         return run_demo(rho=args.rho, gamma=args.gamma)
     try:

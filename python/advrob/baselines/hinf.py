@@ -40,11 +40,11 @@ from typing import Any, Dict, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _core
-from ._arrays import as_matrix, choice, level, real_scalar
-from .controller import Controller
-from .errors import ArgumentTypeError
-from .plant import Plant, plant_args
+from .. import _core
+from .._arrays import as_matrix, choice, level, real_scalar
+from ..controller import Controller
+from ..errors import ArgumentTypeError
+from ..plant import Plant, plant_args
 
 GENERALIZED_NAMES = ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22")
 DISTURBANCES = ("adversary", "noise_and_adversary")
@@ -108,7 +108,7 @@ class GeneralizedPlant:
             object.__setattr__(self, name, _frozen(checked[name]))
 
     @classmethod
-    def from_plant(cls, plant: Plant, disturbance: str = "adversary") -> "GeneralizedPlant":
+    def from_plant(cls, plant: Plant, disturbance: str = "adversary") -> GeneralizedPlant:
         r"""The standard form of a :class:`~advrob.Plant` (:math:`D_{11} = 0`, :math:`D_{22} = 0`).
 
         Parameters
@@ -318,3 +318,14 @@ def hinf_synthesis(plant: GeneralizedLike, rel_tol: float = DEFAULT_REL_TOL) -> 
     out = _core.hinf_synthesis(g._args(), real_scalar("rel_tol", rel_tol))
     history = tuple((float(a), float(b), float(c)) for a, b, c in out["history"])
     return _design(out, gamma_lo=float(out["gamma_lo"]), history=history)
+
+
+__all__ = [
+    "GENERALIZED_NAMES",
+    "DISTURBANCES",
+    "DEFAULT_REL_TOL",
+    "GeneralizedPlant",
+    "HinfDesign",
+    "hinf_controller",
+    "hinf_synthesis",
+]

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import dare
-from .errors import NoSolutionError
+from ..errors import NoSolutionError
+from ..riccati import dare
 
 
 def integrator_game(rho: float, gamma: float):
@@ -61,3 +61,6 @@ def run_demo(rho: float = 0.5, gamma: float = 5.0) -> int:
     print()
     _solve_and_report(rho, 1.0)
     return 0 if ok else 1
+
+
+__all__ = ["integrator_game", "run_demo"]

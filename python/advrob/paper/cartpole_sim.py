@@ -16,8 +16,8 @@ solved for :math:`(p, q)`:
     q = \frac{(M+m)g\sin\theta - \cos\theta\,(F + m\ell\dot\theta^2\sin\theta)}{\ell\,(M + m\sin^2\theta)}.
 
 ``g`` is the gravity magnitude with :math:`\theta = 0` upright and unstable, as in
-:func:`advrob.examples.cartpole_matrices` (whose matrices are this model linearized at the upright
-equilibrium and Euler-discretized; MATH.md explains the sign of :math:`g`).
+:func:`advrob.paper.examples.cartpole_matrices` (whose matrices are this model linearized at the upright
+equilibrium and Euler-discretized; the theory page, "The cart-pole", explains the sign of :math:`g`).
 
 Sampling: at :math:`t_k = k\,\Delta t` the controller reads :math:`y_k` (plus optional measurement
 noise), outputs :math:`u_k` and the force :math:`u_k + w_k` is held constant (zero-order hold) over
@@ -36,8 +36,9 @@ from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
-from .controller import Controller
-from .errors import InvalidArgumentError
+from .. import _optional
+from ..controller import Controller
+from ..errors import InvalidArgumentError
 
 #: A pole past this angle from upright has fallen: the run stops there (cost NaN after).
 FALLEN_ANGLE = math.pi / 2
@@ -86,7 +87,7 @@ def integrate_held(
 
     ``state`` has shape (4, S), ``force`` shape (S,); all S systems go into one ODE (they do not
     interact; the step size follows the hardest one)."""
-    from scipy.integrate import solve_ivp
+    solve_ivp = _optional.require("scipy.integrate", "figures", "the cart-pole simulation").solve_ivp
 
     shape = state.shape
 
@@ -218,9 +219,8 @@ def simulate(
 def _steps(steps: int, progress: bool):
     if not progress:
         return range(steps)
-    from .experiments import require
-
-    return require("tqdm").tqdm(range(steps), desc="Figure 4 simulation", unit="step", leave=False, dynamic_ncols=True)
+    tqdm = _optional.require("tqdm", "figures", "the cart-pole simulation").tqdm
+    return tqdm(range(steps), desc="Figure 4 simulation", unit="step", leave=False, dynamic_ncols=True)
 
 
 __all__ = ["CartPoleParams", "derivative", "energy", "integrate_held", "Simulation", "simulate", "FALLEN_ANGLE"]

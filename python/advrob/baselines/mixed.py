@@ -63,10 +63,11 @@ from typing import Any, List, Optional, Tuple
 
 import numpy as np
 
-from .controller import Controller
-from .errors import AdvrobError, InvalidArgumentError, NoSolutionError
-from .evaluation import closed_loop, hinf_norm, nominal_cost
-from .plant import Plant
+from .. import _optional
+from ..controller import Controller
+from ..errors import AdvrobError, InvalidArgumentError, NoSolutionError
+from ..evaluation import closed_loop, hinf_norm, nominal_cost
+from ..plant import Plant
 
 #: Strictness margin of the LMIs (solvers return boundary points): relative to gamma for the
 #: bounded real lemma, absolute for the H2 inequalities.
@@ -77,14 +78,9 @@ BOUND_SLACK = 1.0 + 1e-4
 
 
 def _cvxpy():
-    try:
-        import cvxpy
-    except ImportError as err:
-        raise ImportError(
-            "advrob.mixed needs cvxpy and clarabel, which are not installed: pip install 'advrob[baselines]'"
-        ) from err
+    cvxpy = _optional.require("cvxpy", "baselines", "advrob.baselines.mixed")
     if "CLARABEL" not in cvxpy.installed_solvers():
-        raise ImportError("advrob.mixed needs the Clarabel solver for cvxpy: pip install 'advrob[baselines]'")
+        raise ImportError("advrob.baselines.mixed needs the Clarabel solver for cvxpy: pip install 'advrob[baselines]'")
     return cvxpy
 
 
@@ -226,7 +222,7 @@ def _recover(A, B2, C2, X, Y, Kh, Bh, Ch, Dh) -> Tuple[Controller, float]:
     return Controller(Ak, Bk, Ck, Dk), float(s[0] / s[-1])
 
 
-def _recovered(lmis: "_Lmis", gamma: float) -> Tuple[Controller, float]:
+def _recovered(lmis: _Lmis, gamma: float) -> Tuple[Controller, float]:
     try:
         return lmis.controller()
     except (np.linalg.LinAlgError, TypeError) as err:
@@ -402,7 +398,7 @@ def mixed_h2_hinf(plant: Plant, hinf_bound: float, rel_tol: float = 1e-2, max_do
     Examples
     --------
     >>> import advrob
-    >>> from advrob.mixed import mixed_h2_hinf
+    >>> from advrob.baselines.mixed import mixed_h2_hinf
     >>> plant = advrob.examples.integrator("output_feedback", rho=0.5)
     >>> d = mixed_h2_hinf(plant, 50.0)
     >>> d.feasible_at_request, d.hinf_norm < 50.0, d.nominal_cost >= advrob.nominal_cost(plant, advrob.lqg(plant))

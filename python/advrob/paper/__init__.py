@@ -1,0 +1,43 @@
+r"""The paper, reproduced: its example systems, its bounds and its four figures.
+
+Lee, Zhang, Hassani, Matni, *Performance-Robustness Tradeoffs in Adversarially Robust Control
+and Estimation*. The library (:mod:`advrob`) implements the paper's designs and costs; this
+package holds what is specific to the paper, one module per object:
+
+* :mod:`~advrob.paper.examples`: the integrator, the scalar predictor and the cart-pole
+  (Section 6, and Section 4.2 for the scalar system); also reachable as ``advrob.examples``;
+* :mod:`~advrob.paper.bounds`: the tradeoff bounds of Sections 3 and 4 (Theorems 3 to 8,
+  Lemma 4);
+* :mod:`~advrob.paper.figure1` ... :mod:`~advrob.paper.figure4`: each figure's data, the
+  paper's claim checked on it, and its picture; :mod:`~advrob.paper.figures` registers them
+  (``advrob reproduce``) and :mod:`~advrob.paper.plotting` holds the shared plotting;
+* :mod:`~advrob.paper.experiments`: the engine the figures share (designs cached per plant and
+  budget, grid sizes, claims) and a user's tradeoff curves (``advrob tradeoff``);
+* :mod:`~advrob.paper.cartpole_sim`: the nonlinear cart-pole of Figure 4;
+* :mod:`~advrob.paper.demo`: the ``advrob demo`` command.
+
+Submodules are imported on first use (``advrob.paper.figure2`` works after ``import advrob``).
+The conventions and the corrections to the printed paper are on the theory page
+(``docs/theory.rst``).
+"""
+
+from __future__ import annotations
+
+from .._modules import lazy_submodules
+
+_SUBMODULES = (
+    "bounds",
+    "cartpole_sim",
+    "demo",
+    "examples",
+    "experiments",
+    "figure1",
+    "figure2",
+    "figure3",
+    "figure4",
+    "figures",
+    "plotting",
+)
+
+__getattr__ = lazy_submodules(__name__, _SUBMODULES)
+__all__ = list(_SUBMODULES)

@@ -1,0 +1,133 @@
+r"""Figure 2: the integrator's tradeoff curves and envelopes in its three settings (Section 6).
+
+Tradeoff curves -- :math:`(NC(K_\varepsilon), AC_{0.1}(K_\varepsilon))` for designs
+:math:`\varepsilon \in [0, 0.1]` -- of the integrator (:func:`advrob.paper.examples.integrator`)
+for several :math:`\rho`, and the envelopes: the nominal and the :math:`\varepsilon = 0.1`
+designs for :math:`\rho \in [0.15, 1]`. The data (:func:`figure2_data`), the paper's claim
+(:func:`figure2_claim`) and the picture (:func:`plot_figure2`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Tuple
+
+import numpy as np
+
+from ..plant import Plant
+from .examples import SETTINGS, integrator
+from .experiments import (
+    FULL,
+    Claim,
+    DesignCache,
+    GridSizes,
+    Table,
+    _curve_jobs,
+    _curve_rows,
+    _k,
+    _widening,
+    _yes,
+    curves_monotone,
+)
+from .plotting import _arrows, _column, _groups, _plot_curves, _pyplot, _save
+
+FIG2_EPS = 0.1
+FIG2_RHO_RANGE = (0.15, 1.0)
+
+_SETTING_TITLES = {
+    "state_feedback": "state feedback",
+    "state_prediction": "state prediction",
+    "output_feedback": "output feedback",
+}
+
+
+def _integrator_plant(key: Tuple[str, float]) -> Plant:
+    setting, rho = key
+    return integrator(setting, rho)
+
+
+def figure2_data(sizes: GridSizes = FULL, progress: bool = True) -> Table:
+    r"""Figure 2: the integrator's tradeoff curves and envelopes, in its three settings.
+
+    ``panel = "curve"`` rows: for each setting and each :math:`\rho` of
+    ``sizes.curve_rhos``, designs for ``sizes.designs_per_curve`` budgets in
+    :math:`[0, 0.1]`, evaluated by :math:`NC` and :math:`AC_{0.1}`. ``panel = "envelope"``
+    rows: the nominal (:math:`\varepsilon = 0`) and robust (:math:`\varepsilon = 0.1`) designs
+    for ``sizes.envelope_rhos`` values of :math:`\rho` in :data:`FIG2_RHO_RANGE`.
+
+    Returns
+    -------
+    Table
+        Columns ``panel, setting, rho, eps_design, eps_eval, gamma, nominal_cost,
+        adversarial_cost, status``.
+    """
+    cache = DesignCache(_integrator_plant)
+    curve_keys = [(s, _k(r)) for s in SETTINGS for r in sizes.curve_rhos]
+    env_keys = [(s, _k(r)) for s in SETTINGS for r in np.linspace(*FIG2_RHO_RANGE, sizes.envelope_rhos)]
+    jobs = _curve_jobs(curve_keys, FIG2_EPS, sizes.designs_per_curve) + _curve_jobs(env_keys, FIG2_EPS, 2)
+    cache.run(jobs, "Figure 2", progress)
+    def rows(keys, n, panel):
+        return [row for s, r in keys for row in _curve_rows(cache, (s, r), FIG2_EPS, n, panel=panel, setting=s, rho=r)]
+
+    return rows(curve_keys, sizes.designs_per_curve, "curve") + rows(env_keys, 2, "envelope")
+
+
+def figure2_claim(rows: Table) -> Claim:
+    r"""The paper's Figure 2 claim: the tradeoff widens as :math:`\rho` decreases (poorer
+    controllability and/or observability), monotonically along the envelope, in all three
+    settings; and every curve trades nominal for adversarial cost."""
+    env = [r for r in rows if r["panel"] == "envelope"]
+    curves = [r for r in rows if r["panel"] == "curve"]
+    verdicts = [_widening([r for r in env if r["setting"] == s], "rho", s.replace("_", " ")) for s in SETTINGS]
+    monotone = all(curves_monotone([r for r in curves if r["setting"] == s], "rho") for s in SETTINGS)
+    holds = all(v for v, _ in verdicts) and monotone
+    text = "Figure 2: tradeoff (width NC(K_0.1) - NC(K_0)) widens as rho decreases -- " + "; ".join(t for _, t in verdicts)
+    return Claim(holds, text + f"; curves monotone in the design budget: {_yes(monotone)}")
+
+
+def _plot_envelope(ax, rows: Table) -> None:
+    by_rho = _groups(rows, "rho")
+    nominal = [g[0] for _, g in by_rho]
+    robust = [g[-1] for _, g in by_rho]
+    for pair in zip(nominal, robust):  # each rho's tradeoff, end to end
+        ax.plot(_column(list(pair), "nominal_cost"), _column(list(pair), "adversarial_cost"), "-", color="0.8", lw=0.8, zorder=1)
+    series = [
+        (nominal, "tab:blue", "nominal design ($\\varepsilon$ = 0)"),
+        (robust, "tab:orange", "robust design ($\\varepsilon$ = 0.1)"),
+    ]
+    for pts, color, label in series:
+        x, y = _column(pts, "nominal_cost"), _column(pts, "adversarial_cost")
+        ax.plot(x, y, "-o", color=color, ms=3.5, lw=1.6, label=label, zorder=2)
+        _arrows(ax, x, y, color)
+    first, last = by_rho[0][0], by_rho[-1][0]
+    ax.annotate(f"$\\rho$ = {first:g}", (nominal[0]["nominal_cost"], nominal[0]["adversarial_cost"]), fontsize=8,
+                xytext=(6, 0), textcoords="offset points")
+    ax.annotate(f"$\\rho$ = {last:g}", (robust[-1]["nominal_cost"], robust[-1]["adversarial_cost"]), fontsize=8,
+                xytext=(-4, -12), textcoords="offset points", ha="right")
+    ax.set(xlabel="nominal cost", ylabel="adversarial cost $AC_{0.1}$")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, title="arrows: increasing $\\rho$", title_fontsize=7)
+
+
+def plot_figure2(rows: Table, path: Path) -> Path:
+    r"""Figure 2, one column per setting: (a) tradeoff curves per :math:`\rho` in the paper's
+    plane, (b) envelopes over :math:`\rho`, (c) the curves of (a) relative to the nominal
+    design (the small-cost curves of (a) are hard to see at its scale)."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(3, 3, figsize=(16, 14))
+    rho_label = lambda v: f"$\\rho$ = {v:g}"  # noqa: E731
+    for col, setting in enumerate(SETTINGS):
+        mine = [r for r in rows if r["setting"] == setting]
+        curves = [r for r in mine if r["panel"] == "curve"]
+        name = _SETTING_TITLES[setting]
+        _plot_curves(axes[0, col], curves, "rho", rho_label, "0.1")
+        axes[0, col].set_title(f"(a) tradeoff curves, {name}")
+        _plot_envelope(axes[1, col], [r for r in mine if r["panel"] == "envelope"])
+        axes[1, col].set_title(f"(b) envelopes over $\\rho$ in [0.15, 1], {name}")
+        _plot_curves(axes[2, col], curves, "rho", rho_label, "0.1", relative=True)
+        axes[2, col].set_title(f"(c) (a) relative to the nominal design, {name}")
+    fig.suptitle("Figure 2: integrator, designs for $\\varepsilon$ in [0, 0.1], evaluated at $\\varepsilon$ = 0.1")
+    return _save(fig, path)
+
+
+__all__ = ["FIG2_EPS", "FIG2_RHO_RANGE", "figure2_data", "figure2_claim", "plot_figure2"]

@@ -1,0 +1,74 @@
+r"""Figure 3: the cart-pole's tradeoff curves for several fixation points (Section 6).
+
+Designs for :math:`\varepsilon \in [0, 0.125]` of the linearized cart-pole
+(:func:`advrob.paper.examples.cartpole`, adversary with the input) observed at the fixation
+point :math:`\ell_0`, evaluated by :math:`NC` and :math:`AC_{0.125}`: the data
+(:func:`figure3_data`), the paper's claim (:func:`figure3_claim`) and the picture
+(:func:`plot_figure3`).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from .examples import cartpole
+from .experiments import (
+    FULL,
+    Claim,
+    DesignCache,
+    GridSizes,
+    Table,
+    _curve_jobs,
+    _curve_rows,
+    _k,
+    _widening,
+    _yes,
+    curves_monotone,
+)
+from .plotting import _plot_curves, _pyplot, _save
+
+FIG3_EPS = 0.125
+
+
+def figure3_data(sizes: GridSizes = FULL, progress: bool = True, meas_noise_std: float = 0.1) -> Table:
+    r"""Figure 3: the cart-pole's tradeoff curves for the fixation points ``sizes.fixation_points``.
+
+    Designs for ``sizes.designs_per_curve`` budgets in :math:`[0, 0.125]`, evaluated by
+    :math:`NC` and :math:`AC_{0.125}` (:func:`advrob.paper.examples.cartpole`, adversary with the
+    input).
+
+    Returns
+    -------
+    Table
+        Columns ``l0, meas_noise_std, eps_design, eps_eval, gamma, nominal_cost,
+        adversarial_cost, status``.
+    """
+    cache = DesignCache(lambda l0: cartpole(l0, meas_noise_std=meas_noise_std))
+    keys = [_k(l0) for l0 in sizes.fixation_points]
+    cache.run(_curve_jobs(keys, FIG3_EPS, sizes.designs_per_curve), "Figure 3", progress)
+    n = sizes.designs_per_curve
+    return [row for l0 in keys for row in _curve_rows(cache, l0, FIG3_EPS, n, l0=l0, meas_noise_std=meas_noise_std)]
+
+
+def figure3_claim(rows: Table) -> Claim:
+    r"""The paper's Figure 3 claim: the tradeoff becomes more severe as the fixation point
+    :math:`\ell_0` decreases (poorer observability)."""
+    widens, text = _widening(rows, "l0", "Figure 3: tradeoff widens as l0 decreases")
+    monotone = curves_monotone(rows, "l0")
+    return Claim(widens and monotone, text + f"; curves monotone in the design budget: {_yes(monotone)}")
+
+
+def plot_figure3(rows: Table, path: Path) -> Path:
+    r"""Figure 3: cart-pole tradeoff curves, one per fixation point :math:`\ell_0`."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    _plot_curves(ax, rows, "l0", lambda v: f"$\\ell_0$ = {v:g}", "0.125")
+    sigma = rows[0].get("meas_noise_std", math.nan)
+    ax.set_title(
+        f"Figure 3: cart-pole tradeoff curves, designs for $\\varepsilon$ in [0, 0.125]\n(measurement noise std {sigma:g})"
+    )
+    return _save(fig, path)
+
+
+__all__ = ["FIG3_EPS", "figure3_data", "figure3_claim", "plot_figure3"]

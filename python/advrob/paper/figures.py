@@ -1,0 +1,192 @@
+r"""The paper's figures: PNG pictures, CSV data and a one-line verdict per figure.
+
+:func:`reproduce` computes each figure's data (the modules :mod:`~advrob.paper.figure1` ...
+:mod:`~advrob.paper.figure4`), writes ``figureN_*.csv`` and ``figureN_*.png`` into the output
+directory, checks the paper's qualitative claim on the data and returns (and writes to
+``summary.txt``) one line per figure saying whether the claim holds, with the numbers. Only
+the full grid gives verdicts on the paper's claims; ``quick=True`` lines say they are checks of
+the quick grid (:func:`tally` words the count the same way).
+
+matplotlib (Agg backend, no display needed) and tqdm are imported only when a figure is made,
+so ``import advrob`` works without them; without them this module raises an ImportError that
+names the ``figures`` extra.
+
+Figures are registered in :data:`FIGURES`; a new figure is one more module with its data,
+claim and plot functions and one more :class:`FigureSpec`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple
+
+from ..errors import InvalidArgumentError
+from . import experiments as ex
+from . import figure1, figure2, figure3, figure4
+from .experiments import Claim, GridSizes, Table
+from .plotting import plot_tradeoff, write_csv
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """One reproducible figure.
+
+    Attributes
+    ----------
+    number : int
+    stem : str
+        File name stem of its PNG and CSV.
+    compute : callable
+        ``(GridSizes, progress) -> Table``.
+    plot : callable
+        ``(Table, path) -> path``.
+    claim : callable
+        ``Table -> Claim``.
+    """
+
+    number: int
+    stem: str
+    compute: Callable[[GridSizes, bool], Table]
+    plot: Callable[[Table, Path], Path]
+    claim: Callable[[Table], Claim]
+
+
+#: The figures `advrob reproduce` makes. Figure 4 needs scipy (the simulation) and cvxpy with
+#: Clarabel (the mixed H2/H-infinity baseline, the ``baselines`` extra).
+FIGURES: Dict[int, FigureSpec] = {
+    1: FigureSpec(1, "figure1_scalar_bounds", figure1.figure1_data, figure1.plot_figure1, figure1.figure1_claim),
+    2: FigureSpec(2, "figure2_integrator_tradeoffs", figure2.figure2_data, figure2.plot_figure2, figure2.figure2_claim),
+    3: FigureSpec(3, "figure3_cartpole_tradeoffs", figure3.figure3_data, figure3.plot_figure3, figure3.figure3_claim),
+    4: FigureSpec(4, "figure4_cartpole_simulation", figure4.figure4_data, figure4.plot_figure4, figure4.figure4_claim),
+}
+
+
+@dataclass(frozen=True)
+class FigureResult:
+    """What :func:`reproduce` made for one figure."""
+
+    number: int
+    claim: Claim
+    png: Path
+    csv: Path
+    seconds: float
+
+
+def make_figure(spec: FigureSpec, out: Path, sizes: GridSizes, progress: bool = True) -> FigureResult:
+    """Compute, write and check one figure.
+
+    The verdict is labelled with the grid it was computed on (:func:`advrob.paper.experiments.on_grid`):
+    on any grid but :data:`~advrob.paper.experiments.FULL` it is a check of that grid's data, not a
+    verdict on the paper's claim.
+    """
+    start = time.perf_counter()
+    rows = spec.compute(sizes, progress)
+    csv_path = write_csv(rows, out / f"{spec.stem}.csv")
+    png = spec.plot(rows, out / f"{spec.stem}.png")
+    claim = ex.on_grid(spec.claim(rows), sizes)
+    return FigureResult(spec.number, claim, png, csv_path, time.perf_counter() - start)
+
+
+def tally(results: Sequence[FigureResult]) -> str:
+    """The count of figures whose claim holds, worded for the grid it was computed on.
+
+    On :data:`~advrob.paper.experiments.FULL`: ``"2/4 figures support the paper's claim"``. On any
+    other grid the count is of checks of that grid's data, and the line says it is no verdict
+    on the paper (Figure 2 holds on the quick grid and not on the full one).
+
+    Parameters
+    ----------
+    results : sequence of FigureResult
+        As :func:`reproduce` returns them.
+
+    Returns
+    -------
+    str
+    """
+    held = sum(r.claim.holds for r in results)
+    grids = sorted({r.claim.grid or "unlabelled" for r in results})
+    if grids == ["full"]:
+        return f"{held}/{len(results)} figures support the paper's claim"
+    return (f"{held}/{len(results)} figures' checks hold on the {', '.join(grids)} grid; not a verdict on the "
+            "paper's claims, which needs the full grid (run without --quick)")
+
+
+def reproduce(
+    figures: Optional[Sequence[int]] = None,
+    out: Any = "figures",
+    quick: bool = False,
+    progress: bool = True,
+    echo: Callable[[str], None] = print,
+) -> List[FigureResult]:
+    """Regenerate the paper's figures: PNG, CSV and a verdict line each, plus ``summary.txt``.
+
+    Parameters
+    ----------
+    figures : sequence of int, optional
+        Figure numbers (keys of :data:`FIGURES`); default all.
+    out : path-like, default "figures"
+        Output directory (created).
+    quick : bool, default False
+        Small grids (:data:`advrob.paper.experiments.QUICK`), for tests; every verdict line then
+        says it was computed on the quick grid and is no verdict on the paper's claim.
+    progress : bool, default True
+        tqdm progress bars on stderr.
+    echo : callable, default print
+        Receives each figure's summary line as it is done.
+
+    Returns
+    -------
+    list of FigureResult
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    numbers = list(figures) if figures else sorted(FIGURES)
+    unknown = [n for n in numbers if n not in FIGURES]
+    if unknown:
+        raise InvalidArgumentError(f"unknown figure(s) {unknown}; available: {sorted(FIGURES)}", {"argument": "figures"})
+    results = []
+    for n in numbers:
+        result = make_figure(FIGURES[n], out, ex.grid_sizes(quick), progress)
+        echo(_line(result))
+        results.append(result)
+    (out / "summary.txt").write_text("".join(_line(r) + "\n" for r in results))
+    return results
+
+
+def _line(result: FigureResult) -> str:
+    return f"{result.claim.text} [{result.png.name}, {result.seconds:.1f} s]"
+
+
+def tradeoff(
+    plant_path: Any, eps_evals: Iterable[float], out: Any, designs: int = 11, progress: bool = True
+) -> Tuple[Claim, Path, Path]:
+    """`advrob tradeoff`: tradeoff curves of the plant in an ``.npz`` file, as CSV, PNG and a line.
+
+    Parameters
+    ----------
+    plant_path : path-like
+        See :func:`advrob.paper.experiments.load_plant` for the accepted keys.
+    eps_evals : iterable of float
+        Evaluation budgets; one curve each.
+    out : path-like
+        Output directory (created); writes ``tradeoff.csv`` and ``tradeoff.png``.
+    designs : int, default 11
+        Designs per curve.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = ex.tradeoff_data(ex.load_plant(str(plant_path)), list(eps_evals), designs, progress)
+    return ex.tradeoff_claim(rows), write_csv(rows, out / "tradeoff.csv"), plot_tradeoff(rows, out / "tradeoff.png")
+
+
+__all__ = [
+    "FIGURES",
+    "FigureSpec",
+    "FigureResult",
+    "reproduce",
+    "make_figure",
+    "tally",
+    "tradeoff",
+]
