@@ -1,7 +1,7 @@
 """advrob's core against the independent numpy implementation in ``tests/reference``.
 
-The reference was written separately from the Rust code, from the paper and MATH.md, and is
-slow; here both compute the same designs on the paper's integrator, for all three settings,
+The reference was written separately from the Rust code, from the paper and the theory page
+(docs/theory.rst), and is slow; here both compute the same designs on the paper's integrator, for all three settings,
 and must agree on the level, the nominal cost and the adversarial cost.
 """
 

@@ -3,12 +3,13 @@
 This module is an independent, deliberately simple ("slow is fine") implementation of the
 algorithms of *Performance-Robustness Tradeoffs in Adversarially Robust Control and
 Estimation* (Lemma 1, Lemma 2 with Algorithm 1, Algorithm 2, Algorithm 3 / Theorem 2 and
-the state prediction equations of Section 4).  It is written from the paper and from
-``shared/design/MATH.md``; where the two disagree, MATH.md's corrected formulas are used and
-the spot is marked with a ``MATH.md:`` comment.
+the state prediction equations of Section 4).  It is written from the paper and from the
+project's statement of its conventions and corrections, the theory page (``docs/theory.rst``);
+where the two disagree, the theory page's corrected formulas are used and the spot is marked
+with a ``theory page:`` comment.
 
-Conventions (MATH.md)
----------------------
+Conventions (the theory page)
+-----------------------------
 Plant, discrete time, ``w ~ N(0, I)``, causal adversary ``d``::
 
     x+ = A x + B0 w + B1 d + B2 u
@@ -357,7 +358,7 @@ def integrator_state_feedback(rho: float) -> Plant:
 
 
 def integrator_state_prediction(rho: float) -> Plant:
-    r"""Integrator, state prediction (error system, MATH.md Section 4 conventions).
+    r"""Integrator, state prediction (error system, the theory page's state prediction conventions).
 
     ``A = [[1, rho], [0, 1]]``, ``w, d`` 3-dimensional: ``B0 = B1 = [I2, 0]`` (2x3),
     ``C2 = [1, 0]``, ``D20 = D21 = [0, 0, 1]``; the prediction "plant" has ``B2 = I2``,
@@ -430,7 +431,7 @@ def closed_loop(plant: Plant, ctrl) -> ClosedLoop:
         D_{i,cl} = D_{12} D_k D_{2i},
 
     for ``i = 0`` (noise) and ``i = 1`` (adversary; ``D_{21}``).  For a state-prediction plant
-    (``B2 = I``, ``C1 = I``, ``D12 = 0``) and a static gain ``L`` this is exactly MATH.md's
+    (``B2 = I``, ``C1 = I``, ``D12 = 0``) and a static gain ``L`` this is exactly the theory page's
     error system ``e+ = (A + L C2) e + (B0 + L D20) w + (B1 + L D21) d``, ``z = e``.
     """
     if not isinstance(ctrl, Controller):
@@ -488,7 +489,7 @@ def _game(cl, gamma: float) -> GameSolution:
         raise ValueError(f"not admissible at gamma={gamma}: {exc}") from None
     if not _is_psd(P):
         raise ValueError(f"not admissible at gamma={gamma}: P not >= 0")
-    # MATH.md: Phi includes D1cl'D1cl (the paper's Algorithm 3 omits it).
+    # theory page: Phi includes D1cl'D1cl (the paper's Algorithm 3 omits it).
     Phi = _sym(g2 * np.eye(nd) - D1.T @ D1 - B1.T @ P @ B1)
     if not _is_pd(Phi):
         raise ValueError(f"not admissible at gamma={gamma}: Phi not > 0")
@@ -523,7 +524,7 @@ def soft_cost_and_power(cl, gamma: float, return_details: bool = False):
         \mathrm{power} &= \mathrm{tr}(\Gamma_w^\top\Phi^{-2}\Gamma_w)
               + \mathrm{tr}(\Gamma_x^\top\Phi^{-2}\Gamma_x\Sigma)
 
-    (MATH.md: ``Phi`` includes ``D1cl'D1cl``, which the paper's Algorithm 3 omits.)
+    (theory page: ``Phi`` includes ``D1cl'D1cl``, which the paper's Algorithm 3 omits.)
 
     Parameters
     ----------
@@ -615,7 +616,7 @@ def adversarial_cost(cl, eps: float, return_info: bool = False, rtol: float = 1e
     attained where :math:`\mathrm{power}(\gamma) = \varepsilon` (``dJ/d(gamma^2) = -power``
     and power decreases in gamma), found by bisection on gamma.  If the power stays below
     ``eps`` all the way down to the smallest admissible gamma, the minimum sits at that
-    boundary (MATH.md); it is then returned with ``boundary=True``.  ``eps = 0`` gives
+    boundary (theory page, Algorithm 3); it is then returned with ``boundary=True``.  ``eps = 0`` gives
     ``NC``.  Inadmissible gammas count as "too small".
 
     Returns
@@ -697,7 +698,7 @@ def lqr(A, B, Q, R):
 
 
 def kalman_predictor_gain(A, C2, B0, D20):
-    r"""Kalman one-step predictor gain (MATH.md state prediction section).
+    r"""Kalman one-step predictor gain (the theory page's state prediction paragraph).
 
     .. math::
         \Sigma_\star = \mathrm{dare}(A^\top, C_2^\top, B_0B_0^\top, D_{20}D_{20}^\top, B_0D_{20}^\top),\quad
@@ -768,7 +769,7 @@ def lemma1(A, B0, B1, B2, Q, R, gamma: float) -> Lemma1Result:
         M &= P + P B_1(\gamma^2 I - B_1^\top P B_1)^{-1} B_1^\top P,\qquad
         J = \mathrm{tr}(M B_0 B_0^\top)
 
-    Controller ``u = F x``; worst adversary ``d = E x + Delta w``.  (MATH.md: the minus sign
+    Controller ``u = F x``; worst adversary ``d = E x + Delta w``.  (theory page: the minus sign
     in ``[E; F]``, which the paper's appendix drops.)
 
     Raises
@@ -863,7 +864,7 @@ class _FC:
 
 
 def _fc_objective(fc: _FC, Kvec, Y, Sigma, g2):
-    r"""MATH.md's compact form of the (L, N)-step objective and its gradient.
+    r"""The compact form (theory page, Lemma 2 and Algorithm 1) of the (L, N)-step objective and its gradient.
 
     ``Acal = [A; C1] + K C2``, ``B0cal = [B0; 0] + K D20``, ``B1cal = [B1; D11] + K D21``,
     ``Ycal = blkdiag(Y, I)``, ``Phi = g2 I - B1cal'Ycal B1cal``,
@@ -915,7 +916,7 @@ def _fc_alternate(fc: _FC, K0, g2, maxit=200, tol=1e-10, polish=True) -> FCSolut
     r"""Algorithm 1 on the full-control problem from an admissible start ``K0``.
 
     Repeat: ``Y = dare(At, B1t, C1t'C1t, D11t'D11t - g2 I, C1t'D11t)`` (fixed K);
-    ``Sigma = dlyap(At + B1t Phi^-1 Gx, (B0t + B1t Phi^-1 Gw)(...)')`` (MATH.md: the paper
+    ``Sigma = dlyap(At + B1t Phi^-1 Gx, (B0t + B1t Phi^-1 Gw)(...)')`` (theory page: the paper
     prints ``B1t'`` in the second factor); ``K* = argmin f(K; Y, Sigma)`` by BFGS.
 
     Safeguard (not in the paper): the plain alternation ``K <- K*`` can fall into a 2-cycle
@@ -1018,7 +1019,7 @@ def _phase1(fc: _FC, g2, K_start, maxiter=4000) -> Optional[np.ndarray]:
 def _continuation(make_fc: Callable[[float], _FC], g2_from_gamma: Callable[[float], float],
                   gamma: float, warm_start=None, max_up: int = 40,
                   min_rel_step: float = 1e-3) -> FCSolution:
-    r"""Feasible initialization for Algorithm 1 (MATH.md "Initialization matters").
+    r"""Feasible initialization for Algorithm 1 (theory page: where Algorithm 1 starts matters).
 
     1. A warm start ``(gamma0 >= gamma, K0)`` if given and admissible at ``gamma`` (used by
        :func:`adv_control` for speed; the fixed point reached is the same);
@@ -1124,7 +1125,7 @@ def _predictor_fc(plant: Plant) -> _FC:
 def robust_state_predictor(plant: Plant, gamma: float, warm_start=None) -> PredictorResult:
     r"""Soft-constrained robust state predictor ``u = L e_y`` at level gamma (Section 4).
 
-    MATH.md's dedicated equations (full-control problem with ``N = 0``, gamma *not*
+    The theory page's dedicated equations (full-control problem with ``N = 0``, gamma *not*
     normalized), for the error system with ``C1 = I``:
 
     .. math::
@@ -1184,7 +1185,7 @@ class OutputFeedbackResult:
 
 
 def _hat_system(plant: Plant, gamma: float):
-    r"""Lemma 1 plus MATH.md's change of variables; returns (fc, lemma1, T11, T21, T22).
+    r"""Lemma 1 plus the theory page's change of variables; returns (fc, lemma1, T11, T21, T22).
 
     ``T22 = chol(Psi22)``, ``T21 = T22'^-1 Psi21``, ``T11 = chol(T21'T21 - Psi11)`` (upper), and
     ``Ahat = A + B1 E``, ``B0hat = B0 + B1 Delta``, ``B1hat = B1 T11^-1``, ``B2hat = B2 T22^-1``,
@@ -1241,7 +1242,7 @@ def output_feedback_controller(plant: Plant, gamma: float, warm_start=None) -> O
 
     The algorithm's own value is
     ``tr(B0'M B0) + tr(D10t'D10t + B0t'Y B0t + Gw'Phi^-1 Gw)``; it equals the closed-loop soft
-    cost when ``D21 = 0`` but not in general (MATH.md "Finding"), so it is a diagnostic.
+    cost when ``D21 = 0`` but not in general (theory page, "What Algorithm 1 reports when D21 != 0"), so it is a diagnostic.
 
     Raises
     ------

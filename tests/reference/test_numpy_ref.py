@@ -1,7 +1,8 @@
 """Tests of the pure numpy/scipy reference implementation itself.
 
-Reference values are MATH.md's ("Reference values", "Finding", "Initialization matters",
-"Traps"); identities are the sanity facts of MATH.md and the paper.  Every test compares
+Reference values are the theory page's (``docs/theory.rst``: the reference values, what
+Algorithm 1 reports when D21 != 0, where Algorithm 1 starts, where the usual tools fail);
+identities are its sanity facts and the paper's.  Every test compares
 against a number or an independent computation, so each can fail.
 """
 
@@ -56,7 +57,7 @@ def sp_design(sp):
 
 
 def scalar_predictor(a=0.9, c=0.3):
-    """MATH.md's scalar predictor: x+ = a x + w1 + d1, y = c x + w2 + d2."""
+    """The theory page's scalar predictor: x+ = a x + w1 + d1, y = c x + w2 + d2."""
     return R.Plant(A=[[a]], B0=[[1.0, 0.0]], B1=[[1.0, 0.0]], B2=[[1.0]], C1=[[1.0]],
                    D12=[[0.0]], C2=[[c]], D20=[[0.0, 1.0]], D21=[[0.0, 1.0]])
 
@@ -108,7 +109,7 @@ def test_dare_recovers_when_scipy_is_wrong(sf, monkeypatch):
 
 
 def test_dare_trap_rho015_kalman_closed_loop():
-    """MATH.md "Traps": scipy returns a residual-1.4 matrix for this game equation."""
+    """The theory page's trap: scipy returns a residual-1.4 matrix for this game equation."""
     p = R.integrator_state_prediction(0.15)
     L, _ = R.kalman_predictor_gain(p.A, p.C2, p.B0, p.D20)
     Acl, _, B1, C, _, _ = R.closed_loop(p, L)
@@ -144,7 +145,7 @@ def test_dlyap():
 
 
 # ---------------------------------------------------------------------------------------
-# MATH.md reference values
+# The theory page's reference values
 # ---------------------------------------------------------------------------------------
 
 def test_reference_state_feedback_lqr(sf):
@@ -171,7 +172,7 @@ def test_reference_state_prediction_kalman(sp):
 
 
 def test_reference_state_prediction_robust(sp, sp_design):
-    """MATH.md: gamma ~ 6.5403, NC ~ 7.0989, AC_0.1 ~ 12.6678 (derivative-free reference;
+    """Theory page: gamma ~ 6.5403, NC ~ 7.0989, AC_0.1 ~ 12.6678 (derivative-free reference;
     a correct solver may do slightly better, never worse).  This implementation gets
     gamma = 6.540345, NC = 7.098942, AC_0.1 = 12.667828."""
     d = sp_design
@@ -181,7 +182,7 @@ def test_reference_state_prediction_robust(sp, sp_design):
     ac = R.adversarial_cost(d.closed_loop, 0.1)
     assert abs(nc - 7.0989) < 2e-4
     assert ac <= 12.6678 + 1e-4 and ac > 12.6678 - 1e-2
-    # pin our own numbers (regression, tighter than MATH.md's 4 decimals)
+    # pin our own numbers (regression, tighter than the theory page's 4 decimals)
     assert abs(d.gamma - 6.540345) < 2e-6
     assert abs(nc - 7.098942) < 2e-6
     assert abs(ac - 12.667828) < 2e-6
@@ -405,7 +406,7 @@ def test_robust_predictor_is_stationary_for_true_cost(sp):
 
 
 def test_predictor_continuation_scalar():
-    """MATH.md "Initialization matters": a = 0.9, c = 0.3, gamma = 4."""
+    """Theory page, where Algorithm 1 starts: a = 0.9, c = 0.3, gamma = 4."""
     p = scalar_predictor()
     Lk, _ = R.kalman_predictor_gain(p.A, p.C2, p.B0, p.D20)
     clk = R.closed_loop(p, Lk)
@@ -440,7 +441,7 @@ def test_output_feedback_D21_zero_value_equals_closed_loop(of):
 
 
 def test_output_feedback_D21_nonzero_finding(of):
-    """MATH.md: rho = 0.5, gamma = 25: algorithm 22.8672 vs closed loop 22.8839.
+    """Theory page: rho = 0.5, gamma = 25: algorithm 22.8672 vs closed loop 22.8839.
     This implementation: 22.867238 vs 22.883917."""
     r = R.output_feedback_controller(of, 25.0)
     J, _ = R.soft_cost_and_power(R.closed_loop(of, r.controller), 25.0)
@@ -505,7 +506,7 @@ def test_adv_control_eps0_is_nominal(sf, sp, of):
 
 
 def test_adv_control_output_feedback(of):
-    """eps = 0.05, rho = 0.5 (no MATH.md anchor; recorded: gamma = 12.23324,
+    """eps = 0.05, rho = 0.5 (no theory page anchor; recorded: gamma = 12.23324,
     NC = 22.24199, AC_0.1 = 41.62013 vs LQG NC = 21.75, AC_0.1 = 43.32797)."""
     d = R.adv_control(of, 0.05, "output_feedback", rtol=1e-7)
     assert rel(d.power, 0.05) < 1e-5
