@@ -20,6 +20,8 @@ for ex in lqr_cartpole robust_design robust_predictor; do
     cargo run --release --quiet -p riccati --example "$ex" > /dev/null
 done
 
+# Lint the Python (rules in pyproject.toml; no formatter is run).
+"$root/.venv/bin/ruff" check python tests benches examples
 # pytest exits 5 when it collects nothing; set -e turns that into a failure too.
 # tests/: the suite; examples/test_tutorial.py executes the tutorial notebook; the doctests are
 # the docstrings' Examples sections.

@@ -12,6 +12,7 @@ import pytest
 
 import advrob
 from advrob.examples import integrator
+
 from reference import numpy_ref as ref
 
 BUILDERS = {

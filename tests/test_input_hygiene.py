@@ -493,7 +493,7 @@ def test_masked_matrix_is_refused_naming_it(ep, arg):
     """Before: np.asarray dropped the mask and the hidden entries were used. Refused whether or
     not an entry is masked, so that success depends on the type, not on the mask's contents."""
     valid = G.matrices()[arg] if ep == "GeneralizedPlant" else ENTRY_POINTS[ep][1][arg]
-    for label, bad in _masked_variants(valid).items():
+    for bad in _masked_variants(valid).values():
         with pytest.raises(TypeError) as info:
             _call_matrix(ep, arg, bad)
         assert_type_error(info, arg)
@@ -502,7 +502,7 @@ def test_masked_matrix_is_refused_naming_it(ep, arg):
 @pytest.mark.parametrize("arg", list(_STACK) + ["S"])
 def test_masked_stack_is_refused_naming_it(arg):
     stacks = {**_STACK, "S": np.zeros((2, 2, 1))}
-    for label, bad in _masked_variants(stacks[arg]).items():
+    for bad in _masked_variants(stacks[arg]).values():
         with pytest.raises(TypeError) as info:
             advrob.dare_batch(**{**stacks, arg: bad})
         assert_type_error(info, arg)

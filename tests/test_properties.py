@@ -25,6 +25,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import advrob
+
 from conftest import dare_residual, spectral_radius
 
 #: Examples per case kind.

@@ -64,7 +64,7 @@ class Controller:
             object.__setattr__(self, name, m)
 
     @classmethod
-    def static(cls, D: Any) -> "Controller":
+    def static(cls, D: Any) -> Controller:
         """The static gain :math:`u = D y` (no controller state)."""
         D = as_matrix("D", D)
         nu, ny = D.shape
@@ -87,7 +87,7 @@ class Controller:
         return control.StateSpace(self.A, self.B, self.C, self.D, dt)
 
     @classmethod
-    def from_statespace(cls, sys) -> "Controller":
+    def from_statespace(cls, sys) -> Controller:
         """Build from a discrete-time ``control.StateSpace``; refuses continuous-time systems."""
         dt = getattr(sys, "dt", None)
         if dt is None or dt == 0:

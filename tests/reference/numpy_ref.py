@@ -339,7 +339,7 @@ class Plant:
     def nd(self):
         return self.B1.shape[1]
 
-    def replace(self, **kw) -> "Plant":
+    def replace(self, **kw) -> Plant:
         d = {k: getattr(self, k) for k in ("A", "B0", "B1", "B2", "C1", "D12", "C2", "D20", "D21")}
         d.update(kw)
         return Plant(**d)
@@ -397,7 +397,7 @@ class Controller:
     Dk: np.ndarray
 
     @classmethod
-    def static(cls, K) -> "Controller":
+    def static(cls, K) -> Controller:
         """Static gain ``u = K y`` (no controller state)."""
         K = _m(K)
         nu, ny = K.shape
@@ -591,7 +591,9 @@ def _gamma_search(ev, eps, g_start, rtol):
         else:
             g_hi = g
     if not lo_inadm and g_hi - g_lo > rtol * g_hi:
-        h = lambda g: 1.0 if E(g) is None else E(g)[0] - eps
+        def h(g):
+            return 1.0 if E(g) is None else E(g)[0] - eps
+
         g_root = sopt.brentq(h, g_lo, g_hi, xtol=rtol * g_lo, rtol=4 * np.finfo(float).eps)
         if E(g_root) is not None:
             g_hi = g_root
@@ -936,9 +938,12 @@ def _fc_alternate(fc: _FC, K0, g2, maxit=200, tol=1e-10, polish=True) -> FCSolut
         raise ValueError("full-control start not admissible")
     converged = False
     it = 0
-    for it in range(1, maxit + 1):
+    for it in range(1, maxit + 1):  # noqa: B007 -- `it` is reported after the loop
         Y, Sigma = game.P, game.Sigma
-        fun = lambda k: _fc_objective(fc, k, Y, Sigma, g2)
+
+        def fun(k, Y=Y, Sigma=Sigma):
+            return _fc_objective(fc, k, Y, Sigma, g2)
+
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             res = sopt.minimize(fun, K.ravel(), jac=True, method="BFGS",
