@@ -4,7 +4,7 @@ Runs each long call in a child process (``subprocess.Popen``: a shell's backgrou
 ignore SIGINT), sends SIGINT after ``--after`` seconds and reports the time until the child has
 exited, with its last line (``KeyboardInterrupt after ...`` when the interrupt took effect).
 
-    .venv/bin/python benches/bench_interrupt.py [design] [cart] [dare800] [--after 3]
+    .venv/bin/python benches/bench_interrupt.py [design] [cart] [batch] [dare800] [--after 3]
 """
 
 from __future__ import annotations
@@ -20,6 +20,8 @@ CALLS = {
     "design": "advrob.robust_controller(advrob.examples.integrator('output_feedback'), 1e100)",
     # The cart-pole design the sweep tests found slow (minutes at l0 = 0.1).
     "cart": "advrob.robust_controller(advrob.examples.cartpole(0.1), 0.25)",
+    # Two of those cart-pole designs as one batch on two rayon workers.
+    "batch": "advrob.robust_design_batch([advrob.examples.cartpole(0.1), advrob.examples.cartpole(0.12)], 0.25, threads=2)",
     # An unsolvable n = 800 DARE (an uncontrollable unit mode): most time inside faer's QZ.
     "dare800": ("rng = np.random.default_rng(0); n = 800; A = rng.standard_normal((n, n)); "
                 "A[0, :] = 0; A[:, 0] = 0; A[0, 0] = 1.0; B = rng.standard_normal((n, 3)); B[0, :] = 0; "
@@ -56,7 +58,7 @@ def latency(call: str, after: float) -> tuple[float, str]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("calls", nargs="*", default=["design", "cart"], choices=sorted(CALLS))
+    parser.add_argument("calls", nargs="*", default=["design", "cart", "batch"], choices=sorted(CALLS))
     parser.add_argument("--after", type=float, default=3.0, help="seconds before SIGINT (default 3)")
     args = parser.parse_args()
     for name in args.calls:

@@ -143,3 +143,16 @@ def test_design_batch_honours_ctrl_c():
     elapsed = time.perf_counter() - start
     timer.cancel()
     assert elapsed < 0.25 * per_job * len(many), (elapsed, per_job * len(many))
+
+
+def test_ctrl_c_stops_the_designs_in_flight_not_only_between_them():
+    """Two designs of minutes each: Ctrl-C must stop them where they are, within about a second."""
+    slow = [advrob.examples.cartpole(0.1), advrob.examples.cartpole(0.12)]
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        advrob.robust_design_batch(slow, 0.25, threads=2)
+    elapsed = time.perf_counter() - start
+    timer.cancel()
+    assert elapsed < 0.5 + 1.0, elapsed

@@ -5,8 +5,8 @@ the Rust core, which solves the problems on a rayon pool with the GIL released, 
 results in input order. Each problem is solved sequentially and independently, so every result
 is bit-for-bit the one the one-at-a-time function (:func:`advrob.dare`,
 :func:`advrob.robust_controller`) gives, whatever the thread count. A long batch can be
-interrupted with Ctrl-C: the core takes the GIL back between chunks and raises
-``KeyboardInterrupt``.
+interrupted with Ctrl-C: the calling thread watches for signals while the workers run and stops
+every problem in flight at its next iteration (about 50 ms), then raises ``KeyboardInterrupt``.
 
 Failures do not abort a batch. With ``errors="raise"`` (the default) the first failed problem's
 typed exception is raised after the batch ran, with ``details["index"]`` naming the problem;

@@ -1,14 +1,16 @@
 //! Batch entry points over `riccati::batch`: many problems per call, rayon across problems, the
 //! GIL released while they run.
 //!
-//! Work is cut into chunks; between chunks the GIL is taken back to check for signals, so a
-//! Ctrl-C interrupts a long batch within one chunk's time instead of after the whole batch.
+//! The batch runs under a stop token while the calling thread polls for signals
+//! ([`crate::solve::detached_parallel`]), so a Ctrl-C stops every worker within about one poll
+//! interval plus the problem iteration in flight, however long each problem is.
 //! Failures do not abort the batch: each problem's error comes back as an exception object in
 //! the `errors` list (`None` where the solve succeeded) and the Python layer decides whether to
 //! raise.
 
 use crate::control::{fill_robust_design, kind_name, plant_from, PlantArgs};
 use crate::errors::{to_pyerr, to_pyerr_invalid};
+use crate::solve::detached_parallel;
 use faer::Mat;
 use numpy::ndarray::{Array1, Array3, ArrayView3, Axis};
 use numpy::{IntoPyArray, PyReadonlyArray3};
@@ -17,33 +19,10 @@ use pyo3::types::PyDict;
 use riccati::batch::{self, DareProblem, DesignJob};
 use riccati::DareOptions;
 
-/// Problems per GIL release: small enough that Ctrl-C is honoured promptly, large enough that
-/// both workers stay busy between checks.
-const DARE_CHUNK: usize = 512;
-const DESIGN_CHUNK: usize = 32;
-
 fn mats(view: ArrayView3<'_, f64>) -> Vec<Mat<f64>> {
     view.axis_iter(Axis(0))
         .map(|m| Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[[i, j]]))
         .collect()
-}
-
-/// Run `solve` over `0..len` in chunks with the GIL released, checking signals in between.
-fn chunked<R: Send>(
-    py: Python<'_>,
-    len: usize,
-    chunk: usize,
-    solve: impl Fn(std::ops::Range<usize>) -> riccati::Result<Vec<R>> + Sync,
-) -> PyResult<Vec<R>> {
-    let mut out = Vec::with_capacity(len);
-    let mut start = 0;
-    while start < len {
-        let range = start..(start + chunk).min(len);
-        start = range.end;
-        out.extend(py.detach(|| solve(range)).map_err(|e| to_pyerr(py, e))?);
-        py.check_signals()?;
-    }
-    Ok(out)
 }
 
 /// Solve `k` DAREs given as stacks `A (k, n, n)`, `B (k, n, m)`, `Q (k, n, n)`, `R (k, m, m)`,
@@ -89,9 +68,7 @@ pub fn dare_batch<'py>(
             s: s.as_ref().map(|s| s[i].as_ref()),
         })
         .collect();
-    let results = chunked(py, k, DARE_CHUNK, |range| {
-        batch::dare_batch(&problems[range], &opts, threads)
-    })?;
+    let results = detached_parallel(py, || batch::dare_batch(&problems, &opts, threads))?;
     let (n, m) = (a.first().map_or(0, |m| m.nrows()), b.first().map_or(0, |m| m.ncols()));
     let mut x = Array3::from_elem((k, n, n), f64::NAN);
     let mut gain = Array3::from_elem((k, m, n), f64::NAN);
@@ -165,10 +142,7 @@ pub fn design_batch<'py>(
         })
         .collect();
     let jobs: Vec<DesignJob<'_>> = runnable.iter().map(|(_, j)| *j).collect();
-    let mut results = chunked(py, jobs.len(), DESIGN_CHUNK, |range| {
-        batch::design_batch(&jobs[range], threads)
-    })?
-    .into_iter();
+    let mut results = detached_parallel(py, || batch::design_batch(&jobs, threads))?.into_iter();
     let mut out: Vec<Py<PyAny>> = Vec::with_capacity(k);
     for (i, plant) in built.into_iter().enumerate() {
         let obj = match plant {

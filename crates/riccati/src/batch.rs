@@ -30,7 +30,14 @@ where
     T: Sync,
     R: Send,
 {
-    let run = || items.par_iter().map_init(&init, |s, item| f(s, item)).collect();
+    // Workers run on rayon's threads, which do not see the caller's thread-locals: hand them
+    // the caller's stop token so that a stop reaches every problem in flight.
+    let token = crate::interrupt::current_token();
+    let solve = |s: &mut S, item: &T| match &token {
+        Some(t) => crate::interrupt::with_token(t.clone(), || f(s, item)),
+        None => f(s, item),
+    };
+    let run = || items.par_iter().map_init(&init, solve).collect();
     match threads {
         None => Ok(run()),
         Some(0) => Err(Error::InvalidArgument {

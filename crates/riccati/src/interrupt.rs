@@ -4,11 +4,17 @@
 //! for the duration of a call; every iteration of the crate's loops (doubling steps, Stein
 //! squarings, level searches, alternations) calls [`check`], which asks the hook at most once
 //! every [`POLL_INTERVAL`] and turns a `true` into [`Error::Interrupted`]. Without a hook,
-//! [`check`] costs one thread-local read. The hook is per thread: work moved to other threads
-//! (the `parallel` batch API) is interrupted between chunks by its caller instead.
+//! [`check`] costs one thread-local read.
+//!
+//! The hook is per thread. Work spread over other threads (the `parallel` batch API) is
+//! stopped through a [`StopToken`] instead: the caller installs one with [`with_token`], the
+//! batch entry points hand it to every worker, and [`check`] on any of them fails as soon as
+//! some thread (a poller watching for Ctrl-C, a supervisor) calls [`StopToken::stop`].
 
 use crate::error::{Error, Result};
 use std::cell::{Cell, RefCell};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Least time between two calls of the hook: short enough for a prompt Ctrl-C, long enough
@@ -18,7 +24,30 @@ pub const POLL_INTERVAL: Duration = Duration::from_millis(50);
 /// A cancellation request: `true` stops the running solve.
 pub type Hook = Box<dyn Fn() -> bool>;
 
+/// A stop request shared between threads: cloning shares the flag, [`StopToken::stop`] from
+/// any thread makes [`check`] fail on every thread that runs with this token installed.
+#[derive(Debug, Clone, Default)]
+pub struct StopToken(Arc<AtomicBool>);
+
+impl StopToken {
+    /// A token that has not been stopped.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Request a stop; every later [`check`] under this token returns [`Error::Interrupted`].
+    pub fn stop(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether [`StopToken::stop`] was called.
+    pub fn is_stopped(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
 thread_local! {
+    static TOKEN: RefCell<Option<StopToken>> = const { RefCell::new(None) };
     static HOOK: RefCell<Option<Hook>> = const { RefCell::new(None) };
     static LAST_POLL: Cell<Option<Instant>> = const { Cell::new(None) };
     /// Sticky: once a stop was requested, every later [`check`] in the call fails at once, so a
@@ -53,10 +82,37 @@ pub fn with_hook<R>(hook: Hook, f: impl FnOnce() -> R) -> R {
     out
 }
 
-/// [`Error::Interrupted`] if the installed hook asks to stop (polled at most every
-/// [`POLL_INTERVAL`]); `Ok(())` otherwise or without a hook.
+/// Run `f` with `token` installed on this thread (restoring the previous one afterwards, also
+/// when `f` unwinds), so that [`check`] fails once the token is stopped.
+///
+/// ```
+/// let token = riccati::interrupt::StopToken::new();
+/// token.stop();
+/// let r = riccati::interrupt::with_token(token, riccati::interrupt::check);
+/// assert!(matches!(r, Err(riccati::Error::Interrupted)));
+/// ```
+pub fn with_token<R>(token: StopToken, f: impl FnOnce() -> R) -> R {
+    struct Restore(Option<StopToken>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            let previous = self.0.take();
+            TOKEN.with(|t| *t.borrow_mut() = previous);
+        }
+    }
+    let _restore = Restore(TOKEN.with(|t| t.borrow_mut().replace(token)));
+    f()
+}
+
+/// The token installed on this thread, if any: batch entry points pass it on to their workers.
+pub fn current_token() -> Option<StopToken> {
+    TOKEN.with(|t| t.borrow().clone())
+}
+
+/// [`Error::Interrupted`] if this thread's [`StopToken`] was stopped or the installed hook asks
+/// to stop (polled at most every [`POLL_INTERVAL`]); `Ok(())` otherwise.
 pub fn check() -> Result<()> {
-    if STOPPED.with(Cell::get) {
+    let token_stopped = TOKEN.with(|t| t.try_borrow().ok().and_then(|t| t.as_ref().map(StopToken::is_stopped)));
+    if STOPPED.with(Cell::get) || token_stopped == Some(true) {
         return Err(Error::Interrupted);
     }
     let stop = HOOK.with(|h| {
