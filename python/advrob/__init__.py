@@ -37,6 +37,7 @@ from .hinf import GeneralizedPlant, HinfDesign, hinf_controller, hinf_synthesis
 from .lyapunov import dlyap
 from .plant import Plant
 from .riccati import DareSolution, dare
+from . import sensitivity
 from .synthesis import (
     Lemma1,
     RobustDesign,
@@ -61,6 +62,7 @@ __all__ = [
     "robust_design_batch",
     "DesignPoint",
     "dlyap",
+    "sensitivity",
     "examples",
     "mixed",
     "cartpole_sim",

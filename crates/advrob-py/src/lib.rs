@@ -10,6 +10,7 @@ mod control;
 mod convert;
 mod errors;
 mod hinf;
+mod sensitivity;
 mod solve;
 
 use convert::{to_mat, to_numpy};
@@ -106,6 +107,7 @@ fn dlyap<'py>(
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(dare, m)?)?;
     m.add_function(wrap_pyfunction!(dlyap, m)?)?;
+    sensitivity::register(m)?;
     m.add_function(wrap_pyfunction!(api::plant_state_feedback, m)?)?;
     m.add_function(wrap_pyfunction!(api::plant_validate, m)?)?;
     m.add_function(wrap_pyfunction!(api::closed_loop_matrices, m)?)?;

@@ -1,4 +1,5 @@
-//! `cargo bench -p riccati`: dare and dlyap on seeded random systems, one size grid.
+//! `cargo bench -p riccati`: dare and dlyap on seeded random systems, one size grid, and the
+//! reverse-mode derivative of dare against its forward solve (`dare_vjp/vjp` vs `dare_vjp/forward`).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use faer::Mat;
@@ -61,5 +62,36 @@ fn bench_dlyap(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_dare, bench_dlyap);
+/// The VJP reuses the forward solution: its cost should be about one Stein solve on the loop.
+fn bench_dare_vjp(c: &mut Criterion) {
+    use riccati::sensitivity::{dare_vjp, DareData};
+    let mut group = c.benchmark_group("dare_vjp");
+    for &n in &SIZES {
+        let mut rng = ChaCha8Rng::seed_from_u64(n as u64);
+        let m = (n / 4).max(1);
+        let a = scaled(&mut rng, n, 1.2);
+        let b = randn(&mut rng, n, m);
+        let q = Mat::<f64>::identity(n, n);
+        let r = Mat::<f64>::identity(m, m);
+        let opts = riccati::DareOptions::default();
+        let data = DareData {
+            a: a.as_ref(),
+            b: b.as_ref(),
+            q: q.as_ref(),
+            r: r.as_ref(),
+            s: None,
+        };
+        let sol = riccati::dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts).expect("dare");
+        let x_bar = Mat::<f64>::identity(n, n);
+        group.bench_with_input(BenchmarkId::new("forward", n), &n, |bch, _| {
+            bch.iter(|| riccati::dare(black_box(a.as_ref()), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts))
+        });
+        group.bench_with_input(BenchmarkId::new("vjp", n), &n, |bch, _| {
+            bch.iter(|| dare_vjp(black_box(data), &sol, x_bar.as_ref(), None))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_dare, bench_dlyap, bench_dare_vjp);
 criterion_main!(benches);

@@ -96,6 +96,7 @@ pub mod nalgebra_interop;
 pub mod output_feedback;
 pub mod plant;
 pub mod predictor;
+pub mod sensitivity;
 pub mod stability;
 pub mod synth;
 
