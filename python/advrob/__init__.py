@@ -15,7 +15,7 @@ subpackages sit beside it and are imported on first use (``advrob.sweep`` works 
 
 from __future__ import annotations
 
-from . import errors
+from . import errors, sensitivity
 from ._core import __version__
 from ._modules import lazy_submodules
 from .baselines.hinf import GeneralizedPlant, HinfDesign, hinf_controller, hinf_synthesis
@@ -71,6 +71,7 @@ __all__ = [
     "robust_design_batch",
     "DesignPoint",
     "dlyap",
+    "sensitivity",
     "examples",
     "paper",
     "sweep",
