@@ -273,6 +273,11 @@ def hinf_optimum(plant: Plant, margin: float = 1e-3) -> HinfOptimum:
     margin : float, default 1e-3
         Relative margin above :math:`\gamma_\star` at which the returned controller is recovered.
 
+    Returns
+    -------
+    HinfOptimum
+        The optimal level, the controller recovered at the margin above it and its verified norm.
+
     Raises
     ------
     NoSolutionError

@@ -59,7 +59,25 @@ class CartPoleParams:
 
 def derivative(state: np.ndarray, force: np.ndarray, params: CartPoleParams = CartPoleParams()) -> np.ndarray:
     r"""Time derivative of :math:`(h, \dot h, \theta, \dot\theta)` (module docstring), vectorized:
-    ``state`` has shape (4, ...) and ``force`` broadcasts against ``state[0]``."""
+    ``state`` has shape (4, ...) and ``force`` broadcasts against ``state[0]``.
+
+    Parameters
+    ----------
+    state : ndarray, shape (4, ...)
+        :math:`(h, \dot h, \theta, \dot\theta)`.
+    force : array_like
+        The force :math:`F`, broadcasting against ``state[0]``.
+    params : CartPoleParams, optional
+
+    Returns
+    -------
+    ndarray, shape (4, ...)
+
+    Raises
+    ------
+    ValueError
+        ``state`` does not have 4 rows.
+    """
     P = params
     _, hd, th, thd = state
     s, c = np.sin(th), np.cos(th)
@@ -73,7 +91,22 @@ def derivative(state: np.ndarray, force: np.ndarray, params: CartPoleParams = Ca
 def energy(state: np.ndarray, params: CartPoleParams = CartPoleParams()) -> np.ndarray:
     r"""Mechanical energy :math:`\tfrac12(M+m)\dot h^2 + m\ell\dot h\dot\theta\cos\theta + \tfrac12 m\ell^2\dot\theta^2
     + m g\ell\cos\theta` (conserved when :math:`F = d_h = d_\theta = 0`; the model is a point mass
-    :math:`m` at distance :math:`\ell` from the pivot)."""
+    :math:`m` at distance :math:`\ell` from the pivot).
+
+    Parameters
+    ----------
+    state : ndarray, shape (4, ...)
+    params : CartPoleParams, optional
+
+    Returns
+    -------
+    ndarray, shape state.shape[1:]
+
+    Raises
+    ------
+    ValueError
+        ``state`` does not have 4 rows.
+    """
     P = params
     _, hd, th, thd = state
     return 0.5 * (P.M + P.m) * hd**2 + P.m * P.l * hd * thd * np.cos(th) + 0.5 * P.m * P.l**2 * thd**2 + P.m * P.g * P.l * np.cos(th)
@@ -86,7 +119,31 @@ def integrate_held(
     """Integrate many independent cart-poles over one interval of length ``dt`` with each force held.
 
     ``state`` has shape (4, S), ``force`` shape (S,); all S systems go into one ODE (they do not
-    interact; the step size follows the hardest one)."""
+    interact; the step size follows the hardest one).
+
+    Parameters
+    ----------
+    state : ndarray, shape (4, S)
+    force : ndarray, shape (S,)
+        Held constant over the interval.
+    dt : float
+        Length of the interval.
+    params : CartPoleParams, optional
+    method, rtol, atol
+        Passed to :func:`scipy.integrate.solve_ivp`.
+
+    Returns
+    -------
+    ndarray, shape (4, S)
+        The states at the end of the interval.
+
+    Raises
+    ------
+    InvalidArgumentError
+        The integrator failed (its message is given).
+    ImportError
+        scipy is not installed (the ``figures`` extra).
+    """
     solve_ivp = _optional.require("scipy.integrate", "figures", "the cart-pole simulation").solve_ivp
 
     shape = state.shape
@@ -169,6 +226,14 @@ def simulate(
     Returns
     -------
     Simulation
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``steps < 1``, no seeds, a negative or non-finite ``dt`` or noise level, a controller
+        that is not single-input single-output, or a failed integration.
+    ImportError
+        scipy, or with ``progress`` tqdm, is not installed (the ``figures`` extra).
     """
     if steps < 1:
         raise InvalidArgumentError(f"argument `steps` must be >= 1, got {steps}", {"argument": "steps"})

@@ -18,7 +18,25 @@ from ..riccati import dare
 
 
 def integrator_game(rho: float, gamma: float):
-    """The integrator game's ``(A, B, Q, R)`` with ``B = [B1 B2]``, ``R = blkdiag(-gamma^2 I, 1)``."""
+    """The integrator game's ``(A, B, Q, R)`` with ``B = [B1 B2]``, ``R = blkdiag(-gamma^2 I, 1)``.
+
+    Parameters
+    ----------
+    rho : float
+        The integrator's coupling.
+    gamma : float
+        The adversary's penalty level.
+
+    Returns
+    -------
+    A, B, Q, R : ndarray
+        Shapes (2, 2), (2, 3), (2, 2), (3, 3).
+
+    Raises
+    ------
+    None
+        It only builds the matrices (:func:`advrob.dare` checks them).
+    """
     A = np.array([[1.0, rho], [0.0, 1.0]])
     B = np.hstack([np.eye(2), np.array([[0.0], [1.0]])])
     R = np.diag([-(gamma**2), -(gamma**2), 1.0])
@@ -55,7 +73,26 @@ def _soft_cost(P: np.ndarray, gamma: float) -> float:
 
 
 def run_demo(rho: float = 0.5, gamma: float = 5.0) -> int:
-    """Solve the integrator game at ``gamma`` and at a level too low to be admissible."""
+    r"""Solve the integrator game at ``gamma`` and at a level too low to be admissible.
+
+    Parameters
+    ----------
+    rho : float, default 0.5
+        The integrator's coupling.
+    gamma : float, default 5
+        The level solved first; the demo then shows the refusal at :math:`\gamma = 1`.
+
+    Returns
+    -------
+    int
+        The exit status: 0 when the game at ``gamma`` was solved, 1 when it was refused.
+
+    Raises
+    ------
+    None
+        A refused level is printed, not raised; the solver's argument errors (a non-finite
+        ``rho``, say) propagate.
+    """
     print(f"advrob demo: robust LQ game on the integrator, rho = {rho:g}")
     ok = _solve_and_report(rho, gamma)
     print()

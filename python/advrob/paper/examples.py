@@ -31,6 +31,18 @@ def integrator(setting: str = "state_feedback", rho: float = 0.5) -> Plant:
         Output feedback: the prediction setting's noise and measurement with the state
         feedback setting's input and cost.
     rho : float, default 0.5
+
+    Returns
+    -------
+    Plant
+        Of the kind ``setting``.
+
+    Raises
+    ------
+    InvalidArgumentError
+        An unknown ``setting``.
+    NonFiniteError
+        A parameter is NaN or infinite (the plant's validation names the matrix).
     """
     if setting not in SETTINGS:
         raise InvalidArgumentError(f"argument `setting` must be one of {SETTINGS}, got {setting!r}", {"argument": "setting"})
@@ -69,6 +81,11 @@ def scalar(a: float, c: float) -> Plant:
     Plant
         Kind ``"state_prediction"``.
 
+    Raises
+    ------
+    NonFiniteError
+        A parameter is NaN or infinite (the plant's validation names the matrix).
+
     Examples
     --------
     >>> import advrob
@@ -104,10 +121,28 @@ def cartpole_matrices(
     "The cart-pole": the paper's printed :math:`g = -10` would make :math:`\theta = 0` the stable hanging
     equilibrium, contradicting the pole balancing of its text).
 
+    Parameters
+    ----------
+    dt : float, default 0.04
+        Euler step.
+    M, m : float, default 1, 0.1
+        Cart and pole masses.
+    l : float, default 1
+        Pole length.
+    g : float, default 10
+        Gravity magnitude (:math:`g > 0`).
+    d_h, d_theta : float, default 0.2
+        Damping of the cart and of the pole.
+
     Returns
     -------
     A : ndarray, shape (4, 4)
     B : ndarray, shape (4, 1)
+
+    Raises
+    ------
+    ZeroDivisionError
+        ``M = 0`` or ``l = 0``.
     """
     Ac = np.array(
         [[0.0, 1.0, 0.0, 0.0], [0.0, -d_h, -m * g / M, 0.0], [0.0, 0.0, 0.0, 1.0], [0.0, 0.0, (M + m) * g / (M * l), -d_theta]]
@@ -149,6 +184,15 @@ def cartpole(l0: float, *, meas_noise_std: float = 0.1, adversary: str = "input"
     -------
     Plant
         Kind ``"output_feedback"``.
+
+    Raises
+    ------
+    InvalidArgumentError
+        An unknown ``adversary``, or ``meas_noise_std <= 0``.
+    TypeError
+        A keyword in ``params`` that :func:`cartpole_matrices` does not take.
+    NonFiniteError
+        A parameter is NaN or infinite (the plant's validation names the matrix).
     """
     if adversary not in CARTPOLE_ADVERSARIES:
         raise InvalidArgumentError(

@@ -77,7 +77,22 @@ QUICK = GridSizes(8, 4, 4, (0.15, 0.5, 1.0), (0.5, 0.7, 0.95), sim_fixation_poin
 
 
 def grid_sizes(quick: bool = False) -> GridSizes:
-    """:data:`QUICK` or :data:`FULL`."""
+    """:data:`QUICK` or :data:`FULL`.
+
+    Parameters
+    ----------
+    quick : bool, default False
+        The small grid, for tests.
+
+    Returns
+    -------
+    GridSizes
+
+    Raises
+    ------
+    None
+        It only chooses between two constants.
+    """
     return QUICK if quick else FULL
 
 
@@ -87,6 +102,20 @@ def grid_name(sizes: GridSizes) -> str:
 
     By value, not by a name stored in the grid: a copy of :data:`FULL` with one field changed
     must not pass for it.
+
+    Parameters
+    ----------
+    sizes : GridSizes
+
+    Returns
+    -------
+    str
+        ``"full"``, ``"quick"`` or ``"custom"``.
+
+    Raises
+    ------
+    TypeError
+        ``sizes`` is not hashable (not a :class:`GridSizes`).
     """
     return {FULL: "full", QUICK: "quick"}.get(sizes, "custom")
 
@@ -118,7 +147,23 @@ class Claim:
 
 def grid_label(grid: str) -> str:
     """The tag a verdict computed on the grid named ``grid`` (:func:`grid_name`) carries;
-    empty for ``"full"``."""
+    empty for ``"full"``.
+
+    Parameters
+    ----------
+    grid : str
+        A :func:`grid_name`.
+
+    Returns
+    -------
+    str
+        ``""`` for ``"full"``, otherwise ``"[<grid> grid: a check of this grid's data, ...]"``.
+
+    Raises
+    ------
+    None
+        It only formats ``grid``.
+    """
     if grid == "full":
         return ""
     return f"[{grid} grid: a check of this grid's data, not the paper's verdict, which the full grid can reverse]"
@@ -144,6 +189,11 @@ def on_grid(claim: Claim, sizes: GridSizes) -> Claim:
     Claim
         With ``grid = grid_name(sizes)`` and, unless ``sizes`` is :data:`FULL`, the label in
         its text.
+
+    Raises
+    ------
+    TypeError
+        ``sizes`` is not hashable (:func:`grid_name`).
     """
     grid = grid_name(sizes)
     label = grid_label(grid)
@@ -284,7 +334,25 @@ def _k(x: float) -> float:
 
 def design_budgets(eps_eval: float, n: int) -> List[float]:
     r"""The design budgets of a tradeoff curve: ``n`` values evenly spaced in
-    :math:`[0, \varepsilon_{eval}]`, both ends included."""
+    :math:`[0, \varepsilon_{eval}]`, both ends included.
+
+    Parameters
+    ----------
+    eps_eval : float
+        The evaluation budget, the largest design budget.
+    n : int
+        Designs per curve, at least 2.
+
+    Returns
+    -------
+    list of float
+        Rounded to 12 digits, so the same budget is the same cache key in every figure.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``n < 2``.
+    """
     if n < 2:
         raise InvalidArgumentError(f"a tradeoff curve needs at least 2 designs, got {n}", {"argument": "n"})
     return [_k(e) for e in np.linspace(0.0, eps_eval, n)]
@@ -309,7 +377,25 @@ def _yes(flag: bool) -> str:
 
 def tradeoff_widths(rows: Table, by: str) -> List[Tuple[float, float]]:
     r"""Per curve (grouped by column ``by``), the width :math:`NC(K_{\varepsilon_{eval}}) - NC(K_0)`:
-    the nominal cost given up for robustness to the evaluation budget. Sorted by ``by``."""
+    the nominal cost given up for robustness to the evaluation budget. Sorted by ``by``.
+
+    Parameters
+    ----------
+    rows : Table
+        Curve rows with columns ``by``, ``eps_design`` and ``nominal_cost``.
+    by : str
+        The column that tells the curves apart (``"rho"``, ``"l0"``, ``"eps_eval"``).
+
+    Returns
+    -------
+    list of (value, float)
+        Each curve's ``by`` value and its width, sorted by the value.
+
+    Raises
+    ------
+    KeyError
+        A row lacks one of those columns.
+    """
     groups: Dict[float, Dict[float, float]] = {}
     for r in rows:
         groups.setdefault(r[by], {})[r["eps_design"]] = r["nominal_cost"]
@@ -318,7 +404,25 @@ def tradeoff_widths(rows: Table, by: str) -> List[Tuple[float, float]]:
 
 def curves_monotone(rows: Table, by: str) -> bool:
     r"""Each curve trades off: :math:`NC` nondecreasing and :math:`AC` nonincreasing in the
-    design budget (to a relative 1e-6, the design's bisection tolerance)."""
+    design budget (to a relative 1e-6, the design's bisection tolerance).
+
+    Parameters
+    ----------
+    rows : Table
+        Curve rows with columns ``by``, ``eps_design``, ``nominal_cost`` and ``adversarial_cost``.
+    by : str
+        The column that tells the curves apart.
+
+    Returns
+    -------
+    bool
+        Every curve is monotone both ways (NaN costs make it False).
+
+    Raises
+    ------
+    KeyError
+        A row lacks one of those columns.
+    """
     groups: Dict[Any, List[Row]] = {}
     for r in rows:
         groups.setdefault(r[by], []).append(r)
@@ -359,6 +463,15 @@ def load_plant(path: str) -> Plant:
     (:class:`advrob.Plant`); ``A, B0, B1, B2, Q, R`` (:meth:`advrob.Plant.state_feedback`);
     ``A, B0, B1, C2, D20, D21`` (:meth:`advrob.Plant.state_prediction`).
 
+    Parameters
+    ----------
+    path : str
+        The ``.npz`` file (``numpy.savez`` writes one).
+
+    Returns
+    -------
+    Plant
+
     Raises
     ------
     InvalidArgumentError
@@ -385,10 +498,27 @@ def tradeoff_data(
     designs for ``designs`` budgets in :math:`[0, \varepsilon_{eval}]`, evaluated by
     :math:`NC` and :math:`AC_{\varepsilon_{eval}}`.
 
+    Parameters
+    ----------
+    plant : Plant
+    eps_evals : sequence of float, default (0.1,)
+        Evaluation budgets, one curve each (0.1 is Figure 2's).
+    designs : int, default 11
+        Designs per curve.
+    progress : bool, default True
+        A tqdm progress bar.
+
     Returns
     -------
     Table
         Columns ``eps_eval, eps_design, gamma, nominal_cost, adversarial_cost, status``.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``designs < 2`` (:func:`design_budgets`).
+    ImportError
+        ``progress`` without tqdm (the ``figures`` extra).
     """
     cache = DesignCache(lambda _key: plant)
     evals = [_k(e) for e in eps_evals]
@@ -397,7 +527,23 @@ def tradeoff_data(
 
 
 def tradeoff_claim(rows: Table) -> Claim:
-    """Summary of a user's tradeoff curves: the width of each and whether each trades off."""
+    """Summary of a user's tradeoff curves: the width of each and whether each trades off.
+
+    Parameters
+    ----------
+    rows : Table
+        As :func:`tradeoff_data` returns it.
+
+    Returns
+    -------
+    Claim
+        Holds when every curve is monotone (:func:`curves_monotone`).
+
+    Raises
+    ------
+    KeyError
+        ``rows`` lacks a column of :func:`tradeoff_data`'s.
+    """
     parts = [f"eps_eval = {e:.3g}: width {w:.4g}" for e, w in tradeoff_widths(rows, "eps_eval")]
     monotone = curves_monotone(rows, "eps_eval")
     return Claim(monotone, "tradeoff: " + "; ".join(parts) + f"; curves monotone in the design budget: {_yes(monotone)}")

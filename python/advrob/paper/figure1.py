@@ -32,12 +32,26 @@ def figure1_data(sizes: GridSizes = FULL, progress: bool = True, a: float = FIG1
     :math:`\Sigma_{L_\gamma} - \Sigma_\star`, Theorem 8's lower bound and Theorem 7's upper
     bound, both with the true :math:`\xi` and :math:`Y_\gamma` (as the paper does).
 
+    Parameters
+    ----------
+    sizes : GridSizes, default FULL
+        ``scalar_c`` values of :math:`c` are used.
+    progress : bool, default True
+        A tqdm progress bar.
+    a : float, default FIG1_A
+    gamma : float, default FIG1_GAMMA
+
     Returns
     -------
     Table
         Columns ``a, gamma, c, true_gap, lower, lower_formula, lower_valid, upper,
         upper_formula, upper_valid, xi, status``; ``lower``/``upper`` are NaN where the
         theorem's conditions fail, ``*_formula`` the formula's value regardless.
+
+    Raises
+    ------
+    ImportError
+        ``progress`` without tqdm (the ``figures`` extra).
     """
     cs = np.geomspace(*FIG1_C_RANGE, sizes.scalar_c)
     return [_figure1_row(a, float(c), gamma) for c in _progress(list(cs), "Figure 1", progress, unit="c")]
@@ -75,6 +89,20 @@ def figure1_claim(rows: Table) -> Claim:
     bound is orders of magnitude above it: upper/true :math:`\ge` :data:`FIG1_UPPER_FACTOR`
     where Theorem 7's conditions hold. The claim holds only when all five do, each on at least
     two values of :math:`c`.
+
+    Parameters
+    ----------
+    rows : Table
+        As :func:`figure1_data` returns it.
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    KeyError
+        ``rows`` lacks a column the data function writes.
     """
     ok = sorted((r for r in rows if np.isfinite(r["true_gap"])), key=lambda r: r["c"])
     if len(ok) < 2:
@@ -125,7 +153,26 @@ def _masked(rows: Table, key: str, keep: Callable[[Dict[str, Any]], bool]) -> np
 def plot_figure1(rows: Table, path: Path) -> Path:
     r"""Figure 1: Theorem 8 (left) and Theorem 7 (right) against the true excess filtering
     cost, log-log in :math:`c`. Solid: the bound where its conditions hold; faint: the formula
-    where they fail (not a bound)."""
+    where they fail (not a bound).
+
+    Parameters
+    ----------
+    rows : Table
+        As :func:`figure1_data` returns it.
+    path : path-like
+        The PNG to write.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ImportError
+        matplotlib is not installed (the ``figures`` extra).
+    KeyError
+        ``rows`` lacks a column the data function writes.
+    """
     plt = _pyplot()
     rows = sorted(rows, key=lambda r: r["c"])
     c, true = _column(rows, "c"), _column(rows, "true_gap")

@@ -55,11 +55,25 @@ def figure2_data(sizes: GridSizes = FULL, progress: bool = True) -> Table:
     rows: the nominal (:math:`\varepsilon = 0`) and robust (:math:`\varepsilon = 0.1`) designs
     for ``sizes.envelope_rhos`` values of :math:`\rho` in :data:`FIG2_RHO_RANGE`.
 
+    Parameters
+    ----------
+    sizes : GridSizes, default FULL
+        ``curve_rhos``, ``designs_per_curve`` and ``envelope_rhos`` are used.
+    progress : bool, default True
+        A tqdm progress bar.
+
     Returns
     -------
     Table
         Columns ``panel, setting, rho, eps_design, eps_eval, gamma, nominal_cost,
         adversarial_cost, status``.
+
+    Raises
+    ------
+    ImportError
+        ``progress`` without tqdm (the ``figures`` extra).
+    InvalidArgumentError
+        ``sizes.designs_per_curve < 2``.
     """
     cache = DesignCache(_integrator_plant)
     curve_keys = [(s, _k(r)) for s in SETTINGS for r in sizes.curve_rhos]
@@ -75,7 +89,22 @@ def figure2_data(sizes: GridSizes = FULL, progress: bool = True) -> Table:
 def figure2_claim(rows: Table) -> Claim:
     r"""The paper's Figure 2 claim: the tradeoff widens as :math:`\rho` decreases (poorer
     controllability and/or observability), monotonically along the envelope, in all three
-    settings; and every curve trades nominal for adversarial cost."""
+    settings; and every curve trades nominal for adversarial cost.
+
+    Parameters
+    ----------
+    rows : Table
+        As :func:`figure2_data` returns it.
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    KeyError
+        ``rows`` lacks a column the data function writes.
+    """
     env = [r for r in rows if r["panel"] == "envelope"]
     curves = [r for r in rows if r["panel"] == "curve"]
     verdicts = [_widening([r for r in env if r["setting"] == s], "rho", s.replace("_", " ")) for s in SETTINGS]
@@ -112,7 +141,26 @@ def _plot_envelope(ax, rows: Table) -> None:
 def plot_figure2(rows: Table, path: Path) -> Path:
     r"""Figure 2, one column per setting: (a) tradeoff curves per :math:`\rho` in the paper's
     plane, (b) envelopes over :math:`\rho`, (c) the curves of (a) relative to the nominal
-    design (the small-cost curves of (a) are hard to see at its scale)."""
+    design (the small-cost curves of (a) are hard to see at its scale).
+
+    Parameters
+    ----------
+    rows : Table
+        As :func:`figure2_data` returns it.
+    path : path-like
+        The PNG to write.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ImportError
+        matplotlib is not installed (the ``figures`` extra).
+    KeyError
+        ``rows`` lacks a column the data function writes.
+    """
     plt = _pyplot()
     fig, axes = plt.subplots(3, 3, figsize=(16, 14))
     rho_label = lambda v: f"$\\rho$ = {v:g}"  # noqa: E731

@@ -38,11 +38,27 @@ def figure3_data(sizes: GridSizes = FULL, progress: bool = True, meas_noise_std:
     :math:`NC` and :math:`AC_{0.125}` (:func:`advrob.paper.examples.cartpole`, adversary with the
     input).
 
+    Parameters
+    ----------
+    sizes : GridSizes, default FULL
+        ``fixation_points`` and ``designs_per_curve`` are used.
+    progress : bool, default True
+        A tqdm progress bar.
+    meas_noise_std : float, default 0.1
+        The measurement noise of :func:`advrob.paper.examples.cartpole`.
+
     Returns
     -------
     Table
         Columns ``l0, meas_noise_std, eps_design, eps_eval, gamma, nominal_cost,
         adversarial_cost, status``.
+
+    Raises
+    ------
+    ImportError
+        ``progress`` without tqdm (the ``figures`` extra).
+    InvalidArgumentError
+        ``sizes.designs_per_curve < 2``, or ``meas_noise_std <= 0``.
     """
     cache = DesignCache(lambda l0: cartpole(l0, meas_noise_std=meas_noise_std))
     keys = [_k(l0) for l0 in sizes.fixation_points]
@@ -53,14 +69,48 @@ def figure3_data(sizes: GridSizes = FULL, progress: bool = True, meas_noise_std:
 
 def figure3_claim(rows: Table) -> Claim:
     r"""The paper's Figure 3 claim: the tradeoff becomes more severe as the fixation point
-    :math:`\ell_0` decreases (poorer observability)."""
+    :math:`\ell_0` decreases (poorer observability).
+
+    Parameters
+    ----------
+    rows : Table
+        As :func:`figure3_data` returns it.
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    KeyError
+        ``rows`` lacks a column the data function writes.
+    """
     widens, text = _widening(rows, "l0", "Figure 3: tradeoff widens as l0 decreases")
     monotone = curves_monotone(rows, "l0")
     return Claim(widens and monotone, text + f"; curves monotone in the design budget: {_yes(monotone)}")
 
 
 def plot_figure3(rows: Table, path: Path) -> Path:
-    r"""Figure 3: cart-pole tradeoff curves, one per fixation point :math:`\ell_0`."""
+    r"""Figure 3: cart-pole tradeoff curves, one per fixation point :math:`\ell_0`.
+
+    Parameters
+    ----------
+    rows : Table
+        As :func:`figure3_data` returns it.
+    path : path-like
+        The PNG to write.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ImportError
+        matplotlib is not installed (the ``figures`` extra).
+    KeyError
+        ``rows`` lacks a column the data function writes.
+    """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     _plot_curves(ax, rows, "l0", lambda v: f"$\\ell_0$ = {v:g}", "0.125")

@@ -132,6 +132,15 @@ def figure4_data(sizes: GridSizes = FULL, progress: bool = True, meas_noise_std:
         ``panel = "running_average"`` rows: ``l0, controller, time, mean, std, min, max, fallen``
         over the seeds, every :data:`FIG4_STRIDE` steps and the last.
         ``panel = "final"`` rows: ``l0, controller, seed, final_running_average, fallen_step``.
+
+    Raises
+    ------
+    ImportError
+        scipy, cvxpy or Clarabel is not installed (the ``figures`` and ``baselines`` extras).
+    NoSolutionError
+        The robust or the mixed design does not exist for a fixation point.
+    InvalidArgumentError
+        A simulation argument is out of range (:func:`advrob.paper.cartpole_sim.simulate`).
     """
     from .cartpole_sim import simulate
 
@@ -183,6 +192,20 @@ def figure4_claim(rows: Table) -> Claim:
     mixed H2/H-infinity controller: adv/mixed within :data:`FIG4_LIKE_MIXED_RTOL` of 1, both
     ways. (iii) The gap nom - adv grows as :math:`\ell_0` decreases; with one fixation point
     this cannot be checked and does not hold. The claim holds only when all three do.
+
+    Parameters
+    ----------
+    rows : Table
+        As :func:`figure4_data` returns it.
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    KeyError
+        ``rows`` lacks a column the data function writes.
     """
     l0s = sorted({r["l0"] for r in rows if r["panel"] == "final"})
     stats = [_figure4_stats(rows, l0) for l0 in l0s]
@@ -242,7 +265,26 @@ _FIG4_STYLE = {
 def plot_figure4(rows: Table, path: Path) -> Path:
     r"""Figure 4: running-average cost against time on the nonlinear cart-pole, one panel per
     :math:`\ell_0`; lines are the mean over seeds, bands the min-max range. The legend gives each
-    design's nominal cost (squared H2 norm) and H-infinity norm on the linear design model."""
+    design's nominal cost (squared H2 norm) and H-infinity norm on the linear design model.
+
+    Parameters
+    ----------
+    rows : Table
+        As :func:`figure4_data` returns it.
+    path : path-like
+        The PNG to write.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ImportError
+        matplotlib is not installed (the ``figures`` extra).
+    KeyError
+        ``rows`` lacks a column the data function writes.
+    """
     plt = _pyplot()
     series = [r for r in rows if r["panel"] == "running_average"]
     designs = {(r["l0"], r["controller"]): r for r in rows if r["panel"] == "design"}

@@ -80,6 +80,23 @@ def make_figure(spec: FigureSpec, out: Path, sizes: GridSizes, progress: bool = 
     The verdict is labelled with the grid it was computed on (:func:`advrob.paper.experiments.on_grid`):
     on any grid but :data:`~advrob.paper.experiments.FULL` it is a check of that grid's data, not a
     verdict on the paper's claim.
+
+    Parameters
+    ----------
+    spec : FigureSpec
+    out : Path
+        The output directory (it must exist).
+    sizes : GridSizes
+    progress : bool, default True
+
+    Returns
+    -------
+    FigureResult
+
+    Raises
+    ------
+    ImportError
+        As the figure's data and plot functions.
     """
     start = time.perf_counter()
     rows = spec.compute(sizes, progress)
@@ -104,6 +121,11 @@ def tally(results: Sequence[FigureResult]) -> str:
     Returns
     -------
     str
+
+    Raises
+    ------
+    None
+        It only counts and words.
     """
     held = sum(r.claim.holds for r in results)
     grids = sorted({r.claim.grid or "unlabelled" for r in results})
@@ -139,6 +161,14 @@ def reproduce(
     Returns
     -------
     list of FigureResult
+
+    Raises
+    ------
+    InvalidArgumentError
+        An unknown figure number.
+    ImportError
+        A figure's optional dependency is missing (the ``figures`` extra; Figure 4 also
+        ``baselines``).
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -174,6 +204,20 @@ def tradeoff(
         Output directory (created); writes ``tradeoff.csv`` and ``tradeoff.png``.
     designs : int, default 11
         Designs per curve.
+
+    Returns
+    -------
+    claim : Claim
+    csv : Path
+    png : Path
+
+    Raises
+    ------
+    InvalidArgumentError
+        The file's keys match no plant form (:func:`advrob.paper.experiments.load_plant`), or
+        ``designs < 2``.
+    ImportError
+        matplotlib is not installed (the ``figures`` extra).
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

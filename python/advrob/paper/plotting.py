@@ -39,6 +39,11 @@ def write_csv(rows: Table, path: Path) -> Path:
     Returns
     -------
     Path
+
+    Raises
+    ------
+    OSError
+        ``path`` cannot be written.
     """
     path = Path(path)
     columns = list(dict.fromkeys(k for r in rows for k in r))
@@ -70,7 +75,7 @@ def _groups(rows: Table, key: str) -> List[Tuple[Any, Table]]:
 def _plot_curves(ax, rows: Table, by: str, label: Callable[[Any], str], eps_label: str, relative: bool = False) -> None:
     r"""One tradeoff curve per value of ``by``, from the nominal design (circle) to the most
     robust design (square); the legend gives each curve's width
-    :math:`NC(K_{arepsilon_{max}}) - NC(K_0)`.
+    :math:`NC(K_{\varepsilon_{max}}) - NC(K_0)`.
 
     ``relative=False``: x = nominal cost, y = adversarial cost (the paper's plane).
     ``relative=True``: both in percent of the nominal design's, so curves of very different
@@ -101,7 +106,26 @@ def _arrows(ax, x: np.ndarray, y: np.ndarray, color: str) -> None:
 
 
 def plot_tradeoff(rows: Table, path: Path) -> Path:
-    """A user's tradeoff curves, one per evaluation budget."""
+    """A user's tradeoff curves, one per evaluation budget.
+
+    Parameters
+    ----------
+    rows : Table
+        As :func:`advrob.paper.experiments.tradeoff_data` returns it.
+    path : path-like
+        The PNG to write.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ImportError
+        matplotlib is not installed (the ``figures`` extra).
+    KeyError
+        ``rows`` lacks a column of the tradeoff table.
+    """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     _plot_curves(ax, rows, "eps_eval", lambda v: f"$\\varepsilon_{{eval}}$ = {v:g}", "\\varepsilon_{eval}")

@@ -53,6 +53,17 @@ def point_rows(plant: Union[Plant, Exception], point: Point, eps_eval: Sequence[
     point : Point
     eps_eval : sequence of float
     rel_tol : float
+
+    Returns
+    -------
+    list of dict
+        One row per evaluation budget, columns the parameters and :data:`RESULT_COLUMNS`.
+
+    Raises
+    ------
+    None
+        A failed plant, design or evaluation is a row's ``status`` and ``message``; only an
+        error that is no :class:`~advrob.errors.AdvrobError` (a bug) propagates.
     """
     params = dict(point.params)
     rows = [_empty_row(params, point.eps_design, e) for e in eps_eval]
@@ -97,6 +108,20 @@ def run_chunk(chunk: Chunk) -> List[Tuple[int, List[Row]]]:
 
     Module-level so Dask workers can import it. A factory's exception becomes that plant's
     ``plant_failed`` rows: it is the user's code, and the other plants' work must not be lost.
+
+    Parameters
+    ----------
+    chunk : Chunk
+
+    Returns
+    -------
+    list of (int, list of dict)
+        Each point's grid index and rows, in the chunk's order.
+
+    Raises
+    ------
+    InvalidArgumentError
+        The chunk names an unknown example.
     """
     return list(iter_chunk(chunk))
 
@@ -110,6 +135,16 @@ def iter_chunk(chunk: Chunk, halt: Optional[threading.Event] = None) -> Iterator
     halt : threading.Event, optional
         Once set, no further point is started (the one running cannot be interrupted: the
         core does not return to Python before it is done).
+
+    Yields
+    ------
+    (int, list of dict)
+        A point's grid index and rows (:func:`point_rows`).
+
+    Raises
+    ------
+    InvalidArgumentError
+        The chunk names an unknown example.
     """
     factory = _factory(chunk.factory)
     plants: Dict[Tuple, Union[Plant, Exception]] = {}
@@ -225,13 +260,45 @@ class LocalRun:
 def run_local(chunks: Sequence[Chunk], workers: int) -> LocalRun:
     """Run chunks on ``workers`` threads, yielding finished points as they come (a
     :class:`LocalRun`). Closing it (an error downstream) or :meth:`LocalRun.stop` (Ctrl-C)
-    starts no further point; a point already running cannot be interrupted."""
+    starts no further point; a point already running cannot be interrupted.
+
+    Parameters
+    ----------
+    chunks : sequence of Chunk
+    workers : int
+        Threads (at most one per chunk).
+
+    Returns
+    -------
+    LocalRun
+
+    Raises
+    ------
+    None
+        An exception in a thread is raised when iterating, in the calling thread.
+    """
     return LocalRun(chunks, workers)
 
 
 def run_dask(chunks: Sequence[Chunk], client) -> Iterator[List[Tuple[int, List[Row]]]]:
     """Run chunks as tasks on a ``dask.distributed.Client``, yielding each as it finishes;
-    closing the generator cancels the tasks still pending."""
+    closing the generator cancels the tasks still pending.
+
+    Parameters
+    ----------
+    chunks : sequence of Chunk
+    client : dask.distributed.Client
+
+    Returns
+    -------
+    generator of list of (int, list of dict)
+        Each finished chunk's :func:`run_chunk` result, in completion order.
+
+    Raises
+    ------
+    ImportError
+        dask's ``distributed`` is not installed (the ``distributed`` extra).
+    """
     distributed = require("distributed", "distributed")
     futures = client.map(run_chunk, list(chunks), pure=False)
     try:

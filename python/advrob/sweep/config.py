@@ -49,6 +49,15 @@ class Study:
 def read_plant_file(path: Union[str, os.PathLike]) -> Plant:
     """:func:`advrob.paper.experiments.load_plant`, with every mistake in the file refused by name.
 
+    Parameters
+    ----------
+    path : path-like
+        An ``.npz`` of the matrices (the key sets of :func:`advrob.paper.experiments.load_plant`).
+
+    Returns
+    -------
+    Plant
+
     Raises
     ------
     InvalidArgumentError
@@ -108,6 +117,18 @@ def load_study(path: Union[str, os.PathLike], output: Union[str, os.PathLike, No
     and ``eval`` (same forms), and optionally ``output`` (``.csv`` or ``.parquet``, default
     ``<config name>.csv``; relative to the current directory) and ``rel_tol``. Grid points
     from ``linspace``/``geomspace`` are rounded to 12 significant digits so that 0.03 is 0.03.
+
+    Parameters
+    ----------
+    path : path-like
+        The TOML file.
+    output : path-like, optional
+        Overrides the file's ``output`` (the CLI's ``--out``).
+
+    Returns
+    -------
+    Study
+        The validated grid and the output path (whose directory is checked by :func:`run_study`).
 
     Raises
     ------

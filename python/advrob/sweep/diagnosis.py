@@ -25,6 +25,15 @@ def failure_reason(table, grid: Grid) -> Optional[str]:
     table : pandas.DataFrame
         As :func:`sweep` returned it for ``grid`` (grid order).
     grid : Grid
+
+    Returns
+    -------
+    str or None
+
+    Raises
+    ------
+    KeyError
+        ``table`` has no ``status`` column (it is not a sweep table).
     """
     if (table["status"] == "ok").any():
         return None
@@ -71,6 +80,21 @@ def diagnose_plant(plant: Plant) -> Optional[str]:
     :math:`A` with :math:`|\lambda| \ge 1`; :math:`(A, C_2)` is detectable iff
     :math:`[A - \lambda I;\ C_2]` has full column rank for those. Both are necessary for the
     LQR / Kalman / LQG design and for Algorithm 2 (within :data:`DIAGNOSIS_TOL`).
+
+    Parameters
+    ----------
+    plant : Plant
+
+    Returns
+    -------
+    str or None
+        The failed tests in words, or ``None`` when the plant is stabilizable and detectable.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        An eigenvalue or singular value computation did not converge (rare: the plant's
+        validation refuses NaN and infinite entries).
 
     Examples
     --------

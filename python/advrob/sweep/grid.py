@@ -155,6 +155,20 @@ def plant_digest(grid: Grid) -> str:
     time into the archive) or moving the file does not.
 
     Each plant is built once, in the calling thread; the design budgets do not change it.
+
+    Parameters
+    ----------
+    grid : Grid
+
+    Returns
+    -------
+    str
+        A hexadecimal SHA-256 digest.
+
+    Raises
+    ------
+    InvalidArgumentError
+        The grid names an unknown example. A factory's own exception is hashed, not raised.
     """
     factory = _factory(grid.factory)
     digest = hashlib.sha256()
@@ -186,6 +200,18 @@ def make_grid(
     rel_tol: float = DEFAULT_REL_TOL,
 ) -> Grid:
     """Validate a sweep's grid (the arguments of :func:`sweep`).
+
+    Parameters
+    ----------
+    plant : str or callable
+    params : mapping or sequence of mappings, optional
+    eps_design, eps_eval : iterable of float
+    rel_tol : float, default 1e-9
+        As in :func:`sweep`.
+
+    Returns
+    -------
+    Grid
 
     Raises
     ------

@@ -14,7 +14,26 @@ from .grid import _BOOLEAN, _INTEGER, _TEXT, RESULT_COLUMNS, Row, _bad, require
 
 def to_frame(rows: List[Row], parameter_names: Sequence[str], pd=None):
     """Rows as a DataFrame with the sweep's column order and dtypes (nullable ``boolean`` for
-    the boundary flags, ``Int64`` for the design's evaluation count)."""
+    the boundary flags, ``Int64`` for the design's evaluation count).
+
+    Parameters
+    ----------
+    rows : list of dict
+        Sweep rows (:func:`point_rows`).
+    parameter_names : sequence of str
+        The parameter columns, first, in this order.
+    pd : module, optional
+        pandas, if already imported.
+
+    Returns
+    -------
+    pandas.DataFrame
+
+    Raises
+    ------
+    ImportError
+        pandas is not installed (the ``sweep`` extra).
+    """
     pd = pd or require("pandas", "sweep")
     columns = list(parameter_names) + list(RESULT_COLUMNS)
     return _typed(pd.DataFrame(rows, columns=columns), pd)
@@ -34,6 +53,18 @@ def write_table(df, path: Union[str, os.PathLike]) -> Path:
     """Write a sweep table as ``.csv`` or ``.parquet`` (by the suffix; Parquet needs the
     ``parquet`` extra). Floats are written so that :func:`read_table` gives them back exactly.
 
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A sweep table.
+    path : path-like
+        ``.csv`` or ``.parquet``.
+
+    Returns
+    -------
+    Path
+        The file written.
+
     Raises
     ------
     InvalidArgumentError
@@ -51,6 +82,17 @@ def write_table(df, path: Union[str, os.PathLike]) -> Path:
 def check_output(path: Union[str, os.PathLike], argument: str = "path") -> Path:
     """``path`` as a :class:`~pathlib.Path` if a table can be written there, checked before
     anything is computed.
+
+    Parameters
+    ----------
+    path : path-like
+        The table to write, ``.csv`` or ``.parquet``.
+    argument : str, default "path"
+        The argument's name in messages (``"--out"`` for the CLI).
+
+    Returns
+    -------
+    Path
 
     Raises
     ------
@@ -86,6 +128,16 @@ def writable_directory(path: Union[str, os.PathLike], argument: str = "path") ->
     process can write in. Nothing is created: the nearest existing ancestor is probed with a
     temporary file (permission bits do not tell, e.g. for root or on a read-only mount).
 
+    Parameters
+    ----------
+    path : path-like
+    argument : str, default "path"
+        The argument's name in messages.
+
+    Returns
+    -------
+    Path
+
     Raises
     ------
     InvalidArgumentError
@@ -116,7 +168,22 @@ def _directory_problem(path: Path) -> Optional[str]:
 @contextlib.contextmanager
 def removing_new_directories(path: Union[str, os.PathLike]) -> Iterator[None]:
     """Remove the directories of ``path`` that did not exist before the block and are empty
-    after it, when it raises: a failed run leaves no empty output directory behind."""
+    after it, when it raises: a failed run leaves no empty output directory behind.
+
+    Parameters
+    ----------
+    path : path-like
+        A directory that may not exist yet.
+
+    Returns
+    -------
+    context manager
+
+    Raises
+    ------
+    BaseException
+        Whatever the block raises, after the empty new directories are removed.
+    """
     missing = []
     probe = Path(path)
     while not probe.exists() and probe.parent != probe:
@@ -136,6 +203,24 @@ def read_table(path: Union[str, os.PathLike]):
 
     In a CSV only the result columns' empty fields are missing values: string parameters
     such as ``"None"``, ``"NA"``, ``"null"`` or ``""`` come back as those strings.
+
+    Parameters
+    ----------
+    path : path-like
+        A ``.csv`` or ``.parquet`` file written by :func:`write_table`.
+
+    Returns
+    -------
+    pandas.DataFrame
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``path`` ends in neither ``.csv`` nor ``.parquet``.
+    ImportError
+        pandas, or for Parquet pyarrow, is not installed (the ``sweep``, ``parquet`` extras).
+    OSError
+        The file cannot be read.
     """
     pd = require("pandas", "sweep")
     path = Path(path)

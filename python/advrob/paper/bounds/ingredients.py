@@ -76,6 +76,17 @@ def observability_gramian(A: Any, C: Any, steps: Optional[int] = None) -> np.nda
     C : array_like, shape (p, n)
     steps : int, optional
         As in :func:`controllability_gramian`.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+
+    Raises
+    ------
+    NotStableError
+        ``steps=None`` and :math:`\rho(A) \ge 1`.
+    InvalidArgumentError
+        ``steps < 1``.
     """
     return controllability_gramian(as_matrix("A", A).T, as_matrix("C", C).T, steps)
 
@@ -168,13 +179,41 @@ def gamma_inf(plant: Plant, rel_tol: float = 1e-6) -> float:
 
 def nominal_hinf_norm(plant: Plant) -> float:
     r""":math:`\tilde\gamma_\infty`: the closed-loop H-infinity norm from :math:`\delta` to
-    :math:`z` under the nominal design (:func:`nominal_design`), :func:`advrob.hinf_norm`."""
+    :math:`z` under the nominal design (:func:`nominal_design`), :func:`advrob.hinf_norm`.
+
+    Parameters
+    ----------
+    plant : Plant
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    NoSolutionError
+        The nominal design cannot be computed or its loop is unstable (:func:`advrob.hinf_norm`).
+    """
     return hinf_norm(plant, nominal_design(plant))
 
 
 def nominal_design(plant: Plant) -> Controller:
     r"""The nominal (:math:`\varepsilon = 0`) design :math:`K_\star`: LQR for state feedback, the
-    Kalman predictor for state prediction, LQG for output feedback."""
+    Kalman predictor for state prediction, LQG for output feedback.
+
+    Parameters
+    ----------
+    plant : Plant
+
+    Returns
+    -------
+    Controller
+
+    Raises
+    ------
+    NoSolutionError
+        No stabilizing nominal design exists (the Riccati equation has no stabilizing solution).
+    """
     return {"state_feedback": lqr, "state_prediction": kalman_predictor}.get(plant.kind, lqg)(plant)
 
 
@@ -185,6 +224,17 @@ def excess_nominal_cost(plant: Plant, gamma: float) -> float:
 
     with :math:`K_\gamma` the soft-constrained robust design at level :math:`\gamma` and
     :math:`K_\star` = :func:`nominal_design`.
+
+    Parameters
+    ----------
+    plant : Plant
+    gamma : float
+        The level of the soft-constrained design.
+
+    Returns
+    -------
+    float
+        :math:`\Delta(\gamma) \ge 0` up to rounding.
 
     Raises
     ------

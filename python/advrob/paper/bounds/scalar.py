@@ -112,6 +112,11 @@ def filter_gain_remainder(a: float, c: float, gamma: float) -> Bound:
     -------
     Bound
         ``value`` bounds :math:`|\xi|`, ``actual`` is the true :math:`|\xi|`.
+
+    Raises
+    ------
+    None
+        A level without a robust design gives a :class:`Bound` whose condition fails.
     """
     try:
         sc = _scalar(a, c, gamma)
@@ -147,6 +152,15 @@ def scalar_upper_bound(a: float, c: float, gamma: float, *, xi: XiMode = "true",
         Figure 1); ``"lemma"``: Lemma 4's bound, which adds Lemma 4's condition on :math:`\gamma`.
     y_bar : float, optional
         :math:`\bar Y \ge Y_\gamma`; default :math:`Y_\gamma` (the paper's Figure 1 choice).
+
+    Returns
+    -------
+    Bound
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``xi`` is neither ``"true"`` nor ``"lemma"``.
 
     Notes
     -----
@@ -195,6 +209,15 @@ def scalar_lower_bound(a: float, c: float, gamma: float, *, xi: XiMode = "true")
     gamma : float
     xi : {"true", "lemma"}, default "true"
         As in :func:`scalar_upper_bound`.
+
+    Returns
+    -------
+    Bound
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``xi`` is neither ``"true"`` nor ``"lemma"``.
 
     Notes
     -----

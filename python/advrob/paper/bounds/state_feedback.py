@@ -182,6 +182,11 @@ def state_feedback_lower_bound(plant: Plant, gamma: float) -> Bound:
     -------
     Bound
 
+    Raises
+    ------
+    InvalidArgumentError
+        The plant is not a state feedback plant with :math:`B_1 = I` and :math:`B_0 = \sigma_w I`.
+
     Notes
     -----
     Differences from the printed statement, all following its own proof:

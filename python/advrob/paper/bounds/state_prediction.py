@@ -128,6 +128,16 @@ def state_prediction_upper_bound(
     constant : float, default 1
         The theorem's :math:`O(1)` (the proof gives at most 256).
 
+    Returns
+    -------
+    Bound
+
+    Raises
+    ------
+    InvalidArgumentError
+        The plant is not a state prediction plant with :math:`D_{21} = 0`, or ``ell`` is
+        outside :math:`[1, n_x]`.
+
     Notes
     -----
     Differences from the printed statement, following its proof: the exponents of
@@ -187,6 +197,15 @@ def state_prediction_lower_bound(plant: Plant, gamma: float, *, kappa_bar: Optio
     kappa_bar : float, optional
         :math:`\bar\kappa \ge \|Y_\gamma\|/\sigma_{\min}(Y_\gamma)`; default that ratio at this
         :math:`\gamma`.
+
+    Returns
+    -------
+    Bound
+
+    Raises
+    ------
+    InvalidArgumentError
+        The plant is not a state prediction plant with :math:`D_{21} = 0`.
 
     Notes
     -----
