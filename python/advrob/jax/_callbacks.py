@@ -1,0 +1,93 @@
+"""The verified solves as host callbacks: numpy in, numpy out, batched over leading axes.
+
+``jax.pure_callback`` with ``vmap_method="expand_dims"`` hands a vmapped call its arrays with the
+batch axes in front (size 1 for an argument that is not batched); :func:`broadcast_batch`
+broadcasts them, and the batched forms go to the core's batch entry points, so a ``vmap`` of a
+DARE is one parallel call into Rust rather than a Python loop.
+"""
+
+from __future__ import annotations
+
+import functools
+import threading
+from typing import Callable, Optional, Sequence, Tuple
+
+import numpy as np
+
+from ..batch import dare_batch
+from ..lyapunov import dlyap
+from ..riccati import dare
+
+
+#: The advrob exception a callback raised last on this thread: JAX wraps exceptions raised in
+#: callbacks into its own runtime error, and the eager wrappers re-raise the typed original.
+_failure = threading.local()
+
+
+def recording(fn: Callable) -> Callable:
+    """``fn`` that records the exception it raises (see :func:`reraise_typed`)."""
+
+    @functools.wraps(fn)
+    def call(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except Exception as err:
+            _failure.error = err
+            raise
+
+    return call
+
+
+def reraise_typed(fn: Callable) -> Callable:
+    """``fn`` raising the advrob exception behind a JAX runtime error from one of our callbacks.
+
+    Under ``jax.jit`` the error surfaces where the compiled call runs, outside this wrapper, and
+    stays JAX's (its message starts with the advrob one).
+    """
+
+    @functools.wraps(fn)
+    def call(*args, **kwargs):
+        import jax
+
+        _failure.error = None
+        try:
+            return fn(*args, **kwargs)
+        except jax.errors.JaxRuntimeError as err:
+            original = getattr(_failure, "error", None)
+            if original is None:
+                raise
+            _failure.error = None
+            raise original from err
+
+    return call
+
+
+def broadcast_batch(arrays: Sequence[np.ndarray], core_ndim: int = 2) -> Tuple[Tuple[int, ...], list]:
+    """The common batch shape of ``arrays`` (all but their last ``core_ndim`` axes) and the
+    arrays broadcast to it and flattened to one batch axis."""
+    batch = np.broadcast_shapes(*(a.shape[:-core_ndim] for a in arrays))
+    flat = [np.broadcast_to(a, batch + a.shape[-core_ndim:]).reshape((-1,) + a.shape[-core_ndim:]) for a in arrays]
+    return batch, flat
+
+
+@recording
+def dare_x_gain(a, b, q, r, s, maximizer_inputs: Optional[int]):
+    """``(X, K)`` of the verified DARE, for one problem or a batch along leading axes."""
+    a, b, q, r, s = (np.asarray(m, dtype=np.float64) for m in (a, b, q, r, s))
+    if a.ndim == 2:
+        sol = dare(a, b, q, r, s, maximizer_inputs=maximizer_inputs)
+        return sol.x, sol.gain
+    batch, (a, b, q, r, s) = broadcast_batch([a, b, q, r, s])
+    out = dare_batch(a, b, q, r, s, maximizer_inputs=maximizer_inputs)
+    n, m = a.shape[-1], b.shape[-1]
+    return out.x.reshape(batch + (n, n)), out.gain.reshape(batch + (m, n))
+
+
+@recording
+def stein(a, w):
+    """The verified ``X = A X A' + W`` for one problem or a batch along leading axes."""
+    a, w = np.asarray(a, dtype=np.float64), np.asarray(w, dtype=np.float64)
+    if a.ndim == 2:
+        return dlyap(a, w)
+    batch, (a, w) = broadcast_batch([a, w])
+    return np.stack([dlyap(ai, wi) for ai, wi in zip(a, w)]).reshape(batch + w.shape[-2:])

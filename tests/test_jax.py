@@ -1,0 +1,153 @@
+"""advrob.jax: the verified solves inside JAX (grad, jacfwd, jit, vmap).
+
+Independent checks: central differences of scipy's solvers (LAPACK), and ``jax.jacfwd`` of a
+pure-JAX doubling iteration for the DARE (unrolled, differentiated by JAX itself), which shares
+neither the core's solver nor the implicit-function derivative.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+jax = pytest.importorskip("jax")
+jax.config.update("jax_enable_x64", True)
+import jax.numpy as jnp  # noqa: E402
+
+import advrob  # noqa: E402
+import advrob.jax as aj  # noqa: E402
+from advrob.errors import ArgumentTypeError, NoSolutionError  # noqa: E402
+
+
+def problem(seed, n=3, m=2):
+    rng = np.random.default_rng(seed)
+    a = rng.standard_normal((n, n))
+    a *= 1.2 / max(abs(np.linalg.eigvals(a)))
+    c = rng.standard_normal((n, n))
+    r = np.eye(m)
+    s = 0.1 * rng.standard_normal((n, m))
+    return a, rng.standard_normal((n, m)), c.T @ c + np.eye(n) + s @ s.T, r, s
+
+
+def doubling_dare(a, b, q, r, s, steps=30):
+    """The DARE by structure-preserving doubling in plain JAX (the reference for jacfwd)."""
+    ri = jnp.linalg.inv(r)
+    eye = jnp.eye(a.shape[0])
+
+    def step(_, state):
+        a0, g, h = state
+        w = jnp.linalg.solve((eye + g @ h).T, a0.T).T  # A (I + G H)^-1
+        return w @ a0, g + w @ g @ a0.T, h + a0.T @ h @ jnp.linalg.solve(eye + g @ h, a0)
+
+    start = (a - b @ ri @ s.T, b @ ri @ b.T, q - s @ ri @ s.T)
+    return jax.lax.fori_loop(0, steps, step, start)[2]
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_grad_matches_central_differences_of_scipy(seed):
+    data = problem(seed)
+    weight = np.random.default_rng(100 + seed).standard_normal((3, 3))
+    f = lambda *d: jnp.sum(weight * aj.dare(*d))  # noqa: E731
+    grads = jax.grad(f, argnums=(0, 1, 2, 3, 4))(*map(jnp.asarray, data))
+    h = 1e-6
+    for i, g in enumerate(grads):
+        direction = np.random.default_rng(seed * 7 + i).standard_normal(data[i].shape)
+        if i in (2, 3):
+            direction = (direction + direction.T) / 2
+        plus = [d + h * direction if j == i else d for j, d in enumerate(data)]
+        minus = [d - h * direction if j == i else d for j, d in enumerate(data)]
+        fd = np.sum(weight * (sla.solve_discrete_are(*plus[:4], s=plus[4]) - sla.solve_discrete_are(*minus[:4], s=minus[4]))) / (2 * h)
+        got = float(np.vdot(np.asarray(g), direction))
+        assert abs(got - fd) <= 1e-6 * max(abs(fd), 1e-3), (i, got, fd)
+
+
+#: Compiled once for all seeds: JAX's own derivative of the unrolled doubling.
+REFERENCE_JACOBIAN = jax.jit(jax.jacfwd(doubling_dare, argnums=(0, 1, 2, 3, 4)))
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_jacfwd_and_jacrev_match_jax_differentiating_a_pure_jax_doubling(seed):
+    a, b, q, r, s = map(jnp.asarray, problem(seed, n=3, m=1))
+    args = (0, 1, 2, 3, 4)
+    ours_fwd = jax.jacfwd(aj.dare, argnums=args)(a, b, q, r, s)
+    ours_rev = jax.jacrev(aj.dare, argnums=args)(a, b, q, r, s)
+    ref = REFERENCE_JACOBIAN(a, b, q, r, s)
+    assert np.allclose(doubling_dare(a, b, q, r, s), aj.dare(a, b, q, r, s), rtol=1e-10)
+    for i, (fwd, rev, want) in enumerate(zip(ours_fwd, ours_rev, ref)):
+        if i in (2, 3):  # the solver uses sym(Q), sym(R): so is the reference, for comparison
+            want = (want + jnp.swapaxes(want, -1, -2)) / 2
+        for got in (fwd, rev):
+            err = np.linalg.norm(np.asarray(got) - np.asarray(want)) / np.linalg.norm(np.asarray(want))
+            assert err < 1e-8, (i, err)
+
+
+def test_gain_derivative_matches_the_numpy_interface():
+    a, b, q, r, s = problem(3)
+    da = np.random.default_rng(0).standard_normal(a.shape)
+    _, dk = jax.jvp(lambda a: aj.dare_gain(a, b, q, r, s), (jnp.asarray(a),), (jnp.asarray(da),))
+    ref = advrob.sensitivity.dare_jvp(a, b, q, r, s, dA=da).dgain
+    np.testing.assert_allclose(dk, ref, rtol=1e-10)
+
+
+def test_jit_gives_the_verified_solution():
+    data = problem(4)
+    x = jax.jit(aj.dare)(*data)
+    np.testing.assert_array_equal(np.asarray(x), advrob.dare(*data[:4], S=data[4]).x)
+
+
+def test_vmap_is_one_batch_call_into_the_core(monkeypatch):
+    from advrob.jax import _callbacks
+
+    calls = []
+    original = _callbacks.dare_batch
+    monkeypatch.setattr(_callbacks, "dare_batch", lambda *a, **k: calls.append(len(a[0])) or original(*a, **k))
+    stack = [problem(10 + i) for i in range(6)]
+    a = jnp.stack([p[0] for p in stack])
+    _, b, q, r, s = stack[0]
+    xs = jax.vmap(aj.dare, in_axes=(0, None, None, None, None))(a, b, q, r, s)
+    assert calls == [6]
+    for i, p in enumerate(stack):
+        np.testing.assert_array_equal(np.asarray(xs[i]), advrob.dare(p[0], b, q, r, S=s).x)
+    # Gradients under vmap too: per-problem grads equal one-at-a-time grads.
+    g = jax.vmap(jax.grad(lambda a: jnp.trace(aj.dare(a, b, q, r, s))))(a)
+    for i in range(6):
+        np.testing.assert_allclose(g[i], jax.grad(lambda a: jnp.trace(aj.dare(a, b, q, r, s)))(a[i]), rtol=1e-12)
+
+
+def test_game_gradient_matches_central_differences():
+    a, b, q = np.array([[0.5]]), np.array([[1.0, 1.0]]), np.eye(1)
+    r = np.diag([-9.0, 1.0])  # the maximizer's input first, gamma = 3
+    g = jax.grad(lambda a: aj.dare(a, b, q, r, maximizer_inputs=1)[0, 0])(jnp.asarray(a))
+    h = 1e-6
+    fd = (sla.solve_discrete_are(a + h, b, q, r) - sla.solve_discrete_are(a - h, b, q, r))[0, 0] / (2 * h)
+    assert abs(float(g[0, 0]) - fd) <= 1e-6 * abs(fd)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_dlyap_grad_matches_central_differences_of_scipy(seed):
+    rng = np.random.default_rng(seed)
+    a = rng.standard_normal((4, 4))
+    a *= 0.9 / max(abs(np.linalg.eigvals(a)))
+    w = np.eye(4) + 0.1 * np.ones((4, 4))
+    weight = rng.standard_normal((4, 4))
+    ga, gw = jax.grad(lambda a, w: jnp.sum(weight * aj.dlyap(a, w)), argnums=(0, 1))(jnp.asarray(a), jnp.asarray(w))
+    da, dw = rng.standard_normal((4, 4)), rng.standard_normal((4, 4))
+    h = 1e-6
+    fd = np.sum(weight * (sla.solve_discrete_lyapunov(a + h * da, w + h * dw) - sla.solve_discrete_lyapunov(a - h * da, w - h * dw))) / (2 * h)
+    got = float(np.vdot(ga, da) + np.vdot(gw, dw))
+    assert abs(got - fd) <= 1e-6 * abs(fd)
+
+
+def test_float32_is_refused_naming_the_argument():
+    with pytest.raises(ArgumentTypeError, match="`A`.*float32.*jax_enable_x64"):
+        aj.dare(jnp.eye(2, dtype=jnp.float32), jnp.eye(2), jnp.eye(2), jnp.eye(2))
+
+
+def test_failures_are_typed_eagerly_and_named_under_jit():
+    a, b = np.diag([2.0, 0.5]), np.array([[0.0], [1.0]])  # an unstabilizable mode
+    with pytest.raises(NoSolutionError):
+        aj.dare(a, b, np.eye(2), np.eye(1))
+    with pytest.raises(Exception, match="NoSolutionError|no stabilizing solution") as info:
+        jax.block_until_ready(jax.jit(aj.dare)(a, b, np.eye(2), np.eye(1)))
+    assert "nan" not in str(info.value).lower()[:40]
