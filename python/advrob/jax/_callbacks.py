@@ -18,7 +18,6 @@ from ..batch import dare_batch
 from ..lyapunov import dlyap
 from ..riccati import dare
 
-
 #: The advrob exception a callback raised last on this thread: JAX wraps exceptions raised in
 #: callbacks into its own runtime error, and the eager wrappers re-raise the typed original.
 _failure = threading.local()
