@@ -151,3 +151,88 @@ def test_failures_are_typed_eagerly_and_named_under_jit():
     with pytest.raises(Exception, match="NoSolutionError|no stabilizing solution") as info:
         jax.block_until_ready(jax.jit(aj.dare)(a, b, np.eye(2), np.eye(1)))
     assert "nan" not in str(info.value).lower()[:40]
+
+
+# ---- costs --------------------------------------------------------------------------------
+
+from advrob.errors import NotDifferentiableError  # noqa: E402
+
+PLANT_FIELDS = ("A", "B0", "B1", "B2", "C1", "D12", "C2", "D20", "D21")
+
+
+def plant_dict(plant):
+    return {f: jnp.asarray(getattr(plant, f)) for f in PLANT_FIELDS}
+
+
+def static(d):
+    d = jnp.asarray(d)
+    return {"A": jnp.zeros((0, 0)), "B": jnp.zeros((0, d.shape[1])), "C": jnp.zeros((d.shape[0], 0)), "D": jnp.asarray(d)}
+
+
+def fd_directional(f, x, direction, h=1e-6):
+    return (f(x + h * direction) - f(x - h * direction)) / (2 * h)
+
+
+def test_nominal_cost_gradient_is_zero_at_the_lqr_gain_and_matches_differences_elsewhere():
+    plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    f_lqr = np.asarray(advrob.lqr(plant).D)
+    grad = jax.grad(lambda d: aj.nominal_cost(plant, static(d)))(jnp.asarray(f_lqr))
+    scale = np.linalg.norm(jax.grad(lambda d: aj.nominal_cost(plant, static(d)))(jnp.asarray(0.8 * f_lqr)))
+    assert np.linalg.norm(grad) <= 1e-7 * scale, (grad, scale)
+    direction = np.random.default_rng(0).standard_normal(f_lqr.shape)
+    at = 0.8 * f_lqr
+    g = jax.grad(lambda d: aj.nominal_cost(plant, static(d)))(jnp.asarray(at))
+    fd = fd_directional(lambda d: advrob.nominal_cost(plant, advrob.Controller.static(d)), at, direction)
+    assert abs(float(np.vdot(g, direction)) - fd) <= 1e-6 * abs(fd)
+
+
+def test_nominal_cost_gradient_in_the_plant_comes_back_as_a_dict_of_its_fields():
+    plant = advrob.examples.integrator("output_feedback", rho=0.7)
+    ctrl = advrob.lqg(plant)
+    k = {f: jnp.asarray(getattr(ctrl, f)) for f in ("A", "B", "C", "D")}
+    grads = jax.grad(aj.nominal_cost)(plant_dict(plant), k)
+    assert set(grads) == set(PLANT_FIELDS)
+    direction = np.random.default_rng(1).standard_normal(plant.A.shape)
+    fields = {f: np.asarray(getattr(plant, f)) for f in PLANT_FIELDS}
+    fd = fd_directional(lambda a: advrob.nominal_cost(advrob.Plant(**{**fields, "A": a}), ctrl), fields["A"], direction)
+    assert abs(float(np.vdot(grads["A"], direction)) - fd) <= 1e-6 * abs(fd)
+    assert abs(float(aj.nominal_cost(plant, ctrl)) - advrob.nominal_cost(plant, ctrl)) <= 1e-10 * advrob.nominal_cost(plant, ctrl)
+
+
+def test_soft_cost_and_power_derivatives_in_gamma_and_the_controller():
+    plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    f0 = np.asarray(advrob.lqr(plant).D)
+    gamma = 1.5 * advrob.hinf_norm(plant, advrob.Controller.static(f0))
+    cost_g, power_g = jax.jacfwd(lambda g: aj.soft_cost(plant, static(f0), g))(jnp.asarray(gamma))
+    ref = lambda g: advrob.soft_cost(plant, advrob.Controller.static(f0), g)  # noqa: E731
+    h = 1e-6
+    assert abs(float(cost_g) - (ref(gamma + h).cost - ref(gamma - h).cost) / (2 * h)) <= 1e-6 * abs(float(cost_g))
+    assert abs(float(power_g) - (ref(gamma + h).power - ref(gamma - h).power) / (2 * h)) <= 1e-6 * abs(float(power_g))
+    # dJ/dgamma = -2 gamma p_gamma: the envelope theorem of the inner maximization.
+    assert abs(float(cost_g) + 2 * gamma * ref(gamma).power) <= 1e-8 * abs(float(cost_g))
+    direction = np.random.default_rng(2).standard_normal(f0.shape)
+    g = jax.grad(lambda d: aj.soft_cost(plant, static(d), gamma)[1])(jnp.asarray(f0))
+    fd = fd_directional(lambda d: advrob.soft_cost(plant, advrob.Controller.static(d), gamma).power, f0, direction)
+    assert abs(float(np.vdot(g, direction)) - fd) <= 1e-6 * abs(fd)
+
+
+def test_adversarial_cost_gradient_by_the_envelope_theorem():
+    plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    f0 = np.asarray(advrob.lqr(plant).D)
+    eps = 0.1
+    g_d, g_eps = jax.grad(lambda d, e: aj.adversarial_cost(plant, static(d), e), argnums=(0, 1))(jnp.asarray(f0), jnp.asarray(eps))
+    details = advrob.adversarial_cost_details(plant, advrob.Controller.static(f0), eps, rel_tol=1e-12)
+    assert abs(float(g_eps) - details.gamma**2) <= 1e-9 * details.gamma**2
+    direction = np.random.default_rng(3).standard_normal(f0.shape)
+    ac = lambda d: advrob.adversarial_cost(plant, advrob.Controller.static(d), eps, rel_tol=1e-12)  # noqa: E731
+    fd = fd_directional(ac, f0, direction, h=1e-5)
+    assert abs(float(np.vdot(g_d, direction)) - fd) <= 1e-6 * abs(fd)
+
+
+def test_adversarial_cost_at_the_hinf_boundary_is_not_differentiable():
+    # z = d through a static feedthrough only: the adversary's power stays 0 down to gamma = 1.
+    plant = advrob.Plant(A=[[0.5]], B0=[[1.0]], B1=[[0.0]], B2=[[0.0]], C1=[[0.0]], D12=[[1.0]], C2=[[0.0]],
+                         D20=[[0.0]], D21=[[1.0]])
+    assert advrob.adversarial_cost_details(plant, advrob.Controller.static([[1.0]]), 0.1).at_boundary
+    with pytest.raises(NotDifferentiableError, match="boundary"):
+        jax.grad(lambda d: aj.adversarial_cost(plant, static(d), 0.1))(jnp.ones((1, 1)))

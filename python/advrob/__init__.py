@@ -16,6 +16,7 @@ from .errors import (
     NonFiniteError,
     NotAdmissibleError,
     NotConvergedError,
+    NotDifferentiableError,
     NotStableError,
     NotSymmetricError,
     ShapeError,
@@ -103,4 +104,5 @@ __all__ = [
     "NotStableError",
     "NotAdmissibleError",
     "NotConvergedError",
+    "NotDifferentiableError",
 ]

@@ -78,6 +78,15 @@ class NotConvergedError(NoSolutionError):
     """
 
 
+class NotDifferentiableError(AdvrobError, ValueError):
+    r"""A derivative was asked for where none exists.
+
+    E.g. the adversarial cost at a budget whose optimal level sits at the H-infinity boundary
+    (``details['gamma']``, ``details['power']`` below the budget): there the map is not smooth
+    and no gradient is returned.
+    """
+
+
 __all__ = [
     "AdvrobError",
     "ShapeError",
@@ -89,4 +98,5 @@ __all__ = [
     "NotStableError",
     "NotAdmissibleError",
     "NotConvergedError",
+    "NotDifferentiableError",
 ]

@@ -26,11 +26,17 @@ Failures: a failed forward or Stein solve raises inside the callback. Called eag
 advrob exception propagates; under ``jax.jit`` JAX re-raises it as its runtime error whose
 message starts with the advrob exception's. No NaN is ever returned for a failed solve.
 
+The costs (:func:`nominal_cost`, :func:`soft_cost`, :func:`adversarial_cost`) are built on
+these solves: a plant is a mapping of the ``Plant`` field names to arrays (or a ``Plant``, taken
+as constant), a controller a mapping of ``A, B, C, D`` (or a ``Controller``); gradients come
+back as dicts of the same fields.
+
 Install with ``pip install 'advrob[jax]'``.
 """
 
 from __future__ import annotations
 
+from ._costs import adversarial_cost, closed_loop, nominal_cost, soft_cost
 from ._solves import dare, dare_gain, dlyap
 
-__all__ = ["dare", "dare_gain", "dlyap"]
+__all__ = ["dare", "dare_gain", "dlyap", "closed_loop", "nominal_cost", "soft_cost", "adversarial_cost"]
