@@ -236,3 +236,32 @@ def test_adversarial_cost_at_the_hinf_boundary_is_not_differentiable():
     assert advrob.adversarial_cost_details(plant, advrob.Controller.static([[1.0]]), 0.1).at_boundary
     with pytest.raises(NotDifferentiableError, match="boundary"):
         jax.grad(lambda d: aj.adversarial_cost(plant, static(d), 0.1))(jnp.ones((1, 1)))
+
+
+def test_vmap_of_a_cost_over_plants_is_one_stein_batch_per_solve(monkeypatch):
+    calls = []
+    original = advrob._core.dlyap_batch
+    monkeypatch.setattr(advrob._core, "dlyap_batch", lambda a, *rest: calls.append(len(a)) or original(a, *rest))
+    plants = [advrob.examples.integrator("state_feedback", rho) for rho in np.linspace(0.3, 1.0, 8)]
+    stacked = {f: jnp.stack([jnp.asarray(getattr(p, f)) for p in plants]) for f in PLANT_FIELDS}
+    k = static(np.asarray(advrob.lqr(plants[0]).D))
+    costs, grads = jax.vmap(jax.value_and_grad(aj.nominal_cost, argnums=1), in_axes=(0, None))(stacked, k)
+    assert calls == [8, 8]  # the forward Stein solve and its transpose, each one batch of 8
+    for i, p in enumerate(plants):
+        assert abs(float(costs[i]) - advrob.nominal_cost(p, advrob.Controller.static(np.asarray(k["D"])))) <= 1e-10 * float(costs[i])
+    one = jax.grad(aj.nominal_cost, argnums=1)(plants[3], k)
+    np.testing.assert_allclose(grads["D"][3], one["D"], rtol=1e-12)
+
+
+def test_the_policy_gradient_example_reaches_a_first_order_optimum():
+    import pathlib
+    import re
+    import subprocess
+    import sys
+
+    script = pathlib.Path(__file__).resolve().parents[1] / "examples" / "policy_gradient.py"
+    out = subprocess.run([sys.executable, str(script), "--plants", "200", "--steps", "60"],
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    start, end = map(float, re.search(r"gradient norm: (\S+) -> (\S+)", out.stdout).groups())
+    assert end < 1e-4 * start, out.stdout

@@ -19,7 +19,7 @@ use pyo3::types::PyDict;
 use riccati::batch::{self, DareProblem, DesignJob};
 use riccati::DareOptions;
 
-fn mats(view: ArrayView3<'_, f64>) -> Vec<Mat<f64>> {
+pub(crate) fn mats(view: ArrayView3<'_, f64>) -> Vec<Mat<f64>> {
     view.axis_iter(Axis(0))
         .map(|m| Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[[i, j]]))
         .collect()

@@ -12,6 +12,7 @@ mod errors;
 mod hinf;
 mod sensitivity;
 mod solve;
+mod stein_batch;
 
 use convert::{to_mat, to_numpy};
 use numpy::{PyArray2, PyReadonlyArray2};
@@ -108,6 +109,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(dare, m)?)?;
     m.add_function(wrap_pyfunction!(dlyap, m)?)?;
     sensitivity::register(m)?;
+    m.add_function(wrap_pyfunction!(stein_batch::dlyap_batch, m)?)?;
     m.add_function(wrap_pyfunction!(api::plant_state_feedback, m)?)?;
     m.add_function(wrap_pyfunction!(api::plant_validate, m)?)?;
     m.add_function(wrap_pyfunction!(api::closed_loop_matrices, m)?)?;

@@ -14,6 +14,7 @@ from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .. import _core
 from ..batch import dare_batch
 from ..lyapunov import dlyap
 from ..riccati import dare
@@ -47,14 +48,14 @@ def reraise_typed(fn: Callable) -> Callable:
 
     @functools.wraps(fn)
     def call(*args, **kwargs):
-        import jax
-
         _failure.error = None
         try:
             return fn(*args, **kwargs)
-        except jax.errors.JaxRuntimeError as err:
+        except Exception as err:
+            # JAX's wrapper type depends on the transformation (JaxRuntimeError, ValueError):
+            # what identifies ours is that one of our callbacks recorded its error in this call.
             original = getattr(_failure, "error", None)
-            if original is None:
+            if original is None or original is err:
                 raise
             _failure.error = None
             raise original from err
@@ -85,9 +86,15 @@ def dare_x_gain(a, b, q, r, s, maximizer_inputs: Optional[int]):
 
 @recording
 def stein(a, w):
-    """The verified ``X = A X A' + W`` for one problem or a batch along leading axes."""
+    """The verified ``X = A X A' + W`` for one problem or a batch along leading axes (one
+parallel core call; the first failed problem's error is raised with ``details["index"]``)."""
     a, w = np.asarray(a, dtype=np.float64), np.asarray(w, dtype=np.float64)
     if a.ndim == 2:
         return dlyap(a, w)
     batch, (a, w) = broadcast_batch([a, w])
-    return np.stack([dlyap(ai, wi) for ai, wi in zip(a, w)]).reshape(batch + w.shape[-2:])
+    x, errors = _core.dlyap_batch(np.ascontiguousarray(a), np.ascontiguousarray(w), False, None)
+    for i, err in enumerate(errors):
+        if err is not None:
+            err.details["index"] = i
+            raise err
+    return x.reshape(batch + w.shape[-2:])
