@@ -29,6 +29,7 @@ from .errors import (
     NoSolutionError,
     NotAdmissibleError,
     NotConvergedError,
+    NotDifferentiableError,
     NotStableError,
     NotSymmetricError,
     ShapeError,
@@ -112,6 +113,7 @@ __all__ = [
     "NotStableError",
     "NotAdmissibleError",
     "NotConvergedError",
+    "NotDifferentiableError",
 ]
 
 # The subpackages, and the flat module names of release 0.1, are imported when first named:
