@@ -114,7 +114,7 @@ def bench_dare(sizes, repeat, target):
         m = max(1, n // 4)
         A, B, Q, R = random_system(rng, n, m)
         # f=f: a comprehension's variable is read when the lambda runs, so each keeps its own solver.
-        calls = [lambda f=f, A=A, B=B, Q=Q, R=R: f(A, B, Q, R) for _, f in DARE_SOLVERS]
+        calls = [lambda f=f: f(A, B, Q, R) for _, f in DARE_SOLVERS]
         times = compare(*calls, repeat=repeat if n <= 64 else max(3, repeat // 2), target=target)
         residuals = [dare_residual(A, B, Q, R, call()) for call in calls]
         rows.append((n, m, times, residuals, dare_flops(n, m, advrob.dare(A, B, Q, R).iterations)))
@@ -128,7 +128,7 @@ def bench_dlyap(sizes, repeat, target):
         A = rng.standard_normal((n, n))
         A *= 0.95 / max(abs(np.linalg.eigvals(A)))
         W = np.eye(n)
-        t_adv, t_sp = compare(lambda A=A, W=W: advrob.dlyap(A, W), lambda A=A, W=W: sla.solve_discrete_lyapunov(A, W),
+        t_adv, t_sp = compare(lambda: advrob.dlyap(A, W), lambda: sla.solve_discrete_lyapunov(A, W),
                               repeat=repeat, target=target)
         rows.append((n, n, t_adv, t_sp, stein_residual(A, W, advrob.dlyap(A, W)),
                      stein_residual(A, W, sla.solve_discrete_lyapunov(A, W))))

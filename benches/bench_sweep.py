@@ -103,7 +103,7 @@ def main(argv=None):
         for _ in range(args.repeat):
             options = ({"workers": 1}, {"workers": 2}, {"client": client})
             for backend, kw, cpu in zip(BACKENDS, options, (cpu_seconds, cpu_seconds, cluster_cpu)):
-                wall, busy, table = timed(lambda kw=kw: run(**kw), cpu)
+                wall, busy, table = timed(lambda: run(**kw), cpu)
                 pd.testing.assert_frame_equal(table, ref, check_exact=True)
                 samples[backend].append((wall, busy))
         tasks = math.ceil(n / (args.chunk_size or max(1, math.ceil(n / (16 * 2)))))  # sweep's chunking

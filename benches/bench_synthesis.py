@@ -47,9 +47,9 @@ def main(argv=None):
     for kind, build in SETTINGS.items():
         plant = advrob.examples.integrator(kind, args.rho)
         d = advrob.robust_controller(plant, args.eps)
-        t = median_time(lambda plant=plant: advrob.robust_controller(plant, args.eps), args.repeat)
+        t = median_time(lambda: advrob.robust_controller(plant, args.eps), args.repeat)
         rp = build(args.rho)
-        tr = median_time(lambda rp=rp, kind=kind: ref.adv_control(rp, args.eps, kind), args.ref_repeat)
+        tr = median_time(lambda: ref.adv_control(rp, args.eps, kind), args.ref_repeat)
         print(f"| {kind} | {t * 1e3:.2f} ms | {d.evaluations} | {tr * 1e3:.0f} ms | {tr / t:.0f}x |")
 
 
