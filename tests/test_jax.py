@@ -265,3 +265,45 @@ def test_the_policy_gradient_example_reaches_a_first_order_optimum():
     assert out.returncode == 0, out.stderr
     start, end = map(float, re.search(r"gradient norm: (\S+) -> (\S+)", out.stdout).groups())
     assert end < 1e-4 * start, out.stdout
+
+
+# ---- designs ------------------------------------------------------------------------------
+
+
+def test_lemma1_gain_and_cost_derivatives_match_central_differences():
+    plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    fields = {f: np.asarray(getattr(plant, f)) for f in PLANT_FIELDS}
+    gamma = 5.0
+    direction = np.random.default_rng(4).standard_normal(fields["A"].shape)
+
+    def ref(a, g=gamma):
+        lem = advrob.lemma1(advrob.Plant(**{**fields, "A": a}), g)
+        return np.asarray(lem.F), lem.cost
+
+    (df, _, dcost) = jax.jvp(lambda a: aj.lemma1({**plant_dict(plant), "A": a}, gamma), (jnp.asarray(fields["A"]),),
+                             (jnp.asarray(direction),))[1]
+    h = 1e-6
+    (fp, cp), (fm, cm) = ref(fields["A"] + h * direction), ref(fields["A"] - h * direction)
+    assert np.linalg.norm(np.asarray(df) - (fp - fm) / (2 * h)) <= 1e-6 * np.linalg.norm(df)
+    assert abs(float(dcost) - (cp - cm) / (2 * h)) <= 1e-6 * abs(float(dcost))
+
+
+def test_robust_gamma_derivatives_by_the_implicit_function_theorem():
+    plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    fields = {f: np.asarray(getattr(plant, f)) for f in PLANT_FIELDS}
+    eps = 0.05
+    level = lambda a, e: advrob.robust_controller(advrob.Plant(**{**fields, "A": a}), e, rel_tol=1e-12).gamma  # noqa: E731
+    g_a, g_eps = jax.grad(lambda a, e: aj.robust_gamma({**plant_dict(plant), "A": a}, e), argnums=(0, 1))(
+        jnp.asarray(fields["A"]), jnp.asarray(eps))
+    h = 1e-6
+    fd_eps = (level(fields["A"], eps + h) - level(fields["A"], eps - h)) / (2 * h)
+    assert abs(float(g_eps) - fd_eps) <= 1e-5 * abs(fd_eps), (float(g_eps), fd_eps)
+    direction = np.random.default_rng(5).standard_normal(fields["A"].shape)
+    fd_a = (level(fields["A"] + h * direction, eps) - level(fields["A"] - h * direction, eps)) / (2 * h)
+    assert abs(float(np.vdot(g_a, direction)) - fd_a) <= 1e-5 * abs(fd_a), (float(np.vdot(g_a, direction)), fd_a)
+
+
+def test_robust_gamma_at_eps_zero_is_not_differentiable():
+    plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    with pytest.raises(NotDifferentiableError, match="infinite"):
+        aj.robust_gamma(plant, 0.0)

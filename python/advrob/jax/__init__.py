@@ -29,7 +29,9 @@ message starts with the advrob exception's. No NaN is ever returned for a failed
 The costs (:func:`nominal_cost`, :func:`soft_cost`, :func:`adversarial_cost`) are built on
 these solves: a plant is a mapping of the ``Plant`` field names to arrays (or a ``Plant``, taken
 as constant), a controller a mapping of ``A, B, C, D`` (or a ``Controller``); gradients come
-back as dicts of the same fields.
+back as dicts of the same fields. For state-feedback plants, Lemma 1's design
+(:func:`lemma1`) and Algorithm 2's level (:func:`robust_gamma`, by the implicit function
+theorem) are differentiable too.
 
 Install with ``pip install 'advrob[jax]'``.
 """
@@ -37,6 +39,10 @@ Install with ``pip install 'advrob[jax]'``.
 from __future__ import annotations
 
 from ._costs import adversarial_cost, closed_loop, nominal_cost, soft_cost
+from ._designs import lemma1, robust_gamma
 from ._solves import dare, dare_gain, dlyap
 
-__all__ = ["dare", "dare_gain", "dlyap", "closed_loop", "nominal_cost", "soft_cost", "adversarial_cost"]
+__all__ = [
+    "dare", "dare_gain", "dlyap", "closed_loop", "nominal_cost", "soft_cost", "adversarial_cost", "lemma1",
+    "robust_gamma",
+]
