@@ -6,13 +6,13 @@
 //! is solved sequentially inside (faer with `Par::Seq`) and independently of the others, so the
 //! results are bit-for-bit those of the one-at-a-time functions, whatever the thread count.
 
-use crate::controller::closed_loop;
 use crate::dare::{DareOptions, DareSolution, DareWorkspace};
 use crate::error::{Error, Result};
-use crate::eval::{adversarial_cost, nominal_cost, AdversarialCost};
+use crate::eval::AdversarialCost;
 use crate::lyap::{LyapSolution, LyapWorkspace};
 use crate::plant::Plant;
-use crate::synth::{robust_controller, RobustDesign};
+use crate::study::{study_point, StudyJob};
+use crate::synth::RobustDesign;
 use faer::MatRef;
 use rayon::prelude::*;
 
@@ -139,19 +139,21 @@ pub struct DesignPoint {
     pub adversarial_cost: Option<AdversarialCost>,
 }
 
-/// Design and evaluate one job, exactly as the one-at-a-time functions would.
+/// Design and evaluate one job, exactly as the one-at-a-time functions would: the
+/// [`crate::study`] engine with at most one evaluation budget, the first failure the job's.
 pub fn design_point(job: &DesignJob<'_>) -> Result<DesignPoint> {
-    let design = robust_controller(job.plant, job.eps, job.rel_tol)?;
-    let cl = closed_loop(job.plant, &design.controller)?;
-    let nominal_cost = nominal_cost(&cl)?;
-    let adversarial_cost = match job.eps_eval {
-        Some(e) => Some(adversarial_cost(&cl, e, job.rel_tol)?),
-        None => None,
-    };
+    let budgets: Vec<f64> = job.eps_eval.into_iter().collect();
+    let point = study_point(&StudyJob {
+        plant: job.plant,
+        eps: job.eps,
+        eval_budgets: &budgets,
+        rel_tol: job.rel_tol,
+    })?;
+    let evaluation = point.evaluation?;
     Ok(DesignPoint {
-        design,
-        nominal_cost,
-        adversarial_cost,
+        design: point.design,
+        nominal_cost: evaluation.nominal_cost,
+        adversarial_cost: evaluation.adversarial.into_iter().next().transpose()?,
     })
 }
 

@@ -96,7 +96,9 @@ pub mod nalgebra_interop;
 pub mod output_feedback;
 pub mod plant;
 pub mod predictor;
+pub mod soft_report;
 pub mod stability;
+pub mod study;
 pub mod synth;
 
 pub use baselines::{kalman_predictor, kalman_predictor_gain, lqg, lqr, lqr_gain};
@@ -118,6 +120,8 @@ pub use output_feedback::{
 };
 pub use plant::{Plant, PlantKind};
 pub use predictor::{predictor_problem, robust_predictor, robust_predictor_from, PredictorOptions, RobustPredictor};
+pub use soft_report::{soft_design_report, SoftDesignReport};
+pub use study::{study_point, StudyEvaluation, StudyJob, StudyPoint};
 pub use synth::{
     algorithm2, gamma_inf, nominal_controller, robust_controller, soft_robust_controller, soft_robust_design, Designer,
     GammaInf, RobustDesign, SoftDesign, WarmStart,

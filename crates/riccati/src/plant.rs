@@ -27,6 +27,47 @@ pub enum PlantKind {
     OutputFeedback,
 }
 
+impl PlantKind {
+    /// Every kind, in the order inference tries them ([`Plant::new`]).
+    pub const ALL: [PlantKind; 3] = [
+        PlantKind::StateFeedback,
+        PlantKind::StatePrediction,
+        PlantKind::OutputFeedback,
+    ];
+
+    /// The kind's name, as bindings and tables spell it: `"state_feedback"`,
+    /// `"state_prediction"` or `"output_feedback"` (the one place these names are defined).
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantKind::StateFeedback => "state_feedback",
+            PlantKind::StatePrediction => "state_prediction",
+            PlantKind::OutputFeedback => "output_feedback",
+        }
+    }
+}
+
+impl std::fmt::Display for PlantKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for PlantKind {
+    type Err = Error;
+
+    /// The kind named `s` ([`PlantKind::name`]); [`Error::InvalidArgument`] naming `kind`
+    /// otherwise.
+    fn from_str(s: &str) -> Result<Self> {
+        PlantKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| Error::InvalidArgument {
+                name: "kind",
+                reason: format!("must be 'state_feedback', 'state_prediction' or 'output_feedback', got {s:?}"),
+            })
+    }
+}
+
 /// A discrete-time LTI plant `(A, B0, B1, B2, C1, D12, C2, D20, D21)`.
 #[derive(Debug, Clone)]
 pub struct Plant {
@@ -269,7 +310,8 @@ impl Plant {
     }
 
     fn infer_kind(&self) -> PlantKind {
-        [PlantKind::StateFeedback, PlantKind::StatePrediction]
+        // OutputFeedback, last in ALL, has every plant's structure: the search always ends.
+        PlantKind::ALL
             .into_iter()
             .find(|&k| self.has_structure_of(k))
             .unwrap_or(PlantKind::OutputFeedback)
