@@ -20,7 +20,7 @@ from .errors import (
     NotSymmetricError,
     ShapeError,
 )
-from .batch import DareBatch, DesignPoint, dare_batch, robust_design_batch
+from .batch import DareBatch, DesignPoint, StudyPoint, dare_batch, robust_design_batch, study, study_batch
 from .controller import Controller
 from .evaluation import (
     AdversarialCost,
@@ -35,17 +35,20 @@ from .evaluation import (
 )
 from .hinf import GeneralizedPlant, HinfDesign, hinf_controller, hinf_synthesis
 from .lyapunov import dlyap
-from .plant import Plant
+from .plant import Plant, PlantKind
 from .riccati import DareSolution, dare
 from .synthesis import (
     Lemma1,
     RobustDesign,
+    SoftDesign,
     SoftRobustDesign,
+    gamma_inf,
     gamma_min,
     kalman_predictor,
     lemma1,
     lqg,
     lqr,
+    nominal_controller,
     robust_controller,
     soft_robust_controller,
     soft_robust_design,
@@ -60,12 +63,16 @@ __all__ = [
     "DareBatch",
     "robust_design_batch",
     "DesignPoint",
+    "study",
+    "study_batch",
+    "StudyPoint",
     "dlyap",
     "examples",
     "mixed",
     "cartpole_sim",
     "sweep",
     "Plant",
+    "PlantKind",
     "Controller",
     "ClosedLoop",
     "closed_loop",
@@ -86,10 +93,13 @@ __all__ = [
     "lemma1",
     "Lemma1",
     "gamma_min",
+    "gamma_inf",
+    "nominal_controller",
     "soft_robust_controller",
     "robust_controller",
     "RobustDesign",
     "soft_robust_design",
+    "SoftDesign",
     "SoftRobustDesign",
     "AdvrobError",
     "ShapeError",

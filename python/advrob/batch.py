@@ -25,10 +25,12 @@ import numpy as np
 
 from . import _core
 from ._arrays import budget, choice, integer, real_array, real_scalar, refuse_masked
+from ._boundary import from_core
 from .errors import AdvrobError, ArgumentTypeError, InvalidArgumentError, ShapeError
-from .plant import Plant
+from .evaluation import AdversarialCost
+from .plant import Plant, core_plant
 from .riccati import _METHODS, _maximizer_count
-from .synthesis import DEFAULT_REL_TOL, RobustDesign, _controller
+from .synthesis import DEFAULT_REL_TOL, RobustDesign, _robust_design
 
 _ERRORS = ("raise", "return")
 #: The most workers a pool may have: rayon (rayon-core 1.13, sleep/counters.rs THREADS_MAX)
@@ -184,8 +186,8 @@ def dare_batch(
         _threads(threads),
     )
     if mode == "raise":
-        _raise_first(out["errors"])
-    return DareBatch(**out)
+        _raise_first(out.errors)
+    return from_core(DareBatch, out)
 
 
 def _entries(name: str, value: Any) -> list:
@@ -301,21 +303,176 @@ def robust_design_batch(
     plant_list = _plant_entries(_broadcast("plants", plant_list, k))
     budgets = [real_scalar("eps", e) for e in _broadcast("eps", eps_list, k)]
     evals = [_eval_budget(e) for e in _broadcast("eps_eval", _entries("eps_eval", eps_eval), k)]
-    args = [p._args() for p in plant_list]
-    out = _core.design_batch(
-        [a[0] for a in args], [a[1] for a in args], budgets, [v for v, _ in evals],
+    out = _core.study_batch(
+        [p._core for p in plant_list], budgets, [[] if v is None else [v] for v, _ in evals],
         real_scalar("rel_tol", rel_tol), _threads(threads),
     )
-    results = [_point(o) for o in out]
+    results = [_point(o, p.kind) for o, p in zip(out, plant_list)]
     results = [e if e is not None and isinstance(r, DesignPoint) else r for r, (_, e) in zip(results, evals)]
     if mode == "raise":
         _raise_first([r if isinstance(r, BaseException) else None for r in results])
     return results
 
 
-def _point(o: Any) -> Union[DesignPoint, AdvrobError]:
+def _point(o: Any, kind: str) -> Union[DesignPoint, AdvrobError]:
+    """A study point with at most one evaluation budget as a :class:`DesignPoint`: its first
+    failure (design, then evaluation, then the adversarial cost) takes its place."""
     if isinstance(o, BaseException):
         return o
-    fields = ("gamma", "power", "eps", "at_boundary", "gamma_lo", "evaluations", "history")
-    design = RobustDesign(controller=_controller(o["controller"]), **{f: o[f] for f in fields})
-    return DesignPoint(design, o["kind"], o["nominal_cost"], o["adversarial_cost"])
+    if o.evaluation_error is not None:
+        return o.evaluation_error
+    ac = o.adversarial[0] if o.adversarial else None
+    if isinstance(ac, BaseException):
+        return ac
+    return DesignPoint(_robust_design(o.design), kind, o.nominal_cost, None if ac is None else ac.cost)
+
+
+@dataclass(frozen=True)
+class StudyPoint:
+    r"""One job of a tradeoff study: the design for :math:`\varepsilon` and its evaluation.
+
+    Attributes
+    ----------
+    design : RobustDesign
+        Algorithm 2's design :math:`K_\varepsilon`.
+    eps_eval : tuple of float
+        The evaluation budgets, in the order of ``adversarial``.
+    nominal_cost : float or None
+        :math:`NC(K_\varepsilon) = \mathrm{tr}(C_{cl} \Sigma C_{cl}^\top + D_{0,cl} D_{0,cl}^\top)`;
+        ``None`` when the evaluation failed (``evaluation_error``).
+    adversarial : list of (AdversarialCost or AdvrobError)
+        :math:`AC_{e}(K_\varepsilon) = \min_\gamma J_\gamma(K_\varepsilon) + \gamma^2 e` for each
+        :math:`e` in ``eps_eval``, or the typed exception of that evaluation alone (empty when
+        the evaluation failed as a whole).
+    evaluation_error : AdvrobError or None
+        Why the closed loop or its nominal cost could not be evaluated.
+    """
+
+    design: RobustDesign
+    eps_eval: Tuple[float, ...]
+    nominal_cost: Optional[float]
+    adversarial: List[Union[AdversarialCost, AdvrobError]]
+    evaluation_error: Optional[AdvrobError]
+
+
+def _study_point(o: Any, eps_eval: Tuple[float, ...]) -> Union[StudyPoint, AdvrobError]:
+    if isinstance(o, BaseException):
+        return o
+    adversarial = [a if isinstance(a, BaseException) else from_core(AdversarialCost, a) for a in o.adversarial]
+    return StudyPoint(_robust_design(o.design), eps_eval, o.nominal_cost, adversarial, o.evaluation_error)
+
+
+def _budgets(value: Any) -> Tuple[float, ...]:
+    """The evaluation budgets of a study: real, finite and nonnegative, named ``eps_eval``."""
+    return tuple(budget("eps_eval", real_scalar("eps_eval", e)) for e in _entries("eps_eval", value))
+
+
+def study(plant: Plant, eps: float, eps_eval: Union[float, Sequence[float]] = (), *, rel_tol: float = DEFAULT_REL_TOL) -> StudyPoint:
+    r"""The study engine's unit of work: Algorithm 2's design for the budget :math:`\varepsilon`,
+    evaluated by :math:`NC` and by :math:`AC_e` at each evaluation budget :math:`e`.
+
+    .. math::
+
+        K_\varepsilon = \mathrm{robust\_controller}(G, \varepsilon), \qquad
+        NC(K_\varepsilon), \qquad AC_e(K_\varepsilon) = \min_\gamma J_\gamma(K_\varepsilon) + \gamma^2 e
+
+    on one closed loop, with the numbers (same bits) of :func:`advrob.robust_controller`,
+    :func:`advrob.nominal_cost` and :func:`advrob.adversarial_cost_details`
+    (``riccati::study_point``). A failed evaluation is kept in the result, not raised.
+
+    Parameters
+    ----------
+    plant : Plant
+    eps : float
+        Design budget, :math:`\ge 0`.
+    eps_eval : float or sequence of float, default ()
+        Evaluation budgets, each :math:`\ge 0`.
+    rel_tol : float, default 1e-9
+        Relative tolerance of every gamma search.
+
+    Returns
+    -------
+    StudyPoint
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``eps``, an evaluation budget or ``rel_tol`` is not a real number.
+    InvalidArgumentError
+        ``plant`` is not a :class:`~advrob.Plant`, ``eps`` or an evaluation budget is negative
+        or not finite, or ``rel_tol`` is not positive and finite.
+    NoSolutionError, NotConvergedError
+        The design failed (as :func:`advrob.robust_controller`).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> pt = advrob.study(plant, 0.05, [0.0, 0.1])
+    >>> round(pt.nominal_cost, 6), [round(a.cost, 6) for a in pt.adversarial]
+    (7.08338, [7.08338, 12.863535])
+    """
+    p, e, evals = core_plant(plant), real_scalar("eps", eps), _budgets(eps_eval)
+    out = _core.study(p, e, list(evals), real_scalar("rel_tol", rel_tol))
+    point = _study_point(out, evals)
+    assert isinstance(point, StudyPoint)  # the core raised if the design failed
+    return point
+
+
+def study_batch(
+    plants: Union[Plant, Sequence[Plant]],
+    eps: Union[float, Sequence[float]],
+    eps_eval: Union[float, Sequence[float]] = (),
+    *,
+    rel_tol: float = DEFAULT_REL_TOL,
+    errors: str = "raise",
+    threads: Optional[int] = None,
+) -> List[Union[StudyPoint, AdvrobError]]:
+    r""":func:`study` for many ``(plant, eps)`` jobs in parallel, every job evaluated at the same
+    budgets ``eps_eval`` (``riccati::study::study_batch``, GIL released, Ctrl-C between chunks).
+
+    Parameters
+    ----------
+    plants : Plant or sequence of Plant
+    eps : float or sequence of float
+        Design budgets; a single plant or budget is broadcast against the other's length.
+    eps_eval : float or sequence of float, default ()
+        Evaluation budgets shared by every job.
+    rel_tol : float, default 1e-9
+    errors : {"raise", "return"}, default "raise"
+        ``"raise"``: raise the first failed design after the batch ran (``details["index"]``
+        names the job). ``"return"``: the failed job's exception takes its place. Evaluation
+        failures stay inside each :class:`StudyPoint` either way.
+    threads : int, optional
+        Worker threads, ``1 <= threads <=`` :data:`MAX_THREADS`; default one per core.
+
+    Returns
+    -------
+    list of StudyPoint (or AdvrobError with ``errors="return"``)
+
+    Raises
+    ------
+    ArgumentTypeError, InvalidArgumentError, ShapeError
+        As :func:`robust_design_batch`; an invalid evaluation budget is refused at once.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> pts = advrob.study_batch(plant, [0.0, 0.05], eps_eval=[0.1])
+    >>> [round(p.adversarial[0].cost, 6) for p in pts]
+    [13.194689, 12.863535]
+    """
+    mode = choice("errors", errors, _ERRORS)
+    plant_list, eps_list = _entries("plants", plants), _entries("eps", eps)
+    k = max(len(plant_list), len(eps_list))
+    plant_list = _plant_entries(_broadcast("plants", plant_list, k))
+    budgets = [real_scalar("eps", e) for e in _broadcast("eps", eps_list, k)]
+    evals = _budgets(eps_eval)
+    out = _core.study_batch(
+        [p._core for p in plant_list], budgets, [list(evals)] * k, real_scalar("rel_tol", rel_tol), _threads(threads)
+    )
+    results = [_study_point(o, evals) for o in out]
+    if mode == "raise":
+        _raise_first([r if isinstance(r, BaseException) else None for r in results])
+    return results

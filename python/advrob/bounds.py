@@ -34,13 +34,13 @@ from typing import Any, Callable, Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _core
+from . import synthesis
 from ._arrays import as_matrix, real_scalar
 from .controller import Controller
 from .errors import InvalidArgumentError, NoSolutionError, NotConvergedError
 from .evaluation import closed_loop, hinf_norm, nominal_cost, soft_cost
 from .lyapunov import dlyap
-from .plant import Plant, plant_args
+from .plant import Plant
 from .riccati import dare
 from .synthesis import gamma_min, kalman_predictor, lemma1, lqg, lqr, soft_robust_controller
 
@@ -327,10 +327,7 @@ def gamma_inf(plant: Plant, rel_tol: float = 1e-6) -> float:
     InvalidArgumentError
         ``rel_tol`` is not positive and finite.
     """
-    if plant.kind == "state_feedback":
-        return gamma_min(plant, rel_tol)
-    mats, kind = plant_args(plant)
-    return float(_core.gamma_inf(mats, kind, real_scalar("rel_tol", rel_tol))[0])
+    return synthesis.gamma_inf(plant, rel_tol)
 
 
 def nominal_hinf_norm(plant: Plant) -> float:
@@ -342,7 +339,7 @@ def nominal_hinf_norm(plant: Plant) -> float:
 def nominal_design(plant: Plant) -> Controller:
     r"""The nominal (:math:`\varepsilon = 0`) design :math:`K_\star`: LQR for state feedback, the
     Kalman predictor for state prediction, LQG for output feedback."""
-    return {"state_feedback": lqr, "state_prediction": kalman_predictor}.get(plant.kind, lqg)(plant)
+    return synthesis.nominal_controller(plant)
 
 
 def excess_nominal_cost(plant: Plant, gamma: float) -> float:

@@ -7,8 +7,9 @@ from typing import Any
 
 import numpy as np
 
+from . import _core
 from ._arrays import as_matrix
-from .errors import ArgumentTypeError, InvalidArgumentError, NonFiniteError, ShapeError
+from .errors import ArgumentTypeError, InvalidArgumentError
 
 
 @dataclass(frozen=True)
@@ -27,6 +28,17 @@ class Controller:
     C : array_like, shape (nu, nk)
     D : array_like, shape (nu, ny)
 
+    Raises
+    ------
+    ShapeError, NonFiniteError
+        Naming the offending matrix (the core's ``riccati::Controller::new`` checks).
+
+    Notes
+    -----
+    The fields are the core controller's (``advrob._core.Controller``) matrices; the core
+    object itself travels with the controller, so calls hand it to the core without copying or
+    checking it again.
+
     Examples
     --------
     >>> import advrob
@@ -41,42 +53,31 @@ class Controller:
     D: np.ndarray
 
     def __post_init__(self) -> None:
-        mats = {}
+        core = _core.Controller(*(as_matrix(name, getattr(self, name)) for name in "ABCD"))
+        self._adopt(core)
+
+    def _adopt(self, core: _core.Controller) -> None:
+        # Frozen dataclass: the fields are set once, to the validated core's read-only copies.
         for name in "ABCD":
-            m = np.array(as_matrix(name, getattr(self, name)), copy=True)
-            m.flags.writeable = False
-            mats[name] = m
-        nk = mats["A"].shape[0]
-        nu, ny = mats["D"].shape
-        expect = {"A": (nk, nk), "B": (nk, ny), "C": (nu, nk)}
-        for name, shape in expect.items():
-            if mats[name].shape != shape:
-                raise ShapeError(f"argument `{name}` has shape {mats[name].shape}, expected {shape}", {"argument": name})
-        for name, m in mats.items():
-            bad = np.argwhere(~np.isfinite(m))
-            if bad.size:
-                i, j = (int(v) for v in bad[0])
-                raise NonFiniteError(
-                    f"argument `{name}` has a non-finite entry (NaN or infinity) at ({i}, {j})",
-                    {"argument": name, "index": (i, j)},
-                )
-        for name, m in mats.items():
-            object.__setattr__(self, name, m)
+            object.__setattr__(self, name, getattr(core, name))
+        object.__setattr__(self, "_core", core)
+
+    @classmethod
+    def _wrap(cls, core: _core.Controller) -> "Controller":
+        """A controller around a core controller (the designs' results)."""
+        k = cls.__new__(cls)
+        k._adopt(core)
+        return k
 
     @classmethod
     def static(cls, D: Any) -> "Controller":
         """The static gain :math:`u = D y` (no controller state)."""
-        D = as_matrix("D", D)
-        nu, ny = D.shape
-        return cls(np.zeros((0, 0)), np.zeros((0, ny)), np.zeros((nu, 0)), D)
+        return cls._wrap(_core.Controller.static(as_matrix("D", D)))
 
     @property
     def order(self) -> int:
         """Number of controller states (0 for a static gain)."""
         return self.A.shape[0]
-
-    def _args(self):
-        return (self.A, self.B, self.C, self.D)
 
     def to_statespace(self, dt: float = True):
         """Convert to ``control.StateSpace`` (requires python-control, the ``control`` extra)."""
@@ -98,8 +99,8 @@ class Controller:
         return f"Controller(order={self.order}, nu={self.D.shape[0]}, ny={self.D.shape[1]})"
 
 
-def controller_args(controller: Any) -> tuple:
-    """The four matrices of ``controller`` for the core; an error naming it when it is not one.
+def core_controller(controller: Any) -> _core.Controller:
+    """The core controller inside ``controller``; an error naming it when it is not one.
 
     Raises
     ------
@@ -114,4 +115,5 @@ def controller_args(controller: Any) -> tuple:
             " (wrap a static gain with advrob.Controller.static(D))",
             {"argument": "controller"},
         )
-    return controller._args()
+    core: _core.Controller = controller._core  # type: ignore[attr-defined]
+    return core

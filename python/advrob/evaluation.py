@@ -26,9 +26,10 @@ from typing import List, Tuple
 import numpy as np
 
 from . import _core
-from .controller import Controller, controller_args
 from ._arrays import level, real_scalar
-from .plant import Plant, plant_args
+from ._boundary import from_core
+from .controller import Controller, core_controller
+from .plant import Plant, core_plant
 
 DEFAULT_REL_TOL = 1e-9
 
@@ -74,8 +75,7 @@ def closed_loop(plant: Plant, controller: Controller) -> ClosedLoop:
     >>> advrob.closed_loop(plant, advrob.lqr(plant)).A.shape
     (2, 2)
     """
-    mats, kind = plant_args(plant)
-    return ClosedLoop(**_core.closed_loop_matrices(mats, kind, controller_args(controller)))
+    return from_core(ClosedLoop, _core.closed_loop_matrices(core_plant(plant), core_controller(controller)))
 
 
 def nominal_cost(plant: Plant, controller: Controller) -> float:
@@ -96,8 +96,7 @@ def nominal_cost(plant: Plant, controller: Controller) -> float:
     >>> round(advrob.nominal_cost(plant, advrob.lqr(plant)), 6)
     7.0
     """
-    mats, kind = plant_args(plant)
-    return float(_core.nominal_cost(mats, kind, controller_args(controller)))
+    return _core.nominal_cost(core_plant(plant), core_controller(controller))
 
 
 @dataclass(frozen=True)
@@ -158,8 +157,8 @@ def soft_cost(plant: Plant, controller: Controller, gamma: float) -> SoftCost:
     >>> round(s.cost, 6), round(s.power, 6)
     (9.62795, 0.127885)
     """
-    mats, kind = plant_args(plant)
-    return SoftCost(**_core.soft_cost(mats, kind, controller_args(controller), level("gamma", gamma)))
+    p, k = core_plant(plant), core_controller(controller)
+    return from_core(SoftCost, _core.soft_cost(p, k, level("gamma", gamma)))
 
 
 @dataclass(frozen=True)
@@ -202,9 +201,9 @@ def adversarial_cost_details(plant: Plant, controller: Controller, eps: float, r
     >>> round(d.cost, 6), round(d.gamma, 4), d.at_boundary
     (13.194689, 6.2089, False)
     """
-    mats, kind = plant_args(plant)
+    p, k = core_plant(plant), core_controller(controller)
     eps, rel_tol = real_scalar("eps", eps), real_scalar("rel_tol", rel_tol)
-    return AdversarialCost(**_core.adversarial_cost(mats, kind, controller_args(controller), eps, rel_tol))
+    return from_core(AdversarialCost, _core.adversarial_cost(p, k, eps, rel_tol))
 
 
 def adversarial_cost(plant: Plant, controller: Controller, eps: float, rel_tol: float = DEFAULT_REL_TOL) -> float:
@@ -257,6 +256,6 @@ def hinf_norm(plant: Plant, controller: Controller, rel_tol: float = DEFAULT_REL
     >>> round(advrob.hinf_norm(plant, advrob.lqr(plant)), 4)
     4.8442
     """
-    mats, kind = plant_args(plant)
-    norm, _lo = _core.hinf_norm(mats, kind, controller_args(controller), real_scalar("rel_tol", rel_tol))
-    return float(norm)
+    p, k = core_plant(plant), core_controller(controller)
+    norm, _lo = _core.hinf_norm(p, k, real_scalar("rel_tol", rel_tol))
+    return norm

@@ -44,7 +44,7 @@ from . import _core
 from ._arrays import as_matrix, choice, level, real_scalar
 from .controller import Controller
 from .errors import ArgumentTypeError
-from .plant import Plant, plant_args
+from .plant import Plant, core_plant
 
 GENERALIZED_NAMES = ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22")
 DISTURBANCES = ("adversary", "noise_and_adversary")
@@ -127,8 +127,7 @@ class GeneralizedPlant:
         InvalidArgumentError
             ``plant`` is not a :class:`~advrob.Plant`, or ``disturbance`` not one of the two.
         """
-        mats, _kind = plant_args(plant)
-        return cls(**_core.generalized_from_plant(mats, choice("disturbance", disturbance, DISTURBANCES)))
+        return cls(**_core.generalized_from_plant(core_plant(plant), choice("disturbance", disturbance, DISTURBANCES)))
 
     @property
     def nx(self) -> int:
@@ -218,9 +217,8 @@ def _generalized(plant: GeneralizedLike) -> GeneralizedPlant:
 
 
 def _design(out: Dict[str, Any], **extra: Any) -> HinfDesign:
-    k = out["controller"]
     return HinfDesign(
-        controller=Controller(k["A"], k["B"], k["C"], k["D"]),
+        controller=Controller._wrap(out["controller"]),
         gamma=float(out["gamma"]),
         closed_loop_norm=float(out["closed_loop_norm"]),
         spectral_radius=float(out["spectral_radius"]),

@@ -11,22 +11,52 @@ where :math:`\delta` is a causal adversary. The cost is :math:`\lim \frac1T E \s
 
 from __future__ import annotations
 
+import enum
 from typing import Any, Dict, Tuple
 
 import numpy as np
 
 from . import _core
-from ._arrays import as_matrix
+from ._arrays import as_matrix, choice
 from .errors import InvalidArgumentError
 
 MATRIX_NAMES = ("A", "B0", "B1", "B2", "C1", "D12", "C2", "D20", "D21")
-KINDS = ("state_feedback", "state_prediction", "output_feedback")
 
 
-def _frozen(m: np.ndarray) -> np.ndarray:
-    m = np.array(m, dtype=np.float64, copy=True)
-    m.flags.writeable = False
-    return m
+class _KindBase(str, enum.Enum):
+    """A kind is its name: it compares, hashes, formats and prints as the string."""
+
+    def __str__(self) -> str:
+        return str(self.value)
+
+    def __repr__(self) -> str:
+        return repr(self.value)
+
+    def __format__(self, spec: str) -> str:
+        return format(str(self.value), spec)
+
+
+PlantKind = _KindBase("PlantKind", [(name.upper(), name) for name in _core.PLANT_KINDS], module=__name__)
+PlantKind.__doc__ = """The problem a plant poses, as the core names it (``riccati::PlantKind``).
+
+Members: ``STATE_FEEDBACK`` (Lemma 1), ``STATE_PREDICTION`` (the robust predictor of
+Section 4) and ``OUTPUT_FEEDBACK`` (Lemma 2 with Algorithm 1). The members are built from the
+core's list ``_core.PLANT_KINDS``, the one definition of the names; each is a ``str`` equal
+to its name, so ``plant.kind == "state_feedback"`` holds and a kind prints as its name.
+
+Examples
+--------
+>>> import advrob
+>>> advrob.PlantKind("state_prediction") is advrob.PlantKind.STATE_PREDICTION
+True
+>>> [str(k) for k in advrob.PlantKind]
+['state_feedback', 'state_prediction', 'output_feedback']
+"""
+KINDS = tuple(k.value for k in PlantKind)
+
+
+def _matrix(name: str, doc: str) -> property:
+    return property(lambda self: getattr(self._core, name), doc=doc)
 
 
 class Plant:
@@ -42,8 +72,10 @@ class Plant:
 
     Attributes
     ----------
-    kind : str
-        One of ``"state_feedback"``, ``"state_prediction"``, ``"output_feedback"``.
+    kind : PlantKind
+        One of ``"state_feedback"``, ``"state_prediction"``, ``"output_feedback"`` (a
+        :class:`PlantKind`, equal to its name); read-only: :meth:`with_kind` poses the plant
+        as another problem.
     A, B0, B1, B2, C1, D12, C2, D20, D21 : ndarray
         Read-only float64 copies.
 
@@ -51,6 +83,11 @@ class Plant:
     ------
     ShapeError, NonFiniteError
         Naming the offending matrix.
+
+    Notes
+    -----
+    The plant is the core's validated ``riccati::Plant`` (``advrob._core.Plant``): it is
+    checked once, here, and handed to the core as it is by every call.
 
     Examples
     --------
@@ -61,22 +98,17 @@ class Plant:
     ('state_feedback', 2, 1)
     """
 
+    __slots__ = ("_core",)
+    _core: _core.Plant
+
     def __init__(self, *, A: Any, B0: Any, B1: Any, B2: Any, C1: Any, D12: Any, C2: Any, D20: Any, D21: Any) -> None:
         given = dict(A=A, B0=B0, B1=B1, B2=B2, C1=C1, D12=D12, C2=C2, D20=D20, D21=D21)
-        out = _core.plant_validate(tuple(as_matrix(n, given[n]) for n in MATRIX_NAMES))
-        self._set(out)
-
-    def _set(self, out: Dict[str, Any]) -> None:
-        for name in MATRIX_NAMES:
-            setattr(self, name, _frozen(out[name]))
-        self.kind: str = out["kind"]
+        self._core = _core.Plant(*(as_matrix(n, given[n]) for n in MATRIX_NAMES))
 
     @classmethod
-    def _from_core(cls, out: Dict[str, Any], kind: str | None = None) -> "Plant":
+    def _wrap(cls, core: _core.Plant) -> "Plant":
         plant = cls.__new__(cls)
-        plant._set(out)
-        if kind is not None:
-            plant.kind = kind
+        plant._core = core
         return plant
 
     @classmethod
@@ -98,7 +130,7 @@ class Plant:
         """
         names = ("A", "B0", "B1", "B2", "Q", "R")
         mats = [as_matrix(n, v) for n, v in zip(names, (A, B0, B1, B2, Q, R))]
-        return cls._from_core(_core.plant_state_feedback(*mats), "state_feedback")
+        return cls._wrap(_core.Plant.state_feedback(*mats))
 
     @classmethod
     def state_prediction(cls, A: Any, B0: Any, B1: Any, C2: Any, D20: Any, D21: Any) -> "Plant":
@@ -106,61 +138,120 @@ class Plant:
 
         A predictor gain :math:`L` is the static feedback :math:`u = L y`; its closed loop is
         the prediction error :math:`e_{t+1} = (A + L C_2) e_t + (B_0 + L D_{20}) w_t +
-        (B_1 + L D_{21}) \delta_t`, :math:`z_t = e_t`.
+        (B_1 + L D_{21}) \delta_t`, :math:`z_t = e_t`. The kind is ``"state_prediction"`` even
+        when the matrices also have the state-feedback structure (:math:`C_2 = I`, no
+        measurement noise): the constructor names the problem.
         """
-        A = as_matrix("A", A)
-        n = A.shape[0]
-        mats = dict(A=A, B0=B0, B1=B1, B2=np.eye(n), C1=np.eye(n), D12=np.zeros((n, n)), C2=C2, D20=D20, D21=D21)
-        out = _core.plant_validate(tuple(as_matrix(k, mats[k]) for k in MATRIX_NAMES))
-        # With C2 = I and no measurement noise the inferred kind would be state feedback; the
-        # constructor names the problem, so it wins.
-        return cls._from_core(out, "state_prediction")
+        names = ("A", "B0", "B1", "C2", "D20", "D21")
+        mats = [as_matrix(n, v) for n, v in zip(names, (A, B0, B1, C2, D20, D21))]
+        return cls._wrap(_core.Plant.state_prediction(*mats))
+
+    def with_kind(self, kind: str) -> "Plant":
+        r"""The same matrices posed as the problem ``kind``.
+
+        Any plant may be posed as ``"output_feedback"``; ``"state_feedback"`` needs
+        :math:`C_2 = I`, :math:`D_{20} = D_{21} = 0`, and ``"state_prediction"`` needs
+        :math:`B_2 = I`, :math:`C_1 = I`, :math:`D_{12} = 0` (the core's one rule,
+        ``riccati::Plant::with_kind``).
+
+        Parameters
+        ----------
+        kind : PlantKind or str
+
+        Returns
+        -------
+        Plant
+
+        Raises
+        ------
+        ArgumentTypeError
+            ``kind`` is not a string.
+        InvalidArgumentError
+            ``kind`` is not a kind, or the matrices lack its structure.
+
+        Examples
+        --------
+        >>> import advrob
+        >>> advrob.examples.integrator("state_feedback").with_kind("output_feedback").kind
+        'output_feedback'
+        """
+        return Plant._wrap(self._core.with_kind(choice("kind", str(kind) if isinstance(kind, PlantKind) else kind, KINDS)))
+
+    @property
+    def kind(self) -> PlantKind:
+        """The problem the plant poses (:class:`PlantKind`)."""
+        return PlantKind(self._core.kind)
+
+    A = _matrix("A", "State matrix, (nx, nx).")
+    B0 = _matrix("B0", "Noise input, (nx, nw).")
+    B1 = _matrix("B1", "Adversary input, (nx, nd).")
+    B2 = _matrix("B2", "Control input, (nx, nu).")
+    C1 = _matrix("C1", "Performance output from the state, (nz, nx).")
+    D12 = _matrix("D12", "Performance output from the control, (nz, nu).")
+    C2 = _matrix("C2", "Measurement from the state, (ny, nx).")
+    D20 = _matrix("D20", "Measurement noise, (ny, nw).")
+    D21 = _matrix("D21", "Adversary on the measurement, (ny, nd).")
 
     @property
     def nx(self) -> int:
         """State dimension."""
-        return self.A.shape[0]
+        return self._core.dims[0]
 
     @property
     def nu(self) -> int:
         """Control dimension."""
-        return self.B2.shape[1]
+        return self._core.dims[1]
 
     @property
     def ny(self) -> int:
         """Measurement dimension."""
-        return self.C2.shape[0]
+        return self._core.dims[2]
 
     @property
     def nw(self) -> int:
         """Noise dimension."""
-        return self.B0.shape[1]
+        return self._core.dims[3]
 
     @property
     def nd(self) -> int:
         """Adversary dimension."""
-        return self.B1.shape[1]
+        return self._core.dims[4]
 
     @property
     def nz(self) -> int:
         """Performance-output dimension."""
-        return self.C1.shape[0]
+        return self._core.dims[5]
 
     def matrices(self) -> Dict[str, np.ndarray]:
         """The nine matrices by name."""
-        return {n: getattr(self, n) for n in MATRIX_NAMES}
+        return {n: getattr(self._core, n) for n in MATRIX_NAMES}
 
-    def _args(self) -> Tuple[Tuple[np.ndarray, ...], str]:
-        return tuple(getattr(self, n) for n in MATRIX_NAMES), self.kind
+    def __reduce__(self) -> Tuple[Any, Tuple[_core.Plant]]:
+        # The core plant pickles itself (matrices and kind); Dask ships plants this way.
+        return (Plant._wrap, (self._core,))
 
     def __repr__(self) -> str:
-        return f"Plant(kind={self.kind!r}, nx={self.nx}, nu={self.nu}, ny={self.ny}, nw={self.nw}, nd={self.nd}, nz={self.nz})"
+        nx, nu, ny, nw, nd, nz = self._core.dims
+        return f"Plant(kind={self.kind!r}, nx={nx}, nu={nu}, ny={ny}, nw={nw}, nd={nd}, nz={nz})"
 
 
-def plant_args(plant: Any) -> Tuple[Tuple[np.ndarray, ...], str]:
-    """The matrices and kind of ``plant`` for the core; a clear error when it is not a Plant."""
+def core_plant(plant: Any) -> _core.Plant:
+    """The core plant inside ``plant``; a clear error when it is not a :class:`Plant`.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``plant`` is not a :class:`Plant`.
+    """
     if not isinstance(plant, Plant):
         raise InvalidArgumentError(
             f"argument `plant` must be an advrob.Plant, got {type(plant).__name__}", {"argument": "plant"}
         )
-    return plant._args()
+    return plant._core
+
+
+def plant_args(plant: Any) -> Tuple[Tuple[np.ndarray, ...], str]:
+    """The nine matrices and the kind's name of ``plant`` (for code that hashes or stores a
+    plant's data, e.g. the sweep's cache keys); a clear error when it is not a Plant."""
+    core = core_plant(plant)
+    return tuple(getattr(core, n) for n in MATRIX_NAMES), core.kind

@@ -9,6 +9,7 @@ import numpy as np
 
 from . import _core
 from ._arrays import as_matrix, choice, integer, real_scalar
+from ._boundary import from_core
 
 _METHODS = ("auto", "doubling", "ordered-qz")
 
@@ -134,7 +135,7 @@ def dare(
         choice("method", method, _METHODS),
         _maximizer_count(maximizer_inputs, b.shape[1]),
     )
-    return DareSolution(**out)
+    return from_core(DareSolution, out)
 
 
 def _maximizer_count(value: Optional[int], m: int) -> Optional[int]:

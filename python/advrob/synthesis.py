@@ -17,15 +17,12 @@ from typing import List, Tuple
 import numpy as np
 
 from . import _core
-from .controller import Controller
 from ._arrays import level, real_scalar
-from .plant import Plant, plant_args
+from ._boundary import from_core
+from .controller import Controller
+from .plant import Plant, core_plant
 
 DEFAULT_REL_TOL = 1e-9
-
-
-def _controller(d) -> Controller:
-    return Controller(d["A"], d["B"], d["C"], d["D"])
 
 
 def lqr(plant: Plant) -> Controller:
@@ -40,8 +37,7 @@ def lqr(plant: Plant) -> Controller:
     >>> K.order, K.D.shape
     (0, (1, 2))
     """
-    mats, kind = plant_args(plant)
-    return _controller(_core.baseline(mats, kind, "lqr"))
+    return Controller._wrap(_core.lqr(core_plant(plant)))
 
 
 def kalman_predictor(plant: Plant) -> Controller:
@@ -58,8 +54,7 @@ def kalman_predictor(plant: Plant) -> Controller:
     >>> L.D.shape, round(advrob.nominal_cost(plant, L), 6)
     ((2, 1), 7.0)
     """
-    mats, kind = plant_args(plant)
-    return _controller(_core.baseline(mats, kind, "kalman_predictor"))
+    return Controller._wrap(_core.kalman_predictor(core_plant(plant)))
 
 
 def lqg(plant: Plant) -> Controller:
@@ -77,8 +72,7 @@ def lqg(plant: Plant) -> Controller:
     >>> K.order, round(advrob.nominal_cost(plant, K), 6)
     (2, 21.75)
     """
-    mats, kind = plant_args(plant)
-    return _controller(_core.baseline(mats, kind, "lqg"))
+    return Controller._wrap(_core.lqg(core_plant(plant)))
 
 
 @dataclass(frozen=True)
@@ -141,8 +135,8 @@ def lemma1(plant: Plant, gamma: float) -> Lemma1:
     >>> round(advrob.lemma1(plant, 6.0).cost, 6)
     9.251996
     """
-    mats, kind = plant_args(plant)
-    return Lemma1(**_core.lemma1(mats, kind, level("gamma", gamma)))
+    p = core_plant(plant)
+    return from_core(Lemma1, _core.lemma1(p, level("gamma", gamma)))
 
 
 def gamma_min(plant: Plant, rel_tol: float = DEFAULT_REL_TOL) -> float:
@@ -162,8 +156,8 @@ def gamma_min(plant: Plant, rel_tol: float = DEFAULT_REL_TOL) -> float:
     >>> round(advrob.gamma_min(advrob.examples.integrator("state_feedback", rho=0.5)), 4)
     3.284
     """
-    mats, kind = plant_args(plant)
-    return float(_core.gamma_min_state_feedback(mats, kind, real_scalar("rel_tol", rel_tol))[0])
+    p = core_plant(plant)
+    return _core.gamma_min_state_feedback(p, real_scalar("rel_tol", rel_tol)).gamma
 
 
 def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
@@ -188,13 +182,16 @@ def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
     >>> advrob.soft_robust_controller(plant, 25.0).order
     2
     """
-    mats, kind = plant_args(plant)
-    return _controller(_core.soft_robust_controller(mats, kind, level("gamma", gamma)))
+    p = core_plant(plant)
+    return Controller._wrap(_core.soft_robust_controller(p, level("gamma", gamma)))
 
 
 @dataclass(frozen=True)
-class SoftRobustDesign:
+class SoftDesign:
     r"""A soft-constrained design at level :math:`\gamma` with the algorithm's diagnostics.
+
+    The result of :func:`soft_robust_design` (the core's ``riccati::SoftDesignReport``);
+    ``SoftRobustDesign`` is the same class under its former name.
 
     Attributes
     ----------
@@ -230,7 +227,11 @@ class SoftRobustDesign:
     matrices: dict = field(default_factory=dict)
 
 
-def soft_robust_design(plant: Plant, gamma: float) -> SoftRobustDesign:
+#: The former name of :class:`SoftDesign`.
+SoftRobustDesign = SoftDesign
+
+
+def soft_robust_design(plant: Plant, gamma: float) -> SoftDesign:
     r""":func:`soft_robust_controller` with the algorithm's diagnostics and matrices.
 
     Raises
@@ -249,11 +250,9 @@ def soft_robust_design(plant: Plant, gamma: float) -> SoftRobustDesign:
     >>> round(d.algorithm_value, 4), round(d.soft_cost, 4)  # D21 != 0: they differ
     (22.8672, 22.8839)
     """
-    mats, kind = plant_args(plant)
-    out = _core.soft_design(mats, kind, level("gamma", gamma))
-    scalars = ("gamma", "algorithm_value", "soft_cost", "iterations", "final_change", "gradient_norm", "levels")
-    extra = {k: v for k, v in out.items() if k not in scalars and k != "controller"}
-    return SoftRobustDesign(_controller(out["controller"]), matrices=extra, **{k: out[k] for k in scalars})
+    p = core_plant(plant)
+    out = _core.soft_robust_design(p, level("gamma", gamma))
+    return from_core(SoftDesign, out, controller=Controller._wrap(out.controller))
 
 
 @dataclass(frozen=True)
@@ -320,7 +319,80 @@ def robust_controller(plant: Plant, eps: float, rel_tol: float = DEFAULT_REL_TOL
     >>> round(d.gamma, 5)
     6.66145
     """
-    mats, kind = plant_args(plant)
-    out = _core.robust_controller(mats, kind, real_scalar("eps", eps), real_scalar("rel_tol", rel_tol))
-    out["controller"] = _controller(out["controller"])
-    return RobustDesign(**out)
+    p = core_plant(plant)
+    return _robust_design(_core.robust_controller(p, real_scalar("eps", eps), real_scalar("rel_tol", rel_tol)))
+
+
+def _robust_design(out: _core.RobustDesign) -> RobustDesign:
+    """The public :class:`RobustDesign` of a core design."""
+    return from_core(RobustDesign, out, controller=Controller._wrap(out.controller))
+
+
+def nominal_controller(plant: Plant) -> Controller:
+    r"""The nominal (:math:`\varepsilon = 0`) design :math:`K_\star` of the plant's kind: LQR
+    for state feedback, the Kalman predictor for state prediction, LQG for output feedback
+    (``riccati::nominal_controller``; Algorithm 2's design at ``eps = 0``).
+
+    Parameters
+    ----------
+    plant : Plant
+
+    Returns
+    -------
+    Controller
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``plant`` is not a :class:`~advrob.Plant`, or LQG's assumption
+        :math:`B_0 D_{20}^\top = 0` fails.
+    NoSolutionError
+        A Riccati equation of the design has no stabilizing solution.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("output_feedback", rho=0.5)
+    >>> advrob.nominal_controller(plant).order
+    2
+    """
+    return Controller._wrap(_core.nominal_controller(core_plant(plant)))
+
+
+def gamma_inf(plant: Plant, rel_tol: float = 1e-6) -> float:
+    r"""The smallest level :math:`\gamma_\infty = \inf\{\gamma : K_\gamma \text{ exists}\}` at
+    which the plant's soft-constrained design exists, for every kind (``riccati::gamma_inf``).
+
+    State feedback: the smallest level admissible in Lemma 1 (:func:`gamma_min`). Other kinds:
+    bisection from :math:`0` on the existence of :func:`soft_robust_controller`'s design, each
+    probe warm-started from the lowest level solved; when every level is feasible (an
+    adversary the design cancels) a tiny upper bound, ``rel_tol`` times the first feasible
+    level.
+
+    Parameters
+    ----------
+    plant : Plant
+    rel_tol : float, default 1e-6
+        Relative width of the final bracket; its feasible upper end is returned.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    NotConvergedError
+        A probe's design did not converge; ``details['history']`` lists the levels probed.
+    ArgumentTypeError
+        ``rel_tol`` is not a real number.
+    InvalidArgumentError
+        ``rel_tol`` is not positive and finite, or ``plant`` is not a :class:`~advrob.Plant`.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> round(advrob.gamma_inf(advrob.examples.integrator("state_feedback", rho=0.5)), 4)
+    3.284
+    """
+    p = core_plant(plant)
+    return _core.gamma_inf(p, real_scalar("rel_tol", rel_tol)).gamma

@@ -7,20 +7,21 @@
 //! the `errors` list (`None` where the solve succeeded) and the Python layer decides whether to
 //! raise.
 
-use crate::control::{fill_robust_design, kind_name, plant_from, PlantArgs};
 use crate::errors::{to_pyerr, to_pyerr_invalid};
+use crate::plant::PyPlant;
+use crate::results::{exception, PyStudyPoint};
 use faer::Mat;
 use numpy::ndarray::{Array1, Array3, ArrayView3, Axis};
 use numpy::{IntoPyArray, PyReadonlyArray3};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
-use riccati::batch::{self, DareProblem, DesignJob};
+use riccati::batch::{self, DareProblem};
 use riccati::DareOptions;
+use riccati::StudyJob;
 
 /// Problems per GIL release: small enough that Ctrl-C is honoured promptly, large enough that
 /// both workers stay busy between checks.
 const DARE_CHUNK: usize = 512;
-const DESIGN_CHUNK: usize = 32;
+const STUDY_CHUNK: usize = 32;
 
 fn mats(view: ArrayView3<'_, f64>) -> Vec<Mat<f64>> {
     view.axis_iter(Axis(0))
@@ -47,7 +48,7 @@ fn chunked<R: Send>(
 }
 
 /// Solve `k` DAREs given as stacks `A (k, n, n)`, `B (k, n, m)`, `Q (k, n, n)`, `R (k, m, m)`,
-/// `S (k, n, m)`; returns `{x, gain, residual, spectral_radius, ok, errors}`.
+/// `S (k, n, m)`; returns the stacked solutions, `NaN` where a problem failed.
 #[pyfunction]
 #[pyo3(signature = (a, b, q, r, s, residual_tol, method, maximizer_inputs, threads))]
 #[allow(clippy::too_many_arguments)]
@@ -62,7 +63,7 @@ pub fn dare_batch<'py>(
     method: &str,
     maximizer_inputs: Option<usize>,
     threads: Option<usize>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<PyDareBatch> {
     let (a, b, q, r) = (
         mats(a.as_array()),
         mats(b.as_array()),
@@ -116,104 +117,75 @@ pub fn dare_batch<'py>(
             Err(e) => errors.push(Some(to_pyerr(py, e).into_value(py).into_any())),
         }
     }
-    let d = PyDict::new(py);
-    d.set_item("x", x.into_pyarray(py))?;
-    d.set_item("gain", gain.into_pyarray(py))?;
-    d.set_item("residual", residual.into_pyarray(py))?;
-    d.set_item("spectral_radius", radius.into_pyarray(py))?;
-    d.set_item("ok", ok.into_pyarray(py))?;
-    d.set_item("errors", errors)?;
-    Ok(d)
+    Ok(PyDareBatch {
+        x: x.into_pyarray(py).into_any().unbind(),
+        gain: gain.into_pyarray(py).into_any().unbind(),
+        residual: residual.into_pyarray(py).into_any().unbind(),
+        spectral_radius: radius.into_pyarray(py).into_any().unbind(),
+        ok: ok.into_pyarray(py).into_any().unbind(),
+        errors,
+    })
 }
 
-/// Algorithm 2 designs with their evaluation for a list of `(plant, kind, eps, eps_eval)`;
-/// returns one dict or exception object per job, in order.
+/// `k` DARE solutions stacked (`x (k, n, n)`, `gain (k, m, n)`, `residual (k,)`,
+/// `spectral_radius (k,)`, `ok (k,)`), with each failed problem's exception in `errors`.
+#[pyclass(frozen, name = "DareBatch", module = "advrob._core")]
+pub struct PyDareBatch {
+    /// Solutions, `NaN` where `ok` is false.
+    #[pyo3(get)]
+    x: Py<PyAny>,
+    /// Gains, `NaN` where `ok` is false.
+    #[pyo3(get)]
+    gain: Py<PyAny>,
+    /// Relative residuals.
+    #[pyo3(get)]
+    residual: Py<PyAny>,
+    /// Closed-loop spectral radii.
+    #[pyo3(get)]
+    spectral_radius: Py<PyAny>,
+    /// Which problems were solved.
+    #[pyo3(get)]
+    ok: Py<PyAny>,
+    /// Each problem's exception, `None` where solved.
+    #[pyo3(get)]
+    errors: Vec<Option<Py<PyAny>>>,
+}
+
+/// The study engine over many jobs (`riccati::study::study_batch`): job `i` designs for
+/// `eps[i]` on `plants[i]` and evaluates at `eval_budgets[i]`; returns one `StudyPoint` or
+/// exception object per job, in order.
 #[pyfunction]
-#[pyo3(signature = (plants, kinds, eps, eps_eval, rel_tol, threads))]
-pub fn design_batch<'py>(
-    py: Python<'py>,
-    plants: Vec<PlantArgs<'py>>,
-    kinds: Vec<String>,
+#[pyo3(signature = (plants, eps, eval_budgets, rel_tol, threads))]
+pub fn study_batch(
+    py: Python<'_>,
+    plants: Vec<PyRef<'_, PyPlant>>,
     eps: Vec<f64>,
-    eps_eval: Vec<Option<f64>>,
+    eval_budgets: Vec<Vec<f64>>,
     rel_tol: f64,
     threads: Option<usize>,
 ) -> PyResult<Vec<Py<PyAny>>> {
     let k = plants.len();
-    for (name, len) in [("kinds", kinds.len()), ("eps", eps.len()), ("eps_eval", eps_eval.len())] {
+    for (name, len) in [("eps", eps.len()), ("eval_budgets", eval_budgets.len())] {
         if len != k {
             return Err(to_pyerr_invalid(name, format!("has {len} entries but plants has {k}")));
         }
     }
-    // Plants that fail validation become that job's error; the rest run.
-    let built: Vec<PyResult<riccati::Plant>> = plants.iter().zip(&kinds).map(|(p, kd)| plant_from(py, p, kd)).collect();
-    let runnable: Vec<(usize, DesignJob<'_>)> = built
-        .iter()
-        .enumerate()
-        .filter_map(|(i, p)| {
-            p.as_ref().ok().map(|plant| {
-                (
-                    i,
-                    DesignJob {
-                        plant,
-                        eps: eps[i],
-                        eps_eval: eps_eval[i],
-                        rel_tol,
-                    },
-                )
-            })
+    let jobs: Vec<StudyJob<'_>> = (0..k)
+        .map(|i| StudyJob {
+            plant: &plants[i].0,
+            eps: eps[i],
+            eval_budgets: &eval_budgets[i],
+            rel_tol,
         })
         .collect();
-    let jobs: Vec<DesignJob<'_>> = runnable.iter().map(|(_, j)| *j).collect();
-    let mut results = chunked(py, jobs.len(), DESIGN_CHUNK, |range| {
-        batch::design_batch(&jobs[range], threads)
-    })?
-    .into_iter();
-    let mut out: Vec<Py<PyAny>> = Vec::with_capacity(k);
-    for (i, plant) in built.into_iter().enumerate() {
-        let obj = match plant {
-            Err(e) => e.into_value(py).into_any(),
-            Ok(p) => match results.next() {
-                Some(Ok(point)) => point_dict(py, &point, kind_name(p.kind), eps[i])?.into_any().unbind(),
-                Some(Err(e)) => to_pyerr(py, e).into_value(py).into_any(),
-                None => unreachable_result(py)?,
-            },
-        };
-        out.push(obj);
-    }
-    Ok(out)
-}
-
-/// The results are one per runnable job by construction; should that ever break, say so as
-/// an exception rather than panicking across the boundary.
-fn unreachable_result(py: Python<'_>) -> PyResult<Py<PyAny>> {
-    Err(to_pyerr(
-        py,
-        riccati::Error::InvalidArgument {
-            name: "plants",
-            reason: "internal: batch returned fewer results than jobs".into(),
-        },
-    ))
-}
-
-fn point_dict<'py>(
-    py: Python<'py>,
-    p: &riccati::batch::DesignPoint,
-    kind: &str,
-    eps: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let out = PyDict::new(py);
-    fill_robust_design(py, &out, &p.design)?;
-    out.set_item("kind", kind)?;
-    out.set_item("eps", eps)?;
-    out.set_item("nominal_cost", p.nominal_cost)?;
-    match &p.adversarial_cost {
-        Some(ac) => {
-            out.set_item("adversarial_cost", ac.cost)?;
-            out.set_item("adversarial_gamma", ac.gamma)?;
-            out.set_item("adversarial_at_boundary", ac.at_boundary)?;
-        }
-        None => out.set_item("adversarial_cost", py.None())?,
-    }
-    Ok(out)
+    let results = chunked(py, k, STUDY_CHUNK, |range| {
+        riccati::study::study_batch(&jobs[range], threads)
+    })?;
+    results
+        .into_iter()
+        .map(|r| match r {
+            Ok(point) => Ok(Py::new(py, PyStudyPoint(point))?.into_any()),
+            Err(e) => Ok(exception(py, &e)),
+        })
+        .collect()
 }

@@ -4,7 +4,7 @@
 
 use faer::{Mat, MatRef};
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 /// Copy a 2-D float64 numpy array (any strides) into an owned faer matrix.
@@ -17,4 +17,15 @@ pub fn to_mat(a: &PyReadonlyArray2<'_, f64>) -> Mat<f64> {
 /// Copy a faer matrix into a new C-ordered numpy array.
 pub fn to_numpy<'py>(py: Python<'py>, m: MatRef<'_, f64>) -> Bound<'py, PyArray2<f64>> {
     Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
+}
+
+/// [`to_numpy`], read-only: the getters of the boundary's objects hand out copies of immutable
+/// values, and a writable copy would let `obj.x[0, 0] = 1` look as if it changed `obj`.
+pub fn to_numpy_ro<'py>(py: Python<'py>, m: MatRef<'_, f64>) -> Bound<'py, PyArray2<f64>> {
+    let arr = to_numpy(py, m);
+    // A fresh array has no other borrows, so taking the write borrow cannot fail.
+    match arr.try_readwrite() {
+        Ok(rw) => (*rw.make_nonwriteable()).clone(),
+        Err(_) => arr,
+    }
 }

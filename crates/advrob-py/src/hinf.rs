@@ -1,33 +1,36 @@
 //! `#[pyfunction]`s of discrete H-infinity synthesis (`riccati::hinf`).
 //!
 //! A generalized plant crosses the boundary as the tuple `(A, B1, B2, C1, C2, D11, D12, D21, D22)`;
-//! results come back as dicts that `advrob.hinf` wraps in dataclasses.
+//! results come back as dicts that `advrob.hinf` wraps in dataclasses (the controller as the
+//! core's `Controller`).
 
-use crate::control::{controller_dict, nine_mats, plant_from, PlantArgs};
-use crate::convert::to_numpy;
+use crate::convert::{to_mat, to_numpy};
 use crate::errors::{to_pyerr, to_pyerr_invalid};
+use crate::plant::{controller_obj, PyPlant};
+use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use riccati::{Disturbance, GeneralizedPlant, HinfController};
 
-/// The generalized-plant tuple `(A, B1, B2, C1, C2, D11, D12, D21, D22)` as Python passes it:
-/// nine matrices, like a plant's.
-pub type GeneralizedArgs<'py> = PlantArgs<'py>;
+type Arr<'py> = PyReadonlyArray2<'py, f64>;
+
+/// The generalized-plant tuple `(A, B1, B2, C1, C2, D11, D12, D21, D22)` as Python passes it.
+pub type GeneralizedArgs<'py> = (
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+    Arr<'py>,
+);
 
 fn generalized_from(py: Python<'_>, g: &GeneralizedArgs<'_>) -> PyResult<GeneralizedPlant> {
-    let m = nine_mats(g);
-    GeneralizedPlant::new(
-        m[0].as_ref(),
-        m[1].as_ref(),
-        m[2].as_ref(),
-        m[3].as_ref(),
-        m[4].as_ref(),
-        m[5].as_ref(),
-        m[6].as_ref(),
-        m[7].as_ref(),
-        m[8].as_ref(),
-    )
-    .map_err(|e| to_pyerr(py, e))
+    let m = [&g.0, &g.1, &g.2, &g.3, &g.4, &g.5, &g.6, &g.7, &g.8].map(to_mat);
+    let [a, b1, b2, c1, c2, d11, d12, d21, d22] = m.each_ref().map(|m| m.as_ref());
+    GeneralizedPlant::new(a, b1, b2, c1, c2, d11, d12, d21, d22).map_err(|e| to_pyerr(py, e))
 }
 
 fn generalized_dict<'py>(py: Python<'py>, g: &GeneralizedPlant) -> PyResult<Bound<'py, PyDict>> {
@@ -50,7 +53,7 @@ fn generalized_dict<'py>(py: Python<'py>, g: &GeneralizedPlant) -> PyResult<Boun
 
 fn design_dict<'py>(py: Python<'py>, h: &HinfController) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("controller", controller_dict(py, &h.controller)?)?;
+    d.set_item("controller", controller_obj(py, h.controller.clone())?)?;
     d.set_item("gamma", h.gamma)?;
     d.set_item("closed_loop_norm", h.closed_loop_norm)?;
     d.set_item("spectral_radius", h.spectral_radius)?;
@@ -69,7 +72,7 @@ pub fn generalized_plant_validate<'py>(py: Python<'py>, g: GeneralizedArgs<'py>)
 #[pyfunction]
 pub fn generalized_from_plant<'py>(
     py: Python<'py>,
-    p: PlantArgs<'py>,
+    p: PyRef<'py, PyPlant>,
     disturbance: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let which = match disturbance {
@@ -82,8 +85,8 @@ pub fn generalized_from_plant<'py>(
             ))
         }
     };
-    let plant = plant_from(py, &p, "infer")?;
-    let g = crate::solve::detached(py, || GeneralizedPlant::from_plant(&plant, which))?;
+    let plant = &p.0;
+    let g = crate::solve::detached(py, || GeneralizedPlant::from_plant(plant, which))?;
     generalized_dict(py, &g)
 }
 

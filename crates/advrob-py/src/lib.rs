@@ -6,17 +6,18 @@
 
 mod api;
 mod batch;
-mod control;
 mod convert;
 mod errors;
 mod hinf;
+mod plant;
+mod results;
 mod solve;
 
 use convert::{to_mat, to_numpy};
 use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
-use riccati::{DareOptions, Method};
+use pyo3::types::PyTuple;
+use riccati::{DareOptions, Method, PlantKind};
 
 // faer allocates every intermediate matrix; at the sizes control problems have (n <= 10) the
 // system allocator's cost dominates the arithmetic, and mimalloc cuts it several-fold.
@@ -35,7 +36,7 @@ pub(crate) fn parse_method(method: &str) -> PyResult<Method> {
     }
 }
 
-/// Solve the generalized DARE; returns a dict of the solution and its diagnostics.
+/// Solve the generalized DARE; returns the solution with its diagnostics.
 #[pyfunction]
 #[pyo3(signature = (a, b, q, r, s, residual_tol, method, maximizer_inputs))]
 #[allow(clippy::too_many_arguments)]
@@ -49,7 +50,7 @@ fn dare<'py>(
     residual_tol: f64,
     method: &str,
     maximizer_inputs: Option<usize>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<results::PyDareSolution> {
     let (a, b, q, r) = (to_mat(&a), to_mat(&b), to_mat(&q), to_mat(&r));
     let s = s.map(|s| to_mat(&s));
     let mut opts = DareOptions::default();
@@ -66,15 +67,7 @@ fn dare<'py>(
             &opts,
         )
     })?;
-    let d = PyDict::new(py);
-    d.set_item("x", to_numpy(py, sol.x.as_ref()))?;
-    d.set_item("gain", to_numpy(py, sol.gain.as_ref()))?;
-    d.set_item("spectral_radius", sol.spectral_radius)?;
-    d.set_item("residual", sol.residual)?;
-    d.set_item("method", sol.method.name())?;
-    d.set_item("iterations", sol.iterations)?;
-    d.set_item("refinement_steps", sol.refinement_steps)?;
-    Ok(d)
+    Ok(results::PyDareSolution(sol))
 }
 
 /// Solve `X = A X A' + W` (`form="covariance"`) or `X = A' X A + W` (`form="observability"`);
@@ -104,24 +97,47 @@ fn dlyap<'py>(
 /// The compiled core of advrob.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<plant::PyPlant>()?;
+    m.add_class::<plant::PyController>()?;
+    for class in [
+        m.py().get_type::<results::PyDareSolution>(),
+        m.py().get_type::<results::PyClosedLoop>(),
+        m.py().get_type::<results::PySoftCost>(),
+        m.py().get_type::<results::PyAdversarialCost>(),
+        m.py().get_type::<results::PyLemma1>(),
+        m.py().get_type::<results::PyRobustDesign>(),
+        m.py().get_type::<results::PySoftDesign>(),
+        m.py().get_type::<results::PyLevelSearch>(),
+        m.py().get_type::<results::PyStudyPoint>(),
+        m.py().get_type::<batch::PyDareBatch>(),
+    ] {
+        m.add(class.name()?, class)?;
+    }
+    // The one list of kind names; `advrob.PlantKind` is built from it.
+    m.add(
+        "PLANT_KINDS",
+        PyTuple::new(m.py(), PlantKind::ALL.map(PlantKind::name))?,
+    )?;
     m.add_function(wrap_pyfunction!(dare, m)?)?;
     m.add_function(wrap_pyfunction!(dlyap, m)?)?;
-    m.add_function(wrap_pyfunction!(api::plant_state_feedback, m)?)?;
-    m.add_function(wrap_pyfunction!(api::plant_validate, m)?)?;
     m.add_function(wrap_pyfunction!(api::closed_loop_matrices, m)?)?;
     m.add_function(wrap_pyfunction!(api::nominal_cost, m)?)?;
     m.add_function(wrap_pyfunction!(api::soft_cost, m)?)?;
     m.add_function(wrap_pyfunction!(api::adversarial_cost, m)?)?;
     m.add_function(wrap_pyfunction!(api::hinf_norm, m)?)?;
-    m.add_function(wrap_pyfunction!(api::baseline, m)?)?;
+    m.add_function(wrap_pyfunction!(api::lqr, m)?)?;
+    m.add_function(wrap_pyfunction!(api::lqg, m)?)?;
+    m.add_function(wrap_pyfunction!(api::kalman_predictor, m)?)?;
+    m.add_function(wrap_pyfunction!(api::nominal_controller, m)?)?;
     m.add_function(wrap_pyfunction!(api::lemma1, m)?)?;
     m.add_function(wrap_pyfunction!(api::gamma_min_state_feedback, m)?)?;
     m.add_function(wrap_pyfunction!(api::gamma_inf, m)?)?;
     m.add_function(wrap_pyfunction!(api::soft_robust_controller, m)?)?;
+    m.add_function(wrap_pyfunction!(api::soft_robust_design, m)?)?;
     m.add_function(wrap_pyfunction!(api::robust_controller, m)?)?;
-    m.add_function(wrap_pyfunction!(api::soft_design, m)?)?;
+    m.add_function(wrap_pyfunction!(api::study, m)?)?;
     m.add_function(wrap_pyfunction!(batch::dare_batch, m)?)?;
-    m.add_function(wrap_pyfunction!(batch::design_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::study_batch, m)?)?;
     m.add_function(wrap_pyfunction!(hinf::generalized_plant_validate, m)?)?;
     m.add_function(wrap_pyfunction!(hinf::generalized_from_plant, m)?)?;
     m.add_function(wrap_pyfunction!(hinf::hinf_controller, m)?)?;
