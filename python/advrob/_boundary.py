@@ -1,32 +1,59 @@
 """The documented dataclasses of the public API, filled from the core's result objects.
 
 Each ``advrob._core`` result (``DareSolution``, ``SoftCost``, ...) is a frozen object wrapping
-the Rust value with one getter per field. The public dataclass of the same name is built from
-those getters by its own field names, so a field is named in the Rust getter and in the
-dataclass, and nowhere else (``mypy.stubtest`` holds ``_core.pyi`` to the getters).
+the Rust value with one getter per field, and ``_fields()``, all of them by name in one call.
+The public dataclass of the same name is filled from those, so a field is named in the Rust
+getter and in the dataclass, and nowhere else (``mypy.stubtest`` holds ``_core.pyi`` to the
+getters, and :func:`from_core` refuses a result whose names differ from the dataclass's).
 """
 
 from __future__ import annotations
 
 from dataclasses import fields
-from typing import Any, Type, TypeVar
+from typing import Any, Dict, FrozenSet, Type, TypeVar
 
 T = TypeVar("T")
 
+_NAMES: Dict[type, FrozenSet[str]] = {}
+
+
+def _field_names(cls: type) -> FrozenSet[str]:
+    # dataclasses.fields() rebuilds its tuple on every call: a few microseconds per result,
+    # as much as a small solve's whole binding, so the names are read once per class.
+    names = _NAMES.get(cls)
+    if names is None:
+        names = _NAMES[cls] = frozenset(f.name for f in fields(cls) if f.init)
+    return names
+
 
 def from_core(cls: Type[T], obj: Any, **given: Any) -> T:
-    """``cls`` with every init field read from ``obj``'s getter of that name, except ``given``.
+    """``cls`` with its fields from ``obj._fields()``, except those ``given``.
+
+    The result dataclasses are frozen and have no ``__post_init__``: the instance is filled
+    directly, as their ``__init__`` would fill it (a frozen ``__init__`` pays an
+    ``object.__setattr__`` per field).
 
     Parameters
     ----------
     cls : dataclass type
+        A frozen dataclass without ``__post_init__``.
     obj : a core result object
     **given
-        Fields that are not read from ``obj`` (nested objects wrapped by the caller).
+        Fields wrapped by the caller (the nested controller) in place of the core's.
 
     Returns
     -------
     cls
+
+    Raises
+    ------
+    TypeError
+        The core's field names are not the dataclass's (a binding and its wrapper disagree).
     """
-    values = {f.name: given[f.name] if f.name in given else getattr(obj, f.name) for f in fields(cls) if f.init}  # type: ignore[arg-type]
-    return cls(**values)
+    values = obj._fields()
+    values.update(given)
+    if values.keys() != _field_names(cls):
+        raise TypeError(f"advrob._core.{type(obj).__name__} has fields {sorted(values)}, {cls.__name__} {sorted(_field_names(cls))}")
+    out = object.__new__(cls)
+    out.__dict__.update(values)
+    return out

@@ -5,7 +5,7 @@ Plants and controllers cross as the core's validated objects; every result is a 
 whose getters return read-only arrays (copies) and floats.
 """
 
-from typing import Optional, Union, final
+from typing import Any, Optional, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -120,6 +120,7 @@ class Controller:
 
 @final
 class DareSolution:
+    def _fields(self) -> dict[str, Any]: ...
     @property
     def x(self) -> _Mat: ...
     @property
@@ -137,6 +138,7 @@ class DareSolution:
 
 @final
 class DareBatch:
+    def _fields(self) -> dict[str, Any]: ...
     @property
     def x(self) -> npt.NDArray[np.float64]: ...
     @property
@@ -152,6 +154,7 @@ class DareBatch:
 
 @final
 class ClosedLoop:
+    def _fields(self) -> dict[str, Any]: ...
     @property
     def A(self) -> _Mat: ...
     @property
@@ -167,6 +170,7 @@ class ClosedLoop:
 
 @final
 class SoftCost:
+    def _fields(self) -> dict[str, Any]: ...
     @property
     def cost(self) -> float: ...
     @property
@@ -188,6 +192,7 @@ class SoftCost:
 
 @final
 class AdversarialCost:
+    def _fields(self) -> dict[str, Any]: ...
     @property
     def cost(self) -> float: ...
     @property
@@ -201,6 +206,7 @@ class AdversarialCost:
 
 @final
 class Lemma1:
+    def _fields(self) -> dict[str, Any]: ...
     @property
     def P(self) -> _Mat: ...
     @property
@@ -224,6 +230,7 @@ class Lemma1:
 
 @final
 class RobustDesign:
+    def _fields(self) -> dict[str, Any]: ...
     @property
     def controller(self) -> Controller: ...
     @property
@@ -243,6 +250,7 @@ class RobustDesign:
 
 @final
 class SoftDesign:
+    def _fields(self) -> dict[str, Any]: ...
     @property
     def controller(self) -> Controller: ...
     @property

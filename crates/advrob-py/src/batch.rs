@@ -14,6 +14,7 @@ use faer::Mat;
 use numpy::ndarray::{Array1, Array3, ArrayView3, Axis};
 use numpy::{IntoPyArray, PyReadonlyArray3};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use riccati::batch::{self, DareProblem};
 use riccati::DareOptions;
 use riccati::StudyJob;
@@ -149,6 +150,21 @@ pub struct PyDareBatch {
     /// Each problem's exception, `None` where solved.
     #[pyo3(get)]
     errors: Vec<Option<Py<PyAny>>>,
+}
+
+#[pymethods]
+impl PyDareBatch {
+    /// Every field by name, in one call (as the other results' `_fields`).
+    fn _fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("x", &self.x)?;
+        d.set_item("gain", &self.gain)?;
+        d.set_item("residual", &self.residual)?;
+        d.set_item("spectral_radius", &self.spectral_radius)?;
+        d.set_item("ok", &self.ok)?;
+        d.set_item("errors", &self.errors)?;
+        Ok(d)
+    }
 }
 
 /// The study engine over many jobs (`riccati::study::study_batch`): job `i` designs for

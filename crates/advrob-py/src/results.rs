@@ -27,6 +27,14 @@ macro_rules! getters {
                     ($body).into_py_any($py)
                 }
             )*
+
+            /// Every getter's value by its name, in one call (the Python dataclass is filled
+            /// from this: one boundary crossing per result instead of one per field).
+            fn _fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+                let d = PyDict::new(py);
+                $( d.set_item(stringify!($name), self.$name(py)?)?; )*
+                Ok(d)
+            }
         }
     };
 }
