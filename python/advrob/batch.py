@@ -219,6 +219,14 @@ def _plant_entries(items: list) -> list:
     return items
 
 
+def _jobs(plants: Any, eps: Any) -> Tuple[List[Plant], List[float]]:
+    """The plants and design budgets of a batch, a single one broadcast against the other."""
+    plant_list, eps_list = _entries("plants", plants), _entries("eps", eps)
+    k = max(len(plant_list), len(eps_list))
+    plant_list = _plant_entries(_broadcast("plants", plant_list, k))
+    return plant_list, [real_scalar("eps", e) for e in _broadcast("eps", eps_list, k)]
+
+
 def _eval_budget(value: Any) -> Tuple[Optional[float], Optional[InvalidArgumentError]]:
     """``eps_eval`` of one job for the core, and the error naming it when its value is invalid.
 
@@ -298,10 +306,8 @@ def robust_design_batch(
     [7.0, 7.08338]
     """
     mode = choice("errors", errors, _ERRORS)
-    plant_list, eps_list = _entries("plants", plants), _entries("eps", eps)
-    k = max(len(plant_list), len(eps_list))
-    plant_list = _plant_entries(_broadcast("plants", plant_list, k))
-    budgets = [real_scalar("eps", e) for e in _broadcast("eps", eps_list, k)]
+    plant_list, budgets = _jobs(plants, eps)
+    k = len(plant_list)
     evals = [_eval_budget(e) for e in _broadcast("eps_eval", _entries("eps_eval", eps_eval), k)]
     out = _core.study_batch(
         [p._core for p in plant_list], budgets, [[] if v is None else [v] for v, _ in evals],
@@ -464,10 +470,8 @@ def study_batch(
     [13.194689, 12.863535]
     """
     mode = choice("errors", errors, _ERRORS)
-    plant_list, eps_list = _entries("plants", plants), _entries("eps", eps)
-    k = max(len(plant_list), len(eps_list))
-    plant_list = _plant_entries(_broadcast("plants", plant_list, k))
-    budgets = [real_scalar("eps", e) for e in _broadcast("eps", eps_list, k)]
+    plant_list, budgets = _jobs(plants, eps)
+    k = len(plant_list)
     evals = _budgets(eps_eval)
     out = _core.study_batch(
         [p._core for p in plant_list], budgets, [list(evals)] * k, real_scalar("rel_tol", rel_tol), _threads(threads)

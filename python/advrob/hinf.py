@@ -42,6 +42,7 @@ import numpy as np
 
 from . import _core
 from ._arrays import as_matrix, choice, level, real_scalar
+from ._boundary import from_core
 from .controller import Controller
 from .errors import ArgumentTypeError
 from .plant import Plant, core_plant
@@ -51,12 +52,6 @@ DISTURBANCES = ("adversary", "noise_and_adversary")
 
 #: Default relative width of the gamma-iteration's final bracket.
 DEFAULT_REL_TOL = 1e-6
-
-
-def _frozen(m: Any) -> np.ndarray:
-    m = np.array(m, dtype=np.float64, copy=True)
-    m.flags.writeable = False
-    return m
 
 
 @dataclass(frozen=True)
@@ -102,10 +97,14 @@ class GeneralizedPlant:
     D22: np.ndarray
 
     def __post_init__(self) -> None:
-        mats = tuple(as_matrix(name, getattr(self, name)) for name in GENERALIZED_NAMES)
-        checked = _core.generalized_plant_validate(mats)
+        core = _core.GeneralizedPlant(*(as_matrix(name, getattr(self, name)) for name in GENERALIZED_NAMES))
+        self._adopt(core)
+
+    def _adopt(self, core: _core.GeneralizedPlant) -> None:
+        # The fields are the validated core plant's read-only copies; the core plant travels along.
         for name in GENERALIZED_NAMES:
-            object.__setattr__(self, name, _frozen(checked[name]))
+            object.__setattr__(self, name, getattr(core, name))
+        object.__setattr__(self, "_core", core)
 
     @classmethod
     def from_plant(cls, plant: Plant, disturbance: str = "adversary") -> "GeneralizedPlant":
@@ -127,7 +126,9 @@ class GeneralizedPlant:
         InvalidArgumentError
             ``plant`` is not a :class:`~advrob.Plant`, or ``disturbance`` not one of the two.
         """
-        return cls(**_core.generalized_from_plant(core_plant(plant), choice("disturbance", disturbance, DISTURBANCES)))
+        g = cls.__new__(cls)
+        g._adopt(_core.GeneralizedPlant.from_plant(core_plant(plant), choice("disturbance", disturbance, DISTURBANCES)))
+        return g
 
     @property
     def nx(self) -> int:
@@ -157,9 +158,6 @@ class GeneralizedPlant:
     def matrices(self) -> Dict[str, np.ndarray]:
         """The nine matrices by name."""
         return {name: getattr(self, name) for name in GENERALIZED_NAMES}
-
-    def _args(self) -> Tuple[np.ndarray, ...]:
-        return tuple(getattr(self, name) for name in GENERALIZED_NAMES)
 
     def __repr__(self) -> str:
         return f"GeneralizedPlant(nx={self.nx}, nw={self.nw}, nu={self.nu}, nz={self.nz}, ny={self.ny})"
@@ -216,16 +214,8 @@ def _generalized(plant: GeneralizedLike) -> GeneralizedPlant:
     )
 
 
-def _design(out: Dict[str, Any], **extra: Any) -> HinfDesign:
-    return HinfDesign(
-        controller=Controller._wrap(out["controller"]),
-        gamma=float(out["gamma"]),
-        closed_loop_norm=float(out["closed_loop_norm"]),
-        spectral_radius=float(out["spectral_radius"]),
-        X=_frozen(out["X"]),
-        Z=_frozen(out["Z"]),
-        **extra,
-    )
+def _design(out: _core.HinfDesign) -> HinfDesign:
+    return from_core(HinfDesign, out, controller=Controller._wrap(out.controller))
 
 
 def hinf_controller(plant: GeneralizedLike, gamma: float) -> HinfDesign:
@@ -268,7 +258,7 @@ def hinf_controller(plant: GeneralizedLike, gamma: float) -> HinfDesign:
     (True, True)
     """
     g = _generalized(plant)
-    return _design(_core.hinf_controller(g._args(), level("gamma", gamma)))
+    return _design(_core.hinf_controller(g._core, level("gamma", gamma)))
 
 
 def hinf_synthesis(plant: GeneralizedLike, rel_tol: float = DEFAULT_REL_TOL) -> HinfDesign:
@@ -313,6 +303,4 @@ def hinf_synthesis(plant: GeneralizedLike, rel_tol: float = DEFAULT_REL_TOL) -> 
     True
     """
     g = _generalized(plant)
-    out = _core.hinf_synthesis(g._args(), real_scalar("rel_tol", rel_tol))
-    history = tuple((float(a), float(b), float(c)) for a, b, c in out["history"])
-    return _design(out, gamma_lo=float(out["gamma_lo"]), history=history)
+    return _design(_core.hinf_synthesis(g._core, real_scalar("rel_tol", rel_tol)))

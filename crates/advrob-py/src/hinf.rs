@@ -1,117 +1,204 @@
-//! `#[pyfunction]`s of discrete H-infinity synthesis (`riccati::hinf`).
-//!
-//! A generalized plant crosses the boundary as the tuple `(A, B1, B2, C1, C2, D11, D12, D21, D22)`;
-//! results come back as dicts that `advrob.hinf` wraps in dataclasses (the controller as the
-//! core's `Controller`).
+//! Discrete H-infinity synthesis (`riccati::hinf`): the core's [`GeneralizedPlant`] as
+//! `advrob._core.GeneralizedPlant` (validated once; read-only getters) and the design as
+//! `advrob._core.HinfDesign`.
 
-use crate::convert::{to_mat, to_numpy};
+use crate::convert::{to_mat, to_numpy_ro};
 use crate::errors::{to_pyerr, to_pyerr_invalid};
-use crate::plant::{controller_obj, PyPlant};
-use numpy::PyReadonlyArray2;
+use crate::plant::{controller_obj, PyController, PyPlant};
+use crate::results::steps;
+use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 use riccati::{Disturbance, GeneralizedPlant, HinfController};
 
 type Arr<'py> = PyReadonlyArray2<'py, f64>;
+type Out<'py> = Bound<'py, PyArray2<f64>>;
 
-/// The generalized-plant tuple `(A, B1, B2, C1, C2, D11, D12, D21, D22)` as Python passes it.
-pub type GeneralizedArgs<'py> = (
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-    Arr<'py>,
-);
+/// A validated standard-form plant `(A, B1, B2, C1, C2, D11, D12, D21, D22)`.
+#[pyclass(frozen, name = "GeneralizedPlant", module = "advrob._core")]
+pub struct PyGeneralizedPlant(pub GeneralizedPlant);
 
-fn generalized_from(py: Python<'_>, g: &GeneralizedArgs<'_>) -> PyResult<GeneralizedPlant> {
-    let m = [&g.0, &g.1, &g.2, &g.3, &g.4, &g.5, &g.6, &g.7, &g.8].map(to_mat);
-    let [a, b1, b2, c1, c2, d11, d12, d21, d22] = m.each_ref().map(|m| m.as_ref());
-    GeneralizedPlant::new(a, b1, b2, c1, c2, d11, d12, d21, d22).map_err(|e| to_pyerr(py, e))
-}
-
-fn generalized_dict<'py>(py: Python<'py>, g: &GeneralizedPlant) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (name, m) in [
-        ("A", &g.a),
-        ("B1", &g.b1),
-        ("B2", &g.b2),
-        ("C1", &g.c1),
-        ("C2", &g.c2),
-        ("D11", &g.d11),
-        ("D12", &g.d12),
-        ("D21", &g.d21),
-        ("D22", &g.d22),
-    ] {
-        d.set_item(name, to_numpy(py, m.as_ref()))?;
+fn disturbance(name: &str) -> PyResult<Disturbance> {
+    match name {
+        "adversary" => Ok(Disturbance::Adversary),
+        "noise_and_adversary" => Ok(Disturbance::NoiseAndAdversary),
+        other => Err(to_pyerr_invalid(
+            "disturbance",
+            format!("must be 'adversary' or 'noise_and_adversary', got {other:?}"),
+        )),
     }
-    Ok(d)
 }
 
-fn design_dict<'py>(py: Python<'py>, h: &HinfController) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("controller", controller_obj(py, h.controller.clone())?)?;
-    d.set_item("gamma", h.gamma)?;
-    d.set_item("closed_loop_norm", h.closed_loop_norm)?;
-    d.set_item("spectral_radius", h.spectral_radius)?;
-    d.set_item("X", to_numpy(py, h.x.as_ref()))?;
-    d.set_item("Z", to_numpy(py, h.z.as_ref()))?;
-    Ok(d)
+#[pymethods]
+impl PyGeneralizedPlant {
+    /// Validate shapes, finiteness and the rank conditions on `D12` and `D21`.
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        a: Arr<'_>,
+        b1: Arr<'_>,
+        b2: Arr<'_>,
+        c1: Arr<'_>,
+        c2: Arr<'_>,
+        d11: Arr<'_>,
+        d12: Arr<'_>,
+        d21: Arr<'_>,
+        d22: Arr<'_>,
+    ) -> PyResult<Self> {
+        let m = [&a, &b1, &b2, &c1, &c2, &d11, &d12, &d21, &d22].map(to_mat);
+        let [a, b1, b2, c1, c2, d11, d12, d21, d22] = m.each_ref().map(|m| m.as_ref());
+        GeneralizedPlant::new(a, b1, b2, c1, c2, d11, d12, d21, d22)
+            .map(Self)
+            .map_err(|e| to_pyerr(py, e))
+    }
+
+    /// The standard form of a plant; `disturbance` is "adversary" or "noise_and_adversary".
+    #[staticmethod]
+    fn from_plant(py: Python<'_>, p: PyRef<'_, PyPlant>, disturbance: &str) -> PyResult<Self> {
+        let (plant, which) = (&p.0, self::disturbance(disturbance)?);
+        crate::solve::detached(py, || GeneralizedPlant::from_plant(plant, which)).map(Self)
+    }
+
+    /// `A`.
+    #[getter(A)]
+    fn a<'py>(&self, py: Python<'py>) -> Out<'py> {
+        to_numpy_ro(py, self.0.a.as_ref())
+    }
+    /// `B1`.
+    #[getter(B1)]
+    fn b1<'py>(&self, py: Python<'py>) -> Out<'py> {
+        to_numpy_ro(py, self.0.b1.as_ref())
+    }
+    /// `B2`.
+    #[getter(B2)]
+    fn b2<'py>(&self, py: Python<'py>) -> Out<'py> {
+        to_numpy_ro(py, self.0.b2.as_ref())
+    }
+    /// `C1`.
+    #[getter(C1)]
+    fn c1<'py>(&self, py: Python<'py>) -> Out<'py> {
+        to_numpy_ro(py, self.0.c1.as_ref())
+    }
+    /// `C2`.
+    #[getter(C2)]
+    fn c2<'py>(&self, py: Python<'py>) -> Out<'py> {
+        to_numpy_ro(py, self.0.c2.as_ref())
+    }
+    /// `D11`.
+    #[getter(D11)]
+    fn d11<'py>(&self, py: Python<'py>) -> Out<'py> {
+        to_numpy_ro(py, self.0.d11.as_ref())
+    }
+    /// `D12`.
+    #[getter(D12)]
+    fn d12<'py>(&self, py: Python<'py>) -> Out<'py> {
+        to_numpy_ro(py, self.0.d12.as_ref())
+    }
+    /// `D21`.
+    #[getter(D21)]
+    fn d21<'py>(&self, py: Python<'py>) -> Out<'py> {
+        to_numpy_ro(py, self.0.d21.as_ref())
+    }
+    /// `D22`.
+    #[getter(D22)]
+    fn d22<'py>(&self, py: Python<'py>) -> Out<'py> {
+        to_numpy_ro(py, self.0.d22.as_ref())
+    }
+
+    /// Pickling: the nine matrices, rebuilt (and revalidated) by the constructor.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let g = &slf.get().0;
+        let mats = [&g.a, &g.b1, &g.b2, &g.c1, &g.c2, &g.d11, &g.d12, &g.d21, &g.d22];
+        let args = mats.map(|m| to_numpy_ro(py, m.as_ref()));
+        Ok((slf.get_type().into_any(), PyTuple::new(py, args)?))
+    }
 }
 
-/// Validate a generalized plant (shapes, finiteness, rank of D12 and D21); returns its matrices.
-#[pyfunction]
-pub fn generalized_plant_validate<'py>(py: Python<'py>, g: GeneralizedArgs<'py>) -> PyResult<Bound<'py, PyDict>> {
-    generalized_dict(py, &generalized_from(py, &g)?)
+/// A verified central H-infinity controller, with the gamma-iteration's bracket when it came
+/// from `hinf_synthesis`.
+#[pyclass(frozen, name = "HinfDesign", module = "advrob._core")]
+pub struct PyHinfDesign {
+    design: HinfController,
+    /// `(gamma_lo, history)` of the gamma-iteration.
+    search: Option<(f64, Vec<(f64, f64, f64)>)>,
 }
 
-/// The standard form of a plant; `disturbance` is "adversary" or "noise_and_adversary".
-#[pyfunction]
-pub fn generalized_from_plant<'py>(
-    py: Python<'py>,
-    p: PyRef<'py, PyPlant>,
-    disturbance: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    let which = match disturbance {
-        "adversary" => Disturbance::Adversary,
-        "noise_and_adversary" => Disturbance::NoiseAndAdversary,
-        other => {
-            return Err(to_pyerr_invalid(
-                "disturbance",
-                format!("must be 'adversary' or 'noise_and_adversary', got {other:?}"),
-            ))
-        }
-    };
-    let plant = &p.0;
-    let g = crate::solve::detached(py, || GeneralizedPlant::from_plant(plant, which))?;
-    generalized_dict(py, &g)
+#[allow(non_snake_case)]
+#[pymethods]
+impl PyHinfDesign {
+    /// The central controller.
+    #[getter]
+    fn controller(&self, py: Python<'_>) -> PyResult<Py<PyController>> {
+        controller_obj(py, self.design.controller.clone())
+    }
+    /// The level it was designed for.
+    #[getter]
+    fn gamma(&self) -> f64 {
+        self.design.gamma
+    }
+    /// The closed loop's H-infinity norm (an upper bound).
+    #[getter]
+    fn closed_loop_norm(&self) -> f64 {
+        self.design.closed_loop_norm
+    }
+    /// Of the closed loop.
+    #[getter]
+    fn spectral_radius(&self) -> f64 {
+        self.design.spectral_radius
+    }
+    /// The control Riccati solution.
+    #[getter]
+    fn X<'py>(&self, py: Python<'py>) -> Out<'py> {
+        to_numpy_ro(py, self.design.x.as_ref())
+    }
+    /// The estimation Riccati solution.
+    #[getter]
+    fn Z<'py>(&self, py: Python<'py>) -> Out<'py> {
+        to_numpy_ro(py, self.design.z.as_ref())
+    }
+    /// The largest level found infeasible (`None` for a design at a given level).
+    #[getter]
+    fn gamma_lo(&self) -> Option<f64> {
+        self.search.as_ref().map(|s| s.0)
+    }
+    /// Every level tried with the bracket after it (empty for a design at a given level).
+    #[getter]
+    fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, self.search.as_ref().map(|s| s.1.clone()).unwrap_or_default())
+    }
+    /// Every field by name, in one call (as the other results' `_fields`).
+    fn _fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("controller", self.controller(py)?)?;
+        d.set_item("gamma", self.gamma())?;
+        d.set_item("closed_loop_norm", self.closed_loop_norm())?;
+        d.set_item("spectral_radius", self.spectral_radius())?;
+        d.set_item("X", self.X(py))?;
+        d.set_item("Z", self.Z(py))?;
+        d.set_item("gamma_lo", self.gamma_lo())?;
+        d.set_item("history", self.history(py)?)?;
+        Ok(d)
+    }
 }
 
 /// The verified central H-infinity controller at gamma.
 #[pyfunction]
-pub fn hinf_controller<'py>(py: Python<'py>, g: GeneralizedArgs<'py>, gamma: f64) -> PyResult<Bound<'py, PyDict>> {
-    let plant = generalized_from(py, &g)?;
-    let h = crate::solve::detached(py, || riccati::hinf_controller(&plant, gamma))?;
-    design_dict(py, &h)
+pub fn hinf_controller(py: Python<'_>, g: PyRef<'_, PyGeneralizedPlant>, gamma: f64) -> PyResult<PyHinfDesign> {
+    let plant = &g.0;
+    let design = crate::solve::detached(py, || riccati::hinf_controller(plant, gamma))?;
+    Ok(PyHinfDesign { design, search: None })
 }
 
 /// The gamma-iteration: the design at the near-optimal level, its bracket and history.
 #[pyfunction]
-pub fn hinf_synthesis<'py>(py: Python<'py>, g: GeneralizedArgs<'py>, rel_tol: f64) -> PyResult<Bound<'py, PyDict>> {
-    let plant = generalized_from(py, &g)?;
-    let s = crate::solve::detached(py, || riccati::hinf_synthesis(&plant, rel_tol))?;
-    let d = design_dict(py, &s.design)?;
-    d.set_item("gamma_lo", s.bracket.lo)?;
-    d.set_item(
-        "history",
-        s.bracket
-            .history
-            .iter()
-            .map(|b| (b.gamma, b.lo, b.hi))
-            .collect::<Vec<_>>(),
-    )?;
-    Ok(d)
+pub fn hinf_synthesis(py: Python<'_>, g: PyRef<'_, PyGeneralizedPlant>, rel_tol: f64) -> PyResult<PyHinfDesign> {
+    let plant = &g.0;
+    let s = crate::solve::detached(py, || riccati::hinf_synthesis(plant, rel_tol))?;
+    let search = Some((s.bracket.lo, steps(&s.bracket.history)));
+    Ok(PyHinfDesign {
+        design: s.design,
+        search,
+    })
 }

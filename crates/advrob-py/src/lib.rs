@@ -110,6 +110,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.py().get_type::<results::PyLevelSearch>(),
         m.py().get_type::<results::PyStudyPoint>(),
         m.py().get_type::<batch::PyDareBatch>(),
+        m.py().get_type::<hinf::PyGeneralizedPlant>(),
+        m.py().get_type::<hinf::PyHinfDesign>(),
     ] {
         m.add(class.name()?, class)?;
     }
@@ -138,8 +140,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(api::study, m)?)?;
     m.add_function(wrap_pyfunction!(batch::dare_batch, m)?)?;
     m.add_function(wrap_pyfunction!(batch::study_batch, m)?)?;
-    m.add_function(wrap_pyfunction!(hinf::generalized_plant_validate, m)?)?;
-    m.add_function(wrap_pyfunction!(hinf::generalized_from_plant, m)?)?;
     m.add_function(wrap_pyfunction!(hinf::hinf_controller, m)?)?;
     m.add_function(wrap_pyfunction!(hinf::hinf_synthesis, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -43,26 +43,48 @@ pub fn soft_design_report(plant: &Plant, gamma: f64) -> Result<SoftDesignReport>
         PlantKind::StateFeedback => state_feedback_report(plant, gamma),
         PlantKind::StatePrediction => {
             let r = crate::robust_predictor(plant, gamma, &Default::default())?;
-            Ok(SoftDesignReport {
-                controller: r.controller,
+            let matrices = vec![("L", r.gain), ("Y", r.y), ("Sigma", r.sigma)];
+            Ok(iterative(
                 gamma,
-                algorithm_value: r.algorithm_value,
-                soft_cost: r.soft_cost.cost,
-                convergence: r.convergence,
-                matrices: vec![("L", r.gain), ("Y", r.y), ("Sigma", r.sigma)],
-            })
+                r.controller,
+                r.algorithm_value,
+                &r.soft_cost,
+                r.convergence,
+                matrices,
+            ))
         }
         _ => {
             let r = crate::output_feedback(plant, gamma, &Default::default())?;
-            Ok(SoftDesignReport {
-                controller: r.controller,
+            let matrices = vec![("L", r.l), ("N", r.n), ("Y", r.y), ("Sigma", r.sigma)];
+            Ok(iterative(
                 gamma,
-                algorithm_value: r.algorithm_value,
-                soft_cost: r.soft_cost.cost,
-                convergence: r.convergence,
-                matrices: vec![("L", r.l), ("N", r.n), ("Y", r.y), ("Sigma", r.sigma)],
-            })
+                r.controller,
+                r.algorithm_value,
+                &r.soft_cost,
+                r.convergence,
+                matrices,
+            ))
         }
+    }
+}
+
+/// The report of an Algorithm 1 design (prediction or output feedback), which measured its
+/// own closed-loop soft cost.
+fn iterative(
+    gamma: f64,
+    controller: Controller,
+    algorithm_value: f64,
+    measured: &crate::SoftCost,
+    convergence: Convergence,
+    matrices: Vec<(&'static str, Mat<f64>)>,
+) -> SoftDesignReport {
+    SoftDesignReport {
+        controller,
+        gamma,
+        algorithm_value,
+        soft_cost: measured.cost,
+        convergence,
+        matrices,
     }
 }
 
