@@ -320,16 +320,26 @@ def robust_design_batch(
     return results
 
 
+def _failure(o: Any) -> Optional[AdvrobError]:
+    """``o`` when it is a job's typed failure, ``None`` when it is a result; any other exception
+    object (the binding could not even build the typed one) is raised, not returned."""
+    if isinstance(o, AdvrobError):
+        return o
+    if isinstance(o, BaseException):
+        raise o
+    return None
+
+
 def _point(o: Any, kind: str) -> Union[DesignPoint, AdvrobError]:
     """A study point with at most one evaluation budget as a :class:`DesignPoint`: its first
     failure (design, then evaluation, then the adversarial cost) takes its place."""
-    if isinstance(o, BaseException):
-        return o
-    if o.evaluation_error is not None:
-        return o.evaluation_error
+    failed = _failure(o) or _failure(o.evaluation_error)
+    if failed is not None:
+        return failed
     ac = o.adversarial[0] if o.adversarial else None
-    if isinstance(ac, BaseException):
-        return ac
+    failed = _failure(ac)
+    if failed is not None:
+        return failed
     return DesignPoint(_robust_design(o.design), kind, o.nominal_cost, None if ac is None else ac.cost)
 
 
@@ -362,10 +372,13 @@ class StudyPoint:
 
 
 def _study_point(o: Any, eps_eval: Tuple[float, ...]) -> Union[StudyPoint, AdvrobError]:
-    if isinstance(o, BaseException):
-        return o
-    adversarial = [a if isinstance(a, BaseException) else from_core(AdversarialCost, a) for a in o.adversarial]
-    return StudyPoint(_robust_design(o.design), eps_eval, o.nominal_cost, adversarial, o.evaluation_error)
+    failed = _failure(o)
+    if failed is not None:
+        return failed
+    adversarial: List[Union[AdversarialCost, AdvrobError]] = [
+        _failure(a) or from_core(AdversarialCost, a) for a in o.adversarial
+    ]
+    return StudyPoint(_robust_design(o.design), eps_eval, o.nominal_cost, adversarial, _failure(o.evaluation_error))
 
 
 def _budgets(value: Any) -> Tuple[float, ...]:

@@ -36,7 +36,8 @@ class _KindBase(str, enum.Enum):
         return format(str(self.value), spec)
 
 
-PlantKind = _KindBase("PlantKind", [(name.upper(), name) for name in _core.PLANT_KINDS], module=__name__)
+# Built by Enum's functional API from the core's names, which mypy cannot follow.
+PlantKind = _KindBase("PlantKind", [(name.upper(), name) for name in _core.PLANT_KINDS], module=__name__)  # type: ignore[call-overload]
 PlantKind.__doc__ = """The problem a plant poses, as the core names it (``riccati::PlantKind``).
 
 Members: ``STATE_FEEDBACK`` (Lemma 1), ``STATE_PREDICTION`` (the robust predictor of
@@ -53,6 +54,9 @@ True
 ['state_feedback', 'state_prediction', 'output_feedback']
 """
 KINDS = tuple(k.value for k in PlantKind)
+
+
+_CorePlant = _core.Plant  # the class attribute `_core` below shadows the module inside the class
 
 
 def _matrix(name: str, doc: str) -> property:
@@ -99,14 +103,14 @@ class Plant:
     """
 
     __slots__ = ("_core",)
-    _core: _core.Plant
+    _core: _CorePlant
 
     def __init__(self, *, A: Any, B0: Any, B1: Any, B2: Any, C1: Any, D12: Any, C2: Any, D20: Any, D21: Any) -> None:
         given = dict(A=A, B0=B0, B1=B1, B2=B2, C1=C1, D12=D12, C2=C2, D20=D20, D21=D21)
-        self._core = _core.Plant(*(as_matrix(n, given[n]) for n in MATRIX_NAMES))
+        self._core = _core.Plant(*(as_matrix(n, given[n]) for n in MATRIX_NAMES))  # type: ignore[arg-type]
 
     @classmethod
-    def _wrap(cls, core: _core.Plant) -> "Plant":
+    def _wrap(cls, core: _CorePlant) -> "Plant":
         plant = cls.__new__(cls)
         plant._core = core
         return plant
@@ -178,7 +182,7 @@ class Plant:
         return Plant._wrap(self._core.with_kind(choice("kind", str(kind) if isinstance(kind, PlantKind) else kind, KINDS)))
 
     @property
-    def kind(self) -> PlantKind:
+    def kind(self) -> _KindBase:
         """The problem the plant poses (:class:`PlantKind`)."""
         return PlantKind(self._core.kind)
 
@@ -226,7 +230,7 @@ class Plant:
         """The nine matrices by name."""
         return {n: getattr(self._core, n) for n in MATRIX_NAMES}
 
-    def __reduce__(self) -> Tuple[Any, Tuple[_core.Plant]]:
+    def __reduce__(self) -> Tuple[Any, Tuple[_CorePlant]]:
         # The core plant pickles itself (matrices and kind); Dask ships plants this way.
         return (Plant._wrap, (self._core,))
 

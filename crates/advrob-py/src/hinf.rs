@@ -9,6 +9,7 @@ use crate::results::steps;
 use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
+use riccati::bisection::Bracket;
 use riccati::{Disturbance, GeneralizedPlant, HinfController};
 
 type Arr<'py> = PyReadonlyArray2<'py, f64>;
@@ -121,8 +122,8 @@ impl PyGeneralizedPlant {
 #[pyclass(frozen, name = "HinfDesign", module = "advrob._core")]
 pub struct PyHinfDesign {
     design: HinfController,
-    /// `(gamma_lo, history)` of the gamma-iteration.
-    search: Option<(f64, Vec<(f64, f64, f64)>)>,
+    /// The gamma-iteration's bracket (`None` for a design at a given level).
+    search: Option<Bracket>,
 }
 
 #[allow(non_snake_case)]
@@ -161,12 +162,12 @@ impl PyHinfDesign {
     /// The largest level found infeasible (`None` for a design at a given level).
     #[getter]
     fn gamma_lo(&self) -> Option<f64> {
-        self.search.as_ref().map(|s| s.0)
+        self.search.as_ref().map(|b| b.lo)
     }
     /// Every level tried with the bracket after it (empty for a design at a given level).
     #[getter]
     fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
-        PyTuple::new(py, self.search.as_ref().map(|s| s.1.clone()).unwrap_or_default())
+        PyTuple::new(py, self.search.as_ref().map(|b| steps(&b.history)).unwrap_or_default())
     }
     /// Every field by name, in one call (as the other results' `_fields`).
     fn _fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -196,9 +197,8 @@ pub fn hinf_controller(py: Python<'_>, g: PyRef<'_, PyGeneralizedPlant>, gamma: 
 pub fn hinf_synthesis(py: Python<'_>, g: PyRef<'_, PyGeneralizedPlant>, rel_tol: f64) -> PyResult<PyHinfDesign> {
     let plant = &g.0;
     let s = crate::solve::detached(py, || riccati::hinf_synthesis(plant, rel_tol))?;
-    let search = Some((s.bracket.lo, steps(&s.bracket.history)));
     Ok(PyHinfDesign {
         design: s.design,
-        search,
+        search: Some(s.bracket),
     })
 }
