@@ -19,7 +19,7 @@ from . import errors, sensitivity
 from ._core import __version__
 from ._modules import lazy_submodules
 from .baselines.hinf import GeneralizedPlant, HinfDesign, hinf_controller, hinf_synthesis
-from .batch import DareBatch, DesignPoint, dare_batch, robust_design_batch
+from .batch import DareBatch, DesignPoint, StudyPoint, dare_batch, robust_design_batch, study, study_batch
 from .controller import Controller
 from .errors import (
     AdvrobError,
@@ -46,17 +46,20 @@ from .evaluation import (
     soft_cost,
 )
 from .lyapunov import dlyap
-from .plant import Plant
+from .plant import Plant, PlantKind
 from .riccati import DareSolution, dare
 from .synthesis import (
     Lemma1,
     RobustDesign,
+    SoftDesign,
     SoftRobustDesign,
+    gamma_inf,
     gamma_min,
     kalman_predictor,
     lemma1,
     lqg,
     lqr,
+    nominal_controller,
     robust_controller,
     soft_robust_controller,
     soft_robust_design,
@@ -71,6 +74,9 @@ __all__ = [
     "DareBatch",
     "robust_design_batch",
     "DesignPoint",
+    "study",
+    "study_batch",
+    "StudyPoint",
     "dlyap",
     "sensitivity",
     "examples",
@@ -78,6 +84,7 @@ __all__ = [
     "sweep",
     "baselines",
     "Plant",
+    "PlantKind",
     "Controller",
     "ClosedLoop",
     "closed_loop",
@@ -98,10 +105,13 @@ __all__ = [
     "lemma1",
     "Lemma1",
     "gamma_min",
+    "gamma_inf",
+    "nominal_controller",
     "soft_robust_controller",
     "robust_controller",
     "RobustDesign",
     "soft_robust_design",
+    "SoftDesign",
     "SoftRobustDesign",
     "AdvrobError",
     "ShapeError",

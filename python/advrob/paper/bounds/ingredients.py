@@ -8,14 +8,14 @@ from typing import Any, Callable, Dict, Optional, Tuple
 
 import numpy as np
 
-from ... import _core
-from ..._arrays import as_matrix, real_scalar
+from ... import synthesis
+from ..._arrays import as_matrix
 from ...controller import Controller
 from ...errors import InvalidArgumentError, NotConvergedError
 from ...evaluation import hinf_norm, nominal_cost
 from ...lyapunov import dlyap
-from ...plant import Plant, plant_args
-from ...synthesis import gamma_min, kalman_predictor, lqg, lqr, soft_robust_controller
+from ...plant import Plant
+from ...synthesis import soft_robust_controller
 from .bound import Bound, Condition, _norm, _smin, _spectral_radius
 
 
@@ -171,10 +171,7 @@ def gamma_inf(plant: Plant, rel_tol: float = 1e-6) -> float:
     InvalidArgumentError
         ``rel_tol`` is not positive and finite.
     """
-    if plant.kind == "state_feedback":
-        return gamma_min(plant, rel_tol)
-    mats, kind = plant_args(plant)
-    return float(_core.gamma_inf(mats, kind, real_scalar("rel_tol", rel_tol))[0])
+    return synthesis.gamma_inf(plant, rel_tol)
 
 
 def nominal_hinf_norm(plant: Plant) -> float:
@@ -214,7 +211,7 @@ def nominal_design(plant: Plant) -> Controller:
     NoSolutionError
         No stabilizing nominal design exists (the Riccati equation has no stabilizing solution).
     """
-    return {"state_feedback": lqr, "state_prediction": kalman_predictor}.get(plant.kind, lqg)(plant)
+    return synthesis.nominal_controller(plant)
 
 
 def excess_nominal_cost(plant: Plant, gamma: float) -> float:
