@@ -196,12 +196,7 @@ fn unreachable_result(py: Python<'_>) -> PyResult<Py<PyAny>> {
     ))
 }
 
-fn point_dict<'py>(
-    py: Python<'py>,
-    p: &riccati::batch::DesignPoint,
-    kind: &str,
-    eps: f64,
-) -> PyResult<Bound<'py, PyDict>> {
+fn point_dict<'py>(py: Python<'py>, p: &batch::DesignPoint, kind: &str, eps: f64) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     fill_robust_design(py, &out, &p.design)?;
     out.set_item("kind", kind)?;

@@ -33,12 +33,12 @@ fn bench_dare(c: &mut Criterion) {
         let r = Mat::<f64>::identity(m, m);
         let opts = riccati::DareOptions::default();
         group.bench_with_input(BenchmarkId::new("fresh", n), &n, |bch, _| {
-            bch.iter(|| riccati::dare(black_box(a.as_ref()), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts))
+            bch.iter(|| riccati::dare(black_box(a.as_ref()), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts));
         });
         // The control-loop pattern: one workspace, the gain recomputed every cycle.
         let mut ws = riccati::DareWorkspace::new(n);
         group.bench_with_input(BenchmarkId::new("workspace", n), &n, |bch, _| {
-            bch.iter(|| ws.solve(black_box(a.as_ref()), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts))
+            bch.iter(|| ws.solve(black_box(a.as_ref()), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts));
         });
     }
     group.finish();
@@ -51,11 +51,11 @@ fn bench_dlyap(c: &mut Criterion) {
         let a = scaled(&mut rng, n, 0.95);
         let w = Mat::<f64>::identity(n, n);
         group.bench_with_input(BenchmarkId::new("fresh", n), &n, |bch, _| {
-            bch.iter(|| riccati::dlyap(black_box(a.as_ref()), w.as_ref()))
+            bch.iter(|| riccati::dlyap(black_box(a.as_ref()), w.as_ref()));
         });
         let mut ws = riccati::LyapWorkspace::new(n);
         group.bench_with_input(BenchmarkId::new("workspace", n), &n, |bch, _| {
-            bch.iter(|| ws.dlyap(black_box(a.as_ref()), w.as_ref()))
+            bch.iter(|| ws.dlyap(black_box(a.as_ref()), w.as_ref()));
         });
     }
     group.finish();

@@ -20,7 +20,7 @@ fn bench_synthesis(c: &mut Criterion) {
         ("output_feedback", &of),
     ] {
         group.bench_function(format!("algorithm2/{name}/eps=0.1"), |b| {
-            b.iter(|| riccati::robust_controller(black_box(plant), 0.1, 1e-6))
+            b.iter(|| riccati::robust_controller(black_box(plant), 0.1, 1e-6));
         });
     }
     group.finish();

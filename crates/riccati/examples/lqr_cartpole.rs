@@ -71,7 +71,7 @@ fn main() -> Result<(), riccati::Error> {
         if step % 50 == 0 {
             println!(
                 "  t = {:5.2} s: h {:8.4}, theta {:8.4}, u {:8.4}",
-                step as f64 * dt,
+                f64::from(step) * dt,
                 x[(0, 0)],
                 x[(2, 0)],
                 -(&sol.gain * &x)[(0, 0)]

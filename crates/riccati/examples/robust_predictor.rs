@@ -72,7 +72,7 @@ fn main() -> Result<(), riccati::Error> {
 
     let (_, l_kalman) = kalman_predictor_gain(&plant)?;
     let robust = robust_predictor(&plant, gamma, &PredictorOptions::default())?;
-    println!("Kalman gain L* = {:?}", l_kalman);
+    println!("Kalman gain L* = {l_kalman:?}");
     println!("robust gain L_gamma (gamma = {gamma}) = {:?}", robust.gain);
 
     let mut rng = ChaCha8Rng::seed_from_u64(7);

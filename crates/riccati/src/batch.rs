@@ -157,7 +157,7 @@ pub fn design_point(job: &DesignJob<'_>) -> Result<DesignPoint> {
 
 /// [`design_point`] on every job.
 pub fn design_batch(jobs: &[DesignJob<'_>], threads: Option<usize>) -> Result<Vec<Result<DesignPoint>>> {
-    par_map_init(jobs, threads, || (), |_, job| design_point(job))
+    par_map_init(jobs, threads, || (), |(), job| design_point(job))
 }
 
 #[cfg(test)]
@@ -167,7 +167,7 @@ mod tests {
 
     #[test]
     fn results_in_input_order_for_any_thread_count() {
-        let mats: Vec<Mat<f64>> = (1..40).map(|k| Mat::from_fn(1, 1, |_, _| 0.1 * k as f64)).collect();
+        let mats: Vec<Mat<f64>> = (1..40).map(|k| Mat::from_fn(1, 1, |_, _| 0.1 * f64::from(k))).collect();
         let one = Mat::<f64>::identity(1, 1);
         let problems: Vec<DareProblem<'_>> = mats
             .iter()

@@ -348,7 +348,7 @@ fn power_radius(m: MatRef<'_, f64>) -> f64 {
         if !(norm > 0.0 && norm.is_finite()) {
             return if norm == 0.0 { 0.0 } else { f64::INFINITY };
         }
-        p = &p * faer::Scale(1.0 / norm);
+        p = &p * Scale(1.0 / norm);
         log_norm += norm.ln() / 2f64.powi(j);
         p = &p * &p;
     }

@@ -126,7 +126,7 @@ fn game_below_and_above_optimal_level() {
         let s = Mat::zeros(n, nd + nu);
         let mut feasible = Vec::new();
         for i in 0..40 {
-            let gamma = 10f64.powf(-1.0 + 4.0 * i as f64 / 39.0);
+            let gamma = 10f64.powf(-1.0 + 4.0 * f64::from(i) / 39.0);
             let r = blkdiag(
                 &(Mat::<f64>::identity(nd, nd) * faer::Scale(-gamma * gamma)),
                 &Mat::identity(nu, nu),
@@ -264,5 +264,5 @@ fn workspace_reuse_matches_fresh_solves() {
             &DareOptions::default(),
         )
         .unwrap_err();
-    assert!(matches!(err, riccati::Error::ShapeMismatch { name: "A", .. }), "{err}");
+    assert!(matches!(err, Error::ShapeMismatch { name: "A", .. }), "{err}");
 }

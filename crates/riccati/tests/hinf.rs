@@ -114,10 +114,10 @@ fn gain_at(cl: &ClosedLoop, theta: f64) -> f64 {
 /// around the best point.
 fn grid_norm(cl: &ClosedLoop) -> f64 {
     let n = 2000;
-    let h = std::f64::consts::PI / n as f64;
+    let h = std::f64::consts::PI / f64::from(n);
     let (mut best_t, mut best) = (0.0, 0.0);
     for k in 0..=n {
-        let t = k as f64 * h;
+        let t = f64::from(k) * h;
         let g = gain_at(cl, t);
         if g > best {
             (best_t, best) = (t, g);

@@ -293,7 +293,7 @@ fn dare_property(kind: DareKind, max_refusal_rate: f64) {
             &opts,
         );
         let outcome = match out {
-            Ok(sol) => verify_dare(&p, &sol, &opts).map(|_| "verified")?,
+            Ok(sol) => verify_dare(&p, &sol, &opts).map(|()| "verified")?,
             Err(e) => typed_failure(&e)?,
         };
         tally.borrow_mut().add(outcome);
@@ -436,7 +436,7 @@ fn lemma1_within_1e_9_of_the_smallest_level() {
         };
         for (gamma, at) in [(gmin.gamma * (1.0 + delta), side), (gmin.bracket.lo, "bracket_lo")] {
             let outcome = match lemma1(&plant, gamma) {
-                Ok(l) => verify_lemma1(&plant, &l, gamma).map(|_| "verified")?,
+                Ok(l) => verify_lemma1(&plant, &l, gamma).map(|()| "verified")?,
                 Err(e) => typed_failure(&e)?,
             };
             tally.borrow_mut().add(format!("{at}/{outcome}"));
@@ -745,7 +745,7 @@ fn game_dare_at_closed_form_hinf_norm() {
         let gamma = norm * (1.0 + 1e-6);
         let gap = modes.iter().map(|&(a, bc)| scalar_game_gap(a, bc, gamma)).fold(1.0, f64::min);
         let r = &eye * Scale(-gamma * gamma);
-        let in_margin = gap < 2.0 * riccati::dare::GAME_MARGIN;
+        let in_margin = gap < 2.0 * dare::GAME_MARGIN;
         match dare(a.as_ref(), b1.as_ref(), q.as_ref(), r.as_ref(), None, &opts) {
             Ok(sol) => {
                 let s = Mat::zeros(n, n);

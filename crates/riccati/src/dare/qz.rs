@@ -656,9 +656,8 @@ fn basis_to_x(z: MatRef<'_, c64>, n: usize, closest_modulus: f64) -> Result<Mat<
     };
 
     let sv = u1.singular_values().map_err(|_| QzFailure::NoConvergence)?;
-    let (smax, smin) = match (sv.first(), sv.last()) {
-        (Some(&hi), Some(&lo)) => (hi, lo),
-        _ => return Err(QzFailure::SingularBasis { rcond: 0.0 }),
+    let (Some(&smax), Some(&smin)) = (sv.first(), sv.last()) else {
+        return Err(QzFailure::SingularBasis { rcond: 0.0 });
     };
     let rcond = if smax > 0.0 { smin / smax } else { 0.0 };
     if rcond.is_nan() || rcond < min_rcond(n) {

@@ -35,7 +35,7 @@ pub fn spectral_radius(a: &Mat<f64>) -> f64 {
         if norm == 0.0 {
             return 0.0;
         }
-        m = &m * faer::Scale(1.0 / norm);
+        m = &m * Scale(1.0 / norm);
         // log ||A^(2^j)|| accumulates as sum_i 2^(j-i) log(norm_i); keep it per unit power.
         log_norm += norm.ln() / 2f64.powi(j);
         m = &m * &m;
@@ -47,13 +47,13 @@ pub fn spectral_radius(a: &Mat<f64>) -> f64 {
 pub fn with_radius(rng: &mut ChaCha8Rng, n: usize, rho: f64) -> Mat<f64> {
     let a = randn(rng, n, n);
     let r = spectral_radius(&a);
-    a * faer::Scale(rho / r)
+    a * Scale(rho / r)
 }
 
 /// `C'C + 1e-2 I`, a positive definite weight.
 pub fn spd(rng: &mut ChaCha8Rng, n: usize) -> Mat<f64> {
     let c = randn(rng, n, n);
-    c.transpose() * &c + Mat::<f64>::identity(n, n) * faer::Scale(1e-2)
+    c.transpose() * &c + Mat::<f64>::identity(n, n) * Scale(1e-2)
 }
 
 pub fn blkdiag(a: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
