@@ -571,7 +571,7 @@ def test_example_config_is_the_integrator_study():
     g = study.grid
     assert g.factory == "integrator" and len(g.points()) == 3 * 18 * 11
     assert g.eps_design[3] == 0.03 and g.plants[1] == {"setting": "state_feedback", "rho": 0.2}
-    assert g.eps_eval == (0.05, 0.1, 0.2) and study.output == Path("sweep_integrator.csv")
+    assert g.eps_eval == (0.05, 0.1, 0.2) and study.output == Path("advrob-out/sweep_integrator.csv")
 
 
 def test_config_with_a_users_plant_file_or_factory(tmp_path):

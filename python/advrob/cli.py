@@ -1,12 +1,14 @@
 """Command-line entry point: ``advrob [reproduce | tradeoff | sweep | demo]``.
 
 ``advrob`` with no subcommand (or with only options, e.g. ``advrob --quick``) runs
-``advrob reproduce``: every figure of the paper into ``figures/``.
+``advrob reproduce``: every figure of the paper into ``figures/``. ``python -m advrob`` is the
+same command; ``advrob --version`` prints the version.
 
 Exit status: 0 on success; 2 for a user mistake (a missing or malformed file, a bad option
 value, an output that cannot be written), told in one line on stderr, never a traceback; 1
 when the run itself produced no result (every design failed; the line says why); 130 after
-Ctrl-C.
+Ctrl-C. A command whose optional dependencies are missing (a wheel installed without its
+extras) says in one line which extra to install, with status 2.
 """
 
 from __future__ import annotations
@@ -61,6 +63,7 @@ def _designs(text: str) -> int:
 
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="advrob", description="Adversarially robust control and estimation.")
+    parser.add_argument("--version", action="version", version=f"advrob {_version()}")
     sub = parser.add_subparsers(dest="command")
     rep = sub.add_parser("reproduce", help="regenerate the paper's figures (default command)")
     rep.add_argument("--figure", type=int, action="append", metavar="N", help="figure number (repeatable; default: all)")
@@ -74,7 +77,8 @@ def _parser() -> argparse.ArgumentParser:
     tra.add_argument("--out", default="tradeoff", help="output directory (default: tradeoff)")
     tra.add_argument("--no-progress", action="store_true", help="no progress bars")
     swp = sub.add_parser("sweep", help="a study from a TOML config: robust designs for a grid of budgets on a grid of plants")
-    swp.add_argument("config", help="TOML study configuration (see examples/sweep_integrator.toml)")
+    swp.add_argument("config", nargs="?", help="TOML study configuration (see examples/sweep_integrator.toml)")
+    swp.add_argument("--example", choices=sorted(EXAMPLE_CONFIGS), help="the shipped configuration of this study instead of CONFIG")
     swp.add_argument("--out", help="output .csv or .parquet (default: the config's `output`)")
     swp.add_argument("--workers", type=int, help="local threads (default: all cores)")
     swp.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler (needs advrob[distributed])")
@@ -87,9 +91,38 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: The study configurations shipped in the package (``advrob/configs``), by ``--example`` name.
+EXAMPLE_CONFIGS = {"integrator": "sweep_integrator.toml"}
+
+#: The extra that installs each optional dependency (pyproject.toml's optional-dependencies).
+EXTRAS = {"matplotlib": "figures", "tqdm": "figures", "scipy": "figures", "cvxpy": "figures", "clarabel": "figures",
+          "pandas": "sweep", "tomli": "sweep", "pyarrow": "parquet", "dask": "distributed",
+          "distributed": "distributed", "control": "control"}
+
+
+def _version() -> str:
+    # From the installed metadata: importing advrob (and numpy) only to print it would be slow.
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("advrob")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
+def _missing_extra(err: ImportError) -> Optional[str]:
+    """The one-line message for an optional dependency that is not installed, or None."""
+    if "pip install 'advrob[" in str(err):  # advrob's own message names the extra
+        return str(err)
+    name = (getattr(err, "name", None) or "").split(".")[0]
+    if name in EXTRAS:
+        return f"needs {name}, which is not installed: pip install 'advrob[{EXTRAS[name]}]'"
+    return None
+
+
 def _with_default_command(argv: List[str]) -> List[str]:
-    # `advrob` and `advrob --quick ...` mean `advrob reproduce ...`; top-level help stays.
-    if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help")):
+    # `advrob` and `advrob --quick ...` mean `advrob reproduce ...`; top-level help and version stay.
+    if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help", "--version")):
         return ["reproduce", *argv]
     return argv
 
@@ -140,7 +173,15 @@ def _tradeoff(args: argparse.Namespace) -> int:
 def _sweep(args: argparse.Namespace) -> int:
     from .sweep import StudyFailedError, load_study, run_study
 
-    study = load_study(args.config, args.out)
+    if (args.config is None) == (args.example is None):
+        raise _mistake("give a CONFIG file or --example NAME (not both)")
+    if args.example is not None:
+        from importlib.resources import as_file, files
+
+        with as_file(files("advrob") / "configs" / EXAMPLE_CONFIGS[args.example]) as config:
+            study = load_study(config, args.out)
+    else:
+        study = load_study(args.config, args.out)
     start = time.perf_counter()
     options = dict(workers=args.workers, chunk_size=args.chunk_size, progress=not args.no_progress)
     try:
@@ -195,6 +236,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             return {"reproduce": _reproduce, "tradeoff": _tradeoff, "sweep": _sweep}[args.command](args)
     except InvalidArgumentError as err:  # every user mistake the commands detect
         _say(args.command, "error", err)
+        return USAGE
+    except ImportError as err:
+        message = _missing_extra(err)
+        if message is None:
+            raise
+        _say(args.command, "error", message)
         return USAGE
 
 
