@@ -1,28 +1,66 @@
 #!/usr/bin/env bash
-# Every test: the Rust crate's lint, docs, unit, integration, doc tests and examples; pytest on
-# the built package (suite, tutorial notebook, doctests); and the documentation build.
+# Every test: the Rust crates' format, lints and docs; the core's unit, integration and doc tests
+# and examples with debug assertions on; pytest on the built package (suite, tutorial notebook,
+# doctests); and the documentation build. Arguments go to pytest (e.g. ./test.sh -q -x).
+# Each step prints its name and, when done, its wall time; the timeline closes the run.
+#
+# Builds, and what they share (the rest of the time is running tests):
+#   release       the extension (scripts/bootstrap.sh, maturin; skipped when nothing changed)
+#   dev, check    clippy and rustdoc: one feature set for both (every feature of the workspace),
+#                 so the dependencies are checked once
+#   ci            cargo test and the examples: one build (Cargo.toml's [profile.ci])
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$root"
+
+timeline=()
+step_start=0
+step_name=""
+step() {
+    finish_step
+    step_name="$1"
+    step_start=$SECONDS
+    printf 'test.sh: %s\n' "$step_name" >&2
+}
+finish_step() {
+    if [ -n "$step_name" ]; then
+        timeline+=("$(printf '%5ds  %s' $((SECONDS - step_start)) "$step_name")")
+    fi
+    step_name=""
+}
+trap 'finish_step; [ ${#timeline[@]} -gt 0 ] && printf "test.sh: timeline (wall time per step)\n" >&2 && printf "  %s\n" "${timeline[@]}" >&2 && printf "  %5ds  total\n" "$SECONDS" >&2' EXIT
+
+step "bootstrap (.venv and the release extension)"
 "$root/scripts/bootstrap.sh"
 
 # The Rust core as a product: formatted, lint-free, documented, footprint without rayon/pyo3.
+features=(--features riccati/nalgebra,riccati/parallel)
+step "cargo fmt --check"
 cargo fmt --all --check
-cargo clippy --workspace --all-targets -- -D warnings
-cargo clippy -p riccati --all-targets --features nalgebra,parallel -- -D warnings
-RUSTDOCFLAGS="-D warnings" cargo doc -p riccati --no-deps --features nalgebra,parallel
+step "cargo clippy (workspace, all targets, all features)"
+cargo clippy --workspace --all-targets "${features[@]}" -- -D warnings
+step "cargo doc (riccati, all features, -D warnings)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps "${features[@]}"
+step "riccati's dependency footprint"
 if cargo tree -p riccati -e normal | grep -qE "rayon|pyo3"; then
     echo "riccati must not depend on rayon or pyo3" >&2
     exit 1
 fi
-cargo test --release -p riccati --features nalgebra,parallel
+# One build (profile ci: optimized, debug assertions and overflow checks on) for the tests and
+# the examples, which `cargo test` builds too.
+step "cargo test --profile ci (riccati, all features)"
+cargo test --profile ci -p riccati --features nalgebra,parallel
+step "riccati's examples (profile ci)"
 for ex in lqr_cartpole robust_design robust_predictor; do
-    cargo run --release --quiet -p riccati --example "$ex" > /dev/null
+    cargo run --profile ci --quiet -p riccati --features nalgebra,parallel --example "$ex" > /dev/null
 done
 
 # pytest exits 5 when it collects nothing; set -e turns that into a failure too.
 # tests/: the suite; examples/test_tutorial.py executes the tutorial notebook; the doctests are
 # the docstrings' Examples sections.
+step "pytest (suite, tutorial notebook, doctests)"
 "$root/.venv/bin/python" -m pytest tests examples/test_tutorial.py --doctest-modules python/advrob "$@"
 # The documentation must build with no warnings (-W).
+step "sphinx (-W)"
 "$root/.venv/bin/python" -m sphinx -W -q -b html docs docs/_build/html
+finish_step
