@@ -89,7 +89,7 @@ if [ "$(cat "$ext_stamp" 2>/dev/null)" != "$ext_want" ] || ! have_ext; then
     say "[3/3] building the Rust extension advrob._core (release; the first build takes about 3 minutes on 2 cores, a small change seconds)"
     # pip's "Ignoring X: markers ... don't match" lines (the optional extras) say nothing.
     VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" "$venv/bin/maturin" develop --release --color never 2>&1 < /dev/null \
-        | { grep -v -E '^Ignoring .*: markers' || true; } >&2
+        | { grep --line-buffered -v -E '^Ignoring .*: markers' || true; } >&2
     echo "$ext_want" > "$ext_stamp"
     say "[3/3] done: advrob is installed in .venv (.venv/bin/advrob, .venv/bin/python)"
 fi
