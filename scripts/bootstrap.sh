@@ -56,7 +56,7 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 if [ "$(cat "$req_stamp" 2>/dev/null)" != "$req_want" ]; then
     count="$(grep -cE '^[A-Za-z0-9]' requirements-dev.txt)"
-    say "[2/3] installing the $count pinned tools of requirements-dev.txt and their dependencies into .venv (the first time about a minute; log in .venv/pip.log)"
+    say "[2/3] installing the $count pinned tools of requirements-dev.txt and their dependencies into .venv (a few minutes the first time: 3m32s measured on 2 busy cores; log in .venv/pip.log)"
     log="$venv/pip.log"
     {
         "$venv/bin/python" -m pip install --progress-bar off --upgrade pip \
@@ -86,7 +86,7 @@ fi
 
 # 3. The extension: maturin develop builds the release library and installs advrob (editable).
 if [ "$(cat "$ext_stamp" 2>/dev/null)" != "$ext_want" ] || ! have_ext; then
-    say "[3/3] building the Rust extension advrob._core (release; the first build takes about 3 minutes on 2 cores, a small change seconds)"
+    say "[3/3] building the Rust extension advrob._core (release; the first build takes minutes, 10m52s measured on 2 busy cores; a small change seconds)"
     # pip's "Ignoring X: markers ... don't match" lines (the optional extras) say nothing.
     VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" "$venv/bin/maturin" develop --release --color never 2>&1 < /dev/null \
         | { grep --line-buffered -v -E '^Ignoring .*: markers' || true; } >&2
