@@ -78,7 +78,7 @@ fn evaluate(job: &StudyJob<'_>, design: &RobustDesign) -> Result<StudyEvaluation
 /// results in input order and bit-identical to one-at-a-time calls.
 #[cfg(feature = "parallel")]
 pub fn study_batch(jobs: &[StudyJob<'_>], threads: Option<usize>) -> Result<Vec<Result<StudyPoint>>> {
-    crate::batch::par_map_init(jobs, threads, || (), |_, job| study_point(job))
+    crate::batch::par_map_init(jobs, threads, || (), |(), job| study_point(job))
 }
 
 #[cfg(test)]
