@@ -39,6 +39,7 @@ from .lyapunov import dlyap
 from .plant import Plant
 from .riccati import DareSolution, dare
 from . import sensitivity
+from .tuning import TuneResult, tune
 from .synthesis import (
     Lemma1,
     RobustDesign,
@@ -105,4 +106,6 @@ __all__ = [
     "NotAdmissibleError",
     "NotConvergedError",
     "NotDifferentiableError",
+    "tune",
+    "TuneResult",
 ]

@@ -1,0 +1,80 @@
+"""advrob.tune on the paper's integrator: AC and NC by controller order vs Algorithm 2 and LQG,
+a PID tuned against the adversary vs a nominally tuned PID, and the time per tuning run.
+
+Every cost in the tables is the core's independent evaluation (advrob.adversarial_cost,
+advrob.nominal_cost) of the returned controller; "no stabilizing ..." rows are tune's typed
+NoSolutionError. Prints markdown tables (the README's).
+
+    nice -n 5 .venv/bin/python benches/bench_tune.py [--eps 0.1] [--cartpole]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import advrob
+from advrob.errors import NoSolutionError
+
+
+def row(name, plant, eps, controller, seconds="", detail=""):
+    ac, nc = advrob.adversarial_cost(plant, controller, eps), advrob.nominal_cost(plant, controller)
+    return f"| {name} | {ac:.8f} | {nc:.8f} | {seconds} | {detail} |"
+
+
+def timed_tune(plant, eps, **kwargs):
+    start = time.perf_counter()
+    try:
+        res = advrob.tune(plant, eps, **kwargs)
+    except NoSolutionError as err:
+        return None, time.perf_counter() - start, f"NoSolutionError: {str(err).split(';')[0]}"
+    return res, time.perf_counter() - start, ""
+
+
+def order_table(plant, eps, orders, label):
+    print(f"\n{label}, eps = {eps}\n")
+    print("| controller | AC_eps | NC | time (s) | winning start / runs |")
+    print("|---|---|---|---|---|")
+    alg2 = advrob.robust_controller(plant, eps).controller
+    print(row(f"Algorithm 2 (order {alg2.order})", plant, eps, alg2))
+    nominal = advrob.lqg(plant) if plant.kind != "state_feedback" else advrob.lqr(plant)
+    print(row(f"{'LQG' if plant.kind != 'state_feedback' else 'LQR'} (order {nominal.order})", plant, eps, nominal))
+    for order in orders:
+        res, seconds, failure = timed_tune(plant, eps, order=order)
+        if res is None:
+            print(f"| tune, order {order} | - | - | {seconds:.2f} | {failure} |")
+            continue
+        detail = f"{res.start}; {len(res.runs)} runs, {res.iterations} steps, grad {res.grad_norm:.1e}"
+        print(row(f"tune, order {order}", plant, eps, res.controller, f"{seconds:.2f}", detail))
+
+
+def pid_table(plant, eps):
+    print(f"\nPID on the integrator (output feedback, rho = 0.5), eps = {eps}\n")
+    print("| PID tuned for | AC_eps | NC | time (s) | (kp, ki, kd) |")
+    print("|---|---|---|---|---|")
+    for name, objective in (("adversarial cost", "adversarial"), ("nominal cost", "nominal")):
+        res, seconds, failure = timed_tune(plant, eps, structure="pid", objective=objective, n_random=4)
+        if res is None:
+            print(f"| {name} | - | - | {seconds:.2f} | {failure} |")
+            continue
+        gains = ", ".join(f"{g:.4f}" for g in res.theta)
+        print(row(name, plant, eps, res.controller, f"{seconds:.2f}", f"({gains})"))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--eps", type=float, default=0.1)
+    parser.add_argument("--cartpole", action="store_true", help="also the cart-pole at l0 = 0.7 (slow)")
+    args = parser.parse_args()
+    integrator = advrob.examples.integrator("output_feedback", rho=0.5)
+    order_table(integrator, args.eps, (0, 1, 2), "Integrator (output feedback, rho = 0.5)")
+    state_feedback = advrob.examples.integrator("state_feedback", rho=0.5)
+    order_table(state_feedback, args.eps, (0,), "Integrator (state feedback, rho = 0.5)")
+    pid_table(integrator, args.eps)
+    if args.cartpole:
+        plant = advrob.examples.cartpole(0.7)
+        order_table(plant, args.eps, range(0, plant.nx + 1), "Cart-pole, l0 = 0.7")
+
+
+if __name__ == "__main__":
+    main()

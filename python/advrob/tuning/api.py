@@ -1,0 +1,225 @@
+r""":func:`tune`: fixed-structure controllers tuned against the paper's adversarial cost."""
+
+from __future__ import annotations
+
+import sys
+from typing import Any, Callable, List, Optional, Tuple
+
+import numpy as np
+
+from .._arrays import real_scalar
+from ..errors import ArgumentTypeError, InvalidArgumentError, NoSolutionError
+from ..plant import Plant
+from . import objectives, starts, structures
+from .optimize import REJECTED, bfgs
+from .result import Run, TuneResult
+
+
+def _enable_x64() -> None:
+    """advrob.jax refuses float32 (it could not carry the core's verified accuracy)."""
+    try:
+        import jax
+    except ImportError as err:  # pragma: no cover - depends on the environment
+        raise InvalidArgumentError("advrob.tune needs JAX: pip install 'advrob[jax]'") from err
+    jax.config.update("jax_enable_x64", True)
+
+
+def _structure(plant: Plant, order, structure, size) -> Tuple[structures.Structure, Optional[int]]:
+    """The structure named by ``order``/``structure`` and the order the design starts reduce to."""
+    if structure is not None:
+        if order is not None:
+            raise InvalidArgumentError("give `order` or `structure`, not both", {"argument": "structure"})
+        if isinstance(structure, str):
+            if structure != "pid":
+                raise InvalidArgumentError(f"argument `structure` must be 'pid' or a callable, got {structure!r}",
+                                           {"argument": "structure"})
+            return structures.pid(plant.nu, plant.ny), None
+        return structures.custom(structure, size), None
+    if order is None:
+        # Algorithm 2's design is static on a state-feedback plant, dynamic of order nx otherwise.
+        order = 0 if plant.kind == "state_feedback" else plant.nx
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)):
+        raise ArgumentTypeError(f"argument `order` must be an int, got {type(order).__name__}", {"argument": "order"})
+    if not 0 <= order <= plant.nx:
+        raise InvalidArgumentError(f"argument `order` must be in 0..{plant.nx} (the plant's order), got {order}",
+                                   {"argument": "order"})
+    return structures.fixed_order(int(order), plant.nu, plant.ny), int(order)
+
+
+def _reporter(progress) -> Optional[Callable]:
+    if progress is None or progress is False:
+        return None
+    if progress is True:
+        return lambda start, it, value, gnorm: print(f"[tune] {start}: step {it} value {value:.10g} |grad| {gnorm:.2e}",
+                                                     file=sys.stderr)
+    if callable(progress):
+        return progress
+    raise ArgumentTypeError("argument `progress` must be True, a callable or None", {"argument": "progress"})
+
+
+def _run(objective: objectives.Objective, structure, label: str, theta0, maxiter: int, gtol: float, report):
+    """BFGS through every barrier stage from ``theta0``; the final point and its record."""
+    theta, history, iterations, rejected, trace = theta0, [], 0, 0, None
+    for weight in objective.weights:
+        def fg(th, w=weight):
+            return objective.smooth(th, w)
+
+        callback = None if report is None else (lambda it, v, g: report(label, iterations + it, v, g))
+        trace = bfgs(fg, theta, maxiter=maxiter, gtol=gtol, callback=callback)
+        theta, iterations, rejected = trace.theta, iterations + trace.iterations, rejected + trace.rejected_steps
+        history.extend(trace.history)
+    return theta, history, iterations, rejected, trace
+
+
+def _try_start(objective, structure, label, theta, user: bool):
+    """The start's independent score, or ``None`` (or a raise, for a user start) if it does not evaluate."""
+    try:
+        objective.smooth(theta, objective.weights[0])
+        value, feasible = objective.score(structure.controller(theta))
+    except REJECTED as err:
+        if user:
+            raise type(err)(f"argument `start` ({label}) is not a stabilizing, feasible start of the "
+                            f"{structure.name} structure: {err}", {"argument": "start", **err.details}) from err
+        return None, f"{label}: {type(err).__name__}: {err}"
+    if not feasible:
+        if user:
+            raise objectives.Infeasible(f"argument `start` ({label}) violates the constraint of {objective.name}",
+                                        {"argument": "start"})
+        return None, f"{label}: violates the constraint"
+    return value, None
+
+
+def tune(plant: Plant, eps: float, *, order: Optional[int] = None, structure: Any = None, size: Optional[int] = None,
+         objective: str = "adversarial", ac_bound: Optional[float] = None, hinf_bound: Optional[float] = None,
+         start: Any = None, n_random: int = 1, seed: int = 0, maxiter: int = 300, gtol: float = 1e-10,
+         progress: Any = None) -> TuneResult:
+    r"""Tune a fixed-structure controller against the adversarial cost :math:`AC_\varepsilon`.
+
+    Minimizes over the structure's parameters :math:`\theta` (controller :math:`K_\theta`,
+    :math:`x^k_+ = A x^k + B y`, :math:`u = C x^k + D y`) one of
+
+    * ``objective="adversarial"``: :math:`AC_\varepsilon(K_\theta) = \min_\gamma
+      J_\gamma(K_\theta) + \gamma^2\varepsilon` (the paper's hard adversarial cost);
+    * ``objective="nominal"``: :math:`NC(K_\theta)` (nominal tuning, e.g. of a PID);
+    * ``objective="nominal", ac_bound=c``: :math:`NC(K_\theta)` s.t. :math:`AC_\varepsilon \le c`;
+    * ``objective="nominal", hinf_bound=g``: :math:`NC(K_\theta)` s.t. :math:`\|T_{z\delta}\|_\infty < g`
+      (fixed-structure mixed H2/H-infinity),
+
+    by BFGS with the exact gradients of :mod:`advrob.jax` (:mod:`advrob.tuning.objectives` for
+    the barriers, :mod:`advrob.tuning.optimize` for the line search that rejects destabilizing
+    steps) from every stabilizing start, and returns the best run that improves on its start
+    as verified by the independent evaluation (:func:`advrob.adversarial_cost`,
+    :func:`advrob.nominal_cost`, :func:`advrob.hinf_norm`).
+
+    ``tune`` switches on ``jax_enable_x64`` (process-wide): :mod:`advrob.jax` refuses float32.
+
+    Parameters
+    ----------
+    plant : Plant
+    eps : float
+        Adversary budget :math:`\varepsilon > 0`.
+    order : int, optional
+        Controller order :math:`0 \le k \le n_x` with every matrix entry free
+        (:func:`advrob.tuning.fixed_order`); ``0`` is a static gain (state feedback on a
+        state-feedback plant). Default: the full structure of Algorithm 2's design (0 on
+        state feedback, :math:`n_x` otherwise).
+    structure : "pid" or callable, optional
+        ``"pid"``: the discrete PID of :func:`advrob.tuning.pid_matrices` (SISO). A callable
+        ``theta -> {"A", "B", "C", "D"}`` (or a 4-tuple) in ``jax.numpy``, with ``size``.
+    size : int, optional
+        Length of ``theta`` for a callable ``structure``.
+    objective : {"adversarial", "nominal"}
+    ac_bound, hinf_bound : float, optional
+        The constraint of ``objective="nominal"`` (at most one).
+    start : Controller, design result or array, optional
+        The only start (must stabilize and be feasible). Default: the reduced designs of
+        :func:`advrob.tuning.design_starts` and ``n_random`` seeded random starts per scale
+        (PID and custom structures: random starts only).
+    n_random : int, default 1
+    seed : int, default 0
+    maxiter : int, default 300
+        BFGS steps per barrier stage.
+    gtol : float, default 1e-10
+        Relative gradient tolerance (:func:`advrob.tuning.optimize.bfgs`).
+    progress : True or callable, optional
+        ``True`` prints each step to stderr; a callable gets ``(start, step, value, grad_norm)``.
+
+    Returns
+    -------
+    TuneResult
+
+    Raises
+    ------
+    ArgumentTypeError, InvalidArgumentError
+        An argument has the wrong type or value (named in the message).
+    NotStableError, NoSolutionError
+        The user ``start`` is not stabilizing or not feasible (the error names it); or no start
+        of the structure stabilizes, or no run improved on its start (``details["tried"]`` lists
+        every start and what happened).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> res = advrob.tune(plant, 0.1, order=0, start=advrob.lqr(plant))
+    >>> alg2 = advrob.robust_controller(plant, 0.1).controller
+    >>> abs(res.adversarial_cost - advrob.adversarial_cost(plant, alg2, 0.1)) < 1e-6
+    True
+    """
+    if not isinstance(plant, Plant):
+        raise ArgumentTypeError(f"argument `plant` must be an advrob.Plant, got {type(plant).__name__}",
+                                {"argument": "plant"})
+    eps = real_scalar("eps", eps)
+    if not (np.isfinite(eps) and eps > 0):
+        raise InvalidArgumentError(f"argument `eps` must be positive and finite, got {eps}", {"argument": "eps"})
+    _enable_x64()
+    struct, reduce_to = _structure(plant, order, structure, size)
+    obj = objectives.make(plant, eps, struct, objective, ac_bound, hinf_bound)
+    report = _reporter(progress)
+    if start is not None:
+        candidates = [starts.user_start(struct, start)]
+    else:
+        designs = starts.design_starts(plant, eps, struct, reduce_to)
+        candidates = designs + starts.random_starts(struct, designs, n_random, seed)
+    return _best(plant, eps, obj, struct, candidates, start is not None, maxiter, gtol, report)
+
+
+def _best(plant, eps, obj, struct, candidates, user: bool, maxiter, gtol, report) -> TuneResult:
+    """Run from every evaluating candidate; the best verified improvement, or a typed failure."""
+    tried: List[str] = []
+    runs: List[Run] = []
+    improved: List[Tuple[Run, Any, Any]] = []
+    for label, theta0 in candidates:
+        start_value, why = _try_start(obj, struct, label, theta0, user)
+        if why is not None:
+            tried.append(why)
+            continue
+        theta, history, iterations, rejected, trace = _run(obj, struct, label, theta0, maxiter, gtol, report)
+        controller = struct.controller(theta)
+        value, feasible = obj.score(controller)
+        run = Run(label, start_value, value, iterations, rejected, float(np.linalg.norm(trace.grad)), trace.stop)
+        tried.append(f"{label}: {obj.name} {start_value:.10g} -> {value:.10g} ({trace.stop}, {iterations} steps)")
+        runs.append(run)
+        if feasible and value < start_value:
+            improved.append((run, theta, history))
+    if not improved:
+        stabilized = any(" -> " in t for t in tried)
+        what = "no run improved on its start" if stabilized else f"no stabilizing {struct.name} controller found"
+        raise NoSolutionError(f"tune ({struct.name}, {obj.name}): {what}; tried {len(tried)} starts: " + "; ".join(tried),
+                              {"tried": tried, "structure": struct.name})
+    run, theta, history = min(improved, key=lambda r: r[0].value)
+    return _result(plant, eps, obj, struct, run, theta, history, runs,
+                   [t for t in tried if " -> " not in t])
+
+
+def _result(plant, eps, obj, struct, run, theta, history, runs, rejected) -> TuneResult:
+    import advrob
+
+    k = struct.controller(theta)
+    return TuneResult(
+        controller=k, theta=theta, structure=struct.name, objective=obj.name, value=run.value,
+        adversarial_cost=advrob.adversarial_cost(plant, k, eps), nominal_cost=advrob.nominal_cost(plant, k),
+        hinf_norm=advrob.hinf_norm(plant, k) if obj.name.startswith("NC s.t. hinf") else None,
+        history=history, iterations=run.iterations, grad_norm=run.grad_norm, start=run.start,
+        start_value=run.start_value, runs=runs, rejected_starts=rejected,
+    )

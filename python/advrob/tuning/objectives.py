@@ -1,0 +1,193 @@
+r"""What :func:`advrob.tune` minimizes, with exact gradients through :mod:`advrob.jax`.
+
+* ``"adversarial"``: :math:`AC_\varepsilon(K_\theta)` (the envelope-theorem gradient of
+  :func:`advrob.jax.adversarial_cost`).
+* ``"nominal"`` without a bound: :math:`NC(K_\theta)` (the nominally tuned structure).
+* ``"nominal"`` with ``ac_bound = c``: :math:`\min NC` s.t. :math:`AC_\varepsilon \le c`, by the
+  log barrier :math:`NC - \mu \log(c - AC_\varepsilon)` for decreasing :math:`\mu`. A barrier
+  (rather than an augmented Lagrangian) keeps every accepted iterate strictly feasible, so the
+  returned controller satisfies the bound as verified, not up to a multiplier's tolerance.
+* ``"nominal"`` with ``hinf_bound = gamma``: the fixed-structure mixed H2/H-infinity problem
+  :math:`\min NC` s.t. :math:`\|T_{z\delta}\|_\infty < \gamma`, by
+  :math:`NC + \mu J_\gamma` (:func:`advrob.jax.soft_cost` at the bound). :math:`J_\gamma` is
+  defined exactly when the norm is below :math:`\gamma` (bounded real lemma: the game DARE has
+  an admissible stabilizing solution), is :math:`\ge NC`, and grows without bound as the norm
+  approaches :math:`\gamma` when the game solution does; where it stays bounded, the line
+  search's rejection of steps at which it does not exist keeps the iterates feasible. As
+  :math:`\mu \to 0` the minimizers tend to the constrained minimum from inside.
+
+Every evaluation raises (:class:`~advrob.errors.NoSolutionError`,
+:class:`~advrob.errors.NotDifferentiableError`, :class:`Infeasible`) where the objective does
+not exist; the optimizer treats that as a rejected step.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import numpy as np
+
+from .._arrays import real_scalar
+from ..errors import InvalidArgumentError, NoSolutionError, NotDifferentiableError
+from ..evaluation import adversarial_cost, adversarial_cost_details, hinf_norm, nominal_cost, soft_cost
+from .structures import Structure
+
+#: Barrier weights, largest first; each stage starts where the previous one ended.
+BARRIER_WEIGHTS = (1.0, 1e-1, 1e-2, 1e-3, 1e-4)
+
+
+class Infeasible(NoSolutionError):
+    """A trial point violates the objective's constraint (only ever a rejected step)."""
+
+
+@dataclass(frozen=True)
+class Objective:
+    """An objective of :func:`advrob.tune`.
+
+    Attributes
+    ----------
+    name : str
+    weights : tuple of float
+        The barrier/penalty weights of the stages (``(0.0,)`` when unconstrained).
+    smooth : callable
+        ``(theta, weight) -> (value, gradient)`` of the smooth surrogate, in numpy.
+    score : callable
+        ``Controller -> (value, feasible)`` by the independent evaluation of :mod:`advrob`.
+    """
+
+    name: str
+    weights: tuple
+    smooth: Callable
+    score: Callable
+
+
+@functools.lru_cache(maxsize=None)
+def _kernels() -> dict:
+    """The compiled ``(value, gradient in theta)`` of the three smooth pieces, built once.
+
+    Eager JAX spends about 0.5 s per evaluation dispatching the costs' few hundred operations;
+    compiled, an evaluation costs the core's solves (about 20 ms on the integrator). The plant
+    is a traced argument and the structure a static one (structures are cached, hence
+    hashable), so a second :func:`advrob.tune` on plants of the same sizes reuses the
+    compilation. Under ``jit`` a failed solve surfaces as JAX's runtime error, which
+    ``reraise_typed`` turns back into the typed advrob error.
+    """
+    import jax
+
+    import advrob.jax as aj
+    from ..jax import _callbacks
+
+    def soft_plus(theta, gamma, eps, plant, structure):
+        return aj.soft_cost(plant, structure.matrices(theta), gamma)[0] + gamma**2 * eps
+
+    def soft(theta, gamma, plant, structure):
+        return aj.soft_cost(plant, structure.matrices(theta), gamma)[0]
+
+    def nominal(theta, plant, structure):
+        return aj.nominal_cost(plant, structure.matrices(theta))
+
+    def compile_(fn):
+        return _callbacks.reraise_typed(jax.jit(jax.value_and_grad(fn), static_argnames=("structure",)))
+
+    return {"soft_plus": compile_(soft_plus), "soft": compile_(soft), "nominal": compile_(nominal)}
+
+
+def _pieces(plant, eps: float, structure: Structure):
+    r"""``theta -> (value, gradient)`` of :math:`AC_\varepsilon`, :math:`NC` and :math:`J_\gamma`.
+
+    Each first runs the core's evaluation of the controller (:func:`advrob.nominal_cost`,
+    :func:`advrob.adversarial_cost_details`, :func:`advrob.soft_cost`), which raises the typed
+    error where the piece does not exist, so that the compiled callbacks only run where they
+    succeed (JAX logs a traceback for every failing callback).
+
+    :math:`AC_\varepsilon` is differentiated by the envelope theorem as in
+    :func:`advrob.jax.adversarial_cost`: the level :math:`\gamma^\star` of
+    :math:`\min_\gamma J_\gamma + \gamma^2\varepsilon` comes from the core and is held fixed,
+    and the value and gradient are those of :math:`J_{\gamma^\star}(\theta) +
+    \gamma^{\star 2}\varepsilon` (compiled; ``advrob.jax.adversarial_cost`` runs eagerly only).
+    """
+    import jax.numpy as jnp
+
+    from ..jax._costs import AC_REL_TOL, PLANT_FIELDS
+
+    kernels = _kernels()
+    fields = {f: jnp.asarray(getattr(plant, f)) for f in PLANT_FIELDS}
+
+    def out(value_grad):
+        value, grad = value_grad
+        return float(value), np.asarray(grad, dtype=np.float64)
+
+    def ac(theta):
+        level = adversarial_cost_details(plant, structure.controller(theta), eps, rel_tol=AC_REL_TOL)
+        if level.at_boundary:
+            raise NotDifferentiableError(f"AC_{eps:g} is attained at the H-infinity boundary (gamma = {level.gamma:.6g})",
+                                         {"gamma": level.gamma, "power": level.power})
+        return out(kernels["soft_plus"](jnp.asarray(theta), level.gamma, eps, fields, structure=structure))
+
+    def nc(theta):
+        nominal_cost(plant, structure.controller(theta))
+        return out(kernels["nominal"](jnp.asarray(theta), fields, structure=structure))
+
+    def soft(theta, gamma):
+        soft_cost(plant, structure.controller(theta), gamma)
+        return out(kernels["soft"](jnp.asarray(theta), gamma, fields, structure=structure))
+
+    return ac, nc, soft
+
+
+def make(plant, eps: float, structure: Structure, objective: str, ac_bound: Optional[float],
+         hinf_bound: Optional[float]) -> Objective:
+    """The :class:`Objective` named by :func:`advrob.tune`'s arguments.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``objective`` is unknown, or ``"nominal"`` with both bounds.
+    """
+    ac, nc, soft = _pieces(plant, eps, structure)
+    if objective == "adversarial":
+        if ac_bound is not None or hinf_bound is not None:
+            raise InvalidArgumentError("arguments `ac_bound`/`hinf_bound` go with objective='nominal'",
+                                       {"argument": "objective"})
+        return Objective("AC", (0.0,), lambda th, _w: ac(th), lambda k: (adversarial_cost(plant, k, eps), True))
+    if objective != "nominal":
+        raise InvalidArgumentError(f"argument `objective` must be 'adversarial' or 'nominal', got {objective!r}",
+                                   {"argument": "objective"})
+    if ac_bound is not None and hinf_bound is not None:
+        raise InvalidArgumentError("objective='nominal' takes one of `ac_bound` and `hinf_bound`, not both",
+                                   {"argument": "hinf_bound"})
+    if ac_bound is None and hinf_bound is None:
+        # The nominally tuned structure (the fixed-structure counterpart of LQR/LQG).
+        return Objective("NC", (0.0,), lambda th, _w: nc(th), lambda k: (nominal_cost(plant, k), True))
+    if ac_bound is not None:
+        return _ac_constrained(plant, eps, ac, nc, real_scalar("ac_bound", ac_bound))
+    return _hinf_constrained(plant, soft, nc, real_scalar("hinf_bound", hinf_bound))
+
+
+def _ac_constrained(plant, eps, ac, nc, bound) -> Objective:
+    def smooth(theta, weight):
+        a_val, a_grad = ac(theta)
+        if not a_val < bound:
+            raise Infeasible(f"AC = {a_val:.6g} >= ac_bound = {bound:.6g}", {"ac": a_val})
+        n_val, n_grad = nc(theta)
+        slack = bound - a_val
+        return n_val - weight * np.log(slack), n_grad + (weight / slack) * a_grad
+
+    def score(k):
+        return nominal_cost(plant, k), adversarial_cost(plant, k, eps) <= bound
+
+    return Objective(f"NC s.t. AC <= {bound:g}", BARRIER_WEIGHTS, smooth, score)
+
+
+def _hinf_constrained(plant, soft, nc, bound) -> Objective:
+    def smooth(theta, weight):
+        s_val, s_grad = soft(theta, bound)
+        n_val, n_grad = nc(theta)
+        return n_val + weight * s_val, n_grad + weight * s_grad
+
+    def score(k):
+        return nominal_cost(plant, k), hinf_norm(plant, k) < bound
+
+    return Objective(f"NC s.t. hinf < {bound:g}", BARRIER_WEIGHTS, smooth, score)

@@ -1,0 +1,160 @@
+"""advrob.tune: fixed-structure controllers against the adversarial cost (issue 16).
+
+Independent checks: every cost is re-evaluated by the core (advrob.adversarial_cost,
+advrob.nominal_cost, advrob.hinf_norm), stability by numpy's eigenvalues of advrob.closed_loop,
+stationarity by central differences of the core's AC, balanced truncation by the classical
+Hankel-singular-value error bound on a frequency grid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+pytest.importorskip("jax")
+
+import advrob  # noqa: E402
+from advrob.errors import InvalidArgumentError, NoSolutionError, NotStableError  # noqa: E402
+from advrob.tuning import balanced_truncation, fixed_order, pid_matrices  # noqa: E402
+
+EPS = 0.1
+
+
+@pytest.fixture(scope="module")
+def sf():
+    return advrob.examples.integrator("state_feedback", rho=0.5)
+
+
+@pytest.fixture(scope="module")
+def of():
+    return advrob.examples.integrator("output_feedback", rho=0.5)
+
+
+def spectral_radius(plant, controller):
+    return max(abs(np.linalg.eigvals(advrob.closed_loop(plant, controller).A)))
+
+
+def test_full_structure_on_state_feedback_recovers_algorithm_2(sf):
+    res = advrob.tune(sf, EPS, order=0, start=advrob.lqr(sf))
+    alg2 = advrob.adversarial_cost(sf, advrob.robust_controller(sf, EPS).controller, EPS)
+    assert abs(advrob.adversarial_cost(sf, res.controller, EPS) - alg2) <= 1e-6
+    assert abs(res.adversarial_cost - alg2) <= 1e-6
+    assert res.start_value == pytest.approx(advrob.adversarial_cost(sf, advrob.lqr(sf), EPS), rel=1e-9)
+    assert res.adversarial_cost < res.start_value and res.iterations > 0
+    assert res.history[0] > res.history[-1]
+
+
+def test_static_output_feedback_of_the_integrator_is_refused_with_what_was_tried(of):
+    # u = k y closes A + B2 k C2 = [[1, rho], [k, 1]], trace 2: no static gain stabilizes.
+    for k in (-3.0, -0.5, 0.5):
+        assert spectral_radius(of, advrob.Controller.static([[k]])) >= 1
+    with pytest.raises(NoSolutionError, match="no stabilizing static controller") as err:
+        advrob.tune(of, EPS, order=0)
+    assert len(err.value.details["tried"]) >= 3
+
+
+def test_a_non_stabilizing_user_start_is_reported_not_replaced(sf):
+    with pytest.raises(NotStableError, match="argument `start`") as err:
+        advrob.tune(sf, EPS, order=0, start=advrob.Controller.static([[0.0, 0.0]]))
+    assert err.value.details["argument"] == "start"
+
+
+def test_order_one_on_the_integrator_is_stabilizing_improved_and_stationary(of):
+    res = advrob.tune(of, EPS, order=1)
+    k = res.controller
+    assert k.order == 1 and spectral_radius(of, k) < 1
+    assert res.adversarial_cost == pytest.approx(advrob.adversarial_cost(of, k, EPS), rel=1e-12)
+    assert res.nominal_cost == pytest.approx(advrob.nominal_cost(of, k), rel=1e-12)
+    assert res.adversarial_cost < res.start_value
+    # Stationary: central differences of the core's AC along random directions are tiny next to
+    # those at the winning start.
+    s = fixed_order(1, 1, 1)
+    start_theta = next(r for r in res.runs if r.start == res.start)
+    assert start_theta.value == res.value
+    rng = np.random.default_rng(3)
+    h = 1e-5
+    for _ in range(3):
+        v = rng.standard_normal(s.size)
+        v /= np.linalg.norm(v)
+        fd = (advrob.adversarial_cost(of, s.controller(res.theta + h * v), EPS)
+              - advrob.adversarial_cost(of, s.controller(res.theta - h * v), EPS)) / (2 * h)
+        assert abs(fd) <= 1e-4 * res.adversarial_cost, fd
+
+
+def test_pid_against_the_adversary_beats_the_nominal_pid_in_ac_and_loses_in_nc(of):
+    robust = advrob.tune(of, EPS, structure="pid", n_random=4)
+    nominal = advrob.tune(of, EPS, structure="pid", objective="nominal", n_random=4)
+    for res in (robust, nominal):
+        m = pid_matrices(*res.theta)
+        np.testing.assert_array_equal(res.controller.A, m["A"])
+        np.testing.assert_array_equal(res.controller.D, m["D"])
+        assert spectral_radius(of, res.controller) < 1
+    ac = {name: advrob.adversarial_cost(of, r.controller, EPS) for name, r in (("rob", robust), ("nom", nominal))}
+    nc = {name: advrob.nominal_cost(of, r.controller) for name, r in (("rob", robust), ("nom", nominal))}
+    assert ac["rob"] < ac["nom"] and nc["nom"] < nc["rob"], (ac, nc)
+
+
+def test_a_user_parametrization_matches_the_built_in_static_structure(sf):
+    import jax.numpy as jnp
+
+    def static(theta):
+        return {"A": jnp.zeros((0, 0)), "B": jnp.zeros((0, 2)), "C": jnp.zeros((1, 0)), "D": theta.reshape(1, 2)}
+
+    start = advrob.lqr(sf).D.ravel()
+    mine = advrob.tune(sf, EPS, structure=static, size=2, start=start)
+    built_in = advrob.tune(sf, EPS, order=0, start=advrob.lqr(sf))
+    assert mine.adversarial_cost == pytest.approx(built_in.adversarial_cost, rel=1e-9)
+
+
+def test_nc_under_an_ac_bound(sf):
+    lqr, alg2 = advrob.lqr(sf), advrob.robust_controller(sf, EPS).controller
+    ac_lqr, ac_alg2 = advrob.adversarial_cost(sf, lqr, EPS), advrob.adversarial_cost(sf, alg2, EPS)
+    bound = 0.5 * (ac_lqr + ac_alg2)
+    res = advrob.tune(sf, EPS, order=0, objective="nominal", ac_bound=bound, start=alg2)
+    assert advrob.adversarial_cost(sf, res.controller, EPS) <= bound
+    assert advrob.nominal_cost(sf, lqr) <= res.nominal_cost < advrob.nominal_cost(sf, alg2)
+
+
+def test_nc_under_an_hinf_bound(sf):
+    lqr, alg2 = advrob.lqr(sf), advrob.robust_controller(sf, EPS).controller
+    h_lqr, h_alg2 = advrob.hinf_norm(sf, lqr), advrob.hinf_norm(sf, alg2)
+    assert h_alg2 < h_lqr
+    bound = 0.5 * (h_lqr + h_alg2)
+    res = advrob.tune(sf, EPS, order=0, objective="nominal", hinf_bound=bound, start=alg2)
+    assert advrob.hinf_norm(sf, res.controller) < bound and res.hinf_norm < bound
+    assert advrob.nominal_cost(sf, lqr) <= res.nominal_cost < advrob.nominal_cost(sf, alg2)
+
+
+def test_balanced_truncation_meets_the_hankel_error_bound():
+    rng = np.random.default_rng(0)
+    a = rng.standard_normal((5, 5))
+    a *= 0.9 / max(abs(np.linalg.eigvals(a)))
+    full = advrob.Controller(a, rng.standard_normal((5, 2)), rng.standard_normal((1, 5)), np.zeros((1, 2)))
+    p = sla.solve_discrete_lyapunov(a, full.B @ full.B.T)
+    q = sla.solve_discrete_lyapunov(a.T, full.C.T @ full.C)
+    hsv = np.sqrt(np.sort(np.linalg.eigvals(p @ q).real)[::-1])
+    for order in (1, 3):
+        red = balanced_truncation(full, order)
+        worst = 0.0
+        for w in np.linspace(0, np.pi, 400):
+            z = np.exp(1j * w)
+            g = full.C @ np.linalg.solve(z * np.eye(5) - a, full.B)
+            gr = red.C @ np.linalg.solve(z * np.eye(order) - red.A, red.B)
+            worst = max(worst, np.linalg.norm(g - gr, 2))
+        assert worst <= 2 * hsv[order:].sum() * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("kwargs, argument", [
+    ({"order": 3}, "order"), ({"order": 1.0}, "order"), ({"structure": "lead"}, "structure"),
+    ({"order": 1, "structure": "pid"}, "structure"), ({"objective": "h2"}, "objective"),
+])
+def test_bad_arguments_are_named(of, kwargs, argument):
+    with pytest.raises(InvalidArgumentError) as err:
+        advrob.tune(of, EPS, **kwargs)
+    assert err.value.details["argument"] == argument
+
+
+def test_pid_needs_a_siso_loop(sf):
+    with pytest.raises(InvalidArgumentError, match="SISO"):
+        advrob.tune(sf, EPS, structure="pid")
