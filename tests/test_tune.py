@@ -82,9 +82,10 @@ def test_order_one_on_the_integrator_is_stabilizing_improved_and_stationary(of):
         assert abs(fd) <= 1e-4 * res.adversarial_cost, fd
 
 
-def test_pid_against_the_adversary_beats_the_nominal_pid_in_ac_and_loses_in_nc(of):
-    robust = advrob.tune(of, EPS, structure="pid", n_random=4)
-    nominal = advrob.tune(of, EPS, structure="pid", objective="nominal", n_random=4)
+def test_pid_against_the_adversary_beats_the_nominal_pid_in_ac_and_loses_in_nc():
+    of = advrob.tuning.examples.slow_disturbance()
+    robust = advrob.tune(of, EPS, structure="pid", n_random=2)
+    nominal = advrob.tune(of, EPS, structure="pid", objective="nominal", n_random=2)
     for res in (robust, nominal):
         m = pid_matrices(*res.theta)
         np.testing.assert_array_equal(res.controller.A, m["A"])

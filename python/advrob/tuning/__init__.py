@@ -11,10 +11,11 @@ The package is ``advrob.tuning`` rather than ``advrob.tune`` so that the functio
 
 from __future__ import annotations
 
+from . import examples
 from .api import tune
 from .result import Run, TuneResult
 from .starts import balanced_truncation
 from .structures import Structure, custom, fixed_order, pid, pid_matrices
 
 __all__ = ["tune", "TuneResult", "Run", "Structure", "fixed_order", "pid", "pid_matrices", "custom",
-           "balanced_truncation"]
+           "balanced_truncation", "examples"]

@@ -2,6 +2,8 @@ r""":func:`tune`: fixed-structure controllers tuned against the paper's adversar
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import sys
 from typing import Any, Callable, List, Optional, Tuple
 
@@ -79,7 +81,7 @@ def _try_start(objective, structure, label, theta, user: bool):
     except REJECTED as err:
         if user:
             raise type(err)(f"argument `start` ({label}) is not a stabilizing, feasible start of the "
-                            f"{structure.name} structure: {err}", {"argument": "start", **err.details}) from err
+                            f"{structure.name} structure: {err}", {**err.details, "argument": "start"}) from err
         return None, f"{label}: {type(err).__name__}: {err}"
     if not feasible:
         if user:
@@ -92,7 +94,7 @@ def _try_start(objective, structure, label, theta, user: bool):
 def tune(plant: Plant, eps: float, *, order: Optional[int] = None, structure: Any = None, size: Optional[int] = None,
          objective: str = "adversarial", ac_bound: Optional[float] = None, hinf_bound: Optional[float] = None,
          start: Any = None, n_random: int = 1, seed: int = 0, maxiter: int = 300, gtol: float = 1e-10,
-         progress: Any = None) -> TuneResult:
+         max_radius: float = 0.999, progress: Any = None) -> TuneResult:
     r"""Tune a fixed-structure controller against the adversarial cost :math:`AC_\varepsilon`.
 
     Minimizes over the structure's parameters :math:`\theta` (controller :math:`K_\theta`,
@@ -141,6 +143,10 @@ def tune(plant: Plant, eps: float, *, order: Optional[int] = None, structure: An
         BFGS steps per barrier stage.
     gtol : float, default 1e-10
         Relative gradient tolerance (:func:`advrob.tuning.optimize.bfgs`).
+    max_radius : float, default 0.999
+        Closed loops with a larger spectral radius count as not stabilizing (a margin: where the
+        infimum lies on the stability boundary, e.g. a PID whose integral gain tends to 0, the
+        result stops at this radius instead of at a loop the core cannot evaluate accurately).
     progress : True or callable, optional
         ``True`` prints each step to stderr; a callable gets ``(start, step, value, grad_norm)``.
 
@@ -174,52 +180,88 @@ def tune(plant: Plant, eps: float, *, order: Optional[int] = None, structure: An
         raise InvalidArgumentError(f"argument `eps` must be positive and finite, got {eps}", {"argument": "eps"})
     _enable_x64()
     struct, reduce_to = _structure(plant, order, structure, size)
-    obj = objectives.make(plant, eps, struct, objective, ac_bound, hinf_bound)
+    max_radius = real_scalar("max_radius", max_radius)
+    if not 0 < max_radius < 1:
+        raise InvalidArgumentError(f"argument `max_radius` must be in (0, 1), got {max_radius}", {"argument": "max_radius"})
+    obj = objectives.make(plant, eps, struct, objective, ac_bound, hinf_bound, max_radius)
     report = _reporter(progress)
     if start is not None:
         candidates = [starts.user_start(struct, start)]
     else:
         designs = starts.design_starts(plant, eps, struct, reduce_to)
         candidates = designs + starts.random_starts(struct, designs, n_random, seed)
-    return _best(plant, eps, obj, struct, candidates, start is not None, maxiter, gtol, report)
+    with _quiet_callbacks():
+        return _best(plant, eps, obj, struct, candidates, start is not None, maxiter, gtol, report)
+
+
+@contextlib.contextmanager
+def _quiet_callbacks():
+    """Silence JAX's traceback log of failing callbacks: here they are rejected trial steps."""
+    log = logging.getLogger("jax._src.callback")
+    level = log.level
+    log.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        log.setLevel(level)
+
+
+def _admissible_start(plant, obj, struct, label, theta0, user: bool, tried: List[str]):
+    """``(label, theta, value)`` of a start that evaluates (random draws stabilized first), or ``None``."""
+    start_value, why = _try_start(obj, struct, label, theta0, user)
+    if why is not None and label.startswith("random"):
+        moved = starts.stabilized(plant, struct, theta0)
+        if moved is not None:
+            tried.append(why)
+            label, theta0 = label + " stabilized", moved
+            start_value, why = _try_start(obj, struct, label, theta0, user)
+    if why is not None:
+        tried.append(why)
+        return None
+    return label, theta0, start_value
+
+
+def _verify(plant, eps, obj, struct, theta) -> dict:
+    """The independent evaluation of the end point: objective, feasibility, AC, NC (raises if any fails)."""
+    import advrob
+
+    k = struct.controller(theta)
+    value, feasible = obj.score(k)
+    return {"controller": k, "value": value, "feasible": feasible, "adversarial_cost": advrob.adversarial_cost(plant, k, eps),
+            "nominal_cost": advrob.nominal_cost(plant, k),
+            "hinf_norm": advrob.hinf_norm(plant, k) if obj.name.startswith("NC s.t. hinf") else None}
 
 
 def _best(plant, eps, obj, struct, candidates, user: bool, maxiter, gtol, report) -> TuneResult:
     """Run from every evaluating candidate; the best verified improvement, or a typed failure."""
     tried: List[str] = []
     runs: List[Run] = []
-    improved: List[Tuple[Run, Any, Any]] = []
-    for label, theta0 in candidates:
-        start_value, why = _try_start(obj, struct, label, theta0, user)
-        if why is not None:
-            tried.append(why)
+    improved: List[Tuple[Run, Any, Any, dict]] = []
+    for candidate in candidates:
+        admissible = _admissible_start(plant, obj, struct, *candidate, user, tried)
+        if admissible is None:
             continue
+        label, theta0, start_value = admissible
         theta, history, iterations, rejected, trace = _run(obj, struct, label, theta0, maxiter, gtol, report)
-        controller = struct.controller(theta)
-        value, feasible = obj.score(controller)
-        run = Run(label, start_value, value, iterations, rejected, float(np.linalg.norm(trace.grad)), trace.stop)
-        tried.append(f"{label}: {obj.name} {start_value:.10g} -> {value:.10g} ({trace.stop}, {iterations} steps)")
+        try:
+            check = _verify(plant, eps, obj, struct, theta)
+        except REJECTED as err:  # the independent evaluation disagrees: the run is not reported
+            tried.append(f"{label}: end point failed verification: {type(err).__name__}: {err}")
+            continue
+        run = Run(label, start_value, check["value"], iterations, rejected, float(np.linalg.norm(trace.grad)), trace.stop)
+        tried.append(f"{label}: {obj.name} {start_value:.10g} -> {run.value:.10g} ({trace.stop}, {iterations} steps)")
         runs.append(run)
-        if feasible and value < start_value:
-            improved.append((run, theta, history))
+        if check["feasible"] and run.value < start_value:
+            improved.append((run, theta, history, check))
     if not improved:
         stabilized = any(" -> " in t for t in tried)
         what = "no run improved on its start" if stabilized else f"no stabilizing {struct.name} controller found"
         raise NoSolutionError(f"tune ({struct.name}, {obj.name}): {what}; tried {len(tried)} starts: " + "; ".join(tried),
                               {"tried": tried, "structure": struct.name})
-    run, theta, history = min(improved, key=lambda r: r[0].value)
-    return _result(plant, eps, obj, struct, run, theta, history, runs,
-                   [t for t in tried if " -> " not in t])
-
-
-def _result(plant, eps, obj, struct, run, theta, history, runs, rejected) -> TuneResult:
-    import advrob
-
-    k = struct.controller(theta)
+    run, theta, history, check = min(improved, key=lambda r: r[0].value)
     return TuneResult(
-        controller=k, theta=theta, structure=struct.name, objective=obj.name, value=run.value,
-        adversarial_cost=advrob.adversarial_cost(plant, k, eps), nominal_cost=advrob.nominal_cost(plant, k),
-        hinf_norm=advrob.hinf_norm(plant, k) if obj.name.startswith("NC s.t. hinf") else None,
+        controller=check["controller"], theta=theta, structure=struct.name, objective=obj.name, value=run.value,
+        adversarial_cost=check["adversarial_cost"], nominal_cost=check["nominal_cost"], hinf_norm=check["hinf_norm"],
         history=history, iterations=run.iterations, grad_norm=run.grad_norm, start=run.start,
-        start_value=run.start_value, runs=runs, rejected_starts=rejected,
+        start_value=run.start_value, runs=runs, rejected_starts=[t for t in tried if " -> " not in t],
     )

@@ -30,8 +30,8 @@ from typing import Callable, Optional
 import numpy as np
 
 from .._arrays import real_scalar
-from ..errors import InvalidArgumentError, NoSolutionError, NotDifferentiableError
-from ..evaluation import adversarial_cost, adversarial_cost_details, hinf_norm, nominal_cost, soft_cost
+from ..errors import InvalidArgumentError, NoSolutionError, NotDifferentiableError, NotStableError
+from ..evaluation import adversarial_cost, adversarial_cost_details, closed_loop, hinf_norm, nominal_cost, soft_cost
 from .structures import Structure
 
 #: Barrier weights, largest first; each stage starts where the previous one ended.
@@ -94,13 +94,14 @@ def _kernels() -> dict:
     return {"soft_plus": compile_(soft_plus), "soft": compile_(soft), "nominal": compile_(nominal)}
 
 
-def _pieces(plant, eps: float, structure: Structure):
+def _pieces(plant, eps: float, structure: Structure, max_radius: float):
     r"""``theta -> (value, gradient)`` of :math:`AC_\varepsilon`, :math:`NC` and :math:`J_\gamma`.
 
     Each first runs the core's evaluation of the controller (:func:`advrob.nominal_cost`,
     :func:`advrob.adversarial_cost_details`, :func:`advrob.soft_cost`), which raises the typed
     error where the piece does not exist, so that the compiled callbacks only run where they
-    succeed (JAX logs a traceback for every failing callback).
+    succeed (JAX logs a traceback for every failing callback). A closed loop with spectral
+    radius above ``max_radius`` counts as not stabilizing.
 
     :math:`AC_\varepsilon` is differentiated by the envelope theorem as in
     :func:`advrob.jax.adversarial_cost`: the level :math:`\gamma^\star` of
@@ -119,26 +120,36 @@ def _pieces(plant, eps: float, structure: Structure):
         value, grad = value_grad
         return float(value), np.asarray(grad, dtype=np.float64)
 
+    def guarded(theta):
+        # Loops at the stability boundary are rejected with a margin: there the core's
+        # evaluations lose accuracy (a PID whose integral gain tends to 0 leaves a mode at 1).
+        k = structure.controller(theta)
+        radius = float(np.max(np.abs(np.linalg.eigvals(closed_loop(plant, k).A)), initial=0.0))
+        if not radius <= max_radius:
+            raise NotStableError(f"closed-loop spectral radius {radius:.10f} exceeds max_radius = {max_radius}",
+                                 {"spectral_radius": radius, "max_radius": max_radius})
+        return k
+
     def ac(theta):
-        level = adversarial_cost_details(plant, structure.controller(theta), eps, rel_tol=AC_REL_TOL)
+        level = adversarial_cost_details(plant, guarded(theta), eps, rel_tol=AC_REL_TOL)
         if level.at_boundary:
             raise NotDifferentiableError(f"AC_{eps:g} is attained at the H-infinity boundary (gamma = {level.gamma:.6g})",
                                          {"gamma": level.gamma, "power": level.power})
         return out(kernels["soft_plus"](jnp.asarray(theta), level.gamma, eps, fields, structure=structure))
 
     def nc(theta):
-        nominal_cost(plant, structure.controller(theta))
+        nominal_cost(plant, guarded(theta))
         return out(kernels["nominal"](jnp.asarray(theta), fields, structure=structure))
 
     def soft(theta, gamma):
-        soft_cost(plant, structure.controller(theta), gamma)
+        soft_cost(plant, guarded(theta), gamma)
         return out(kernels["soft"](jnp.asarray(theta), gamma, fields, structure=structure))
 
     return ac, nc, soft
 
 
 def make(plant, eps: float, structure: Structure, objective: str, ac_bound: Optional[float],
-         hinf_bound: Optional[float]) -> Objective:
+         hinf_bound: Optional[float], max_radius: float = 0.999) -> Objective:
     """The :class:`Objective` named by :func:`advrob.tune`'s arguments.
 
     Raises
@@ -146,7 +157,7 @@ def make(plant, eps: float, structure: Structure, objective: str, ac_bound: Opti
     InvalidArgumentError
         ``objective`` is unknown, or ``"nominal"`` with both bounds.
     """
-    ac, nc, soft = _pieces(plant, eps, structure)
+    ac, nc, soft = _pieces(plant, eps, structure, max_radius)
     if objective == "adversarial":
         if ac_bound is not None or hinf_bound is not None:
             raise InvalidArgumentError("arguments `ac_bound`/`hinf_bound` go with objective='nominal'",

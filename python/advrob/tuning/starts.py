@@ -5,6 +5,8 @@ r"""Starting points of :func:`advrob.tune`: reduced full-order designs, seeded r
   (static structure: the gain :math:`D` and the DC gain :math:`D + C(I - A)^{-1}B`).
 * Random: seeded perturbations :math:`\theta(1 + \sigma\xi)` of the design starts and seeded
   draws :math:`\sigma\xi`, :math:`\xi \sim N(0, I)`, for :math:`\sigma \in \{0.1, 0.5\}`.
+  A random draw that does not stabilize is moved into the stabilizing set by
+  :func:`stabilized` (minimizing the spectral radius) before it is given up.
 * User: a :class:`~advrob.Controller`, a design result with ``.controller``, or a parameter
   vector. A user start that is not stabilizing raises instead of being replaced.
 
@@ -142,6 +144,33 @@ def random_starts(structure: Structure, around: List[Tuple[str, np.ndarray]], co
                             theta * (1.0 + scale * rng.standard_normal(theta.shape))))
             out.append((f"random (seed {seed}, scale {scale}, draw {i})", scale * rng.standard_normal(structure.size)))
     return out
+
+
+#: The spectral radius a stabilizing search aims below (a margin, so the loop is robustly stable).
+TARGET_RADIUS = 0.98
+
+
+def stabilized(plant, structure: Structure, theta: np.ndarray, maxiter: int = 2000):
+    r"""``theta`` moved into the stabilizing set by minimizing the closed loop's spectral radius.
+
+    The spectral radius :math:`\rho(A_{cl}(\theta))` is not smooth, so Nelder-Mead minimizes
+    :math:`\max(\rho, 0.98)` (a plateau once stable, like HIFOO's first phase); ``None`` if it
+    stays at or above 0.98. The caller still verifies the result with the core.
+    """
+    import scipy.optimize as so
+
+    from ..evaluation import closed_loop
+
+    def radius(th):
+        try:
+            return max(float(np.max(np.abs(np.linalg.eigvals(closed_loop(plant, structure.controller(th)).A)))),
+                       TARGET_RADIUS)
+        except (ValueError, np.linalg.LinAlgError):  # non-finite entries far out
+            return np.inf
+
+    res = so.minimize(radius, theta, method="Nelder-Mead",
+                      options={"maxiter": maxiter, "xatol": 1e-10, "fatol": 0.0})
+    return res.x if res.fun <= TARGET_RADIUS else None
 
 
 def user_start(structure: Structure, start: Any) -> Tuple[str, np.ndarray]:
