@@ -1,5 +1,7 @@
 """advrob.tune on the paper's integrator: AC and NC by controller order vs Algorithm 2 and LQG,
-a PID tuned against the adversary vs a nominally tuned PID, and the time per tuning run.
+a PID tuned against the adversary vs a nominally tuned PID (on a plant with a slow disturbance,
+advrob.tuning.examples), and the time per tuning run (the first call of a structure compiles
+its costs with jax.jit; the second reuses the compilation).
 
 Every cost in the tables is the core's independent evaluation (advrob.adversarial_cost,
 advrob.nominal_cost) of the returned controller; "no stabilizing ..." rows are tune's typed
@@ -23,17 +25,21 @@ def row(name, plant, eps, controller, seconds="", detail=""):
 
 
 def timed_tune(plant, eps, **kwargs):
-    start = time.perf_counter()
-    try:
-        res = advrob.tune(plant, eps, **kwargs)
-    except NoSolutionError as err:
-        return None, time.perf_counter() - start, f"NoSolutionError: {str(err).split(';')[0]}"
-    return res, time.perf_counter() - start, ""
+    """The result and "first / warm" wall time: the first call of a structure compiles the costs."""
+    times = []
+    for _ in range(2):
+        start = time.perf_counter()
+        try:
+            res = advrob.tune(plant, eps, **kwargs)
+        except NoSolutionError as err:
+            return None, f"{time.perf_counter() - start:.2f}", f"NoSolutionError: {str(err).split(';')[0]}"
+        times.append(time.perf_counter() - start)
+    return res, f"{times[0]:.2f} / {times[1]:.2f}", ""
 
 
 def order_table(plant, eps, orders, label):
     print(f"\n{label}, eps = {eps}\n")
-    print("| controller | AC_eps | NC | time (s) | winning start / runs |")
+    print("| controller | AC_eps | NC | time (s) first / warm | winning start / runs |")
     print("|---|---|---|---|---|")
     alg2 = advrob.robust_controller(plant, eps).controller
     print(row(f"Algorithm 2 (order {alg2.order})", plant, eps, alg2))
@@ -42,23 +48,26 @@ def order_table(plant, eps, orders, label):
     for order in orders:
         res, seconds, failure = timed_tune(plant, eps, order=order)
         if res is None:
-            print(f"| tune, order {order} | - | - | {seconds:.2f} | {failure} |")
+            print(f"| tune, order {order} | - | - | {seconds} | {failure} |")
             continue
         detail = f"{res.start}; {len(res.runs)} runs, {res.iterations} steps, grad {res.grad_norm:.1e}"
-        print(row(f"tune, order {order}", plant, eps, res.controller, f"{seconds:.2f}", detail))
+        print(row(f"tune, order {order}", plant, eps, res.controller, seconds, detail))
 
 
-def pid_table(plant, eps):
-    print(f"\nPID on the integrator (output feedback, rho = 0.5), eps = {eps}\n")
-    print("| PID tuned for | AC_eps | NC | time (s) | (kp, ki, kd) |")
+def pid_table(eps):
+    plant = advrob.tuning.examples.slow_disturbance()
+    print(f"\nPID on advrob.tuning.examples.slow_disturbance(), eps = {eps}\n")
+    print("| controller | AC_eps | NC | time (s) first / warm | (kp, ki, kd) |")
     print("|---|---|---|---|---|")
-    for name, objective in (("adversarial cost", "adversarial"), ("nominal cost", "nominal")):
-        res, seconds, failure = timed_tune(plant, eps, structure="pid", objective=objective, n_random=4)
+    print(row("Algorithm 2 (order 2)", plant, eps, advrob.robust_controller(plant, eps).controller))
+    print(row("LQG (order 2)", plant, eps, advrob.lqg(plant)))
+    for name, objective in (("PID tuned for AC", "adversarial"), ("PID tuned for NC", "nominal")):
+        res, seconds, failure = timed_tune(plant, eps, structure="pid", objective=objective)
         if res is None:
-            print(f"| {name} | - | - | {seconds:.2f} | {failure} |")
+            print(f"| {name} | - | - | {seconds} | {failure} |")
             continue
-        gains = ", ".join(f"{g:.4f}" for g in res.theta)
-        print(row(name, plant, eps, res.controller, f"{seconds:.2f}", f"({gains})"))
+        gains = ", ".join(f"{g:.6f}" for g in res.theta)
+        print(row(name, plant, eps, res.controller, seconds, f"({gains})"))
 
 
 def main() -> None:
@@ -70,7 +79,7 @@ def main() -> None:
     order_table(integrator, args.eps, (0, 1, 2), "Integrator (output feedback, rho = 0.5)")
     state_feedback = advrob.examples.integrator("state_feedback", rho=0.5)
     order_table(state_feedback, args.eps, (0,), "Integrator (state feedback, rho = 0.5)")
-    pid_table(integrator, args.eps)
+    pid_table(args.eps)
     if args.cartpole:
         plant = advrob.examples.cartpole(0.7)
         order_table(plant, args.eps, range(0, plant.nx + 1), "Cart-pole, l0 = 0.7")

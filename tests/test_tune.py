@@ -61,12 +61,13 @@ def test_a_non_stabilizing_user_start_is_reported_not_replaced(sf):
 
 
 def test_order_one_on_the_integrator_is_stabilizing_improved_and_stationary(of):
-    res = advrob.tune(of, EPS, order=1)
+    start = balanced_truncation(advrob.robust_controller(of, EPS).controller, 1)
+    res = advrob.tune(of, EPS, order=1, start=start)
     k = res.controller
     assert k.order == 1 and spectral_radius(of, k) < 1
     assert res.adversarial_cost == pytest.approx(advrob.adversarial_cost(of, k, EPS), rel=1e-12)
     assert res.nominal_cost == pytest.approx(advrob.nominal_cost(of, k), rel=1e-12)
-    assert res.adversarial_cost < res.start_value
+    assert res.adversarial_cost < res.start_value == pytest.approx(advrob.adversarial_cost(of, start, EPS), rel=1e-12)
     # Stationary: central differences of the core's AC along random directions are tiny next to
     # those at the winning start.
     s = fixed_order(1, 1, 1)
@@ -84,8 +85,8 @@ def test_order_one_on_the_integrator_is_stabilizing_improved_and_stationary(of):
 
 def test_pid_against_the_adversary_beats_the_nominal_pid_in_ac_and_loses_in_nc():
     of = advrob.tuning.examples.slow_disturbance()
-    robust = advrob.tune(of, EPS, structure="pid", n_random=2)
-    nominal = advrob.tune(of, EPS, structure="pid", objective="nominal", n_random=2)
+    robust = advrob.tune(of, EPS, structure="pid")
+    nominal = advrob.tune(of, EPS, structure="pid", objective="nominal")
     for res in (robust, nominal):
         m = pid_matrices(*res.theta)
         np.testing.assert_array_equal(res.controller.A, m["A"])

@@ -146,6 +146,7 @@ def pid_matrices(kp, ki, kd, xp=np):
     >>> m["C"].tolist(), m["D"].tolist()
     ([[0.1, -0.5]], [[1.6]])
     """
+    kp, ki, kd = (xp.asarray(g, dtype=xp.float64) for g in (kp, ki, kd))
     return {
         "A": xp.asarray([[1.0, 0.0], [0.0, 0.0]]),
         "B": xp.asarray([[1.0], [1.0]]),
@@ -189,6 +190,7 @@ def pid(nu: int, ny: int) -> Structure:
     return Structure("pid", 3, build, fit)
 
 
+@functools.lru_cache(maxsize=16)  # the same function gives the same (hashable) structure: no recompilation
 def custom(fn: Callable, size: int) -> Structure:
     """A user parametrization: ``fn(theta)`` returns a dict ``A, B, C, D`` or a 4-tuple, in JAX.
 
