@@ -7,7 +7,7 @@ Every cost in the tables is the core's independent evaluation (advrob.adversaria
 advrob.nominal_cost) of the returned controller; "no stabilizing ..." rows are tune's typed
 NoSolutionError. Prints markdown tables (the README's).
 
-    nice -n 5 .venv/bin/python benches/bench_tune.py [--eps 0.1] [--cartpole]
+    nice -n 5 .venv/bin/python benches/bench_tune.py [--eps 0.1] [--sections orders,pid,refine,cartpole]
 """
 
 from __future__ import annotations
@@ -70,19 +70,49 @@ def pid_table(eps):
         print(row(name, plant, eps, res.controller, seconds, f"({gains})"))
 
 
+def refine_table(eps, rhos):
+    """Full order from Algorithm 2's design: how much tune moves Figure 2's output-feedback points."""
+    print(f"\nFigure 2 (output feedback, eps = {eps}): Algorithm 2 vs tune(order=2, start=Algorithm 2)\n")
+    print("| rho | AC Algorithm 2 | AC tuned | relative change | NC Algorithm 2 | NC tuned | time (s) |")
+    print("|---|---|---|---|---|---|---|")
+    for rho in rhos:
+        plant = advrob.examples.integrator("output_feedback", rho=rho)
+        design = advrob.robust_controller(plant, eps)
+        ac0, nc0 = advrob.adversarial_cost(plant, design.controller, eps), advrob.nominal_cost(plant, design.controller)
+        start = time.perf_counter()
+        try:
+            res = advrob.tune(plant, eps, order=2, start=design)
+        except NoSolutionError as err:
+            print(f"| {rho} | {ac0:.8f} | - | - | {nc0:.8f} | - | {str(err).split(';')[0]} |")
+            continue
+        seconds = time.perf_counter() - start
+        print(f"| {rho} | {ac0:.8f} | {res.adversarial_cost:.8f} | {(res.adversarial_cost - ac0) / ac0:.2e} | "
+              f"{nc0:.8f} | {res.nominal_cost:.8f} | {seconds:.2f} |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--eps", type=float, default=0.1)
-    parser.add_argument("--cartpole", action="store_true", help="also the cart-pole at l0 = 0.7 (slow)")
+    parser.add_argument("--sections", default="orders,pid",
+                        help="comma-separated: orders, pid, refine (Figure 2's rho grid), cartpole (slow)")
     args = parser.parse_args()
-    integrator = advrob.examples.integrator("output_feedback", rho=0.5)
-    order_table(integrator, args.eps, (0, 1, 2), "Integrator (output feedback, rho = 0.5)")
-    state_feedback = advrob.examples.integrator("state_feedback", rho=0.5)
-    order_table(state_feedback, args.eps, (0,), "Integrator (state feedback, rho = 0.5)")
-    pid_table(args.eps)
-    if args.cartpole:
+    sections = set(args.sections.split(","))
+    if "orders" in sections:
+        orders(args.eps)
+    if "pid" in sections:
+        pid_table(args.eps)
+    if "refine" in sections:
+        refine_table(args.eps, (0.15, 0.3, 0.5, 0.75, 1.0))
+    if "cartpole" in sections:
         plant = advrob.examples.cartpole(0.7)
         order_table(plant, args.eps, range(0, plant.nx + 1), "Cart-pole, l0 = 0.7")
+
+
+def orders(eps):
+    integrator = advrob.examples.integrator("output_feedback", rho=0.5)
+    order_table(integrator, eps, (0, 1, 2), "Integrator (output feedback, rho = 0.5)")
+    state_feedback = advrob.examples.integrator("state_feedback", rho=0.5)
+    order_table(state_feedback, eps, (0,), "Integrator (state feedback, rho = 0.5)")
 
 
 if __name__ == "__main__":

@@ -36,8 +36,10 @@ def spectral_radius(plant, controller):
 
 
 def test_full_structure_on_state_feedback_recovers_algorithm_2(sf):
-    res = advrob.tune(sf, EPS, order=0, start=advrob.lqr(sf))
+    steps = []
+    res = advrob.tune(sf, EPS, order=0, start=advrob.lqr(sf), progress=lambda *step: steps.append(step))
     alg2 = advrob.adversarial_cost(sf, advrob.robust_controller(sf, EPS).controller, EPS)
+    assert len(steps) == res.iterations and steps[-1][2] == pytest.approx(res.history[-1])
     assert abs(advrob.adversarial_cost(sf, res.controller, EPS) - alg2) <= 1e-6
     assert abs(res.adversarial_cost - alg2) <= 1e-6
     assert res.start_value == pytest.approx(advrob.adversarial_cost(sf, advrob.lqr(sf), EPS), rel=1e-9)
