@@ -25,6 +25,8 @@ from ..errors import NoSolutionError, NotDifferentiableError
 
 ARMIJO = 1e-4
 MAX_HALVINGS = 40
+#: Consecutive accepted steps with a decrease below ``ftol`` that end a run.
+STALL_STEPS = 3
 #: What a trial evaluation may raise where the objective does not exist.
 REJECTED = (NoSolutionError, NotDifferentiableError)
 
@@ -74,7 +76,8 @@ def bfgs(fg: Callable, theta0: np.ndarray, *, maxiter: int = 200, gtol: float = 
     gtol : float
         Stop when :math:`\|\nabla f\|_\infty \le \mathrm{gtol} \max(1, |f|)`.
     ftol : float
-        Stop when an accepted step lowers :math:`f` by less than :math:`\mathrm{ftol}\max(1,|f|)`.
+        Stop when ``STALL_STEPS`` accepted steps in a row lower :math:`f` by less than
+        :math:`\mathrm{ftol}\max(1,|f|)` each.
     callback : callable, optional
         ``callback(iteration, value, grad_norm)`` after each accepted step.
 
@@ -84,7 +87,7 @@ def bfgs(fg: Callable, theta0: np.ndarray, *, maxiter: int = 200, gtol: float = 
     """
     value, grad = fg(theta0)
     trace = Trace(np.array(theta0, dtype=np.float64), value, grad, history=[value])
-    h = np.eye(theta0.size)
+    h, stalled = np.eye(theta0.size), 0
     while trace.iterations < maxiter:
         if np.max(np.abs(trace.grad), initial=0.0) <= gtol * max(1.0, abs(trace.value)):
             trace.stop = "gradient"
@@ -110,7 +113,9 @@ def bfgs(fg: Callable, theta0: np.ndarray, *, maxiter: int = 200, gtol: float = 
         trace.history.append(value)
         if callback is not None:
             callback(trace.iterations, value, float(np.linalg.norm(grad)))
-        if decrease <= ftol * max(1.0, abs(value)):
+        # One tiny decrease is common while H is still the scaled identity; stop on a few in a row.
+        stalled = stalled + 1 if decrease <= ftol * max(1.0, abs(value)) else 0
+        if stalled >= STALL_STEPS:
             trace.stop = "function"
             return trace
     trace.stop = "maxiter"
