@@ -162,3 +162,20 @@ def test_bad_arguments_are_named(of, kwargs, argument):
 def test_pid_needs_a_siso_loop(sf):
     with pytest.raises(InvalidArgumentError, match="SISO"):
         advrob.tune(sf, EPS, structure="pid")
+
+
+def test_the_compiled_objective_is_advrob_jax_adversarial_cost_and_its_gradient(of):
+    import jax
+    import jax.numpy as jnp
+
+    import advrob.jax as aj
+    from advrob.tuning import objectives
+
+    jax.config.update("jax_enable_x64", True)  # tune does this itself; objectives.make does not
+    s = fixed_order(1, 1, 1)
+    theta = s.project(balanced_truncation(advrob.robust_controller(of, EPS).controller, 1))
+    value, grad = objectives.make(of, EPS, s, "adversarial", None, None).smooth(theta, 0.0)
+    eager_value, eager_grad = jax.value_and_grad(lambda t: aj.adversarial_cost(of, s.matrices(t), EPS))(jnp.asarray(theta))
+    assert value == pytest.approx(advrob.adversarial_cost(of, s.controller(theta), EPS), rel=1e-10)
+    assert value == pytest.approx(float(eager_value), rel=1e-12)
+    np.testing.assert_allclose(grad, np.asarray(eager_grad), rtol=1e-9)
