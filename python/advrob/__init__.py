@@ -64,6 +64,7 @@ from .synthesis import (
     soft_robust_controller,
     soft_robust_design,
 )
+from .tuning import TuneResult, tune
 
 __all__ = [
     "__version__",
@@ -124,6 +125,8 @@ __all__ = [
     "NotAdmissibleError",
     "NotConvergedError",
     "NotDifferentiableError",
+    "tune",
+    "TuneResult",
 ]
 
 # The subpackages, and the flat module names of release 0.1, are imported when first named:
