@@ -293,8 +293,8 @@ def robust_controller(plant: Plant, eps: float, rel_tol: float = DEFAULT_REL_TOL
     r"""Algorithm 2: the controller minimizing the hard adversarial cost :math:`AC_\varepsilon`.
 
     Searches :math:`\gamma` so that the worst-case adversary of the soft design
-    :math:`K_\gamma` has power :math:`\varepsilon` (bracketing from above, then a safeguarded
-    secant on :math:`\log p_\gamma` vs :math:`\log\gamma`, bisection where a level is
+    :math:`K_\gamma` has power :math:`\varepsilon` (bracketing from above, then Illinois
+    regula falsi on :math:`\log p_\gamma` vs :math:`\log\gamma`, bisection where a level is
     infeasible). ``eps = 0`` returns the nominal controller.
 
     Parameters

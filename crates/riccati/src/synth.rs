@@ -9,10 +9,12 @@
 //! that boundary is returned and flagged.
 //!
 //! The paper bisects; here the bracket is found from above (designs far above the smallest
-//! feasible level are cheap and always exist), and refined by a safeguarded secant on
-//! `log power` against `log gamma` (power is smooth and decreasing there), falling back to
-//! bisection whenever the lower end is infeasible or the secant stops halving the bracket.
-//! Each design is warm-started from the nearest feasible design above it.
+//! feasible level are cheap and always exist), and refined by Illinois regula falsi on
+//! `log power - log eps` against `log gamma` (power is smooth and decreasing there): the new
+//! level is where the chord between the bracket's ends crosses zero, and when the same end is
+//! replaced twice running the value kept at the other end is halved, so that end moves too.
+//! It falls back to bisection whenever the lower end is infeasible or the bracket has not
+//! halved in three steps. Each design is warm-started from the nearest feasible design above it.
 
 use crate::bisection::{Bracket, BracketStep};
 use crate::check;
