@@ -15,6 +15,24 @@
 //! replaced twice running the value kept at the other end is halved, so that end moves too.
 //! It falls back to bisection whenever the lower end is infeasible or the bracket has not
 //! halved in three steps. Each design is warm-started from the nearest feasible design above it.
+//!
+//! The `gamma_inf` side: whenever the bracket's lower end has no design (or the first level
+//! already meets the budget), the search computes [`feasibility_floor`], the smallest level at
+//! which the central H-infinity start is admissible, by Riccati equations alone (milliseconds),
+//! and designs once just above it. A huge budget is met there, and the search ends at once with
+//! the design at the boundary (`at_boundary`), its lower end refused by the floor's test;
+//! otherwise that design is a lower end with a power, and regula falsi takes over. Without the
+//! floor, a budget of `1e100` bisected towards `gamma_inf` through a failed design per step
+//! (each a continuation that ran out of levels), 20 to 100 times the cost of `eps = 1e10`.
+//!
+//! When `gamma_inf = 0` (a predictor that cancels the adversary, `B1 + L D21 = 0`) the power
+//! stays below any budget as gamma goes to `0`: the budget never binds. The search returns the
+//! design at the floor's smallest accepted level (at most `rel_tol / 4` times the first level
+//! accepted), `at_boundary` with `gamma_lo = 0`; where the floor cannot be computed (the
+//! transposed game of such a predictor is singular), the downward walk, whose steps grow
+//! (`hi / 2, hi / 4, hi / 16, ...`), stops at `rel_tol / 4` times its first level the same way. That design, not the limit gamma -> 0, because
+//! it is one that was computed and verified; the limit (the cancelling H-infinity-optimal
+//! predictor) is approached as closely as the tolerance asks.
 
 use crate::bisection::{Bracket, BracketStep};
 use crate::check;
@@ -58,7 +76,9 @@ pub struct RobustDesign {
     pub power: f64,
     /// The budget asked for.
     pub eps: f64,
-    /// The power stayed below `eps` down to the smallest feasible level: the design sits there.
+    /// The power stayed below `eps` down to the smallest feasible level: the design sits there
+    /// (within `rel_tol`; with `gamma_lo = 0` every level is feasible and the budget never
+    /// binds, module docs).
     pub at_boundary: bool,
     /// Lower end of the final bracket (infeasible, or power above `eps`).
     pub gamma_lo: f64,
@@ -75,6 +95,7 @@ pub type Designer<'a> = dyn Fn(f64, Option<&WarmStart>) -> Result<SoftDesign> + 
 const MAX_EVALUATIONS: usize = 200;
 
 /// A feasible design at a level, with its adversary power.
+#[derive(Clone)]
 struct Point {
     gamma: f64,
     power: f64,
@@ -129,9 +150,12 @@ pub fn algorithm2(
     let mut search = Search {
         plant,
         eps,
+        rel_tol,
         design,
         history: Vec::new(),
         evaluations: 0,
+        floor: None,
+        zero_floor: None,
     };
     // A bracket that never closes upwards usually means no level is feasible because the
     // plant cannot be stabilized at all; the nominal design says so in plain terms.
@@ -159,9 +183,16 @@ type Low = (f64, Option<f64>);
 struct Search<'a, 'b> {
     plant: &'a Plant,
     eps: f64,
+    rel_tol: f64,
     design: &'a Designer<'b>,
     history: Vec<BracketStep>,
     evaluations: usize,
+    /// [`feasibility_floor`], computed the first time a bracket's lower end has no design;
+    /// `Some(None)` when it could not be computed.
+    floor: Option<Option<Bracket>>,
+    /// Set when the downward walk met the budget down to this level (`rel_tol / 4` of the
+    /// first): `[0, hi]` with `hi` at or below it is final.
+    zero_floor: Option<f64>,
 }
 
 impl Search<'_, '_> {
@@ -207,9 +238,26 @@ impl Search<'_, '_> {
         if low.0 > 0.0 {
             return Ok((low, hi));
         }
-        // The first level already met the budget: walk down until it no longer does.
+        // The first level already met the budget. A huge budget is met all the way down to the
+        // smallest feasible level, so try that end first: one design just above the floor
+        // either meets the budget too (the design sits at the boundary) or is the lower end.
+        if let Some(pair) = self.from_floor(&hi)? {
+            return Ok(pair);
+        }
+        // No floor (or the design there failed): walk down until the budget is not met, in
+        // steps `hi / 2, hi / 4, hi / 16, ...` (the divisor squares after each success), so that
+        // a budget that never binds (gamma_inf = 0) reaches the zero floor in a few designs.
+        let zero_floor = 0.25 * self.rel_tol * hi.gamma;
+        let mut divisor = 2.0_f64;
         loop {
-            let g = hi.gamma / 2.0;
+            if hi.gamma <= zero_floor {
+                // Every level down to `rel_tol / 4` of the first met the budget: `[0, hi]`
+                // brackets the boundary to that absolute accuracy (as in `bisection`).
+                self.zero_floor = Some(zero_floor);
+                return Ok(((0.0, None), hi));
+            }
+            let g = (hi.gamma / divisor).max(zero_floor);
+            divisor = (divisor * divisor).min(1e100);
             match self.eval(g, hi.design.warm.as_ref())? {
                 Some(p) if p.power <= self.eps => hi = p,
                 other => {
@@ -219,15 +267,54 @@ impl Search<'_, '_> {
                 }
             }
             self.record(g, 0.0, hi.gamma);
-            if hi.gamma < f64::MIN_POSITIVE * 1e10 {
-                return Err(Error::SearchNotConverged {
-                    what: "Algorithm 2 downward search",
-                    iterations: self.evaluations,
-                    last_change: hi.gamma,
-                    history: crate::bisection::levels(&self.history),
-                });
-            }
         }
+    }
+
+    /// Whether `[lo, hi]` is final: relative width `rel_tol`, or, from a floor at `0` (every
+    /// level feasible), `hi` at the floor's own upper end, where `[0, hi]` brackets the answer
+    /// to the floor's absolute accuracy.
+    fn closed(&self, lo: f64, hi: f64) -> bool {
+        let at_zero_floor = matches!(&self.floor, Some(Some(f)) if f.lo == 0.0 && lo == 0.0 && hi <= f.hi)
+            || matches!(self.zero_floor, Some(z) if lo == 0.0 && hi <= z);
+        hi - lo <= self.rel_tol * hi || at_zero_floor
+    }
+
+    /// The bracket's lower part from the [`feasibility_floor`] `[f_lo, f_hi]`: one design at
+    /// `g = max(f_hi, f_lo (1 + rel_tol / 2))`, warm-started from `hi`. Its power meets the
+    /// budget: `([f_lo, no design], design at g)`, closed (the design sits at the boundary);
+    /// it does not: `([g, power], hi)`. `None` without a floor, when `g` is not below `hi`, or
+    /// when the design at `g` fails (not shown infeasible: the caller searches as before).
+    fn from_floor(&mut self, hi: &Point) -> Result<Option<(Low, Point)>> {
+        let Some(floor) = self.floor()? else { return Ok(None) };
+        let g = floor.hi.max(floor.lo * (1.0 + 0.5 * self.rel_tol));
+        if !(g < hi.gamma) {
+            return Ok(None);
+        }
+        match self.eval(g, hi.design.warm.as_ref())? {
+            Some(p) if p.power <= self.eps => {
+                self.record(g, floor.lo, g);
+                Ok(Some(((floor.lo, None), p)))
+            }
+            Some(p) => {
+                self.record(g, g, hi.gamma);
+                let low = (g, Some(p.power));
+                Ok(Some((low, hi.clone())))
+            }
+            None => Ok(None),
+        }
+    }
+
+    /// [`feasibility_floor`] at a quarter of the search's tolerance, computed once.
+    fn floor(&mut self) -> Result<Option<Bracket>> {
+        if self.floor.is_none() {
+            let f = match feasibility_floor(self.plant, 0.25 * self.rel_tol) {
+                Ok(b) => Some(b),
+                Err(Error::Interrupted) => return Err(Error::Interrupted),
+                Err(_) => None,
+            };
+            self.floor = Some(f);
+        }
+        Ok(self.floor.clone().flatten())
     }
 
     /// Shrink `[lo, hi]` to relative width `rel_tol` around `power = eps`.
@@ -238,9 +325,16 @@ impl Search<'_, '_> {
     /// converges only linearly). Bisection wherever the lower end has no design, or when the
     /// bracket has not halved in three steps.
     fn refine(&mut self, mut lo: Low, mut hi: Point, rel_tol: f64) -> Result<(Low, Point)> {
+        if lo.1.is_none() && !self.closed(lo.0, hi.gamma) {
+            // Bisecting towards an end without a design costs a failed design per step; the
+            // floor replaces that end by one shown infeasible and one design just above it.
+            if let Some((l, h)) = self.from_floor(&hi)? {
+                (lo, hi) = (l, h);
+            }
+        }
         let mut widths = vec![hi.gamma - lo.0];
         let mut fold = Illinois::default();
-        while hi.gamma - lo.0 > rel_tol * hi.gamma {
+        while !self.closed(lo.0, hi.gamma) {
             let stalled = widths.len() >= 4 && widths[widths.len() - 1] > 0.5 * widths[widths.len() - 4];
             let g = match lo.1 {
                 Some(p_lo) if !stalled => close_in(fold.point(lo.0, p_lo, &hi, self.eps), lo.0, hi.gamma, rel_tol),
@@ -343,6 +437,60 @@ fn midpoint(lo: f64, hi: f64) -> f64 {
     } else {
         0.5 * hi
     }
+}
+
+/// Whether the plant's soft design at `gamma` has an admissible start, decided by Riccati
+/// equations alone (no design): Lemma 1 admissible, and for the iterative kinds the central
+/// H-infinity gain of the full-control problem ([`crate::full_control::FullControl::central_gain`]) with an
+/// admissible `Y` there. `true` is shown (an admissible gain was computed and checked);
+/// `false` means the transposed game has no admissible stabilizing solution, which by the
+/// full-information (state-feedback for the predictor) H-infinity theorem means no gain is
+/// admissible, up to the Riccati solver's verification near the boundary.
+pub fn central_feasible(plant: &Plant, gamma: f64) -> Result<bool> {
+    let problem = match plant.kind {
+        PlantKind::StateFeedback => return numerical(crate::game::lemma1(plant, gamma).map(|_| ())),
+        PlantKind::StatePrediction => crate::predictor::predictor_problem(plant, gamma),
+        _ => crate::output_feedback::hat_system(plant, gamma).and_then(|h| h.full_control()),
+    };
+    numerical(problem.and_then(|fc| fc.riccati(fc.central_gain()?.as_ref()).map(|_| ())))
+}
+
+/// `Ok(true)` for success, `Ok(false)` for a numerical refusal, `Err` for an interrupt or a
+/// contract violation (which no level cures).
+fn numerical(r: Result<()>) -> Result<bool> {
+    match r {
+        Ok(()) => Ok(true),
+        Err(
+            e @ (Error::Interrupted
+            | Error::ShapeMismatch { .. }
+            | Error::NotFinite { .. }
+            | Error::NotSymmetric { .. }),
+        ) => Err(e),
+        // The plant itself refused (wrong kind, cross weight): the same at every level.
+        Err(
+            e @ Error::InvalidArgument {
+                name: "plant" | "D12", ..
+            },
+        ) => Err(e),
+        Err(_) => Ok(false),
+    }
+}
+
+/// The smallest level with an admissible start by [`central_feasible`], bisected from `0`
+/// ([`crate::bisection::smallest_feasible_try`]) to relative `rel_tol`: `lo` refused, `hi`
+/// accepted. A few Riccati equations per level and no design, so it costs milliseconds where
+/// a bisection on designs costs a failed design per step below the boundary. When every level is
+/// accepted (an adversary the predictor cancels: `gamma_inf = 0`) it is `[0, hi]` with `hi` at
+/// most `rel_tol` times the first accepted level.
+pub fn feasibility_floor(plant: &Plant, rel_tol: f64) -> Result<Bracket> {
+    check::positive("rel_tol", rel_tol)?;
+    crate::bisection::smallest_feasible_try(
+        0.0,
+        1.0,
+        |g| central_feasible(plant, g),
+        rel_tol,
+        crate::bisection::DEFAULT_MAX_ITER,
+    )
 }
 
 /// The nominal design of the plant's kind: LQR, the Kalman predictor, or LQG.

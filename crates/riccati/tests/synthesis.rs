@@ -216,13 +216,22 @@ fn continuation_reaches_a_level_where_the_kalman_start_is_infeasible() {
         fc.riccati(fc.kalman_gain().unwrap().as_ref()).is_err(),
         "the Kalman start must be infeasible here"
     );
-    let of = output_feedback(&plant, 10.0, &OutputFeedbackOptions::default()).unwrap();
+    // The walk in gamma (from a level where the Kalman start is feasible), without the
+    // central start that now reaches the level directly.
+    let mut walk = OutputFeedbackOptions::default();
+    walk.continuation.central_start = false;
+    let of = output_feedback(&plant, 10.0, &walk).unwrap();
     assert!(
         of.convergence.levels.len() > 1 && *of.convergence.levels.last().unwrap() == 10.0,
         "levels {:?}",
         of.convergence.levels
     );
     assert!(rel(of.algorithm_value, of.soft_cost.cost) < 1e-10);
+    // Default: the central H-infinity start is admissible at 10, and the same fixed point is
+    // reached from it without a walk.
+    let direct = output_feedback(&plant, 10.0, &OutputFeedbackOptions::default()).unwrap();
+    assert_eq!(direct.convergence.levels, vec![10.0]);
+    assert!(rel(direct.soft_cost.cost, of.soft_cost.cost) < 1e-8);
 }
 
 #[test]

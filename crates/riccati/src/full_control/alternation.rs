@@ -157,10 +157,12 @@ impl FullControl {
             let accelerated = memory.extrapolate().and_then(|cand| self.try_candidate(cand, value));
             let (k_next, y_next, v_next) = match accelerated {
                 Some(next) => next,
-                None => {
-                    memory.keep_last();
-                    self.descend(&k, &dir, value, dot(&grad, &dir))?
-                }
+                // The memory is kept: a candidate refused once (inadmissible, or raising the
+                // cost) says little about the next fit, and forgetting the pairs after each
+                // refusal left the plain, line-searched iteration, whose rate tends to 1 near the
+                // smallest feasible level (500 iterations not enough at 1.00001 gamma_inf on
+                // random 3-state plants, where the kept memory converges in about 10).
+                None => self.descend(&k, &dir, value, dot(&grad, &dir))?,
             };
             let dv = (v_next - value).abs() / v_next.abs().max(1.0);
             last_change = residual.max(dv);
@@ -199,15 +201,6 @@ impl Anderson {
         if self.residuals.len() > self.depth + 1 {
             self.residuals.remove(0);
             self.values.remove(0);
-        }
-    }
-
-    /// Forget all but the newest pair (after a rejected extrapolation).
-    fn keep_last(&mut self) {
-        let n = self.residuals.len();
-        if n > 1 {
-            self.residuals.drain(0..n - 1);
-            self.values.drain(0..n - 1);
         }
     }
 

@@ -21,6 +21,10 @@ pub struct ContinuationOptions {
     /// Largest level tried when looking for a feasible start, as a multiple of gamma.
     /// Default `1e6`.
     pub max_ratio: f64,
+    /// Try the central H-infinity gain ([`FullControl::central_gain`]) at the requested level
+    /// when the first start fails, before any walk in gamma. Default `true`; `false` leaves
+    /// only the walk (a test of the walk itself uses it).
+    pub central_start: bool,
 }
 
 impl Default for ContinuationOptions {
@@ -30,6 +34,7 @@ impl Default for ContinuationOptions {
             min_step: 1e-3,
             max_attempts: 60,
             max_ratio: 1e6,
+            central_start: true,
         }
     }
 }
@@ -155,12 +160,39 @@ pub fn continuation_from(
         }
         Err(e) => retryable(e)?,
     };
-    let (mut g_cur, mut k_cur) = match known {
-        Some((g, k)) if g != gamma && g.is_finite() && g > 0.0 => (g, k),
-        _ => feasible_start(gamma, &solve_from, opts, &mut attempts, &mut tried, &first_error)?,
+    // Second start at gamma itself: the central H-infinity gain, admissible wherever any gain
+    // is (`FullControl::central_gain`), so levels just above the smallest feasible one, where
+    // no start from another level survives the step, are reached without a walk.
+    if opts.central_start {
+        attempts += 1;
+        tried.push(gamma);
+    }
+    let central = if opts.central_start {
+        solve_from_central(gamma, &build, opts)
+    } else {
+        Err((first_error.clone(), false))
+    };
+    let (central_error, central_admissible) = match central {
+        Ok((problem, solution)) => {
+            return Ok(Continued {
+                problem,
+                solution,
+                levels: vec![gamma],
+                attempts,
+            })
+        }
+        Err((Error::Interrupted, _)) => return Err(Error::Interrupted),
+        Err(failure) => failure,
+    };
+    let (mut g_cur, mut k_cur, mut step) = match known {
+        // The full step from the known level was the first attempt: start the walk at half.
+        Some((g, k)) if g != gamma && g.is_finite() && g > 0.0 => (g, k, 0.5),
+        _ => {
+            let (g, k) = feasible_start(gamma, &solve_from, opts, &mut attempts, &mut tried, &first_error)?;
+            (g, k, 1.0)
+        }
     };
     let mut levels = vec![g_cur];
-    let mut step = 1.0;
     let mut last_error = first_error;
     while attempts < opts.max_attempts && step >= opts.min_step {
         crate::interrupt::check()?;
@@ -192,8 +224,40 @@ pub fn continuation_from(
             }
         }
     }
+    if central_admissible {
+        // An admissible gain exists at gamma (the central one): whatever the walk met, the
+        // level was not shown infeasible, only not solved.
+        last_error = match central_error {
+            e @ Error::NotConverged { .. } => e,
+            // A step that found no admissible point along a descent direction from an
+            // admissible gain is a failure of the iteration, not evidence of infeasibility.
+            _ => Error::NotConverged {
+                what: "Algorithm 1 alternation from the admissible central gain",
+                iterations: opts.alternation.max_iter,
+                last_change: f64::INFINITY,
+            },
+        };
+    }
     let reason = last_error.to_string();
     Err(give_up(gamma, g_cur, attempts, &last_error, reason, tried))
+}
+
+/// Algorithm 1 at `gamma` from the central gain of `build(gamma)`; a failure carries whether
+/// that gain was admissible (then gamma is feasible: a failure there is one to converge).
+fn solve_from_central(
+    gamma: f64,
+    build: &impl Fn(f64) -> Result<FullControl>,
+    opts: &ContinuationOptions,
+) -> std::result::Result<(FullControl, Alternation), (Error, bool)> {
+    let problem = build(gamma).map_err(|e| (e, false))?;
+    let start = problem.central_gain().map_err(|e| (e, false))?;
+    match problem.alternate(start.as_ref(), &opts.alternation) {
+        Ok(sol) => Ok((problem, sol)),
+        Err(e) => {
+            let admissible = !matches!(e, Error::Interrupted) && problem.riccati(start.as_ref()).is_ok();
+            Err((e, admissible))
+        }
+    }
 }
 
 /// The error of a continuation that did not reach `gamma`: [`Error::SearchNotConverged`] with

@@ -40,6 +40,7 @@
 //! acceleration ([`FullControl::alternate`]); `continuation` the walk in gamma ([`continuation`]).
 
 mod alternation;
+mod central;
 mod continuation;
 mod newton;
 
