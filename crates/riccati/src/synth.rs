@@ -241,7 +241,7 @@ impl Search<'_, '_> {
         // The first level already met the budget. A huge budget is met all the way down to the
         // smallest feasible level, so try that end first: one design just above the floor
         // either meets the budget too (the design sits at the boundary) or is the lower end.
-        if let Some(pair) = self.from_floor(&hi)? {
+        if let Some(pair) = self.above_floor(&hi)? {
             return Ok(pair);
         }
         // No floor (or the design there failed): walk down until the budget is not met, in
@@ -284,10 +284,10 @@ impl Search<'_, '_> {
     /// budget: `([f_lo, no design], design at g)`, closed (the design sits at the boundary);
     /// it does not: `([g, power], hi)`. `None` without a floor, when `g` is not below `hi`, or
     /// when the design at `g` fails (not shown infeasible: the caller searches as before).
-    fn from_floor(&mut self, hi: &Point) -> Result<Option<(Low, Point)>> {
+    fn above_floor(&mut self, hi: &Point) -> Result<Option<(Low, Point)>> {
         let Some(floor) = self.floor()? else { return Ok(None) };
         let g = floor.hi.max(floor.lo * (1.0 + 0.5 * self.rel_tol));
-        if !(g < hi.gamma) {
+        if g >= hi.gamma || g.is_nan() {
             return Ok(None);
         }
         match self.eval(g, hi.design.warm.as_ref())? {
@@ -328,7 +328,7 @@ impl Search<'_, '_> {
         if lo.1.is_none() && !self.closed(lo.0, hi.gamma) {
             // Bisecting towards an end without a design costs a failed design per step; the
             // floor replaces that end by one shown infeasible and one design just above it.
-            if let Some((l, h)) = self.from_floor(&hi)? {
+            if let Some((l, h)) = self.above_floor(&hi)? {
                 (lo, hi) = (l, h);
             }
         }
