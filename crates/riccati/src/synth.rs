@@ -156,6 +156,7 @@ pub fn algorithm2(
         evaluations: 0,
         floor: None,
         zero_floor: None,
+        lo_warm: None,
     };
     // A bracket that never closes upwards usually means no level is feasible because the
     // plant cannot be stabilized at all; the nominal design says so in plain terms.
@@ -193,6 +194,8 @@ struct Search<'a, 'b> {
     /// Set when the downward walk met the budget down to this level (`rel_tol / 4` of the
     /// first): `[0, hi]` with `hi` at or below it is final.
     zero_floor: Option<f64>,
+    /// The warm start of the bracket's lower end, when it has a design.
+    lo_warm: Option<WarmStart>,
 }
 
 impl Search<'_, '_> {
@@ -298,6 +301,7 @@ impl Search<'_, '_> {
             Some(p) => {
                 self.record(g, g, hi.gamma);
                 let low = (g, Some(p.power));
+                self.lo_warm = p.design.warm.clone();
                 Ok(Some((low, hi.clone())))
             }
             None => Ok(None),
@@ -340,12 +344,19 @@ impl Search<'_, '_> {
                 Some(p_lo) if !stalled => close_in(fold.point(lo.0, p_lo, &hi, self.eps), lo.0, hi.gamma, rel_tol),
                 _ => midpoint(lo.0, hi.gamma),
             };
-            match self.eval(g, hi.design.warm.as_ref())? {
+            // A design solved below is admissible at every higher level (its loop's norm is
+            // below the lower level), so it is the start of choice; one from above is not
+            // admissible near the boundary, where its failure costs a continuation.
+            let lo_warm = self.lo_warm.take();
+            let warm = lo_warm.as_ref().or(hi.design.warm.as_ref());
+            match self.eval(g, warm)? {
                 Some(p) if p.power <= self.eps => {
+                    self.lo_warm = lo_warm;
                     hi = p;
                     fold.replaced(End::Hi);
                 }
                 other => {
+                    self.lo_warm = other.as_ref().and_then(|p| p.design.warm.clone()).or(lo_warm);
                     lo = (g, other.map(|p| p.power));
                     fold.replaced(End::Lo);
                 }
