@@ -301,7 +301,7 @@ impl Search<'_, '_> {
             Some(p) => {
                 self.record(g, g, hi.gamma);
                 let low = (g, Some(p.power));
-                self.lo_warm = p.design.warm.clone();
+                self.lo_warm = p.design.warm;
                 Ok(Some((low, hi.clone())))
             }
             None => Ok(None),

@@ -90,7 +90,7 @@ fn plain_design_just_above_gamma_inf_succeeds_on_random_plants() {
                 // Above an accepted level nothing may be called infeasible: a failure is one to
                 // converge, with its history.
                 Err(e @ (Error::SearchNotConverged { .. } | Error::NotConverged { .. })) => {
-                    failed.push(format!("seed {seed}, {f}: {e}"))
+                    failed.push(format!("seed {seed}, {f}: {e}"));
                 }
                 Err(e) => panic!("seed {seed}, {f}: a feasible level refused as {e:?}"),
             }
