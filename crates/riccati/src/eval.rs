@@ -76,7 +76,9 @@ pub struct SoftCost {
     pub residual: f64,
 }
 
-/// Soft cost `J_gamma` and adversary power of a closed loop (module docs give the equations).
+/// Soft cost `J_gamma` and adversary power of a closed loop (module docs give the equations):
+/// `P = dare(Acl, B1cl, C'C, D1'D1 - gamma^2 I, C'D1)` (the maximizer's game), the adversary
+/// `d = Kx x + Kw w`, `J_gamma = tr(D0'D0 + B0'P B0 + Gw'Kw)` and power `= |Kw|_F^2 + tr(Kx Sigma Kx')`.
 ///
 /// Fails with [`Error::NotStable`] if the nominal loop is unstable and with
 /// [`Error::NotAdmissible`] / [`Error::NoStabilizingSolution`] when gamma is at or below the

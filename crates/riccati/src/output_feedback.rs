@@ -185,8 +185,11 @@ pub struct OutputFeedback {
     pub hat: HatSystem,
 }
 
-/// Lemma 2 with Algorithm 1 at level `gamma`, initialized from a feasible point (Kalman gains of
-/// the hat system, or a continuation down from a larger level where they are feasible).
+/// Lemma 2 with Algorithm 1 at level `gamma`: the controller `u = F xhat` (Lemma 1's `F` at
+/// gamma) with the estimator gains `(L, N)` of the hat system minimizing the soft cost
+/// `J_gamma = max_d lim E |z|^2 - gamma^2 |d|^2`, by alternation; initialized from a feasible
+/// point (Kalman gains of the hat system, or a continuation down from a larger level where they
+/// are feasible).
 ///
 /// Fails below Lemma 1's smallest level with its error, with [`Error::NoAdmissibleGain`] when
 /// no admissible `(L, N)` is found at gamma, and with the evaluation's error if the closed loop

@@ -70,8 +70,10 @@ pub fn predictor_problem(plant: &Plant, gamma: f64) -> Result<FullControl> {
     })
 }
 
-/// The robust state predictor at `gamma`, started from the Kalman predictor gain (at gamma if
-/// it is feasible there, else at a larger level, then by continuation down to gamma).
+/// The robust state predictor at `gamma`: the gain `L` of `xhat+ = A xhat + L (y - C2 xhat)`
+/// minimizing the soft cost `max_d lim E |x - xhat|^2 - gamma^2 |d|^2` (Section 4), started from the
+/// Kalman predictor gain (at gamma if it is feasible there, else at a larger level, then by
+/// continuation down to gamma).
 ///
 /// Fails with [`Error::NoAdmissibleGain`] when no admissible gain is found at gamma.
 pub fn robust_predictor(plant: &Plant, gamma: f64, opts: &PredictorOptions) -> Result<RobustPredictor> {

@@ -504,7 +504,8 @@ pub fn feasibility_floor(plant: &Plant, rel_tol: f64) -> Result<Bracket> {
     )
 }
 
-/// The nominal design of the plant's kind: LQR, the Kalman predictor, or LQG.
+/// The nominal design `K_star` of the plant's kind (the `eps = 0` design, minimizing
+/// `NC = lim E |z|^2`): LQR, the Kalman predictor, or LQG.
 pub fn nominal_controller(plant: &Plant) -> Result<Controller> {
     match plant.kind {
         PlantKind::StateFeedback => crate::baselines::lqr(plant),
@@ -552,7 +553,9 @@ pub fn soft_robust_controller(plant: &Plant, gamma: f64) -> Result<Controller> {
     Ok(soft_robust_design(plant, gamma, None)?.controller)
 }
 
-/// Algorithm 2 for the plant's kind (see [`algorithm2`]).
+/// Algorithm 2 for the plant's kind (see [`algorithm2`]): the level `gamma*` with
+/// `power(K_gamma*) = eps` (bisection on gamma), whose soft-constrained design `K_gamma*`
+/// minimizes the hard adversarial cost `AC_eps = min_gamma J_gamma + gamma^2 eps`.
 pub fn robust_controller(plant: &Plant, eps: f64, rel_tol: f64) -> Result<RobustDesign> {
     algorithm2(plant, eps, rel_tol, &|g, w| soft_robust_design(plant, g, w), &|| {
         nominal_controller(plant)
