@@ -1,0 +1,362 @@
+//! The generalized DARE `X = Q + A'XA - (A'XB + S)(B'XB + R)^-1 (B'XA + S')` by
+//! structure-preserving doubling, verified as `riccati::dare` verifies.
+
+use crate::linalg::{cholesky_ok, finite, max_abs, power_of_two_near, sym_eig_range, symmetric, symmetrize, Lu};
+use crate::stein::{certify, Certificate};
+use crate::{Error, Real, SMatrix};
+
+/// Steps without a new smallest change after which doubling is declared stagnant.
+const STAGNATION_LIMIT: usize = 8;
+
+/// Settings of [`dare`]; `DareOptions::default()` documents the defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct DareOptions<T> {
+    /// Largest accepted relative residual (see [`DareSolution::residual`]). Default
+    /// [`Real::RESIDUAL_TOL`].
+    pub residual_tol: T,
+    /// Relative tolerance on `||M - M'||_F / ||M||_F` for `Q` and `R`. Default
+    /// `max(1e-8, 100 eps)`.
+    pub symmetry_tol: T,
+    /// Iteration bound of the doubling. Default `100`.
+    pub max_iter: usize,
+    /// For games: the number of leading columns of `B` that belong to the maximizing player;
+    /// then `X >= 0` and the maximizer's block of `R + B'XB` negative definite are required.
+    /// Default `None`.
+    pub maximizer_inputs: Option<usize>,
+    /// For games, require the closed loop [`Real::GAME_MARGIN`] inside the unit circle.
+    /// Default `true`.
+    pub residual_robustness: bool,
+}
+
+impl<T: Real> Default for DareOptions<T> {
+    fn default() -> Self {
+        Self {
+            residual_tol: T::RESIDUAL_TOL,
+            symmetry_tol: T::lit(1e-8).max(T::lit(100.0) * T::EPS),
+            max_iter: 100,
+            maximizer_inputs: None,
+            residual_robustness: true,
+        }
+    }
+}
+
+impl<T: Real> DareOptions<T> {
+    /// Defaults, with the game split set: the first `n_max` inputs maximize.
+    pub fn game(n_max: usize) -> Self {
+        Self {
+            maximizer_inputs: Some(n_max),
+            ..Self::default()
+        }
+    }
+}
+
+/// A verified stabilizing solution of the DARE.
+#[derive(Debug, Clone, Copy)]
+#[non_exhaustive]
+pub struct DareSolution<T, const N: usize, const M: usize> {
+    /// The stabilizing solution `X` (symmetric).
+    pub x: SMatrix<T, N, N>,
+    /// The gain `K = (B'XB + R)^-1 (B'XA + S')`; the closed loop is `A - B K`.
+    pub gain: SMatrix<T, M, N>,
+    /// Relative residual `||Res(X)||_F / (||X||_F + ||Q||_F + ||A'XA||_F + ||(A'XB + S) K||_F)`
+    /// of the scaled data, as `riccati::DareSolution::residual`.
+    pub residual: T,
+    /// A certified upper bound of `rho(A - B K)`, below one ([`crate::Certificate`]); use
+    /// [`crate::spectral_radius`] for the radius itself.
+    pub spectral_radius: T,
+    /// `||P||_F` of the closed loop's Lyapunov certificate.
+    pub lyapunov_norm: T,
+    /// Doubling steps.
+    pub iterations: usize,
+}
+
+/// Solve `X = Q + A'XA - (A'XB + S)(B'XB + R)^-1 (B'XA + S')` for the stabilizing `X`,
+/// without allocating.
+///
+/// `q` and `r` must be symmetric, `r` invertible (any inertia: games use
+/// `R = blkdiag(-gamma^2 I, R_u)`); `s = None` means `S = 0`. The data `Q, R, S` are divided by
+/// the power of two nearest their largest entry and `X` multiplied back. Doubling needs `R^-1`
+/// (for `Abar = A - B R^-1 S'`, `G = B R^-1 B'`, `Qbar = Q - S R^-1 S'`); singular `R` is refused
+/// with [`Error::NoStabilizingSolution`]. The answer is returned only after the residual, the
+/// closed-loop certificate and, for games, the margin and saddle-point tests (crate docs).
+///
+/// ```
+/// use riccati_fixed::{dare, DareOptions, SMatrix};
+/// let one = SMatrix::<f64, 1, 1>::new(1.0);
+/// let sol = dare(&one, &one, &one, &one, None, &DareOptions::default()).unwrap();
+/// assert!((sol.x[(0, 0)] - (1.0 + 5f64.sqrt()) / 2.0).abs() < 1e-14);
+/// ```
+pub fn dare<T: Real, const N: usize, const M: usize>(
+    a: &SMatrix<T, N, N>,
+    b: &SMatrix<T, N, M>,
+    q: &SMatrix<T, N, N>,
+    r: &SMatrix<T, M, M>,
+    s: Option<&SMatrix<T, N, M>>,
+    opts: &DareOptions<T>,
+) -> Result<DareSolution<T, N, M>, Error> {
+    let p = Problem::validate(a, b, q, r, s, opts)?;
+    let (x, iterations) = p.doubling(opts.max_iter)?;
+    let c = p.measure(&x)?;
+    let cert = p.verdict(&c, opts)?;
+    p.admissible(&c, &cert, opts)?;
+    let x = c.x * p.unit;
+    if !crate::linalg::all_finite(&x) {
+        return Err(Error::Overflow {
+            what: "Riccati solution X",
+            value: max_abs(&x).to_f64(),
+        });
+    }
+    Ok(DareSolution {
+        x,
+        gain: c.gain,
+        residual: c.residual,
+        spectral_radius: cert.spectral_radius,
+        lyapunov_norm: cert.lyapunov_norm,
+        iterations,
+    })
+}
+
+/// Validated, symmetrized data with `Q, R, S` divided by `unit`.
+struct Problem<T, const N: usize, const M: usize> {
+    a: SMatrix<T, N, N>,
+    b: SMatrix<T, N, M>,
+    q: SMatrix<T, N, N>,
+    r: SMatrix<T, M, M>,
+    s: SMatrix<T, N, M>,
+    unit: T,
+}
+
+/// A measured candidate.
+struct Candidate<T, const N: usize, const M: usize> {
+    x: SMatrix<T, N, N>,
+    gain: SMatrix<T, M, N>,
+    acl: SMatrix<T, N, N>,
+    /// `R + B'XB`.
+    h: SMatrix<T, M, M>,
+    residual: T,
+}
+
+/// `Err(NoStabilizingSolution)` with no candidate to report.
+fn no_candidate(reason: &'static str) -> Error {
+    Error::NoStabilizingSolution {
+        reason,
+        residual: f64::INFINITY,
+        spectral_radius: f64::INFINITY,
+    }
+}
+
+impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
+    fn validate(
+        a: &SMatrix<T, N, N>,
+        b: &SMatrix<T, N, M>,
+        q: &SMatrix<T, N, N>,
+        r: &SMatrix<T, M, M>,
+        s: Option<&SMatrix<T, N, M>>,
+        opts: &DareOptions<T>,
+    ) -> Result<Self, Error> {
+        const { assert!(N >= 1 && M >= 1, "the DARE needs at least one state and one input") };
+        check_options(opts)?;
+        finite("A", a)?;
+        finite("B", b)?;
+        let q = symmetric("Q", q, opts.symmetry_tol)?;
+        let r = symmetric("R", r, opts.symmetry_tol)?;
+        let s = match s {
+            Some(s) => {
+                finite("S", s)?;
+                *s
+            }
+            None => SMatrix::zeros(),
+        };
+        if opts.maximizer_inputs.is_some_and(|k| k > M) {
+            return Err(Error::InvalidArgument {
+                name: "maximizer_inputs",
+                reason: "exceeds the number of columns of B",
+            });
+        }
+        let unit = power_of_two_near(max_abs(&q).max(max_abs(&r)).max(max_abs(&s)));
+        Ok(Self {
+            a: *a,
+            b: *b,
+            q: q / unit,
+            r: r / unit,
+            s: s / unit,
+            unit,
+        })
+    }
+
+    /// `(Abar, G, Qbar)`: the cross term and `R` folded into doubling's starting triple.
+    fn triple(&self) -> Result<(SMatrix<T, N, N>, SMatrix<T, N, N>, SMatrix<T, N, N>), Error> {
+        let singular = || no_candidate("doubling needs R invertible and R is (nearly) singular");
+        let lu = Lu::new(self.r).ok_or_else(singular)?;
+        // 1e4 eps is the dynamic crate's 1e-12 pivot ratio in f64.
+        if !(lu.pivot_ratio() > T::lit(1e4) * T::EPS) {
+            return Err(singular());
+        }
+        let rinv_bt = lu.solve(&self.b.transpose());
+        let rinv_st = lu.solve(&self.s.transpose());
+        let abar = self.a - self.b * rinv_st;
+        let qbar = symmetrize(&(self.q - self.s * rinv_st));
+        let g = symmetrize(&(self.b * rinv_bt));
+        Ok((abar, g, qbar))
+    }
+
+    /// Doubling (Chu, Fan, Lin 2005): `W = I + G H`, `A+ = A W^-1 A`, `G+ = G + A W^-1 G A'`,
+    /// `H+ = H + A' H W^-1 A`; `H -> X` quadratically. Returns the unverified `X` and the step
+    /// count.
+    fn doubling(&self, max_iter: usize) -> Result<(SMatrix<T, N, N>, usize), Error> {
+        let (mut ak, mut g, mut h) = self.triple()?;
+        let eye = SMatrix::<T, N, N>::identity();
+        let breakdown = || no_candidate("doubling broke down (singular I + G H or non-finite iterates)");
+        let (mut best, mut since_best) = (T::one() / T::zero(), 0);
+        for k in 1..=max_iter {
+            let lu = Lu::new(eye + g * h).ok_or_else(breakdown)?;
+            let (wa, wg) = (lu.solve(&ak), lu.solve(&g));
+            let next = symmetrize(&(h + ak.transpose() * (h * wa)));
+            if !crate::linalg::all_finite(&next) {
+                return Err(breakdown());
+            }
+            let change = (next - h).norm() / next.norm().max(T::EPS * T::EPS);
+            h = next;
+            g = symmetrize(&(g + ak * wg * ak.transpose()));
+            ak *= wa;
+            if !crate::linalg::all_finite(&g) {
+                return Err(breakdown());
+            }
+            if change <= T::lit(4.0) * T::EPS || max_abs(&ak) == T::zero() {
+                return Ok((h, k));
+            }
+            if change < best {
+                (best, since_best) = (change, 0);
+            } else {
+                since_best += 1;
+                // Stuck at rounding level: hand the candidate to verification. Stuck far from
+                // it: eigenvalues on the unit circle, no stabilizing solution.
+                if since_best >= STAGNATION_LIMIT {
+                    return if best <= T::EPS.sqrt() {
+                        Ok((h, k))
+                    } else {
+                        Err(no_candidate(
+                            "doubling stagnated: eigenvalues on or near the unit circle",
+                        ))
+                    };
+                }
+            }
+        }
+        Err(no_candidate("doubling did not converge within max_iter steps"))
+    }
+
+    /// Gain, closed loop and relative residual of `x`, every product formed once.
+    fn measure(&self, x: &SMatrix<T, N, N>) -> Result<Candidate<T, N, M>, Error> {
+        let (a, b) = (&self.a, &self.b);
+        let xa = x * a;
+        let xb = x * b;
+        let axa = a.transpose() * xa;
+        let axb_s = a.transpose() * xb + self.s;
+        let h = b.transpose() * xb + self.r;
+        let lu = Lu::new(h).ok_or_else(|| no_candidate("R + B'XB is singular: the gain is not determined"))?;
+        let gain = lu.solve(&axb_s.transpose());
+        let corr = axb_s * gain;
+        let res = symmetrize(&(self.q + axa - corr - x));
+        let scale = x.norm() + self.q.norm() + axa.norm() + corr.norm();
+        let residual = if scale > T::zero() {
+            res.norm() / scale
+        } else {
+            res.norm()
+        };
+        let residual = if residual.is_finite() {
+            residual
+        } else {
+            T::one() / T::zero()
+        };
+        Ok(Candidate {
+            x: *x,
+            gain,
+            acl: a - b * gain,
+            h,
+            residual,
+        })
+    }
+
+    /// The residual test, the closed loop's certificate and, for games, the margin.
+    fn verdict(&self, c: &Candidate<T, N, M>, opts: &DareOptions<T>) -> Result<Certificate<T>, Error> {
+        let fail = |reason, radius: f64| Error::NoStabilizingSolution {
+            reason,
+            residual: c.residual.to_f64(),
+            spectral_radius: radius,
+        };
+        if !(c.residual <= opts.residual_tol) {
+            return Err(fail("relative residual exceeds the tolerance", f64::NAN));
+        }
+        let cert = certify("closed loop", &c.acl).map_err(|e| match e {
+            Error::NotStable {
+                spectral_radius,
+                detail,
+                ..
+            } => fail(detail, spectral_radius),
+            other => other,
+        })?;
+        let game = opts.maximizer_inputs.is_some() && opts.residual_robustness;
+        if game && !(T::one() - cert.spectral_radius >= T::GAME_MARGIN) {
+            return Err(fail(
+                "closed loop within GAME_MARGIN of the unit circle: the game is at (or within rounding of) \
+                 its H-infinity level",
+                cert.spectral_radius.to_f64(),
+            ));
+        }
+        Ok(cert)
+    }
+
+    /// `X >= 0` (up to `1e3 eps max(||X||_F, 1)`) and the maximizer's block of `R + B'XB`
+    /// negative definite, by Cholesky tests; eigenvalues only for the error report.
+    fn admissible(&self, c: &Candidate<T, N, M>, cert: &Certificate<T>, opts: &DareOptions<T>) -> Result<(), Error> {
+        let Some(k) = opts.maximizer_inputs else { return Ok(()) };
+        let slack = T::lit(1e3) * T::EPS * c.x.norm().max(T::one());
+        let psd = cholesky_ok(&c.x, N, -slack);
+        let h = symmetrize(&c.h);
+        let neg_def = cholesky_ok(&(-h), k, T::zero());
+        if psd && neg_def {
+            return Ok(());
+        }
+        let (min_eig_x, _) = sym_eig_range(c.x, N);
+        let max_eig_maximizer = if k == 0 {
+            T::one() / -T::zero()
+        } else {
+            sym_eig_range(h, k).1
+        };
+        Err(Error::NotAdmissible {
+            failed: if psd {
+                "the maximizer's block of R + B'XB is not negative definite"
+            } else {
+                "X has a negative eigenvalue"
+            },
+            min_eig_x: (min_eig_x * self.unit).to_f64(),
+            max_eig_maximizer: (max_eig_maximizer * self.unit).to_f64(),
+            residual: c.residual.to_f64(),
+            spectral_radius: cert.spectral_radius.to_f64(),
+        })
+    }
+}
+
+fn check_options<T: Real>(opts: &DareOptions<T>) -> Result<(), Error> {
+    let positive = |v: T| v.is_finite() && v > T::zero();
+    if !positive(opts.residual_tol) {
+        return Err(Error::InvalidArgument {
+            name: "residual_tol",
+            reason: "must be finite and positive",
+        });
+    }
+    if !positive(opts.symmetry_tol) {
+        return Err(Error::InvalidArgument {
+            name: "symmetry_tol",
+            reason: "must be finite and positive",
+        });
+    }
+    if opts.max_iter == 0 {
+        return Err(Error::InvalidArgument {
+            name: "max_iter",
+            reason: "must be at least 1",
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,306 @@
+//! Allocation-free kernels on statically sized matrices: LU with partial pivoting, a Cholesky
+//! definiteness test, symmetric eigenvalue range (Jacobi), power-of-two balancing, norms.
+//!
+//! nalgebra's own decompositions need `DimMin`/`DimSub` bounds that generic `const N` code
+//! cannot state on stable Rust; these loops are short, and at `n <= 8` faster than general code.
+
+use crate::{Error, Real, SMatrix};
+
+/// `P A = L U` with unit lower `L` and upper `U` stored in one matrix, `perm[i]` the row of `A`
+/// that became row `i`.
+pub(crate) struct Lu<T, const N: usize> {
+    lu: SMatrix<T, N, N>,
+    perm: [usize; N],
+}
+
+impl<T: Real, const N: usize> Lu<T, N> {
+    /// Factor `a`; `None` when a pivot is zero or not finite (singular or broken-down data).
+    pub(crate) fn new(mut a: SMatrix<T, N, N>) -> Option<Self> {
+        let mut perm = [0usize; N];
+        for (i, p) in perm.iter_mut().enumerate() {
+            *p = i;
+        }
+        for k in 0..N {
+            let mut p = k;
+            for i in k + 1..N {
+                if a[(i, k)].abs() > a[(p, k)].abs() {
+                    p = i;
+                }
+            }
+            let pivot = a[(p, k)];
+            if !(pivot.abs() > T::zero() && pivot.is_finite()) {
+                return None;
+            }
+            if p != k {
+                a.swap_rows(k, p);
+                perm.swap(k, p);
+            }
+            let inv = T::one() / pivot;
+            for i in k + 1..N {
+                let l = a[(i, k)] * inv;
+                a[(i, k)] = l;
+                for j in k + 1..N {
+                    let u = a[(k, j)];
+                    a[(i, j)] -= l * u;
+                }
+            }
+        }
+        Some(Self { lu: a, perm })
+    }
+
+    /// `min |u_kk| / max |u_kk|`: a cheap rank indicator (the dynamic crate uses a pivoted QR).
+    pub(crate) fn pivot_ratio(&self) -> T {
+        let (mut lo, mut hi) = (T::max_value().unwrap_or(T::one()), T::zero());
+        for k in 0..N {
+            let d = self.lu[(k, k)].abs();
+            lo = lo.min(d);
+            hi = hi.max(d);
+        }
+        if hi > T::zero() {
+            lo / hi
+        } else {
+            T::zero()
+        }
+    }
+
+    /// `A^-1 B` by forward and back substitution.
+    pub(crate) fn solve<const C: usize>(&self, b: &SMatrix<T, N, C>) -> SMatrix<T, N, C> {
+        let mut x = SMatrix::<T, N, C>::zeros();
+        for c in 0..C {
+            for i in 0..N {
+                let mut s = b[(self.perm[i], c)];
+                for k in 0..i {
+                    s -= self.lu[(i, k)] * x[(k, c)];
+                }
+                x[(i, c)] = s;
+            }
+            for i in (0..N).rev() {
+                let mut s = x[(i, c)];
+                for k in i + 1..N {
+                    s -= self.lu[(i, k)] * x[(k, c)];
+                }
+                x[(i, c)] = s / self.lu[(i, i)];
+            }
+        }
+        x
+    }
+}
+
+/// Whether the leading `k x k` block of `a - shift I` (symmetric) has a Cholesky factor with
+/// positive pivots, i.e. is positive definite up to the factorization's rounding.
+pub(crate) fn cholesky_ok<T: Real, const N: usize>(a: &SMatrix<T, N, N>, k: usize, shift: T) -> bool {
+    let mut l = SMatrix::<T, N, N>::zeros();
+    for j in 0..k {
+        let mut d = a[(j, j)] - shift;
+        for p in 0..j {
+            d -= l[(j, p)] * l[(j, p)];
+        }
+        // `!(d > 0)` also refuses NaN.
+        if !(d > T::zero()) {
+            return false;
+        }
+        let d = d.sqrt();
+        l[(j, j)] = d;
+        for i in j + 1..k {
+            let mut s = a[(i, j)];
+            for p in 0..j {
+                s -= l[(i, p)] * l[(j, p)];
+            }
+            l[(i, j)] = s / d;
+        }
+    }
+    true
+}
+
+/// Smallest and largest eigenvalue of the leading `k x k` block of a symmetric matrix, by
+/// cyclic Jacobi rotations (used for error reports, not decisions).
+pub(crate) fn sym_eig_range<T: Real, const N: usize>(mut a: SMatrix<T, N, N>, k: usize) -> (T, T) {
+    let two = T::lit(2.0);
+    for _ in 0..50 {
+        let (mut off, mut all) = (T::zero(), T::zero());
+        for p in 0..k {
+            for q in 0..k {
+                let v = a[(p, q)] * a[(p, q)];
+                all += v;
+                if p != q {
+                    off += v;
+                }
+            }
+        }
+        if !(off > T::EPS * T::EPS * all) {
+            break;
+        }
+        for p in 0..k {
+            for q in p + 1..k {
+                let apq = a[(p, q)];
+                if apq == T::zero() {
+                    continue;
+                }
+                let theta = (a[(q, q)] - a[(p, p)]) / (two * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + T::one()).sqrt());
+                let t = if t.is_finite() { t } else { T::one() / (two * theta) };
+                let c = T::one() / (t * t + T::one()).sqrt();
+                let s = t * c;
+                for r in 0..k {
+                    let (x, y) = (a[(r, p)], a[(r, q)]);
+                    a[(r, p)] = c * x - s * y;
+                    a[(r, q)] = s * x + c * y;
+                }
+                for r in 0..k {
+                    let (x, y) = (a[(p, r)], a[(q, r)]);
+                    a[(p, r)] = c * x - s * y;
+                    a[(q, r)] = s * x + c * y;
+                }
+            }
+        }
+    }
+    let (mut lo, mut hi) = (a[(0, 0)], a[(0, 0)]);
+    for i in 1..k {
+        lo = lo.min(a[(i, i)]);
+        hi = hi.max(a[(i, i)]);
+    }
+    (lo, hi)
+}
+
+/// Power-of-two diagonal similarity `D^-1 M D` equalizing row and column 2-norms (LAPACK
+/// `dgebal`'s scaling, without the permutation): exact in floating point, so the spectrum is
+/// exactly that of `m`, and the certificate no longer depends on the units of the states.
+pub(crate) fn balance<T: Real, const N: usize>(mut m: SMatrix<T, N, N>) -> SMatrix<T, N, N> {
+    let (two, half) = (T::lit(2.0), T::lit(0.5));
+    // Each factor stays within 2^+-60 of one, so scaled entries cannot overflow from O(1) data.
+    let limit = T::lit(1.152_921_504_606_847e18);
+    for _ in 0..(16 * N.max(1)) {
+        let mut changed = false;
+        for i in 0..N {
+            let (mut c, mut r) = (T::zero(), T::zero());
+            for k in 0..N {
+                c += m[(k, i)] * m[(k, i)];
+                r += m[(i, k)] * m[(i, k)];
+            }
+            let (c, r) = (c.sqrt(), r.sqrt());
+            if !(c > T::zero() && r > T::zero() && c.is_finite() && r.is_finite()) {
+                continue;
+            }
+            let (mut f, mut c1, mut r1) = (T::one(), c, r);
+            while c1 < r1 * half && f < limit {
+                f *= two;
+                c1 *= two;
+                r1 *= half;
+            }
+            while c1 * half >= r1 && f > T::one() / limit {
+                f *= half;
+                c1 *= half;
+                r1 *= two;
+            }
+            if f == T::one() || c1 + r1 >= T::lit(0.95) * (c + r) {
+                continue;
+            }
+            for k in 0..N {
+                m[(i, k)] /= f;
+                m[(k, i)] *= f;
+            }
+            changed = true;
+        }
+        if !changed {
+            break;
+        }
+    }
+    m
+}
+
+/// `rho(M)` by Gelfand's formula `lim ||M^k||^(1/k)`, 40 normalized squarings (`k = 2^40`):
+/// for reports and tests, not in the solvers' path.
+pub fn spectral_radius<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> T {
+    let mut p = *m;
+    let mut log_norm = T::zero();
+    let mut weight = T::one();
+    for _ in 0..40 {
+        let norm = p.norm();
+        if !(norm > T::zero() && norm.is_finite()) {
+            return if norm == T::zero() {
+                T::zero()
+            } else {
+                T::max_value().unwrap_or(norm)
+            };
+        }
+        p /= norm;
+        log_norm += norm.ln() * weight;
+        weight *= T::lit(0.5);
+        p = p * p;
+    }
+    (log_norm + p.norm().max(T::min_value().unwrap_or(T::EPS).abs().min(T::EPS)).ln() * weight).exp()
+}
+
+/// `(M + M') / 2`.
+pub(crate) fn symmetrize<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
+    let half = T::lit(0.5);
+    SMatrix::from_fn(|i, j| half * (m[(i, j)] + m[(j, i)]))
+}
+
+/// The entrywise absolute value `|M|`.
+pub(crate) fn abs<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> SMatrix<T, R, C> {
+    m.map(|v| v.abs())
+}
+
+/// Largest `|m_ij|` (NaN-propagating through `max` is not needed: data are checked finite).
+pub(crate) fn max_abs<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> T {
+    m.iter().fold(T::zero(), |acc, v| acc.max(v.abs()))
+}
+
+/// Whether every entry is finite.
+pub(crate) fn all_finite<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
+    m.iter().all(|v| v.is_finite())
+}
+
+/// Fail with [`Error::NotFinite`] at the first NaN or infinity of `m` (column-major order).
+pub(crate) fn finite<T: Real, const R: usize, const C: usize>(
+    name: &'static str,
+    m: &SMatrix<T, R, C>,
+) -> Result<(), Error> {
+    for j in 0..C {
+        for i in 0..R {
+            if !m[(i, j)].is_finite() {
+                return Err(Error::NotFinite { name, row: i, col: j });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Require `m` finite and symmetric within `tol` (relative, Frobenius); return `(M + M') / 2`.
+pub(crate) fn symmetric<T: Real, const N: usize>(
+    name: &'static str,
+    m: &SMatrix<T, N, N>,
+    tol: T,
+) -> Result<SMatrix<T, N, N>, Error> {
+    finite(name, m)?;
+    let scale = m.norm();
+    let asym = (m - m.transpose()).norm();
+    let asymmetry = if scale > T::zero() { asym / scale } else { T::zero() };
+    if asymmetry > tol {
+        return Err(Error::NotSymmetric {
+            name,
+            asymmetry: asymmetry.to_f64(),
+            tol: tol.to_f64(),
+        });
+    }
+    Ok(symmetrize(m))
+}
+
+/// The power of two nearest `x` in ratio (`1` for zero or non-finite `x`): dividing by it is
+/// exact and brings data of any magnitude to order one.
+pub(crate) fn power_of_two_near<T: Real>(x: T) -> T {
+    if !(x.is_finite() && x > T::zero()) {
+        return T::one();
+    }
+    let (two, half, root2) = (T::lit(2.0), T::lit(0.5), T::lit(core::f64::consts::SQRT_2));
+    let mut p = T::one();
+    // At most ~1100 halvings or doublings for f64's range; O(1) data take none.
+    while x / p >= root2 && (p * two).is_finite() {
+        p *= two;
+    }
+    while x / p < half * root2 && p * half > T::zero() {
+        p *= half;
+    }
+    p
+}

@@ -1,0 +1,207 @@
+//! The Stein equation `X = A X A' + W` by Smith doubling, and the stability certificate built on
+//! it (a Lyapunov matrix `P = M'PM + I` of the balanced matrix, checked with a rounding bound).
+
+use crate::linalg::{abs, all_finite, balance, cholesky_ok, finite, power_of_two_near, symmetrize};
+use crate::{Error, Real, SMatrix};
+
+/// Bound on the squarings: `2^64` terms of the series.
+const MAX_DOUBLINGS: usize = 64;
+
+/// A verified solution of `X = A X A' + W`.
+#[derive(Debug, Clone, Copy)]
+#[non_exhaustive]
+pub struct SteinSolution<T, const N: usize> {
+    /// The solution `X = sum_k A^k W A'^k` (symmetric when `W` is).
+    pub x: SMatrix<T, N, N>,
+    /// Relative residual `||A X A' + W - X||_F / (||A X A'||_F + ||W||_F + ||X||_F)`.
+    pub residual: T,
+    /// Squarings of the doubling, including the refinement's.
+    pub iterations: usize,
+}
+
+/// What one doubling run produced.
+struct Series<T, const N: usize> {
+    x: SMatrix<T, N, N>,
+    iterations: usize,
+    /// `||A^(2^k)||_F^(1/2^k)` at the last squaring: an upper estimate of `rho(A)` (Gelfand).
+    radius: T,
+}
+
+/// Squared Smith doubling `X_{k+1} = X_k + A_k X_k A_k'`, `A_{k+1} = A_k^2` from `(W, A)`;
+/// `Err(radius estimate)` when the series does not settle (`rho(A) >= 1`, or within rounding).
+fn smith<T: Real, const N: usize>(a: &SMatrix<T, N, N>, w: &SMatrix<T, N, N>) -> Result<Series<T, N>, T> {
+    let (mut x, mut ak) = (*w, *a);
+    let mut weight = T::one();
+    let half = T::lit(0.5);
+    for k in 1..=MAX_DOUBLINGS {
+        let inc = ak * x * ak.transpose();
+        x += inc;
+        ak = ak * ak;
+        weight *= half;
+        let a_norm = ak.norm();
+        let radius = if a_norm > T::zero() {
+            (a_norm.ln() * weight).exp()
+        } else {
+            T::zero()
+        };
+        if !(a_norm.is_finite() && all_finite(&x)) {
+            return Err(radius);
+        }
+        let x_norm = x.norm();
+        let settled = inc.norm() <= T::EPS * x_norm || x_norm == T::zero();
+        if a_norm < half && (settled || a_norm * a_norm < T::EPS) {
+            return Ok(Series {
+                x,
+                iterations: k,
+                radius,
+            });
+        }
+    }
+    Err(T::one())
+}
+
+/// `A X A' + W - X` and the relative residual of `X`.
+fn residual<T: Real, const N: usize>(
+    a: &SMatrix<T, N, N>,
+    w: &SMatrix<T, N, N>,
+    x: &SMatrix<T, N, N>,
+) -> (SMatrix<T, N, N>, T) {
+    let axa = a * x * a.transpose();
+    let r = axa + w - x;
+    let scale = axa.norm() + w.norm() + x.norm();
+    let rel = if scale > T::zero() { r.norm() / scale } else { T::zero() };
+    (r, rel)
+}
+
+/// Solve `X = A X A' + W` for Schur-stable `A`, verified: the relative residual
+/// `||A X A' + W - X||_F / (||A X A'||_F + ||W||_F + ||X||_F)` must be at most
+/// [`Real::RESIDUAL_TOL`]` / 10` (`1e-9` in `f64`, the dynamic crate's `dlyap` tolerance).
+///
+/// `W` is divided by the power of two nearest its largest entry and `X` multiplied back, as in
+/// `riccati::dlyap`; one refinement step `X + dX`, `dX = A dX A' + Res`, is taken when the
+/// residual is above rounding level.
+///
+/// ```
+/// use riccati_fixed::{stein, SMatrix};
+/// // x = a^2 x + 1 with a = 1/2: x = 4/3.
+/// let sol = stein(&SMatrix::<f64, 1, 1>::new(0.5), &SMatrix::<f64, 1, 1>::new(1.0)).unwrap();
+/// assert!((sol.x[(0, 0)] - 4.0 / 3.0).abs() < 1e-15);
+/// assert!(stein(&SMatrix::<f64, 1, 1>::new(1.0), &SMatrix::<f64, 1, 1>::new(1.0)).is_err());
+/// ```
+pub fn stein<T: Real, const N: usize>(
+    a: &SMatrix<T, N, N>,
+    w: &SMatrix<T, N, N>,
+) -> Result<SteinSolution<T, N>, Error> {
+    finite("A", a)?;
+    finite("W", w)?;
+    let unit = power_of_two_near(crate::linalg::max_abs(w));
+    let wu = w / unit;
+    let not_stable = |radius: T| Error::NotStable {
+        name: "A",
+        spectral_radius: radius.to_f64(),
+        detail: "the doubling series does not converge",
+    };
+    let s = smith(a, &wu).map_err(not_stable)?;
+    let (mut x, mut iterations) = (s.x, s.iterations);
+    let (mut r, mut rel) = residual(a, &wu, &x);
+    if rel > T::lit(64.0) * T::EPS {
+        // dX = A dX A' + R solves the equation for X + dX exactly; dX is small, so its rounding
+        // error is small relative to X.
+        let d = smith(a, &r).map_err(not_stable)?;
+        x += d.x;
+        iterations += d.iterations;
+        (r, rel) = residual(a, &wu, &x);
+    }
+    let _ = r;
+    let tol = T::RESIDUAL_TOL * T::lit(0.1);
+    if !(rel <= tol) {
+        return Err(Error::NotConverged {
+            what: "Stein solver (stein)",
+            iterations,
+            last_change: rel.to_f64(),
+        });
+    }
+    let x = x * unit;
+    if !all_finite(&x) {
+        return Err(Error::Overflow {
+            what: "Stein solution",
+            value: crate::linalg::max_abs(&x).to_f64(),
+        });
+    }
+    Ok(SteinSolution {
+        x,
+        residual: rel,
+        iterations,
+    })
+}
+
+/// Proof that a matrix is Schur stable.
+#[derive(Debug, Clone, Copy)]
+#[non_exhaustive]
+pub struct Certificate<T> {
+    /// An upper bound of `rho(A)`: the smaller of the doubling's Gelfand estimate
+    /// `||M^(2^k)||_F^(1/2^k)` and the Lyapunov bound `sqrt(1 - 1 / (2 ||P||_F))`.
+    pub spectral_radius: T,
+    /// `||P||_F` of the certificate `P = M'PM + I` of the balanced matrix `M`.
+    pub lyapunov_norm: T,
+}
+
+/// Certify that `a` is Schur stable, or fail with [`Error::NotStable`] naming `name`.
+///
+/// `a` is balanced by a power-of-two diagonal similarity `M = D^-1 A D` (exact); `P = M'PM + I`
+/// is solved by doubling and accepted when `||P - M'PM - I||_F` plus the rounding bound
+/// `(2n + 4) eps ||(|M|'|P||M| + |P| + I)||_F` of its evaluation is at most `1/2` and the
+/// Cholesky factorization of `P - 2n(n + 1) eps ||P||_F I` (shifted by a bound of Cholesky's
+/// backward error) succeeds. Then `P - M'PM >= I/2` exactly, which proves `rho(A) < 1`
+/// (Lyapunov); near the unit circle `||P||` and the rounding bound grow and the certificate
+/// fails before it could be wrong. Unlike `riccati::stability::certify`, there is no
+/// eigenvalue-bound fallback: a loop too non-normal for a certificate in the working precision
+/// is refused.
+///
+/// ```
+/// use riccati_fixed::{certify, SMatrix};
+/// let m = SMatrix::<f64, 2, 2>::new(0.5, 1e6, 0.0, 0.25);
+/// assert!(certify("A", &m).unwrap().spectral_radius < 1.0);
+/// assert!(certify("A", &SMatrix::<f64, 1, 1>::new(1.0)).is_err());
+/// ```
+pub fn certify<T: Real, const N: usize>(name: &'static str, a: &SMatrix<T, N, N>) -> Result<Certificate<T>, Error> {
+    let refuse = |radius: T, detail: &'static str| Error::NotStable {
+        name,
+        spectral_radius: radius.to_f64(),
+        detail,
+    };
+    if !all_finite(a) {
+        return Err(refuse(T::one() / T::zero(), "not finite"));
+    }
+    let m = balance(*a);
+    let eye = SMatrix::<T, N, N>::identity();
+    let mt = m.transpose();
+    let s = smith(&mt, &eye).map_err(|r| {
+        refuse(r, "the doubling series of P = M'PM + I does not converge: an eigenvalue on, outside or within rounding of the unit circle")
+    })?;
+    let p = symmetrize(&s.x);
+    let r = p - mt * p * m - eye;
+    let (am, ap) = (abs(&m), abs(&p));
+    let gamma = T::lit((2 * N + 4) as f64) * T::EPS;
+    let rounding = (am.transpose() * ap * am + ap + eye).norm() * gamma;
+    let defect = r.norm() + rounding;
+    if !(defect <= T::lit(0.5)) {
+        return Err(refuse(
+            s.radius,
+            "the Lyapunov certificate's residual plus rounding bound exceeds 1/2",
+        ));
+    }
+    let pn = p.norm();
+    let shift = T::lit((2 * N * (N + 1)) as f64) * T::EPS * pn;
+    if !(pn.is_finite() && cholesky_ok(&p, N, shift)) {
+        return Err(refuse(
+            s.radius,
+            "the Lyapunov matrix is not positive definite beyond rounding",
+        ));
+    }
+    let bound = (T::one() - T::lit(0.5) / pn).max(T::zero()).sqrt();
+    Ok(Certificate {
+        spectral_radius: s.radius.min(bound),
+        lyapunov_norm: pn,
+    })
+}

@@ -1,0 +1,314 @@
+//! The fixed-size path against the dynamic `riccati` crate (ordered QZ or doubling on faer, a
+//! different implementation), closed forms, and problems that must be refused.
+
+use faer::Mat;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use riccati_fixed::{certify, dare, lemma1, spectral_radius, stein, DareOptions, Error, SMatrix};
+
+fn to_faer<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Mat<f64> {
+    Mat::from_fn(R, C, |i, j| m[(i, j)])
+}
+
+fn rel_diff<const R: usize, const C: usize>(x: &SMatrix<f64, R, C>, y: &Mat<f64>) -> f64 {
+    let d = to_faer(x) - y;
+    d.norm_l2() / y.norm_l2()
+}
+
+fn uniform<const R: usize, const C: usize>(rng: &mut ChaCha8Rng, half_width: f64) -> SMatrix<f64, R, C> {
+    SMatrix::from_fn(|_, _| rng.gen_range(-half_width..half_width))
+}
+
+/// A uniform in +-1.2/sqrt(n), B uniform in +-1, Q = I, R = I: the benchmark's problems.
+fn problem<const N: usize, const M: usize>(seed: u64) -> (SMatrix<f64, N, N>, SMatrix<f64, N, M>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (uniform(&mut rng, 1.2 / (N as f64).sqrt()), uniform(&mut rng, 1.0))
+}
+
+fn dynamic<const N: usize, const M: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SMatrix<f64, N, M>,
+    q: &SMatrix<f64, N, N>,
+    r: &SMatrix<f64, M, M>,
+    s: Option<&SMatrix<f64, N, M>>,
+    opts: &riccati::DareOptions,
+) -> riccati::Result<riccati::DareSolution> {
+    let s = s.map(to_faer);
+    riccati::dare(
+        to_faer(a).as_ref(),
+        to_faer(b).as_ref(),
+        to_faer(q).as_ref(),
+        to_faer(r).as_ref(),
+        s.as_ref().map(|s| s.as_ref()),
+        opts,
+    )
+}
+
+#[test]
+fn scalar_dare_is_the_golden_ratio_in_both_precisions() {
+    let golden = (1.0 + 5f64.sqrt()) / 2.0;
+    let one = SMatrix::<f64, 1, 1>::new(1.0);
+    let x = dare(&one, &one, &one, &one, None, &DareOptions::default()).unwrap().x[(0, 0)];
+    assert!((x - golden).abs() <= 4.0 * f64::EPSILON, "{x}");
+    let one = SMatrix::<f32, 1, 1>::new(1.0);
+    let x = dare(&one, &one, &one, &one, None, &DareOptions::default()).unwrap().x[(0, 0)];
+    assert!((x as f64 - golden).abs() <= 4.0 * f32::EPSILON as f64, "{x}");
+}
+
+fn agrees_with_dynamic<const N: usize, const M: usize>(seeds: core::ops::Range<u64>) {
+    let (q, r) = (SMatrix::<f64, N, N>::identity(), SMatrix::<f64, M, M>::identity());
+    for seed in seeds {
+        let (a, b) = problem::<N, M>(seed);
+        let fixed = dare(&a, &b, &q, &r, None, &DareOptions::default());
+        let dynamic = dynamic(&a, &b, &q, &r, None, &riccati::DareOptions::default());
+        match (fixed, dynamic) {
+            (Ok(f), Ok(d)) => {
+                assert!(
+                    rel_diff(&f.x, &d.x) < 1e-11,
+                    "n={N} seed={seed}: X differs by {:e}",
+                    rel_diff(&f.x, &d.x)
+                );
+                assert!(rel_diff(&f.gain, &d.gain) < 1e-10, "n={N} seed={seed}");
+                assert!(f.residual < 1e-14, "n={N} seed={seed}: residual {:e}", f.residual);
+                // The certified bound is an upper bound of the radius the dynamic crate reports.
+                assert!(f.spectral_radius >= d.spectral_radius * (1.0 - 1e-12) && f.spectral_radius < 1.0);
+                let rho = spectral_radius(&(a - b * f.gain));
+                assert!(
+                    (rho - d.spectral_radius).abs() < 1e-8,
+                    "n={N} seed={seed}: {rho} vs {}",
+                    d.spectral_radius
+                );
+                // f32 on the same problem, to f32's accuracy.
+                let (af, bf) = (a.cast::<f32>(), b.cast::<f32>());
+                let f32sol = dare(&af, &bf, &q.cast(), &r.cast(), None, &DareOptions::default()).unwrap();
+                assert!(rel_diff(&f32sol.x.cast::<f64>(), &d.x) < 1e-4, "n={N} seed={seed} f32");
+            }
+            (Err(_), Err(_)) => {}
+            (f, d) => panic!("n={N} seed={seed}: fixed {:?} vs dynamic {:?}", f.err(), d.err()),
+        }
+    }
+}
+
+#[test]
+fn random_lqr_problems_agree_with_the_dynamic_crate() {
+    agrees_with_dynamic::<2, 1>(0..200);
+    agrees_with_dynamic::<4, 2>(0..200);
+    agrees_with_dynamic::<8, 4>(0..100);
+}
+
+#[test]
+fn cross_term_agrees_with_the_dynamic_crate() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (a, b) = problem::<4, 2>(3);
+    let s: SMatrix<f64, 4, 2> = uniform(&mut rng, 0.3);
+    let c: SMatrix<f64, 4, 4> = uniform(&mut rng, 1.0);
+    let q = c.transpose() * c + SMatrix::identity();
+    let r = SMatrix::<f64, 2, 2>::new(2.0, 0.3, 0.3, 1.0);
+    let f = dare(&a, &b, &q, &r, Some(&s), &DareOptions::default()).unwrap();
+    let d = dynamic(&a, &b, &q, &r, Some(&s), &riccati::DareOptions::default()).unwrap();
+    assert!(rel_diff(&f.x, &d.x) < 1e-12, "{:e}", rel_diff(&f.x, &d.x));
+}
+
+#[test]
+fn unstabilizable_problems_are_refused() {
+    // The unstable mode 2 is not reachable from the input.
+    let a = SMatrix::<f64, 2, 2>::new(2.0, 0.0, 0.0, 0.5);
+    let b = SMatrix::<f64, 2, 1>::new(0.0, 1.0);
+    let (q, r) = (SMatrix::<f64, 2, 2>::identity(), SMatrix::<f64, 1, 1>::identity());
+    assert!(dynamic(&a, &b, &q, &r, None, &riccati::DareOptions::default()).is_err());
+    let e = dare(&a, &b, &q, &r, None, &DareOptions::default()).unwrap_err();
+    assert!(matches!(e, Error::NoStabilizingSolution { .. }), "{e}");
+    // A mode on the unit circle that neither Q sees nor B reaches: X exists, no stabilizing one.
+    let a = SMatrix::<f64, 2, 2>::new(1.0, 0.0, 0.0, 0.5);
+    let q = SMatrix::<f64, 2, 2>::new(0.0, 0.0, 0.0, 1.0);
+    assert!(dare(&a, &b, &q, &r, None, &DareOptions::default()).is_err());
+    assert!(dare(
+        &a.cast::<f32>(),
+        &b.cast(),
+        &q.cast(),
+        &r.cast(),
+        None,
+        &DareOptions::default()
+    )
+    .is_err());
+}
+
+#[test]
+fn singular_r_and_bad_data_are_refused_with_typed_errors() {
+    let a = SMatrix::<f64, 2, 2>::new(1.1, 0.2, 0.0, 0.9);
+    let b = SMatrix::<f64, 2, 2>::identity();
+    let q = SMatrix::<f64, 2, 2>::identity();
+    let r = SMatrix::<f64, 2, 2>::new(1.0, 0.0, 0.0, 0.0);
+    let e = dare(&a, &b, &q, &r, None, &DareOptions::default()).unwrap_err();
+    assert!(matches!(e, Error::NoStabilizingSolution { reason, .. } if reason.contains("R invertible")));
+    let mut bad = a;
+    bad[(1, 0)] = f64::NAN;
+    let e = dare(&bad, &b, &q, &SMatrix::identity(), None, &DareOptions::default()).unwrap_err();
+    assert_eq!(
+        e,
+        Error::NotFinite {
+            name: "A",
+            row: 1,
+            col: 0
+        }
+    );
+    let asym = SMatrix::<f64, 2, 2>::new(1.0, 0.5, 0.0, 1.0);
+    let e = dare(&a, &b, &asym, &SMatrix::identity(), None, &DareOptions::default()).unwrap_err();
+    assert!(matches!(e, Error::NotSymmetric { name: "Q", .. }));
+    assert!(e.to_string().contains("must be symmetric"));
+}
+
+#[test]
+fn scaled_data_are_solved_as_data_of_order_one() {
+    let (a, b) = problem::<4, 2>(11);
+    let (q, r) = (SMatrix::<f64, 4, 4>::identity(), SMatrix::<f64, 2, 2>::identity());
+    let base = dare(&a, &b, &q, &r, None, &DareOptions::default()).unwrap();
+    for scale in [1e-200, 1e200] {
+        let s = dare(&a, &b, &(q * scale), &(r * scale), None, &DareOptions::default()).unwrap();
+        assert!(((s.x / scale) - base.x).norm() <= 1e-13 * base.x.norm());
+    }
+}
+
+/// The game `X = Q + A'XA - ...` with `R = blkdiag(-gamma^2, 1)`: the fixed path, the
+/// dynamic crate and Lemma 1 on the same data.
+#[test]
+fn games_agree_with_the_dynamic_crate_and_refuse_low_levels() {
+    let (a, b) = problem::<4, 2>(5);
+    let q = SMatrix::<f64, 4, 4>::identity();
+    let b1 = SMatrix::<f64, 4, 1>::from_fn(|i, _| b[(i, 0)]);
+    let b2 = SMatrix::<f64, 4, 1>::from_fn(|i, _| b[(i, 1)]);
+    let one = SMatrix::<f64, 1, 1>::identity();
+    let mut refused = 0;
+    for gamma in [0.5, 1.0, 2.0, 3.0, 5.0, 10.0, 100.0] {
+        let r = SMatrix::<f64, 2, 2>::new(-gamma * gamma, 0.0, 0.0, 1.0);
+        let f = dare(&a, &b, &q, &r, None, &DareOptions::game(1));
+        let d = dynamic(&a, &b, &q, &r, None, &riccati::DareOptions::game(1));
+        let l = lemma1::<f64, 4, 1, 1, 2, 4>(&a, &q, &b1, &b2, &q, &one, gamma);
+        match (f, d, l) {
+            (Ok(f), Ok(d), Ok(l)) => {
+                assert!(
+                    rel_diff(&f.x, &d.x) < 1e-10,
+                    "gamma={gamma}: {:e}",
+                    rel_diff(&f.x, &d.x)
+                );
+                assert_eq!(l.p, f.x);
+                assert_eq!(l.e[(0, 1)], -f.gain[(0, 1)]);
+                assert_eq!(l.f[(0, 2)], -f.gain[(1, 2)]);
+                // M = P + P B1 (gamma^2 - B1'PB1)^-1 B1'P, cost tr(B0'MB0) with B0 = I.
+                let pb1 = to_faer(&(f.x * b1));
+                let phi = gamma * gamma - (b1.transpose() * f.x * b1)[(0, 0)];
+                let m = to_faer(&f.x) + &pb1 * pb1.transpose() * faer::Scale(1.0 / phi);
+                let cost: f64 = (0..4).map(|i| m[(i, i)]).sum();
+                assert!((l.cost - cost).abs() < 1e-12 * cost, "gamma={gamma}");
+            }
+            (Err(_), Err(_), Err(_)) => refused += 1,
+            (f, d, l) => panic!(
+                "gamma={gamma}: fixed {:?}, dynamic {:?}, lemma1 {:?}",
+                f.err(),
+                d.err(),
+                l.err()
+            ),
+        }
+    }
+    assert!(
+        refused >= 1 && refused < 7,
+        "the level sweep must cross the admissibility boundary ({refused})"
+    );
+}
+
+#[test]
+fn an_inadmissible_stabilizing_solution_is_reported_as_such() {
+    // Scalar game x = 1 + a^2 x - ... with a maximizer whose block of R + B'XB is positive:
+    // R = -gamma^2 with tiny gamma and the maximizer alone: the equation solves (the "maximizer"
+    // behaves as a minimizer with negative cost) but the saddle-point test must fail.
+    let a = SMatrix::<f64, 1, 1>::new(0.5);
+    let b = SMatrix::<f64, 1, 1>::new(1.0);
+    let q = SMatrix::<f64, 1, 1>::new(1.0);
+    let r = SMatrix::<f64, 1, 1>::new(-0.01);
+    let f = dare(&a, &b, &q, &r, None, &DareOptions::game(1));
+    let d = dynamic(&a, &b, &q, &r, None, &riccati::DareOptions::game(1));
+    let (Err(f), Err(d)) = (f, d) else {
+        panic!("both must refuse")
+    };
+    assert!(matches!(d, riccati::Error::NotAdmissible { .. }), "dynamic: {d}");
+    let Error::NotAdmissible { max_eig_maximizer, .. } = f else {
+        panic!("fixed: {f}")
+    };
+    let riccati::Error::NotAdmissible {
+        max_eig_maximizer: dmax,
+        ..
+    } = d
+    else {
+        unreachable!()
+    };
+    assert!(
+        (max_eig_maximizer - dmax).abs() < 1e-12 * dmax.abs(),
+        "{max_eig_maximizer} vs {dmax}"
+    );
+}
+
+#[test]
+fn stein_agrees_with_dlyap_and_refuses_unstable_a() {
+    for seed in 0..50 {
+        let mut rng = ChaCha8Rng::seed_from_u64(100 + seed);
+        let a: SMatrix<f64, 4, 4> = uniform(&mut rng, 0.45);
+        let c: SMatrix<f64, 4, 4> = uniform(&mut rng, 1.0);
+        let w = c * c.transpose();
+        let f = stein(&a, &w);
+        let d = riccati::dlyap(to_faer(&a).as_ref(), to_faer(&w).as_ref());
+        match (f, d) {
+            (Ok(f), Ok(d)) => assert!(rel_diff(&f.x, &d.x) < 1e-12, "seed {seed}"),
+            (Err(_), Err(_)) => {}
+            (f, d) => panic!("seed {seed}: {:?} vs {:?}", f.err(), d.err()),
+        }
+    }
+    let a = SMatrix::<f64, 2, 2>::new(1.0, 1.0, 0.0, 0.5);
+    assert!(matches!(stein(&a, &SMatrix::identity()), Err(Error::NotStable { .. })));
+}
+
+#[test]
+fn certificate_is_independent_of_scaling_and_refuses_the_circle() {
+    let m = SMatrix::<f64, 3, 3>::new(0.9, 0.5, 0.0, -0.3, 0.8, 0.2, 0.1, 0.0, 0.7);
+    let d = SMatrix::<f64, 3, 3>::from_diagonal(&nalgebra::Vector3::new(1e-7, 1.0, 1e9));
+    let dinv = SMatrix::<f64, 3, 3>::from_diagonal(&nalgebra::Vector3::new(1e7, 1.0, 1e-9));
+    let scaled = dinv * m * d;
+    // Balancing is not unique: the same similarity class may balance to different matrices
+    // (the dynamic crate's certificate of `scaled` has a 12x larger ||P|| than that of `m`).
+    // What must hold: both are certified, the bound is above the true radius, and ||P||_F is
+    // within sqrt(n) of the dynamic crate's ||P||_2 on the same matrix.
+    let rho = riccati::stability::spectral_radius(to_faer(&m).as_ref()).unwrap();
+    for x in [m, scaled] {
+        let c = certify("M", &x).unwrap();
+        let dc = riccati::stability::certify("M", to_faer(&x).as_ref()).unwrap();
+        let p2 = dc.lyapunov_norm.unwrap();
+        assert!(c.spectral_radius < 1.0 && c.spectral_radius >= rho, "{c:?}");
+        assert!(
+            c.lyapunov_norm >= p2 * (1.0 - 1e-9) && c.lyapunov_norm <= 3f64.sqrt() * p2 * (1.0 + 1e-9),
+            "{c:?} {dc:?}"
+        );
+    }
+    // A Jordan block on the circle, and one just outside.
+    for lambda in [1.0, 1.0 + 1e-12, -1.0] {
+        let j = SMatrix::<f64, 2, 2>::new(lambda, 1.0, 0.0, lambda);
+        assert!(certify("J", &j).is_err(), "{lambda}");
+        assert!(certify("J", &j.cast::<f32>()).is_err(), "{lambda}");
+    }
+    // Gelfand's formula against the dynamic crate's eigenvalues.
+    assert!((spectral_radius(&m) - rho).abs() < 1e-9);
+}
+
+#[test]
+fn the_crate_is_no_std_without_alloc() {
+    let lib = include_str!("../src/lib.rs");
+    assert!(lib.lines().any(|l| l.trim() == "#![no_std]"));
+    for file in [
+        include_str!("../src/lib.rs"),
+        include_str!("../src/dare.rs"),
+        include_str!("../src/stein.rs"),
+        include_str!("../src/linalg.rs"),
+        include_str!("../src/game.rs"),
+        include_str!("../src/error.rs"),
+    ] {
+        assert!(!file.contains("extern crate alloc") && !file.contains("extern crate std"));
+    }
+}
