@@ -209,6 +209,7 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
         let eye = SMatrix::<T, N, N>::identity();
         let breakdown = || no_candidate("doubling broke down (singular I + G H or non-finite iterates)");
         let (mut best, mut since_best) = (T::one() / T::zero(), 0);
+        let (mut previous, floor) = (T::one() / T::zero(), T::lit(100.0 * N as f64) * T::EPS);
         for k in 1..=max_iter {
             let lu = Lu::new(eye + g * h).ok_or_else(breakdown)?;
             let (wa, wg) = (lu.solve(&ak), lu.solve(&g));
@@ -226,6 +227,14 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
             if change <= T::lit(4.0) * T::EPS || max_abs(&ak) == T::zero() {
                 return Ok((h, k));
             }
+            // Converging quadratically, the change at least halves per step until it reaches the
+            // rounding floor; a change near the floor that no longer halves is that floor (the
+            // residual test then judges the candidate). Without this, f32 (whose changes rarely
+            // reach 4 eps) spent STAGNATION_LIMIT idle steps on every solve.
+            if change <= floor && change > T::lit(0.5) * previous {
+                return Ok((h, k));
+            }
+            previous = change;
             if change < best {
                 (best, since_best) = (change, 0);
             } else {

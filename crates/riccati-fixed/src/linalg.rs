@@ -237,11 +237,6 @@ pub(crate) fn symmetrize<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> SMatr
     SMatrix::from_fn(|i, j| half * (m[(i, j)] + m[(j, i)]))
 }
 
-/// The entrywise absolute value `|M|`.
-pub(crate) fn abs<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> SMatrix<T, R, C> {
-    m.map(|v| v.abs())
-}
-
 /// Largest `|m_ij|` (NaN-propagating through `max` is not needed: data are checked finite).
 pub(crate) fn max_abs<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> T {
     m.iter().fold(T::zero(), |acc, v| acc.max(v.abs()))

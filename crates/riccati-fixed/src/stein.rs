@@ -1,7 +1,7 @@
 //! The Stein equation `X = A X A' + W` by Smith doubling, and the stability certificate built on
 //! it (a Lyapunov matrix `P = M'PM + I` of the balanced matrix, checked with a rounding bound).
 
-use crate::linalg::{abs, all_finite, balance, cholesky_ok, finite, power_of_two_near, symmetrize};
+use crate::linalg::{all_finite, balance, cholesky_ok, finite, power_of_two_near, symmetrize};
 use crate::{Error, Real, SMatrix};
 
 /// Bound on the squarings: `2^64` terms of the series.
@@ -27,9 +27,21 @@ struct Series<T, const N: usize> {
     radius: T,
 }
 
-/// Squared Smith doubling `X_{k+1} = X_k + A_k X_k A_k'`, `A_{k+1} = A_k^2` from `(W, A)`;
-/// `Err(radius estimate)` when the series does not settle (`rho(A) >= 1`, or within rounding).
-fn smith<T: Real, const N: usize>(a: &SMatrix<T, N, N>, w: &SMatrix<T, N, N>) -> Result<Series<T, N>, T> {
+/// When doubling may stop.
+#[derive(Clone, Copy, PartialEq)]
+enum Stop {
+    /// The series has converged to rounding level (a Stein solve).
+    Converged,
+    /// `||A^(2^k)||_F^2 <= 1/8`: the truncated series `X_k` has residual
+    /// `A X_k A' + W - X_k = A^(2^k) W A'^(2^k)`, at most `||W|| / 8`, which is all a
+    /// certificate with `W = I` needs (its residual must stay below `1/2`, and is measured).
+    Certificate,
+}
+
+/// Squared Smith doubling `X_{k+1} = X_k + A_k X_k A_k'`, `A_{k+1} = A_k^2` from `(W, A)`:
+/// after `k` squarings `X_k = sum_{j < 2^k} A^j W A'^j`. `Err(radius estimate)` when the series
+/// does not settle (`rho(A) >= 1`, or within rounding).
+fn smith<T: Real, const N: usize>(a: &SMatrix<T, N, N>, w: &SMatrix<T, N, N>, stop: Stop) -> Result<Series<T, N>, T> {
     let (mut x, mut ak) = (*w, *a);
     let mut weight = T::one();
     let half = T::lit(0.5);
@@ -46,6 +58,13 @@ fn smith<T: Real, const N: usize>(a: &SMatrix<T, N, N>, w: &SMatrix<T, N, N>) ->
         };
         if !(a_norm.is_finite() && all_finite(&x)) {
             return Err(radius);
+        }
+        if stop == Stop::Certificate && a_norm * a_norm <= T::lit(0.125) {
+            return Ok(Series {
+                x,
+                iterations: k,
+                radius,
+            });
         }
         let x_norm = x.norm();
         let settled = inc.norm() <= T::EPS * x_norm || x_norm == T::zero();
@@ -101,13 +120,13 @@ pub fn stein<T: Real, const N: usize>(
         spectral_radius: radius.to_f64(),
         detail: "the doubling series does not converge",
     };
-    let s = smith(a, &wu).map_err(not_stable)?;
+    let s = smith(a, &wu, Stop::Converged).map_err(not_stable)?;
     let (mut x, mut iterations) = (s.x, s.iterations);
     let (mut r, mut rel) = residual(a, &wu, &x);
     if rel > T::lit(64.0) * T::EPS {
         // dX = A dX A' + R solves the equation for X + dX exactly; dX is small, so its rounding
         // error is small relative to X.
-        let d = smith(a, &r).map_err(not_stable)?;
+        let d = smith(a, &r, Stop::Converged).map_err(not_stable)?;
         x += d.x;
         iterations += d.iterations;
         (r, rel) = residual(a, &wu, &x);
@@ -149,8 +168,10 @@ pub struct Certificate<T> {
 /// Certify that `a` is Schur stable, or fail with [`Error::NotStable`] naming `name`.
 ///
 /// `a` is balanced by a power-of-two diagonal similarity `M = D^-1 A D` (exact); `P = M'PM + I`
-/// is solved by doubling and accepted when `||P - M'PM - I||_F` plus the rounding bound
-/// `(2n + 4) eps ||(|M|'|P||M| + |P| + I)||_F` of its evaluation is at most `1/2` and the
+/// is summed by doubling until the truncation leaves a residual of at most `1/8`, and accepted
+/// when `||P - M'PM - I||_F` plus the rounding bound `(2n + 4) eps (||M||_F^2 ||P||_F + ||P||_F
+/// + sqrt(n))` of its evaluation (a bound of `(2n + 4) eps ||(|M|'|P||M| + |P| + I)||_F`) is at
+/// most `1/2` and the
 /// Cholesky factorization of `P - 2n(n + 1) eps ||P||_F I` (shifted by a bound of Cholesky's
 /// backward error) succeeds. Then `P - M'PM >= I/2` exactly, which proves `rho(A) < 1`
 /// (Lyapunov); near the unit circle `||P||` and the rounding bound grow and the certificate
@@ -176,14 +197,16 @@ pub fn certify<T: Real, const N: usize>(name: &'static str, a: &SMatrix<T, N, N>
     let m = balance(*a);
     let eye = SMatrix::<T, N, N>::identity();
     let mt = m.transpose();
-    let s = smith(&mt, &eye).map_err(|r| {
+    let s = smith(&mt, &eye, Stop::Certificate).map_err(|r| {
         refuse(r, "the doubling series of P = M'PM + I does not converge: an eigenvalue on, outside or within rounding of the unit circle")
     })?;
     let p = symmetrize(&s.x);
     let r = p - mt * p * m - eye;
-    let (am, ap) = (abs(&m), abs(&p));
+    // || |M|'|P||M| ||_F <= ||M||_F^2 ||P||_F (|| |X| ||_F = ||X||_F, submultiplicative): a
+    // looser but rigorous bound without two more products.
+    let (mn, pn) = (m.norm(), p.norm());
     let gamma = T::lit((2 * N + 4) as f64) * T::EPS;
-    let rounding = (am.transpose() * ap * am + ap + eye).norm() * gamma;
+    let rounding = (mn * mn * pn + pn + T::lit(N as f64).sqrt()) * gamma;
     let defect = r.norm() + rounding;
     if !(defect <= T::lit(0.5)) {
         return Err(refuse(
@@ -191,7 +214,6 @@ pub fn certify<T: Real, const N: usize>(name: &'static str, a: &SMatrix<T, N, N>
             "the Lyapunov certificate's residual plus rounding bound exceeds 1/2",
         ));
     }
-    let pn = p.norm();
     let shift = T::lit((2 * N * (N + 1)) as f64) * T::EPS * pn;
     if !(pn.is_finite() && cholesky_ok(&p, N, shift)) {
         return Err(refuse(
