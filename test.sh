@@ -16,6 +16,7 @@ if cargo tree -p riccati -e normal | grep -qE "rayon|pyo3"; then
     exit 1
 fi
 cargo test --release -p riccati --features nalgebra,parallel
+cargo test --release -p riccati-fixed && if rustup target list --installed 2>/dev/null | grep -qx thumbv7em-none-eabihf; then cargo build -p riccati-fixed --target thumbv7em-none-eabihf; else cargo build -p riccati-fixed --no-default-features; fi
 for ex in lqr_cartpole robust_design robust_predictor; do
     cargo run --release --quiet -p riccati --example "$ex" > /dev/null
 done
