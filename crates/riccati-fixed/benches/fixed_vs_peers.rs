@@ -134,7 +134,7 @@ fn report_random<const N: usize, const M: usize>() {
         let med = res.get(res.len() / 2).copied().unwrap_or(f64::NAN);
         let worst = res.last().copied().unwrap_or(f64::NAN);
         let max_rho = rho.iter().copied().fold(0.0, f64::max);
-        let unstable = rho.iter().filter(|&&r| !(r < 1.0)).count();
+        let unstable = rho.iter().filter(|&&r| r.is_nan() || r >= 1.0).count();
         println!(
             "  {name:18} residual median {med:.2e} max {worst:.2e}; max closed-loop rho {max_rho:.6}; \
              non-stabilizing answers {unstable}; refused {refused}"

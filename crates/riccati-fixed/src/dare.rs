@@ -117,6 +117,9 @@ pub fn dare<T: Real, const N: usize, const M: usize>(
     })
 }
 
+/// `(Abar, G, Qbar)`, doubling's starting triple.
+type Triple<T, const N: usize> = (SMatrix<T, N, N>, SMatrix<T, N, N>, SMatrix<T, N, N>);
+
 /// Validated, symmetrized data with `Q, R, S` divided by `unit`.
 struct Problem<T, const N: usize, const M: usize> {
     a: SMatrix<T, N, N>,
@@ -186,7 +189,7 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
     }
 
     /// `(Abar, G, Qbar)`: the cross term and `R` folded into doubling's starting triple.
-    fn triple(&self) -> Result<(SMatrix<T, N, N>, SMatrix<T, N, N>, SMatrix<T, N, N>), Error> {
+    fn triple(&self) -> Result<Triple<T, N>, Error> {
         let singular = || no_candidate("doubling needs R invertible and R is (nearly) singular");
         let lu = Lu::new(self.r).ok_or_else(singular)?;
         // 1e4 eps is the dynamic crate's 1e-12 pivot ratio in f64.

@@ -39,6 +39,8 @@
 //! `./test.sh` when that target is installed.
 #![no_std]
 #![deny(missing_docs)]
+// `!(x <= tol)` is deliberate throughout: a NaN figure must fail every acceptance test.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod dare;
 mod error;

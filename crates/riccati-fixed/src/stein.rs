@@ -169,10 +169,10 @@ pub struct Certificate<T> {
 ///
 /// `a` is balanced by a power-of-two diagonal similarity `M = D^-1 A D` (exact); `P = M'PM + I`
 /// is summed by doubling until the truncation leaves a residual of at most `1/8`, and accepted
-/// when `||P - M'PM - I||_F` plus the rounding bound `(2n + 4) eps (||M||_F^2 ||P||_F + ||P||_F
-/// + sqrt(n))` of its evaluation (a bound of `(2n + 4) eps ||(|M|'|P||M| + |P| + I)||_F`) is at
-/// most `1/2` and the
-/// Cholesky factorization of `P - 2n(n + 1) eps ||P||_F I` (shifted by a bound of Cholesky's
+/// when `||P - M'PM - I||_F` plus the rounding bound of its evaluation,
+/// `(2n + 4) eps (||M||_F^2 ||P||_F + ||P||_F + sqrt(n))` (which bounds
+/// `(2n + 4) eps ||(|M|'|P||M| + |P| + I)||_F`), is at most `1/2`, and the Cholesky
+/// factorization of `P - 2n(n + 1) eps ||P||_F I` (shifted by a bound of Cholesky's
 /// backward error) succeeds. Then `P - M'PM >= I/2` exactly, which proves `rho(A) < 1`
 /// (Lyapunov); near the unit circle `||P||` and the rounding bound grow and the certificate
 /// fails before it could be wrong. Unlike `riccati::stability::certify`, there is no

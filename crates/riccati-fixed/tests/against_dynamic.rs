@@ -211,7 +211,7 @@ fn games_agree_with_the_dynamic_crate_and_refuse_low_levels() {
         }
     }
     assert!(
-        refused >= 1 && refused < 7,
+        (1..7).contains(&refused),
         "the level sweep must cross the admissibility boundary ({refused})"
     );
 }
