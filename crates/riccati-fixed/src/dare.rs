@@ -1,7 +1,7 @@
 //! The generalized DARE `X = Q + A'XA - (A'XB + S)(B'XB + R)^-1 (B'XA + S')` by
 //! structure-preserving doubling, verified as `riccati::dare` verifies.
 
-use crate::linalg::{cholesky_ok, finite, max_abs, power_of_two_near, sym_eig_range, symmetric, symmetrize, Lu};
+use crate::linalg::{cholesky_ok, finite, max_abs, mul, power_of_two_near, sym_eig_range, symmetric, symmetrize, Lu};
 use crate::stein::{certify, Certificate};
 use crate::{Error, Real, SMatrix};
 
@@ -214,16 +214,17 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
         let (mut best, mut since_best) = (T::one() / T::zero(), 0);
         let (mut previous, floor) = (T::one() / T::zero(), T::lit(100.0 * N as f64) * T::EPS);
         for k in 1..=max_iter {
-            let lu = Lu::new(eye + g * h).ok_or_else(breakdown)?;
+            let lu = Lu::new(eye + mul(&g, &h)).ok_or_else(breakdown)?;
             let (wa, wg) = (lu.solve(&ak), lu.solve(&g));
-            let next = symmetrize(&(h + ak.transpose() * (h * wa)));
+            let at = ak.transpose();
+            let next = symmetrize(&(h + mul(&at, &mul(&h, &wa))));
             if !crate::linalg::all_finite(&next) {
                 return Err(breakdown());
             }
             let change = (next - h).norm() / next.norm().max(T::EPS * T::EPS);
             h = next;
-            g = symmetrize(&(g + ak * wg * ak.transpose()));
-            ak *= wa;
+            g = symmetrize(&(g + mul(&mul(&ak, &wg), &at)));
+            ak = mul(&ak, &wa);
             if !crate::linalg::all_finite(&g) {
                 return Err(breakdown());
             }

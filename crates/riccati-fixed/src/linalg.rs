@@ -299,3 +299,25 @@ pub(crate) fn power_of_two_near<T: Real>(x: T) -> T {
     }
     p
 }
+
+/// `A B` by a column-axpy loop on the column-major storage, every size a constant. In the
+/// doubling loop it measured 1.0x multicalc at n = 8 and 1.8x at n = 4 against 1.4x and 2.2x with
+/// nalgebra's `*` (two bench runs under different load; see the commit message).
+#[inline(always)]
+pub(crate) fn mul<T: Real, const R: usize, const K: usize, const C: usize>(
+    a: &SMatrix<T, R, K>,
+    b: &SMatrix<T, K, C>,
+) -> SMatrix<T, R, C> {
+    let mut out = SMatrix::<T, R, C>::zeros();
+    let (a, bs) = (a.as_slice(), b.as_slice());
+    let o = out.as_mut_slice();
+    for j in 0..C {
+        for k in 0..K {
+            let bkj = bs[j * K + k];
+            for i in 0..R {
+                o[j * R + i] += a[k * R + i] * bkj;
+            }
+        }
+    }
+    out
+}
