@@ -54,6 +54,15 @@ step "riccati's examples (profile ci)"
 for ex in lqr_cartpole robust_design robust_predictor; do
     cargo run --profile ci --quiet -p riccati --features nalgebra,parallel --example "$ex" > /dev/null
 done
+# The fixed-size, allocation-free path: its tests, and a build without std (for an embedded
+# target when one is installed, else the host build without the std feature).
+step "cargo test --profile ci (riccati-fixed) and its no_std build"
+cargo test --profile ci -p riccati-fixed
+if rustup target list --installed 2>/dev/null | grep -qx thumbv7em-none-eabihf; then
+    cargo build -p riccati-fixed --target thumbv7em-none-eabihf
+else
+    cargo build -p riccati-fixed --no-default-features
+fi
 
 # Lint the Python (rules in pyproject.toml; no formatter is run).
 "$root/.venv/bin/ruff" check python tests benches examples
