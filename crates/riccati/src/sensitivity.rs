@@ -54,7 +54,7 @@ pub struct DareTangent<'a> {
     pub s: Option<MatRef<'a, f64>>,
 }
 
-/// The DARE's data at which a derivative is taken: the same matrices given to [`crate::dare`].
+/// The DARE's data at which a derivative is taken: the same matrices given to [`crate::dare()`].
 #[derive(Debug, Clone, Copy)]
 pub struct DareData<'a> {
     /// `n x n`.
@@ -135,7 +135,7 @@ impl<'a> Linearization<'a> {
     }
 }
 
-/// Forward mode: `dX` and `dK` of the stabilizing DARE solution `sol` (from [`crate::dare`]
+/// Forward mode: `dX` and `dK` of the stabilizing DARE solution `sol` (from [`crate::dare()`]
 /// on `data`) along `t`, by one Stein solve `dX = Ac' dX Ac + E` (module docs for `E`, `dK`).
 ///
 /// Fails with [`Error::ShapeMismatch`]/[`Error::NotFinite`] on a bad tangent, and with the
