@@ -8,6 +8,7 @@ use riccati::*;
 use std::time::Instant;
 
 mod common;
+use common::cancelling_sp;
 
 /// A 3-state output-feedback plant with `D21 != 0`, uniform entries from `seed` (the generator of
 /// `of3` in `tests/synthesis.rs`, which is seed 3).
@@ -160,20 +161,6 @@ fn huge_budgets_cost_no_more_designs_than_a_moderate_one() {
             assert!(lower < d.gamma, "{name}: grid norm {lower} >= gamma {}", d.gamma);
         }
     }
-}
-
-/// `x+ = 0.9 x + w1 + d`, `y = [x + w2; d + 0.1 w3]`: `L = [l, -1]` cancels the adversary
-/// (`B1 + L D21 = 0`), so every level is feasible and `gamma_inf = 0` (as in `tests/synthesis.rs`).
-fn cancelling_sp() -> Plant {
-    Plant::state_prediction(
-        mat![[0.9]].as_ref(),
-        mat![[1.0, 0.0, 0.0]].as_ref(),
-        mat![[1.0]].as_ref(),
-        mat![[1.0], [0.0]].as_ref(),
-        mat![[0.0, 1.0, 0.0], [0.0, 0.0, 0.1]].as_ref(),
-        mat![[0.0], [1.0]].as_ref(),
-    )
-    .unwrap()
 }
 
 /// Item 6(b)/Algorithm 2 with `gamma_inf = 0`: the power stays below the budget as gamma goes

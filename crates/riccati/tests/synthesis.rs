@@ -6,7 +6,7 @@ use faer::{mat, Mat, Scale};
 use riccati::*;
 
 mod common;
-use common::{integrator_of, integrator_sp, rel};
+use common::{cancelling_sp, integrator_of, integrator_sp, rel};
 
 /// MATH.md's scalar predictor: a = 0.9, c = 0.3, B0 = B1 = [1, 0], D20 = D21 = [0, 1].
 fn scalar_sp() -> Plant {
@@ -407,20 +407,6 @@ fn unstabilizable_plant_is_reported_as_such() {
 }
 
 // --- issue "Verified means verified", item 6 -------------------------------------------------
-
-/// `x+ = 0.9 x + w1 + d`, `y = [x + w2; d + 0.1 w3]`: `L = [l, -1]` cancels the adversary
-/// (`B1 + L D21 = 0`), so every level is feasible and `gamma_inf = 0`.
-fn cancelling_sp() -> Plant {
-    Plant::state_prediction(
-        mat![[0.9]].as_ref(),
-        mat![[1.0, 0.0, 0.0]].as_ref(),
-        mat![[1.0]].as_ref(),
-        mat![[1.0], [0.0]].as_ref(),
-        mat![[0.0, 1.0, 0.0], [0.0, 0.0, 0.1]].as_ref(),
-        mat![[0.0], [1.0]].as_ref(),
-    )
-    .unwrap()
-}
 
 #[test]
 fn predictor_that_cancels_the_adversary_is_designed_at_tiny_levels() {

@@ -189,3 +189,17 @@ pub fn integrator_of(rho: f64, with_d21: bool) -> Plant {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
+
+/// `x+ = 0.9 x + w1 + d`, `y = [x + w2; d + 0.1 w3]`: `L = [l, -1]` cancels the adversary
+/// (`B1 + L D21 = 0`), so every level is feasible and `gamma_inf = 0`.
+pub fn cancelling_sp() -> Plant {
+    Plant::state_prediction(
+        mat![[0.9]].as_ref(),
+        mat![[1.0, 0.0, 0.0]].as_ref(),
+        mat![[1.0]].as_ref(),
+        mat![[1.0], [0.0]].as_ref(),
+        mat![[0.0, 1.0, 0.0], [0.0, 0.0, 0.1]].as_ref(),
+        mat![[0.0], [1.0]].as_ref(),
+    )
+    .unwrap()
+}
