@@ -352,9 +352,6 @@ def unobservable_near_circle(rng, n, m, delta, outside):
     return A, rng.standard_normal((n, m)), Q, spd(rng, m)
 
 
-@pytest.mark.xfail(strict=True, reason="known solver fault: some power-of-two scaled problems are refused where "
-                   "the unscaled one is solved (both candidates rejected for the scaled data); every returned "
-                   "answer is stable by mpmath")
 @pytest.mark.parametrize("_kind", ["power_of_two_scaled_unobservable_mode"])
 def test_dare_power_of_two_scaling_with_unobservable_mode(_kind):
     """``D^-1 A D``, ``D^-1 B``, ``D Q D`` with ``D = diag(2^k)``, ``|k| <= 30`` (exact): a
@@ -404,8 +401,9 @@ def test_dare_power_of_two_scaling_with_unobservable_mode(_kind):
     rate = refusal_rate(counts)
     print(f"\nproperties: kind=dare/power_of_two_scaled_unobservable_mode refusal_rate={rate:.3f} "
           f"mismatches={MISMATCHES[:3]}")
-    # Measured: 33/68 refused (0.483), 8 of them solved unscaled; the unscaled rate (25/68 = 0.37)
-    # is what a scaling-invariant solver achieves.
+    # Measured: 21/60 refused (0.350), all within 1e-8 outside the circle, no mismatch (before the
+    # solver ran in balanced units: 33/68, 0.483, 8 of them solved unscaled); the unscaled rate
+    # (25/68 = 0.37 when the cap was set) is what a scaling-invariant solver achieves.
     assert rate <= 0.40, dict(counts)
     # The scaled problem is exactly similar to the unscaled one: same decision, always.
     assert not MISMATCHES, f"the decision depends on the power-of-two scaling (n, m, seed, log_delta, outside): {MISMATCHES}"

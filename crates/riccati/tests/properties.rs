@@ -322,18 +322,16 @@ fn dare_well_conditioned() {
 }
 
 /// Exists (`Q, R > 0`), with `cond(Q)` up to 1e12 and eigenvectors of `A` with condition up
-/// to 1e6. Measured: 120/500 refused (0.240). These are solver failures, not conditioning: on the
+/// to 1e6. When the cap was set, 120/500 were refused (0.240), solver failures, not conditioning: on the
 /// Python twin's cases scipy's `solve_discrete_are` returns, for 52 of 71 refused problems, an `X`
 /// with residual <= 1e-8 whose closed loop mpmath (60 digits) puts at least 1e-6 (often 0.2-0.6)
 /// inside the circle; scipy itself fails on 19 of 300 (0.063). The cap is that reference rate,
-/// so this test fails until the solver is fixed.
+/// which the solver must meet.
 ///
-/// KNOWN FAILURE, asserted strictly: `should_panic` makes this test pass only while the solver
-/// still fails the kind (measured: refusal rate 0.126 against the cap 0.07, and one accepted
-/// answer whose independently recomputed residual is 1.006e-8 against the 1e-8 tolerance).
-/// When the solver is fixed this test fails: remove `should_panic` then.
+/// Measured: 30/500 refused (0.060). Until the Newton correction was solved without the Stein
+/// solver's own tolerance (and the algorithms ran in balanced units) this was 0.126, with one
+/// accepted answer whose independently recomputed residual was 1.006e-8.
 #[test]
-#[should_panic]
 fn dare_ill_conditioned() {
     dare_property(DareKind::IllConditioned, 0.07);
 }
@@ -357,7 +355,7 @@ fn dare_marginally_stable() {
 }
 
 /// Exists (`Q, R > 0`); only the units differ, which exact power-of-two balancing removes.
-/// Measured: 4/500 refused (0.008); scipy fails on 3 of 300 of the Python twin's cases (0.01),
+/// Measured: 2/500 refused (0.004; 4/500 before the balanced units); scipy fails on 3 of 300 of the Python twin's cases (0.01),
 /// but also solves 2 that we refuse (reported).
 #[test]
 fn dare_badly_scaled() {
@@ -579,13 +577,11 @@ fn unobservable_near_circle(g: &mut ChaCha8Rng, n: usize, m: usize, delta: f64, 
 /// loop's own unbalanced eigenvalues are compared and a disagreement tallied), and the decision
 /// (solved or refused) must be the one taken on the unscaled problem.
 ///
-/// KNOWN FAILURE, asserted strictly: `should_panic` makes this test pass only while the solver
-/// still fails the kind (measured: refusal rate 0.296 against the unscaled problem's 0.22; in
-/// 24 of 250 cases the scaled problem is refused where the unscaled one is solved, because
-/// both algorithms' candidates for the scaled data are rejected). Every returned answer was
-/// stable (checked by Gelfand's formula). Remove `should_panic` when the solver is fixed.
+/// Measured: 50/250 refused (0.200), all with the mode within 1e-8 outside the circle, and no
+/// decision that differs from the unscaled problem's. Before the algorithms ran in balanced
+/// units (`riccati::dare` module docs) it was 0.296, with 24 scaled problems refused whose
+/// unscaled twin was solved.
 #[test]
-#[should_panic]
 fn dare_power_of_two_scaled_unobservable_mode() {
     let tally = RefCell::new(Tally::default());
     let opts = DareOptions::default();
@@ -651,9 +647,9 @@ fn dare_power_of_two_scaled_unobservable_mode() {
         tally.rate(|k| k.starts_with("refused"))
     );
     result.unwrap();
-    // Measured: 107/250 refused (0.428), 57 of them solved when unscaled: the scaling changes the
-    // decision (asserted below, strict). The cap is the unscaled problem's refusal rate
-    // (50/250 = 0.20), what a scaling-invariant solver achieves on these cases.
+    // The cap is the unscaled problem's refusal rate (50/250 = 0.20 when first measured), what a
+    // scaling-invariant solver achieves on these cases; the decision must be the unscaled one's
+    // (asserted below, strict).
     assert_refusal_rate(&tally, name, |k| k.starts_with("refused"), 0.22);
     let mismatches: usize = tally
         .0

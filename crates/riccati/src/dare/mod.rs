@@ -13,10 +13,16 @@
 //! [`GAME_MARGIN`] inside the circle), and, when a game split is given, the saddle-point
 //! conditions must hold. The equation is homogeneous in `(Q, R, S, X)`: the data are divided by the power of
 //! two nearest their largest entry before the solve and `X` multiplied back after it, so
-//! data near the top of the `f64` range are solved and checked as data of order one. Doubling (structure-preserving, `sda`) is tried first for speed; the
-//! ordered generalized Schur form of the extended pencil (`qz`) is the fallback; either candidate is polished by a
-//! Newton step when its residual is not already at rounding level.
+//! data near the top of the `f64` range are solved and checked as data of order one. The
+//! algorithms then run in balanced units (`balance`: `x = T z`, `u = E v` with `T`, `E`
+//! diagonal powers of two, `X = T^-1 X_z T^-1`), so that a problem and any power-of-two
+//! rescaling of its states are solved alike; every check above is made on the data, after
+//! mapping the candidate back. Doubling (structure-preserving, `sda`) is tried first for
+//! speed; the ordered generalized Schur form of the extended pencil (`qz`) is the fallback;
+//! either candidate is polished (in balanced units) by a Newton step when its residual is not
+//! already at rounding level.
 
+mod balance;
 mod qz;
 mod sda;
 
@@ -24,6 +30,7 @@ use crate::check;
 use crate::error::{Error, Result};
 use crate::lyap;
 use crate::stability::{self, Certificate};
+use balance::Balancing;
 use faer::prelude::*;
 use faer::{Mat, MatRef};
 
@@ -214,13 +221,31 @@ impl DareWorkspace {
     }
 }
 
-/// Validated, symmetrized data of one DARE, with `Q, R, S` divided by `unit`.
-struct Problem<'a> {
-    a: MatRef<'a, f64>,
-    b: MatRef<'a, f64>,
+/// The data `(A, B, Q, R, S)` of one DARE, in one system of units.
+struct Data {
+    a: Mat<f64>,
+    b: Mat<f64>,
     q: Mat<f64>,
     r: Mat<f64>,
     s: Mat<f64>,
+}
+
+/// The problem in balanced units ([`balance`]), where the algorithms run.
+struct Units {
+    /// `T`, `E` with `z = (T^-1 A T, T^-1 B E, T Q T, E R E, T S E)`.
+    bal: Balancing,
+    /// The balanced problem; `None` when the balancing is the identity (then it is the data).
+    z: Option<Data>,
+}
+
+/// Validated, symmetrized data of one DARE, with `Q, R, S` divided by `unit`, and the units
+/// the algorithms try in turn.
+struct Problem {
+    /// The data (`Q, R, S` divided by `unit`): every verification is done on these.
+    data: Data,
+    /// The balanced units, the first with the inputs left as they are, the second (when it
+    /// differs) with the input weights normalized too ([`Balancing::new`]).
+    units: Vec<Units>,
     /// The power of two that `Q, R, S` were divided by; the solution of the data is `unit X`.
     unit: f64,
 }
@@ -237,13 +262,12 @@ struct Candidate {
     h: Mat<f64>,
     axb_s: Mat<f64>,
     residual: f64,
-    spectral_radius: f64,
 }
 
-impl<'a> Problem<'a> {
+impl Problem {
     fn validate(
-        a: MatRef<'a, f64>,
-        b: MatRef<'a, f64>,
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
         q: MatRef<'_, f64>,
         r: MatRef<'_, f64>,
         s: Option<MatRef<'_, f64>>,
@@ -283,14 +307,23 @@ impl<'a> Problem<'a> {
         }
         let unit = check::power_of_two_near(q.norm_max().max(r.norm_max()).max(s.norm_max()));
         let down = Scale(1.0 / unit);
-        Ok(Self {
-            a,
-            b,
+        let data = Data {
+            a: a.to_owned(),
+            b: b.to_owned(),
             q: &q * down,
             r: &r * down,
             s: &s * down,
-            unit,
-        })
+        };
+        let mut units: Vec<Units> = Vec::with_capacity(2);
+        for scale_inputs in [false, true] {
+            let bal = data.balancing(scale_inputs);
+            if units.iter().any(|u| u.bal == bal) {
+                continue;
+            }
+            let z = (!bal.is_identity()).then(|| data.scaled(&bal));
+            units.push(Units { bal, z });
+        }
+        Ok(Self { data, units, unit })
     }
 
     fn solve(&self, opts: &DareOptions, ws: &mut sda::Workspace) -> Result<DareSolution> {
@@ -302,16 +335,19 @@ impl<'a> Problem<'a> {
         let mut failures: Vec<String> = Vec::new();
         let mut best: Option<Candidate> = None;
         let mut not_admissible: Option<Error> = None;
-        for &method in methods {
-            // A stop request ends the solve; the sticky check also catches one that arrived
-            // inside the previous method and was reported there as a mere failure.
-            crate::interrupt::check()?;
-            let attempt = self
-                .candidate(method, opts, ws)
-                .and_then(|(x, iters)| self.accept(x, method, iters, opts, &mut best, &mut not_admissible));
-            match attempt {
-                Ok(sol) => return self.unscaled(sol),
-                Err(why) => failures.push(format!("{}: {why}", method.name())),
+        for (which, units) in self.units.iter().enumerate() {
+            for &method in methods {
+                // A stop request ends the solve; the sticky check also catches one that arrived
+                // inside the previous method and was reported there as a mere failure.
+                crate::interrupt::check()?;
+                let attempt = self
+                    .candidate(units, method, opts, ws)
+                    .and_then(|(x, iters)| self.accept(units, x, method, iters, opts, &mut best, &mut not_admissible));
+                match attempt {
+                    Ok(sol) => return self.unscaled(sol),
+                    Err(why) if which == 0 => failures.push(format!("{}: {why}", method.name())),
+                    Err(why) => failures.push(format!("{} with input weights normalized: {why}", method.name())),
+                }
             }
         }
         crate::interrupt::check()?;
@@ -320,8 +356,12 @@ impl<'a> Problem<'a> {
         if let Some(e) = not_admissible {
             return Err(e);
         }
-        let (residual, spectral_radius) =
-            best.map_or((f64::INFINITY, f64::INFINITY), |c| (c.residual, c.spectral_radius));
+        let (residual, spectral_radius) = best.map_or((f64::INFINITY, f64::INFINITY), |c| {
+            (
+                c.residual,
+                check::spectral_radius(c.acl.as_ref()).unwrap_or(f64::INFINITY),
+            )
+        });
         Err(Error::NoStabilizingSolution {
             reason: failures.join("; "),
             residual,
@@ -329,22 +369,36 @@ impl<'a> Problem<'a> {
         })
     }
 
-    /// An unverified candidate `X` from one algorithm, with its iteration count.
+    /// An unverified candidate `X_z` of the balanced problem from one algorithm, with its
+    /// iteration count.
     fn candidate(
         &self,
+        units: &Units,
         method: SolvedBy,
         opts: &DareOptions,
         ws: &mut sda::Workspace,
     ) -> std::result::Result<(Mat<f64>, usize), String> {
-        let (q, r, s) = (self.q.as_ref(), self.r.as_ref(), self.s.as_ref());
+        let z = units.z.as_ref().unwrap_or(&self.data);
+        let (a, b, q, r, s) = (z.a.as_ref(), z.b.as_ref(), z.q.as_ref(), z.r.as_ref(), z.s.as_ref());
         match method {
-            SolvedBy::Doubling => sda::dare_sda(ws, self.a, self.b, q, r, s, opts.max_iter)
+            SolvedBy::Doubling => sda::dare_sda(ws, a, b, q, r, s, opts.max_iter)
                 .map(|iters| (ws.x().to_owned(), iters))
                 .map_err(|f| f.to_string()),
-            SolvedBy::OrderedQz => qz::dare_qz(self.a, self.b, q, r, s)
-                .map(|x| (x, 0))
-                .map_err(|f| f.to_string()),
+            SolvedBy::OrderedQz => qz::dare_qz(a, b, q, r, s).map(|x| (x, 0)).map_err(|f| f.to_string()),
         }
+    }
+
+    /// Polish a candidate `X_z` of the balanced problem there, and measure its image
+    /// `X = T^-1 X_z T^-1` on the data: the figures every verification uses. If that residual
+    /// is still above rounding level, Newton steps on the data follow: the residual that is
+    /// tested is the data's, and its rounding differs from the balanced problem's.
+    fn polished(&self, units: &Units, xz: Mat<f64>) -> (Candidate, usize) {
+        let Some(z) = &units.z else {
+            return self.data.refine(self.data.measure(xz));
+        };
+        let (cz, steps) = z.refine(z.measure(xz));
+        let (cand, more) = self.data.refine(self.data.measure(units.bal.unscale_x(cz.x.as_ref())));
+        (cand, steps + more)
     }
 
     /// `sol` of the scaled problem as the solution of the data: `X` times [`Problem::unit`].
@@ -359,10 +413,13 @@ impl<'a> Problem<'a> {
         Ok(sol)
     }
 
-    /// Polish and verify a candidate; on success return it, otherwise say why and keep the
-    /// best-measured candidate (and a verified but inadmissible one) for the error report.
+    /// Polish and verify a candidate of the balanced problem; on success return it, otherwise
+    /// say why and keep the best-measured candidate (and a verified but inadmissible one) for
+    /// the error report.
+    #[allow(clippy::too_many_arguments)]
     fn accept(
         &self,
+        units: &Units,
         x: Mat<f64>,
         method: SolvedBy,
         iterations: usize,
@@ -370,7 +427,7 @@ impl<'a> Problem<'a> {
         best: &mut Option<Candidate>,
         not_admissible: &mut Option<Error>,
     ) -> std::result::Result<DareSolution, String> {
-        let (cand, refinement_steps) = self.refine(self.measure(x));
+        let (cand, refinement_steps) = self.polished(units, x);
         let cert = match self.verdict(&cand, opts) {
             Ok(cert) => cert,
             Err(why) => {
@@ -427,7 +484,7 @@ impl<'a> Problem<'a> {
     /// stable loop while the true stabilizing solution's loop is elsewhere.
     fn gain_is_determined(&self, c: &Candidate) -> std::result::Result<(), String> {
         let other = c.h.full_piv_lu().solve(c.axb_s.transpose());
-        let acl = self.a - self.b * &other;
+        let acl = &self.data.a - &self.data.b * &other;
         if !check::all_finite(acl.as_ref()) {
             return Err("the gain is not determined by X (R + B'XB is singular)".into());
         }
@@ -437,62 +494,6 @@ impl<'a> Problem<'a> {
                 "the gain is not determined by X: recomputed with full pivoting, {e} \
                  (R + B'XB is too ill-conditioned)"
             )),
-        }
-    }
-
-    /// Up to two Newton steps `X <- X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)`, kept only
-    /// while they lower the residual; Newton converges quadratically from a close candidate.
-    fn refine(&self, mut cand: Candidate) -> (Candidate, usize) {
-        let mut steps = 0;
-        while steps < 2 && cand.residual > 16.0 * f64::EPSILON && cand.spectral_radius < 1.0 {
-            let Ok(dx) = lyap::stein(cand.acl.transpose(), cand.res.as_ref()) else {
-                break;
-            };
-            let next = self.measure(check::symmetrize((&cand.x + &dx.x).as_ref()));
-            if next.residual.is_nan() || next.residual >= cand.residual {
-                break;
-            }
-            cand = next;
-            steps += 1;
-        }
-        (cand, steps)
-    }
-
-    /// Gain, residual and closed-loop spectral radius of a candidate `X`.
-    ///
-    /// Every product is formed once: `XA`, `XB`, `A'XA`, `A'XB + S`, `B'XB + R`, then
-    /// `K = (B'XB + R)^-1 (A'XB + S)'` and `Res = Q + A'XA - (A'XB + S) K - X`.
-    fn measure(&self, x: Mat<f64>) -> Candidate {
-        let xa = &x * self.a;
-        let xb = &x * self.b;
-        let axa = self.a.transpose() * &xa;
-        let axb_s = self.a.transpose() * &xb + &self.s;
-        let h = self.b.transpose() * &xb + &self.r;
-        let gain = h.partial_piv_lu().solve(axb_s.transpose());
-        let corr = &axb_s * &gain;
-        let res = check::symmetrize((&self.q + &axa - &corr - &x).as_ref());
-        let scale = check::sum_of_norms(&[x.as_ref(), self.q.as_ref(), axa.as_ref(), corr.as_ref()]);
-        let residual = if scale > 0.0 {
-            res.norm_l2() / scale
-        } else {
-            res.norm_l2()
-        };
-        let residual = if residual.is_finite() { residual } else { f64::INFINITY };
-        let acl = self.a - self.b * &gain;
-        let spectral_radius = if check::all_finite(acl.as_ref()) {
-            check::spectral_radius(acl.as_ref()).unwrap_or(f64::INFINITY)
-        } else {
-            f64::INFINITY
-        };
-        Candidate {
-            x,
-            gain,
-            acl,
-            res,
-            h,
-            axb_s,
-            residual,
-            spectral_radius,
         }
     }
 
@@ -507,8 +508,8 @@ impl<'a> Problem<'a> {
         let max_eig_maximizer = if k == 0 { f64::NEG_INFINITY } else { max_eig_maximizer };
         let failed = if min_eig_x < -psd_slack {
             "X has a negative eigenvalue"
-        } else if max_eig_maximizer >= 0.0 {
-            "the maximizer's block of R + B'XB is not negative definite"
+        } else if max_eig_maximizer >= -self.maximizer_rounding(c, k) {
+            "the maximizer's block of R + B'XB is not negative definite beyond its rounding error"
         } else {
             return Ok(());
         };
@@ -520,6 +521,116 @@ impl<'a> Problem<'a> {
             spectral_radius,
         })
     }
+
+    /// A bound on the rounding error of the maximizer's `k x k` block of `R + B'XB` and of
+    /// its largest eigenvalue: `4 (n + m) eps (|| |B_1|' |X| |B_1| ||_F + ||R_11||_F)`, `B_1`
+    /// the maximizer's columns. At the smallest admissible level that eigenvalue is zero; a
+    /// computed value below zero by less than this bound is not a proof of definiteness (an
+    /// independent evaluation in another order found `+1.7e-13` where this one found a
+    /// negative value).
+    fn maximizer_rounding(&self, c: &Candidate, k: usize) -> f64 {
+        let (n, m) = (self.data.b.nrows(), self.data.b.ncols());
+        let b1 = Mat::from_fn(n, k, |i, j| self.data.b[(i, j)].abs());
+        let x = Mat::from_fn(n, n, |i, j| c.x[(i, j)].abs());
+        let bxb = b1.transpose() * &x * &b1;
+        let r11 = self.data.r.as_ref().submatrix(0, 0, k, k);
+        4.0 * (n + m) as f64 * f64::EPSILON * (bxb.norm_l2() + r11.norm_l2())
+    }
+}
+
+impl Data {
+    /// The balancing of these data ([`Balancing::new`]).
+    fn balancing(&self, scale_inputs: bool) -> Balancing {
+        let (a, b, q, r, s) = (
+            self.a.as_ref(),
+            self.b.as_ref(),
+            self.q.as_ref(),
+            self.r.as_ref(),
+            self.s.as_ref(),
+        );
+        Balancing::new(a, b, q, r, s, scale_inputs)
+    }
+
+    /// The same problem in the units of `bal`.
+    fn scaled(&self, bal: &Balancing) -> Self {
+        let (a, b, q, r, s) = (
+            self.a.as_ref(),
+            self.b.as_ref(),
+            self.q.as_ref(),
+            self.r.as_ref(),
+            self.s.as_ref(),
+        );
+        let [a, b, q, r, s] = bal.scale(a, b, q, r, s);
+        Self { a, b, q, r, s }
+    }
+
+    /// Up to two Newton steps `X <- X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)`, kept only
+    /// while they lower the residual; Newton converges quadratically from a close candidate.
+    fn refine(&self, mut cand: Candidate) -> (Candidate, usize) {
+        let mut steps = 0;
+        // Refinement is wanted only above rounding level, and only a stable loop has a Newton
+        // step; the radius is computed here, not for every candidate.
+        let wanted = cand.residual > 16.0 * f64::EPSILON;
+        if !(wanted && check::spectral_radius(cand.acl.as_ref()).is_ok_and(|rho| rho < 1.0)) {
+            return (cand, 0);
+        }
+        while steps < 2 && cand.residual > 16.0 * f64::EPSILON {
+            let Some(dx) = newton_correction(cand.acl.as_ref(), cand.res.as_ref()) else {
+                break;
+            };
+            let next = self.measure(check::symmetrize((&cand.x + &dx).as_ref()));
+            if next.residual.is_nan() || next.residual >= cand.residual {
+                break;
+            }
+            cand = next;
+            steps += 1;
+        }
+        (cand, steps)
+    }
+
+    /// Gain, residual and closed loop of a candidate `X`.
+    ///
+    /// Every product is formed once: `XA`, `XB`, `A'XA`, `A'XB + S`, `B'XB + R`, then
+    /// `K = (B'XB + R)^-1 (A'XB + S)'` and `Res = Q + A'XA - (A'XB + S) K - X`.
+    fn measure(&self, x: Mat<f64>) -> Candidate {
+        let xa = &x * &self.a;
+        let xb = &x * &self.b;
+        let axa = self.a.transpose() * &xa;
+        let axb_s = self.a.transpose() * &xb + &self.s;
+        let h = self.b.transpose() * &xb + &self.r;
+        let gain = h.partial_piv_lu().solve(axb_s.transpose());
+        let corr = &axb_s * &gain;
+        let res = check::symmetrize((&self.q + &axa - &corr - &x).as_ref());
+        let scale = check::sum_of_norms(&[x.as_ref(), self.q.as_ref(), axa.as_ref(), corr.as_ref()]);
+        let residual = if scale > 0.0 {
+            res.norm_l2() / scale
+        } else {
+            res.norm_l2()
+        };
+        let residual = if residual.is_finite() { residual } else { f64::INFINITY };
+        let acl = &self.a - &self.b * &gain;
+        Candidate {
+            x,
+            gain,
+            acl,
+            res,
+            h,
+            axb_s,
+            residual,
+        }
+    }
+}
+
+/// The Newton correction `dX = (A - BK)' dX (A - BK) + Res(X)`, or `None` if it is not finite.
+///
+/// Solved without the Stein solver's own residual tolerance: on ill-conditioned problems that
+/// tolerance refused corrections that still lowered the DARE residual (a step is kept only if
+/// it does): the ill-conditioned property kind was refused at 0.115 with it, 0.060 without.
+/// `Res` is divided by a power of two near its largest entry first, as `dlyap` does.
+fn newton_correction(acl: MatRef<'_, f64>, res: MatRef<'_, f64>) -> Option<Mat<f64>> {
+    let unit = check::power_of_two_near(res.norm_max());
+    let dx = lyap::series(acl.transpose(), (res * Scale(1.0 / unit)).as_ref()).ok()? * Scale(unit);
+    check::all_finite(dx.as_ref()).then_some(dx)
 }
 
 /// Smallest accepted `1 - rho` of a game's closed loop: `1e-7`, the band in which the QZ path
