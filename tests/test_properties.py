@@ -186,11 +186,14 @@ MAX_REFUSED = {"well_conditioned": 0.0,
                "badly_scaled": 0.01}
 
 #: Known solver faults, asserted strictly (an xfail that starts passing fails the suite): the
-#: ill-conditioned kind is refused at 0.093 against scipy's 0.063 (cap 0.07), measured with
-#: ``pytest tests/test_properties.py -q -s``; the same fault is tracked in
-#: ``crates/riccati/tests/properties.rs::dare_ill_conditioned``.
+#: ill-conditioned kind is refused at 0.073 (11/150; 0.093 before the solver ran in balanced
+#: units with an untoleranced Newton correction) against the cap 0.07, measured with
+#: ``pytest tests/test_properties.py -q -s``. scipy solves 2 of those 11 (residual 3.9e-9 and
+#: 7.3e-9, ours 2.4e-8 and 5.0e-8 on the same problems: our QZ candidate is less accurate and a
+#: Newton step from it is dominated by the residual's rounding). The Rust twin
+#: (``crates/riccati/tests/properties.rs::dare_ill_conditioned``) meets its cap (0.060).
 KNOWN_FAULT = pytest.mark.xfail(strict=True, reason="solver refuses ill-conditioned DAREs that scipy solves "
-                                "(refusal rate 0.093 > cap 0.07)")
+                                "(refusal rate 0.073 > cap 0.07)")
 KINDS = ["well_conditioned", pytest.param("ill_conditioned", marks=KNOWN_FAULT), "nearly_unstabilizable",
          "marginally_stable", "badly_scaled"]
 #: Fraction of examples that must come back verified for the kind to have been exercised.

@@ -35,9 +35,9 @@ SCALED_Q = np.diag([1.1e12, 1.7e10, 0.0])
 
 
 def test_badly_scaled_dare_never_returns_an_unstable_loop_as_verified():
-    """Before: returned a gain with true rho 1.0001, reported as 0.9704. Now every returned
-    gain is stabilizing by mpmath; this plant is refused (scipy, which balances the pencil,
-    solves it: our QZ path does not balance yet)."""
+    """Before: returned a gain with true rho 1.0001, reported as 0.9704. Every returned gain
+    is stabilizing by mpmath, and its spectral radius is reported to 1e-10 (that it is now
+    returned at all is the next test)."""
     try:
         s = advrob.dare(SCALED_A, SCALED_B, SCALED_Q, 1.0)
     except NoSolutionError as e:
@@ -49,14 +49,93 @@ def test_badly_scaled_dare_never_returns_an_unstable_loop_as_verified():
     assert abs(s.spectral_radius - float(true)) <= 1e-10 * float(true)
 
 
-def test_lqr_on_the_badly_scaled_plant_never_destabilizes():
+def mp_dare_residual(A, B, Q, R, X):
+    """Relative DARE residual of the float matrix X at 60 digits (advrob's normalization)."""
+    A, B, Q, R, X = (mpmath.matrix(np.atleast_2d(np.asarray(m, dtype=float)).tolist()) for m in (A, B, Q, R, X))
+    axb = A.T * X * B
+    corr = axb * mpmath.inverse(B.T * X * B + R) * axb.T
+    axa = A.T * X * A
+    res = Q + axa - corr - X
+    return mpmath.mnorm(res, "f") / sum(mpmath.mnorm(m, "f") for m in (X, Q, axa, corr))
+
+
+def test_badly_scaled_dare_is_solved_like_scipy():
+    """Issue 14, item 1: the plant above was refused (doubling converged to the solution that
+    keeps 1.0001, ordered QZ met a 0/0 eigenvalue); scipy solves it. Now the stabilizing X is
+    returned: LAPACK's balanced eigenvalues of A - BK (K recomputed here from X) put the loop
+    at the mirror image 1/1.0001 of the unobservable mode, the 60-digit residual is below the
+    tolerance, and X agrees with scipy's, down to its 1e-10 corner (22 orders below ||X||)."""
+    scipy_linalg = pytest.importorskip("scipy.linalg")
+    R = np.eye(1)
+    s = advrob.dare(SCALED_A, SCALED_B, SCALED_Q, R)
+    X = s.x
+    K = np.linalg.solve(SCALED_B.T @ X @ SCALED_B + R, SCALED_B.T @ X @ SCALED_A)
+    rho = rho_lapack(SCALED_A - SCALED_B @ K)
+    assert abs(rho - 1 / 1.0001) <= 1e-9, rho
+    assert float(rho_mpmath(SCALED_A - SCALED_B @ K)) < 1
+    assert abs(s.spectral_radius - 1 / 1.0001) <= 1e-9
+    assert float(mp_dare_residual(SCALED_A, SCALED_B, SCALED_Q, R, X)) <= 1e-8
+    ref = scipy_linalg.solve_discrete_are(SCALED_A, SCALED_B, SCALED_Q, R)
+    assert np.all(np.abs(X - ref) <= 1e-6 * np.abs(ref)), (X, ref)
+
+
+def test_lqr_on_the_badly_scaled_plant_is_solved():
     p = advrob.Plant.state_feedback(SCALED_A, np.zeros((3, 1)), np.zeros((3, 1)), SCALED_B, SCALED_Q, np.eye(1))
+    k = advrob.lqr(p)
+    assert abs(rho_lapack(SCALED_A + SCALED_B @ np.asarray(k.D)) - 1 / 1.0001) <= 1e-9
+
+
+def scaled_by(d, A, B, Q):
+    """``D^-1 A D, D^-1 B, D Q D`` for ``D = diag(d)``, exact for powers of two."""
+    return A * d / d[:, None], B / d[:, None], Q * d * d[:, None]
+
+
+def verdict(A, B, Q, R):
+    """``"solved"`` with the loop's LAPACK spectral radius, or the refusal's class name."""
     try:
-        k = advrob.lqr(p)
-    except NoSolutionError:
-        return
-    # Controller convention u = +F x: the loop is A + B2 F.
-    assert rho_mpmath(SCALED_A + SCALED_B @ np.asarray(k.dk)) < 1
+        s = advrob.dare(A, B, Q, R)
+    except NoSolutionError as e:
+        return type(e).__name__, None
+    K = np.linalg.solve(B.T @ s.x @ B + R, B.T @ s.x @ A)
+    return "solved", rho_lapack(A - B @ K)
+
+
+def random_problem(seed):
+    """A random DARE with a mode that Q does not see at 1e-10..1e-3 from the circle, in badly
+    scaled units (entries spread over 1e+-6): stabilizing solutions exist; the closest are refused (within rounding of the circle)."""
+    rng = np.random.default_rng(seed)
+    n, m = int(rng.integers(2, 6)), int(rng.integers(1, 3))
+    lam = (1 + rng.choice([-1, 1]) * 10.0 ** rng.uniform(-10, -3)) * rng.choice([-1, 1])
+    A = rng.standard_normal((n, n))
+    A[1:, 1:] *= rng.uniform(0.3, 1.2) / rho_lapack(A[1:, 1:])
+    A[1:, 0] = 0.0
+    A[0, 0] = lam
+    Q = np.zeros((n, n))
+    c = rng.standard_normal((n - 1, n - 1))
+    Q[1:, 1:] = c.T @ c + 1e-2 * np.eye(n - 1)
+    d = 10.0 ** rng.uniform(-3, 3, n)
+    A, B, Q = A * d / d[:, None], rng.standard_normal((n, m)) / d[:, None], Q * d * d[:, None]
+    c = rng.standard_normal((m, m))
+    return A, B, Q, c.T @ c + 1e-2 * np.eye(m)
+
+
+@pytest.mark.parametrize("case", ["issue"] + list(range(12)))
+def test_dare_verdict_is_invariant_under_power_of_two_scaling(case):
+    """Issue 14, item 1: a problem and its exact power-of-two similarity ``D^-1 A D, D^-1 B,
+    D Q D`` (``D = diag(2^k)``, ``|k| <= 30``) are one problem in other units. They get the same
+    verdict, and a solved one the same closed loop (LAPACK's balanced eigenvalues, to 1e-9)."""
+    if case == "issue":
+        problem, rng = (SCALED_A, SCALED_B, SCALED_Q, np.eye(1)), np.random.default_rng(99)
+    else:
+        problem, rng = random_problem(case), np.random.default_rng(1000 + case)
+    A, B, Q, R = problem
+    base, base_rho = verdict(A, B, Q, R)
+    for _ in range(4):
+        d = 2.0 ** rng.integers(-30, 31, A.shape[0]).astype(float)
+        got, rho = verdict(*scaled_by(d, A, B, Q), R)
+        assert got == base, (case, d, got, base)
+        if base == "solved":
+            assert rho < 1 and abs(rho - base_rho) <= 1e-9, (rho, base_rho)
 
 
 @pytest.mark.parametrize("seed", range(6))

@@ -266,3 +266,109 @@ fn workspace_reuse_matches_fresh_solves() {
         .unwrap_err();
     assert!(matches!(err, riccati::Error::ShapeMismatch { name: "A", .. }), "{err}");
 }
+
+/// The issue-14 plant: an unstable mode (1.0001) that `Q` does not see and the other states
+/// drive with gains of 6.6e9 and 2.1e8 (`(A, B, Q)`, `R = 1`).
+fn issue_14_plant() -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+    (
+        mat![[-0.6, 0.0, 0.0], [0.0, 0.04, 0.0], [-6.6e9, -2.1e8, 1.0001]],
+        mat![[-3.2e-7], [1.7e-5], [-930.0]],
+        mat![[1.1e12, 0.0, 0.0], [0.0, 1.7e10, 0.0], [0.0, 0.0, 0.0]],
+    )
+}
+
+/// `rho(A - B K)` with `K = (B'XB + R)^-1 B'XA` recomputed from `X` (full pivoting) and the
+/// radius by Gelfand's formula: neither is the solver's own path.
+fn loop_radius(a: &Mat<f64>, b: &Mat<f64>, r: &Mat<f64>, x: &Mat<f64>) -> f64 {
+    use faer::prelude::*;
+    let k = (b.transpose() * x * b + r).full_piv_lu().solve(b.transpose() * x * a);
+    spectral_radius(&(a - b * &k))
+}
+
+/// Issue 14, item 1: refused before (doubling kept the mode at 1.0001, ordered QZ met a 0/0
+/// eigenvalue), solved by scipy. The stabilizing loop moves the unobservable mode to its
+/// mirror image `1 / 1.0001`, which is then the spectral radius.
+#[test]
+fn issue_14_badly_scaled_unobservable_mode_is_solved() {
+    let (a, b, q) = issue_14_plant();
+    let r = mat![[1.0]];
+    let sol = match dare(
+        a.as_ref(),
+        b.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+        None,
+        &DareOptions::default(),
+    ) {
+        Ok(sol) => sol,
+        Err(e) => panic!("refused: {e}"),
+    };
+    let rho = loop_radius(&a, &b, &r, &sol.x);
+    assert!((rho - 1.0 / 1.0001).abs() < 1e-9, "closed loop radius {rho}");
+    assert!((sol.spectral_radius - 1.0 / 1.0001).abs() < 1e-9);
+    let res = dare_residual(&a, &b, &q, &r, &Mat::zeros(3, 1), &sol.x);
+    assert!(res <= 1e-8, "independent residual {res:e}");
+    // The entry for the hidden mode is 22 orders of magnitude below ||X|| and must be there.
+    assert!(sol.x[(2, 2)] > 0.0 && sol.x[(2, 2)] < 1e-9, "X = {:?}", sol.x);
+}
+
+/// A problem and its power-of-two similarity `D^-1 A D, D^-1 B, D Q D` (`|log2 d_i| <= 30`)
+/// are one problem in other units: same verdict, and a solved one the same closed loop. The
+/// issue-14 plant and random ones with a mode `Q` does not see 1e-10..1e-3 from the circle
+/// (inside or outside: some are solvable only within rounding, and refused).
+#[test]
+fn power_of_two_rescaling_keeps_the_verdict() {
+    use rand::Rng;
+    let mut g = rng(14);
+    let mut problems = vec![issue_14_plant()];
+    for _ in 0..16 {
+        let n = g.gen_range(2..=5);
+        let side = if g.gen_bool(0.5) { 1.0 } else { -1.0 };
+        let lambda = 1.0 + side * 10f64.powf(g.gen_range(-10.0..-3.0));
+        let radius = g.gen_range(0.3..1.2);
+        let a1 = with_radius(&mut g, n - 1, radius);
+        let a12 = randn(&mut g, 1, n - 1);
+        let a = Mat::from_fn(n, n, |i, j| match (i, j) {
+            (0, 0) => lambda,
+            (0, j) => a12[(0, j - 1)],
+            (_, 0) => 0.0,
+            (i, j) => a1[(i - 1, j - 1)],
+        });
+        let q1 = spd(&mut g, n - 1);
+        let q = Mat::from_fn(n, n, |i, j| if i == 0 || j == 0 { 0.0 } else { q1[(i - 1, j - 1)] });
+        problems.push((a, randn(&mut g, n, 1), q));
+    }
+    let r = mat![[1.0]];
+    let opts = DareOptions::default();
+    let (mut solved, mut refused) = (0, 0);
+    for (a, b, q) in &problems {
+        let n = a.nrows();
+        let base = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts);
+        let base_rho = base.as_ref().map(|s| loop_radius(a, b, &r, &s.x)).ok();
+        if base.is_ok() {
+            solved += 1
+        } else {
+            refused += 1
+        }
+        for _ in 0..4 {
+            let d: Vec<f64> = (0..n).map(|_| 2f64.powi(g.gen_range(-30..=30))).collect();
+            let a2 = Mat::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
+            let b2 = Mat::from_fn(n, 1, |i, k| b[(i, k)] / d[i]);
+            let q2 = Mat::from_fn(n, n, |i, j| q[(i, j)] * d[i] * d[j]);
+            let got = dare(a2.as_ref(), b2.as_ref(), q2.as_ref(), r.as_ref(), None, &opts);
+            assert_eq!(
+                got.is_ok(),
+                base.is_ok(),
+                "verdict changed by d = {d:?}: {got:?} vs {base:?}"
+            );
+            if let (Ok(s), Some(rho)) = (&got, base_rho) {
+                let rho2 = loop_radius(&a2, &b2, &r, &s.x);
+                assert!(rho2 < 1.0 && (rho2 - rho).abs() < 1e-9, "loop {rho2} vs {rho}");
+            }
+        }
+    }
+    assert!(
+        solved > 0 && refused > 0,
+        "both verdicts exercised: {solved} solved, {refused} refused"
+    );
+}

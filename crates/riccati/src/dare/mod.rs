@@ -389,15 +389,25 @@ impl Problem {
     }
 
     /// Polish a candidate `X_z` of the balanced problem there, and measure its image
-    /// `X = T^-1 X_z T^-1` on the data: the figures every verification uses. If that residual
-    /// is still above rounding level, Newton steps on the data follow: the residual that is
-    /// tested is the data's, and its rounding differs from the balanced problem's.
-    fn polished(&self, units: &Units, xz: Mat<f64>) -> (Candidate, usize) {
+    /// `X = T^-1 X_z T^-1` on the data: the figures every verification uses.
+    ///
+    /// A candidate that already meets the tolerance but is above rounding level on the data
+    /// gets Newton steps on the data too, kept only if each divides the residual by
+    /// [`DATA_STEP_GAIN`]: the tested residual is the data's, whose rounding differs from the
+    /// balanced problem's (one power-of-two scaling of the issue-14 plant came back at 5e-9,
+    /// its loop 9e-6 from the stabilizing one). They polish an accepted answer and never
+    /// rescue a refused one: used as a rescue, they brought an ill-conditioned candidate to a
+    /// measured 9.99e-9 that an independent evaluation in another order put at 1.17e-8.
+    fn polished(&self, units: &Units, xz: Mat<f64>, opts: &DareOptions) -> (Candidate, usize) {
         let Some(z) = &units.z else {
-            return self.data.refine(self.data.measure(xz));
+            return self.data.refine(self.data.measure(xz), 1.0);
         };
-        let (cz, steps) = z.refine(z.measure(xz));
-        let (cand, more) = self.data.refine(self.data.measure(units.bal.unscale_x(cz.x.as_ref())));
+        let (cz, steps) = z.refine(z.measure(xz), 1.0);
+        let cand = self.data.measure(units.bal.unscale_x(cz.x.as_ref()));
+        if cand.residual > opts.residual_tol {
+            return (cand, steps);
+        }
+        let (cand, more) = self.data.refine(cand, DATA_STEP_GAIN);
         (cand, steps + more)
     }
 
@@ -427,7 +437,7 @@ impl Problem {
         best: &mut Option<Candidate>,
         not_admissible: &mut Option<Error>,
     ) -> std::result::Result<DareSolution, String> {
-        let (cand, refinement_steps) = self.polished(units, x);
+        let (cand, refinement_steps) = self.polished(units, x, opts);
         let cert = match self.verdict(&cand, opts) {
             Ok(cert) => cert,
             Err(why) => {
@@ -565,8 +575,9 @@ impl Data {
     }
 
     /// Up to two Newton steps `X <- X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)`, kept only
-    /// while they lower the residual; Newton converges quadratically from a close candidate.
-    fn refine(&self, mut cand: Candidate) -> (Candidate, usize) {
+    /// while they divide the residual by more than `gain` (`>= 1`); Newton converges
+    /// quadratically from a close candidate.
+    fn refine(&self, mut cand: Candidate, gain: f64) -> (Candidate, usize) {
         let mut steps = 0;
         // Refinement is wanted only above rounding level, and only a stable loop has a Newton
         // step; the radius is computed here, not for every candidate.
@@ -579,7 +590,7 @@ impl Data {
                 break;
             };
             let next = self.measure(check::symmetrize((&cand.x + &dx).as_ref()));
-            if next.residual.is_nan() || next.residual >= cand.residual {
+            if next.residual.is_nan() || next.residual * gain >= cand.residual {
                 break;
             }
             cand = next;
@@ -620,6 +631,10 @@ impl Data {
         }
     }
 }
+
+/// Factor by which a Newton step on the data must lower the residual to be kept
+/// ([`Problem::polished`]); genuine steps from a close candidate lower it by orders of magnitude.
+const DATA_STEP_GAIN: f64 = 4.0;
 
 /// The Newton correction `dX = (A - BK)' dX (A - BK) + Res(X)`, or `None` if it is not finite.
 ///
