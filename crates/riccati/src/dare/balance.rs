@@ -70,6 +70,14 @@ impl Balancing {
         }
     }
 
+    /// The identity scalings of `n` states and `m` inputs.
+    pub(crate) fn identity(n: usize, m: usize) -> Self {
+        Self {
+            t: vec![1.0; n],
+            e: vec![1.0; m],
+        }
+    }
+
     /// `true` when both scalings are the identity (the scaled problem is the data).
     pub(crate) fn is_identity(&self) -> bool {
         self.t.iter().chain(&self.e).all(|&f| f == 1.0)

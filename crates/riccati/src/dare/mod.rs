@@ -14,12 +14,14 @@
 //! conditions must hold. The equation is homogeneous in `(Q, R, S, X)`: the data are divided by the power of
 //! two nearest their largest entry before the solve and `X` multiplied back after it, so
 //! data near the top of the `f64` range are solved and checked as data of order one. The
-//! algorithms then run in balanced units (`balance`: `x = T z`, `u = E v` with `T`, `E`
-//! diagonal powers of two, `X = T^-1 X_z T^-1`), so that a problem and any power-of-two
-//! rescaling of its states are solved alike; every check above is made on the data, after
-//! mapping the candidate back. Doubling (structure-preserving, `sda`) is tried first for
-//! speed; the ordered generalized Schur form of the extended pencil (`qz`) is the fallback;
-//! either candidate is polished (in balanced units) by a Newton step when its residual is not
+//! algorithms run first in the data's units; unless a candidate verifies there with a
+//! residual within 1/8 of the tolerance, they run (and decide) in balanced units (`balance`:
+//! `x = T z`, `u = E v` with `T`, `E` diagonal powers of two, `X = T^-1 X_z T^-1`), so that
+//! such a problem is solved as any power-of-two rescaling of its states would be; every
+//! check above is made on the data, after mapping the candidate back. Doubling
+//! (structure-preserving, `sda`) is tried first for speed; the ordered generalized Schur form
+//! of the extended pencil (`qz`) is the fallback; either candidate is polished (in balanced
+//! units) by a Newton step when its residual is not
 //! already at rounding level.
 
 mod balance;
@@ -335,6 +337,42 @@ impl Problem {
         let mut failures: Vec<String> = Vec::new();
         let mut best: Option<Candidate> = None;
         let mut not_admissible: Option<Error> = None;
+        // The data's own units first, when no balancing is the identity: a candidate that
+        // verifies there within [`DATA_MARGIN`] of the tolerance is returned, as it was before
+        // balancing existed, so balancing changes no answer the data's units give with room to
+        // spare. (The H-infinity Z of the SB10DD example: doubling in balanced units verified
+        // at a residual of 1.8e-7 against the tolerance 1e-6 and moved Z 1.5e-8 from SB10DD's;
+        // the data's ordered QZ verifies at 5e-8, 4.5e-9 from it.) Any other outcome there is
+        // discarded, failures and error reports included: the balanced units decide, so the
+        // data's units never rescue a problem, nor accept one near the tolerance (with no
+        // margin, an ill-conditioned property case accepted there under 1e-8 was put at
+        // 1.32e-8 by the test's independent evaluation).
+        if self.units.iter().all(|u| u.z.is_some()) {
+            let data_units = Units {
+                bal: Balancing::identity(self.data.b.nrows(), self.data.b.ncols()),
+                z: None,
+            };
+            for &method in methods {
+                crate::interrupt::check()?;
+                let (mut scratch_best, mut scratch_inadmissible) = (None, None);
+                let attempt = self.candidate(&data_units, method, opts, ws).and_then(|(x, iters)| {
+                    self.accept(
+                        &data_units,
+                        x,
+                        method,
+                        iters,
+                        opts,
+                        &mut scratch_best,
+                        &mut scratch_inadmissible,
+                    )
+                });
+                if let Ok(sol) = attempt {
+                    if sol.residual * DATA_MARGIN <= opts.residual_tol {
+                        return self.unscaled(sol);
+                    }
+                }
+            }
+        }
         for (which, units) in self.units.iter().enumerate() {
             for &method in methods {
                 // A stop request ends the solve; the sticky check also catches one that arrived
@@ -631,6 +669,10 @@ impl Data {
         }
     }
 }
+
+/// Factor within which a candidate of the data's own units must meet the residual tolerance
+/// to be returned without trying the balanced units ([`Problem::solve`]).
+const DATA_MARGIN: f64 = 8.0;
 
 /// Factor by which a Newton step on the data must lower the residual to be kept
 /// ([`Problem::polished`]); genuine steps from a close candidate lower it by orders of magnitude.
