@@ -187,11 +187,14 @@ MAX_REFUSED = {"well_conditioned": 0.0,
                "badly_scaled": 0.01}
 
 #: Known solver faults, asserted strictly (an xfail that starts passing fails the suite): the
-#: ill-conditioned kind is refused at 0.093 against scipy's 0.063 (cap 0.07), measured with
-#: ``pytest tests/test_properties.py -q -s``; the same fault is tracked in
-#: ``crates/riccati/tests/properties.rs::dare_ill_conditioned``.
+#: ill-conditioned kind is refused at 0.073 (11/150; 0.093 before the solver ran in balanced
+#: units with an untoleranced Newton correction) against the cap 0.07, measured with
+#: ``pytest tests/test_properties.py -q -s``. scipy solves 2 of those 11 (residual 3.9e-9 and
+#: 7.3e-9, ours 2.4e-8 and 5.0e-8 on the same problems: our QZ candidate is less accurate and a
+#: Newton step from it is dominated by the residual's rounding). The Rust twin
+#: (``crates/riccati/tests/properties.rs::dare_ill_conditioned``) meets its cap (0.060).
 KNOWN_FAULT = pytest.mark.xfail(strict=True, reason="solver refuses ill-conditioned DAREs that scipy solves "
-                                "(refusal rate 0.093 > cap 0.07)")
+                                "(refusal rate 0.073 > cap 0.07)")
 KINDS = ["well_conditioned", pytest.param("ill_conditioned", marks=KNOWN_FAULT), "nearly_unstabilizable",
          "marginally_stable", "badly_scaled"]
 #: Fraction of examples that must come back verified for the kind to have been exercised.
@@ -353,9 +356,6 @@ def unobservable_near_circle(rng, n, m, delta, outside):
     return A, rng.standard_normal((n, m)), Q, spd(rng, m)
 
 
-@pytest.mark.xfail(strict=True, reason="known solver fault: some power-of-two scaled problems are refused where "
-                   "the unscaled one is solved (both candidates rejected for the scaled data); every returned "
-                   "answer is stable by mpmath")
 @pytest.mark.parametrize("_kind", ["power_of_two_scaled_unobservable_mode"])
 def test_dare_power_of_two_scaling_with_unobservable_mode(_kind):
     """``D^-1 A D``, ``D^-1 B``, ``D Q D`` with ``D = diag(2^k)``, ``|k| <= 30`` (exact): a
@@ -405,8 +405,9 @@ def test_dare_power_of_two_scaling_with_unobservable_mode(_kind):
     rate = refusal_rate(counts)
     print(f"\nproperties: kind=dare/power_of_two_scaled_unobservable_mode refusal_rate={rate:.3f} "
           f"mismatches={MISMATCHES[:3]}")
-    # Measured: 33/68 refused (0.483), 8 of them solved unscaled; the unscaled rate (25/68 = 0.37)
-    # is what a scaling-invariant solver achieves.
+    # Measured: 21/60 refused (0.350), all within 1e-8 outside the circle, no mismatch (before the
+    # solver ran in balanced units: 33/68, 0.483, 8 of them solved unscaled); the unscaled rate
+    # (25/68 = 0.37 when the cap was set) is what a scaling-invariant solver achieves.
     assert rate <= 0.40, dict(counts)
     # The scaled problem is exactly similar to the unscaled one: same decision, always.
     assert not MISMATCHES, f"the decision depends on the power-of-two scaling (n, m, seed, log_delta, outside): {MISMATCHES}"
