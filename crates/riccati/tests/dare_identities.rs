@@ -346,9 +346,9 @@ fn power_of_two_rescaling_keeps_the_verdict() {
         let base = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts);
         let base_rho = base.as_ref().map(|s| loop_radius(a, b, &r, &s.x)).ok();
         if base.is_ok() {
-            solved += 1
+            solved += 1;
         } else {
-            refused += 1
+            refused += 1;
         }
         for _ in 0..4 {
             let d: Vec<f64> = (0..n).map(|_| 2f64.powi(g.gen_range(-30..=30))).collect();
