@@ -140,6 +140,24 @@ def pid_matrices(kp, ki, kd, xp=np):
     The sign is the ``Controller`` one (:math:`u = \dots y`, no error inversion): a negative
     feedback PID has negative gains.
 
+    Parameters
+    ----------
+    kp, ki, kd : float or array
+        Proportional, integral and derivative gains (scalars; JAX arrays when ``xp`` is
+        ``jax.numpy``, so that the matrices are differentiable in them).
+    xp : module, default numpy
+        The array module building the matrices (``numpy`` or ``jax.numpy``).
+
+    Returns
+    -------
+    dict of array
+        ``A`` (2 x 2), ``B`` (2 x 1), ``C`` (1 x 2), ``D`` (1 x 1), the ``Controller`` fields.
+
+    Raises
+    ------
+    TypeError
+        A gain is not a real number (from ``xp.asarray``).
+
     Examples
     --------
     >>> m = pid_matrices(1.0, 0.1, 0.5)
