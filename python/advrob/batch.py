@@ -448,7 +448,7 @@ def study_batch(
     threads: Optional[int] = None,
 ) -> List[Union[StudyPoint, AdvrobError]]:
     r""":func:`study` for many ``(plant, eps)`` jobs in parallel, every job evaluated at the same
-    budgets ``eps_eval`` (``riccati::study::study_batch``, GIL released, Ctrl-C between chunks).
+    budgets ``eps_eval`` (``riccati::study::study_batch``, GIL released, Ctrl-C stops the jobs in flight).
 
     Parameters
     ----------

@@ -1,5 +1,5 @@
 //! Evaluation of any LTI closed loop: nominal cost, soft cost and adversary power at a level
-//! gamma (the paper's Algorithm 3 and Theorem 2, corrected as in MATH.md), the hard
+//! gamma (the paper's Algorithm 3 and Theorem 2, corrected as on the theory page, docs/theory.rst), the hard
 //! adversarial cost for a budget, and the H-infinity norm from the adversary to the output.
 //!
 //! At level gamma, with the closed loop `(Acl, B0cl, B1cl, Ccl, D0cl, D1cl)`:

@@ -20,7 +20,7 @@
 //! ```
 //!
 //! The algorithm's own value `tr(J_sf) + tr(D10t'D10t + B0t'Y B0t + Gw'Phi^-1 Gw)` equals the
-//! closed loop's soft cost when `D21 = 0`; with `D21 != 0` and feedthrough it does not (MATH.md:
+//! closed loop's soft cost when `D21 = 0`; with `D21 != 0` and feedthrough it does not (docs/theory.rst:
 //! the proof assumes `u_t` independent of `w_t`), so the result reports both and the
 //! independent closed-loop evaluation is the truth.
 

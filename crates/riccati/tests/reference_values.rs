@@ -1,4 +1,4 @@
-//! MATH.md's reference values on the paper's integrator, and the evaluation identities.
+//! The theory page's (docs/theory.rst) reference values on the paper's integrator, and the evaluation identities.
 
 mod common;
 use common::{integrator_sf, integrator_sp, rel};

@@ -1,6 +1,6 @@
 //! Lemma 2 with Algorithm 1, the full-control (L, N) step and the robust state predictor,
 //! checked against finite differences, the closed form, the independent closed-loop
-//! evaluation, the nominal limits and MATH.md's reference values.
+//! evaluation, the nominal limits and the reference values of docs/theory.rst.
 
 use faer::{mat, Mat, Scale};
 use riccati::*;
@@ -8,7 +8,7 @@ use riccati::*;
 mod common;
 use common::{cancelling_sp, integrator_of, integrator_sp, rel};
 
-/// MATH.md's scalar predictor: a = 0.9, c = 0.3, B0 = B1 = [1, 0], D20 = D21 = [0, 1].
+/// The theory page's scalar predictor: a = 0.9, c = 0.3, B0 = B1 = [1, 0], D20 = D21 = [0, 1].
 fn scalar_sp() -> Plant {
     let b = mat![[1.0, 0.0]];
     let d = mat![[0.0, 1.0]];

@@ -2,7 +2,7 @@
 //! `(L, N)` step of Algorithm 1, the `Y` and `Sigma` equations it alternates with, and the
 //! continuation in gamma that supplies a feasible starting gain.
 //!
-//! Both problems share one compact form (MATH.md, "Lemma 2"). Rows `0..nx` of the stacked
+//! Both problems share one compact form (docs/theory.rst, "Lemma 2"). Rows `0..nx` of the stacked
 //! matrices are the state rows, the remaining rows are performance-output rows with unit
 //! weight; the gain `K` (`p x ny`) acts on all of them:
 //!

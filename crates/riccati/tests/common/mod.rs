@@ -129,7 +129,7 @@ pub fn hinf_grid_lower_bound(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, d: &Mat<f
     best
 }
 
-/// MATH.md's integrator state-feedback plant.
+/// The theory page's (docs/theory.rst) integrator state-feedback plant.
 pub fn integrator_sf(rho: f64) -> Plant {
     let a = mat![[1.0, rho], [0.0, 1.0]];
     let eye = Mat::<f64>::identity(2, 2);
@@ -144,7 +144,7 @@ pub fn integrator_sf(rho: f64) -> Plant {
     .unwrap()
 }
 
-/// MATH.md's integrator state-prediction plant.
+/// The theory page's (docs/theory.rst) integrator state-prediction plant.
 pub fn integrator_sp(rho: f64) -> Plant {
     let a = mat![[1.0, rho], [0.0, 1.0]];
     let b0 = mat![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
@@ -161,7 +161,7 @@ pub fn integrator_sp(rho: f64) -> Plant {
     .unwrap()
 }
 
-/// MATH.md's integrator output-feedback plant; `with_d21` picks `D21 = [0, 0, 1]` or `0`.
+/// The theory page's (docs/theory.rst) integrator output-feedback plant; `with_d21` picks `D21 = [0, 0, 1]` or `0`.
 pub fn integrator_of(rho: f64, with_d21: bool) -> Plant {
     let a = mat![[1.0, rho], [0.0, 1.0]];
     let b0 = mat![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
