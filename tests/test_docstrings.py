@@ -19,7 +19,9 @@ import advrob
 
 # Release 0.1's flat modules: aliases that re-export other modules' functions.
 DEPRECATED = {"bounds", "experiments", "figures", "cartpole_sim", "demo", "hinf", "mixed"}
-# Being rewritten with the typed boundary (issue 17, item 1), whose docstrings come with it.
+# Docstrings still without Parameters, Returns and Raises sections: the typed boundary (issue 17,
+# item 1) rewrote these functions and their numpydoc sections are still to be written. Strict, so
+# each entry must be removed as soon as its docstring is complete.
 # Strict: once one is complete, its entry here must go.
 PENDING = {
     "advrob.evaluation.closed_loop",
@@ -81,7 +83,7 @@ def test_the_scan_finds_the_public_functions():
 
 @pytest.mark.parametrize(
     "name",
-    [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="rewritten with the typed boundary")) if n in PENDING else n
+    [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="numpydoc sections not yet written (issue 17)")) if n in PENDING else n
      for n in sorted(FUNCTIONS)],
 )
 def test_public_function_documents_parameters_returns_and_raises(name):
