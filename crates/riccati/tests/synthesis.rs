@@ -428,26 +428,7 @@ fn predictor_that_cancels_the_adversary_is_designed_at_tiny_levels() {
 /// A 3-state output-feedback plant with `D21 != 0` (random, seed 3) on which the cold design
 /// just above `gamma_inf` stalls.
 fn of3() -> Plant {
-    use rand::{Rng, SeedableRng};
-    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-    let mut g = |n: usize, m: usize, s: f64| Mat::from_fn(n, m, |_, _| s * (r.gen::<f64>() * 2.0 - 1.0));
-    let (a, b0, b1, b2) = (g(3, 3, 0.8), g(3, 2, 1.0), g(3, 2, 1.0), g(3, 1, 1.0));
-    let c1 = Mat::from_fn(4, 3, |i, j| if i == j { 1.0 } else { 0.0 });
-    let d12 = Mat::from_fn(4, 1, |i, _| if i == 3 { 1.0 } else { 0.0 });
-    let c2 = g(1, 3, 1.0);
-    let (d20, d21) = (mat![[0.0, 0.5]], mat![[0.0, 0.7]]);
-    Plant::new(
-        a.as_ref(),
-        b0.as_ref(),
-        b1.as_ref(),
-        b2.as_ref(),
-        c1.as_ref(),
-        d12.as_ref(),
-        c2.as_ref(),
-        d20.as_ref(),
-        d21.as_ref(),
-    )
-    .unwrap()
+    common::random_of3(3)
 }
 
 #[test]
