@@ -914,7 +914,7 @@ class FCSolution:
     converged: bool
 
 
-def _fc_alternate(fc: _FC, K0, g2, maxit=200, tol=1e-10, polish=True) -> FCSolution:
+def _fc_alternate(fc: _FC, K0, g2, maxit=200, tol=1e-10, polish=True, newton=None) -> FCSolution:
     r"""Algorithm 1 on the full-control problem from an admissible start ``K0``.
 
     Repeat: ``Y = dare(At, B1t, C1t'C1t, D11t'D11t - g2 I, C1t'D11t)`` (fixed K);
@@ -930,8 +930,12 @@ def _fc_alternate(fc: _FC, K0, g2, maxit=200, tol=1e-10, polish=True) -> FCSolut
     ``||K* - K|| <= tol max(1, ||K||)``.  Near the feasibility boundary the (damped)
     alternation can converge slowly; if it has not converged after ``maxit`` rounds and
     ``polish`` is set, BFGS on the true ``J(K)`` (analytic gradient, same envelope formula)
-    finishes the job and the fixed-point test ``K* = K`` is re-checked.
+    finishes the job and the fixed-point test ``K* = K`` is re-checked. A converged answer
+    solved to full accuracy (``newton``, default: ``tol <= 1e-10``; continuation's loose
+    intermediate solves skip it) gets :func:`_newton_polish`.
     """
+    if newton is None:
+        newton = tol <= 1e-10
     K = np.array(K0, dtype=float)
     game = _fc_admissible(fc, K, g2)
     if game is None:
@@ -981,7 +985,38 @@ def _fc_alternate(fc: _FC, K0, g2, maxit=200, tol=1e-10, polish=True) -> FCSolut
             res = sopt.minimize(lambda k: _fc_objective(fc, k, Y, Sigma, g2), K.ravel(),
                                 jac=True, method="BFGS", options={"gtol": 1e-10, "maxiter": 2000})
         converged = bool(np.linalg.norm(res.x - K.ravel()) <= 1e-7 * max(1.0, np.linalg.norm(K)))
+    if converged and newton:
+        K, game = _newton_polish(fc, K, game, g2)
     return FCSolution(K, game, it, converged)
+
+
+def _newton_polish(fc: _FC, K, game, g2, steps: int = 4):
+    """Newton steps on the true soft cost ``J(K)`` from a converged alternation.
+
+    The alternation stops at ``||K* - K|| <= tol`` and its BFGS at a gradient tolerance that
+    the line search does not always reach: on the integrator predictor at gamma = 6.54 the
+    returned gain had ``||grad J|| = 1.1e-7``, which moves a cost that is not stationary in ``K``
+    (the nominal cost) by 7.5e-10 relative. The Hessian is the central difference of the
+    analytic gradient; a step is kept only while it shrinks the gradient and stays admissible.
+    """
+    k = np.asarray(K, dtype=float).ravel()
+    grad = _fc_true(fc, k, g2)[1]
+    for _ in range(steps):
+        h = 1e-6 * max(1.0, np.linalg.norm(k))
+        cols = [(_fc_true(fc, k + h * e, g2)[1] - _fc_true(fc, k - h * e, g2)[1]) / (2 * h)
+                for e in np.eye(k.size)]
+        H = np.column_stack(cols)
+        try:
+            k_new = k - np.linalg.solve(0.5 * (H + H.T), grad)
+        except np.linalg.LinAlgError:
+            break
+        J_new, grad_new = _fc_true(fc, k_new, g2)
+        if not np.isfinite(J_new) or np.linalg.norm(grad_new) >= np.linalg.norm(grad):
+            break
+        k, grad = k_new, grad_new
+    K_new = k.reshape(np.shape(K))
+    game_new = _fc_admissible(fc, K_new, g2)
+    return (K_new, game_new) if game_new is not None else (K, game)
 
 
 def _fc_true(fc: _FC, kvec, g2):

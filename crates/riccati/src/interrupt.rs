@@ -14,6 +14,7 @@
 use crate::error::{Error, Result};
 use std::cell::{Cell, RefCell};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::RecvTimeoutError;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -132,5 +133,61 @@ pub fn check() -> Result<()> {
         Err(Error::Interrupted)
     } else {
         Ok(())
+    }
+}
+
+/// Whether a stop could be requested on this thread: a hook or a token is installed.
+fn stoppable() -> bool {
+    HOOK.with(|h| h.try_borrow().map_or(true, |h| h.is_some())) || current_token().is_some()
+}
+
+/// Run `work`, one long computation without checkpoints of its own (a library's QZ
+/// iteration), so that a stop request still takes effect within one [`POLL_INTERVAL`].
+///
+/// With a hook or a token installed on this thread, `work` runs on a helper thread while this
+/// one waits, calling [`check`] every poll interval. On a stop the call returns
+/// [`Error::Interrupted`] at once and the helper is abandoned: it runs to its end in the
+/// background (it owns its data) and its result is dropped. A caller that cannot be stopped
+/// (no hook, no token) runs `work` inline, at no cost. A panic in `work` is re-raised here.
+///
+/// ```
+/// use std::time::{Duration, Instant};
+/// let started = Instant::now();
+/// let r = riccati::interrupt::with_hook(Box::new(|| true), || {
+///     riccati::interrupt::abandonable(|| std::thread::sleep(Duration::from_secs(5)))
+/// });
+/// assert!(matches!(r, Err(riccati::Error::Interrupted)));
+/// assert!(started.elapsed() < Duration::from_secs(2));
+/// ```
+pub fn abandonable<T: Send + 'static>(work: impl FnOnce() -> T + Send + 'static) -> Result<T> {
+    check()?;
+    if !stoppable() {
+        return Ok(work());
+    }
+    // Shared so that `work` can still run inline if the thread cannot be spawned.
+    let slot = Arc::new(std::sync::Mutex::new(Some(work)));
+    let theirs = Arc::clone(&slot);
+    let (tx, rx) = std::sync::mpsc::channel();
+    let spawned = std::thread::Builder::new()
+        .name("riccati-abandonable".into())
+        .spawn(move || {
+            let work = theirs.lock().ok().and_then(|mut w| w.take());
+            // The receiver is gone only if the caller was stopped; the result is then dropped.
+            let _ = tx.send(work.map(|w| w()));
+        });
+    let Ok(handle) = spawned else {
+        let work = slot.lock().ok().and_then(|mut w| w.take());
+        return Ok(work.expect("no thread took the work")());
+    };
+    loop {
+        match rx.recv_timeout(POLL_INTERVAL) {
+            Ok(Some(out)) => return Ok(out),
+            Ok(None) => unreachable!("only the helper takes the work once spawned"),
+            Err(RecvTimeoutError::Timeout) => check()?,
+            Err(RecvTimeoutError::Disconnected) => match handle.join() {
+                Err(payload) => std::panic::resume_unwind(payload),
+                Ok(()) => unreachable!("the helper sends before it ends"),
+            },
+        }
     }
 }

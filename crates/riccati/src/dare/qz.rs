@@ -45,6 +45,8 @@ pub(crate) enum QzFailure {
     SingularBasis { rcond: f64 },
     /// the computed solution (or the pencil built from the data) is not finite.
     NotFinite,
+    /// a stop request ([`crate::interrupt`]) ended the computation.
+    Interrupted,
 }
 
 impl std::fmt::Display for QzFailure {
@@ -84,6 +86,7 @@ impl std::fmt::Display for QzFailure {
             QzFailure::NotFinite => {
                 write!(f, "the ordered-QZ computation produced non-finite values")
             }
+            QzFailure::Interrupted => write!(f, "the ordered-QZ computation was interrupted"),
         }
     }
 }
@@ -150,7 +153,7 @@ pub(crate) fn dare_qz(
     let log_scale = symplectic_scaling(h.as_ref(), j.as_ref(), n);
     apply_scaling(&mut h, &mut j, &log_scale);
     let (m_pencil, n_pencil) = compress(h.as_ref(), j.as_ref(), n);
-    let mut schur = qz(m_pencil.as_ref(), n_pencil.as_ref())?;
+    let mut schur = stoppable_qz(m_pencil, n_pencil)?;
     let split = split_spectrum(&schur, n)?;
     reorder(&mut schur, &split.select)?;
     if !leading_block_is_stable(&schur, n) {
@@ -308,6 +311,20 @@ fn compress(h: MatRef<'_, f64>, j: MatRef<'_, f64>, n: usize) -> (Mat<f64>, Mat<
     let mp = q2.transpose() * h.subcols(0, 2 * n);
     let np = q2.transpose() * j.subcols(0, 2 * n);
     (mp, np)
+}
+
+/// Pencils from this dimension on run their QZ where a stop request can abandon it
+/// ([`crate::interrupt::abandonable`]): faer's QZ iteration has no checkpoints, and from here on
+/// it takes long enough (tens of milliseconds and up) that the helper thread costs nothing.
+const ABANDONABLE_DIM: usize = 128;
+
+/// [`qz`], returning [`QzFailure::Interrupted`] within one poll interval of a stop request
+/// even while faer's QZ runs (large pencils only; see [`ABANDONABLE_DIM`]).
+fn stoppable_qz(m: Mat<f64>, nmat: Mat<f64>) -> Result<GeneralizedSchur, QzFailure> {
+    if m.nrows() < ABANDONABLE_DIM {
+        return qz(m.as_ref(), nmat.as_ref());
+    }
+    crate::interrupt::abandonable(move || qz(m.as_ref(), nmat.as_ref())).unwrap_or(Err(QzFailure::Interrupted))
 }
 
 /// Complex QZ of the real pencil `(M, N)`, mirroring faer's `gevd_cplx`
@@ -489,6 +506,8 @@ fn reorder(g: &mut GeneralizedSchur, select: &[bool]) -> Result<(), QzFailure> {
     let mut ks = 0;
     for (k, &chosen) in select.iter().enumerate() {
         if chosen {
+            // O(dim^2) swaps of O(dim) work each: seconds for large pencils.
+            crate::interrupt::check().map_err(|_| QzFailure::Interrupted)?;
             for pos in (ks..k).rev() {
                 swap_adjacent(g, pos)?;
             }
