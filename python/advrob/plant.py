@@ -16,7 +16,7 @@ from typing import Any, Dict, Tuple
 
 import numpy as np
 
-from . import _core
+from . import _core, _statespace
 from ._arrays import as_matrix, choice
 from .errors import InvalidArgumentError
 
@@ -55,6 +55,12 @@ True
 """
 KINDS = tuple(k.value for k in PlantKind)
 
+
+# What each kind asks of a partitioned StateSpace (the core's rule, riccati::Plant::with_kind).
+_STRUCTURE = {
+    "state_feedback": "it needs y = x: C[y] = I and no feedthrough from w or d to y",
+    "state_prediction": "it needs B[:, u] = I and z = x: C[z] = I and no feedthrough from u to z",
+}
 
 _CorePlant = _core.Plant  # the class attribute `_core` below shadows the module inside the class
 
@@ -149,6 +155,167 @@ class Plant:
         names = ("A", "B0", "B1", "C2", "D20", "D21")
         mats = [as_matrix(n, v) for n, v in zip(names, (A, B0, B1, C2, D20, D21))]
         return cls._wrap(_core.Plant.state_prediction(*mats))
+
+    @classmethod
+    def from_statespace(cls, sys: Any, *, w: Any, d: Any, u: Any, z: Any, y: Any, kind: Any = None) -> "Plant":
+        r"""The plant of a discrete-time python-control ``StateSpace`` whose signals are partitioned.
+
+        ``sys`` has state :math:`x`, inputs that are the noise :math:`w`, the adversary
+        :math:`\delta` (``d``) and the control :math:`u`, and outputs that are the performance
+        :math:`z` and the measurement :math:`y`, in any order:
+
+        .. math::
+
+            A = A_{sys},\ [B_0\ B_1\ B_2] = [B_{sys}^w\ B_{sys}^d\ B_{sys}^u],\
+            [C_1; C_2] = [C_{sys}^z; C_{sys}^y],\
+            D_{12} = D_{sys}^{zu},\ D_{20} = D_{sys}^{yw},\ D_{21} = D_{sys}^{yd},
+
+        where a superscript selects the columns (inputs) and rows (outputs) of that group, in the
+        order given. The plant has no feedthrough from :math:`w` or :math:`\delta` to :math:`z`
+        nor from :math:`u` to :math:`y`: those blocks of :math:`D_{sys}` must be zero.
+
+        Parameters
+        ----------
+        sys : control.StateSpace
+            Discrete time: ``sys.dt`` is ``True`` or a positive sampling period (the period is
+            not kept: the plant is a difference equation).
+        w, d, u : int, slice, str or list of int and str
+            The inputs of each group, by index or by name: a label of ``sys.input_labels``, a
+            vector's base name (``"w"`` for ``w[0]``, ``w[1]``, ...) or python-control's slice
+            form ``"w[0:2]"``. Every input is in exactly one group, and each group has one at least.
+        z, y : int, slice, str or list of int and str
+            The outputs of each group, likewise (``sys.output_labels``).
+        kind : PlantKind or str, optional
+            The problem to pose (:meth:`with_kind`); by default it is inferred, as by
+            :class:`Plant`. ``"state_feedback"`` needs :math:`y = x` (:math:`C_{sys}^y = I`,
+            no feedthrough from :math:`w` or :math:`\delta` to :math:`y`),
+            ``"state_prediction"`` needs :math:`B_{sys}^u = I` and :math:`z = x`
+            (:math:`C_{sys}^z = I`, :math:`D_{sys}^{zu} = 0`).
+
+        Returns
+        -------
+        Plant
+
+        Raises
+        ------
+        ImportError
+            python-control is not installed (``pip install 'advrob[control]'``).
+        ArgumentTypeError
+            ``sys`` is not a ``control.StateSpace``, or a group or ``kind`` is of the wrong type.
+        InvalidArgumentError
+            ``sys`` is continuous-time (``dt = 0``) or of unspecified timebase (``dt = None``);
+            a group names an unknown signal, an index out of range, or nothing; a signal is
+            selected twice or by no group (``details['duplicated']``, ``details['missing']``);
+            ``sys`` has a feedthrough the plant cannot represent (``details`` names its input
+            and output); ``kind`` is not a kind, or the partitioned system lacks its structure.
+        ShapeError, NonFiniteError
+            As :class:`Plant`, naming the plant's matrix.
+
+        See Also
+        --------
+        to_statespace : the inverse, with the labels ``w[i]``, ``d[i]``, ``u[i]``, ``z[i]``, ``y[i]``.
+
+        Examples
+        --------
+        A double integrator with noise and an adversary on the velocity, measured in position:
+
+        >>> import control, numpy as np, advrob
+        >>> A = [[1.0, 0.1], [0.0, 1.0]]
+        >>> B = [[0.0, 0.0, 0.0], [1.0, 1.0, 0.1]]            # inputs: noise, adversary, force
+        >>> C = [[1.0, 0.0], [0.0, 0.0], [1.0, 0.0]]          # outputs: cost on x, cost on u, sensor
+        >>> D = [[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.1, 0.0, 0.0]]
+        >>> sys = control.ss(A, B, C, D, True, inputs=["noise", "attack", "force"],
+        ...                  outputs=["cost_x", "cost_u", "position"])
+        >>> p = advrob.Plant.from_statespace(sys, w="noise", d="attack", u="force",
+        ...                                  z=["cost_x", "cost_u"], y="position")
+        >>> p.kind, p.nw, p.nd, p.nu, p.nz, p.ny
+        ('output_feedback', 1, 1, 1, 2, 1)
+        >>> p.D20.tolist(), p.D12.tolist()
+        ([[0.1]], [[0.0], [1.0]])
+
+        The same by index, and the round trip through :meth:`to_statespace`:
+
+        >>> q = advrob.Plant.from_statespace(sys, w=0, d=1, u=2, z=slice(0, 2), y=[2])
+        >>> r = advrob.Plant.from_statespace(p.to_statespace(), w="w", d="d", u="u", z="z", y="y")
+        >>> all(np.array_equal(m, q.matrices()[n]) and np.array_equal(m, r.matrices()[n])
+        ...     for n, m in p.matrices().items())
+        True
+        """
+        A, B, C, D = _statespace.discrete_matrices(sys)
+        ins = _statespace.partition(sys, "input", {"w": w, "d": d, "u": u})
+        outs = _statespace.partition(sys, "output", {"z": z, "y": y})
+        _statespace.require_zero(sys, D, outs["z"], ins["w"] + ins["d"], "z_t = C1 x_t + D12 u_t has no term in w or d")
+        _statespace.require_zero(
+            sys, D, outs["y"], ins["u"],
+            "y_t = C2 x_t + D20 w_t + D21 d_t has no term in u (measure y - D[y, u] u instead, a loop shift)",
+        )
+
+        def block(rows: str, cols: str) -> np.ndarray:
+            return D[np.ix_(outs[rows], ins[cols])]
+
+        plant = cls(
+            A=A, B0=B[:, ins["w"]], B1=B[:, ins["d"]], B2=B[:, ins["u"]],
+            C1=C[outs["z"]], D12=block("z", "u"), C2=C[outs["y"]], D20=block("y", "w"), D21=block("y", "d"),
+        )
+        return plant if kind is None else plant._posed_from_statespace(kind)
+
+    def _posed_from_statespace(self, kind: Any) -> "Plant":
+        """:meth:`with_kind`, its structure error told in the terms of the StateSpace's signals."""
+        name = choice("kind", str(kind) if isinstance(kind, PlantKind) else kind, KINDS)
+        try:
+            return self.with_kind(name)
+        except InvalidArgumentError as err:
+            raise InvalidArgumentError(
+                f"argument `kind`: the partitioned `sys` is not a {name} plant: {_STRUCTURE.get(name, '')} "
+                f"({err.details.get('reason', err)})",
+                {"argument": "kind", "kind": name},
+            ) from err
+
+    def to_statespace(self, dt: Any = True) -> Any:
+        r"""The plant as a python-control ``StateSpace`` with labelled signals.
+
+        .. math::
+
+            \begin{bmatrix} x_{t+1} \\ z_t \\ y_t \end{bmatrix} =
+            \begin{bmatrix} A & B_0 & B_1 & B_2 \\ C_1 & 0 & 0 & D_{12} \\ C_2 & D_{20} & D_{21} & 0 \end{bmatrix}
+            \begin{bmatrix} x_t \\ w_t \\ \delta_t \\ u_t \end{bmatrix}
+
+        Inputs ``w[0]``, ..., ``d[0]``, ..., ``u[0]``, ...; outputs ``z[0]``, ..., ``y[0]``, ...;
+        states ``x[0]``, .... The kind is not recorded: pass ``kind=p.kind`` to
+        :meth:`from_statespace` where the matrices have more than one kind's structure.
+
+        Parameters
+        ----------
+        dt : True or float, default True
+            The discrete timebase: ``True`` (period unspecified) or the sampling period.
+
+        Returns
+        -------
+        control.StateSpace
+
+        Raises
+        ------
+        ImportError
+            python-control is not installed (``pip install 'advrob[control]'``).
+        ArgumentTypeError
+            ``dt`` is not ``True`` or a real number.
+        InvalidArgumentError
+            ``dt`` is not ``True`` or a positive finite number (``0`` is continuous time).
+
+        Examples
+        --------
+        >>> import advrob
+        >>> sys = advrob.examples.integrator("output_feedback", rho=0.5).to_statespace(dt=0.1)
+        >>> sys.input_labels, sys.output_labels, sys.dt
+        (['w[0]', 'w[1]', 'w[2]', 'd[0]', 'd[1]', 'd[2]', 'u[0]'], ['z[0]', 'z[1]', 'z[2]', 'y[0]'], 0.1)
+        """
+        m = self.matrices()
+        B = np.hstack([m["B0"], m["B1"], m["B2"]])
+        C = np.vstack([m["C1"], m["C2"]])
+        D = np.block([[np.zeros((self.nz, self.nw + self.nd)), m["D12"]], [m["D20"], m["D21"], np.zeros((self.ny, self.nu))]])
+        inputs = _statespace.labels("w", self.nw) + _statespace.labels("d", self.nd) + _statespace.labels("u", self.nu)
+        outputs = _statespace.labels("z", self.nz) + _statespace.labels("y", self.ny)
+        return _statespace.statespace(m["A"], B, C, D, dt, inputs, outputs, _statespace.labels("x", self.nx))
 
     def with_kind(self, kind: str) -> "Plant":
         r"""The same matrices posed as the problem ``kind``.

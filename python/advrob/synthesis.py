@@ -30,6 +30,10 @@ def lqr(plant: Plant) -> Controller:
     :math:`F_\star = -(R + B_2^\top P_\star B_2)^{-1} B_2^\top P_\star A`,
     :math:`P_\star = \mathrm{dare}(A, B_2, Q, R)`; needs a state-feedback plant.
 
+    The gain is advrob's positive-feedback one, ``controller.D`` :math:`= F_\star`;
+    python-control's ``dlqr`` returns :math:`K = -F_\star` (:math:`u = -K x`), which
+    :meth:`Controller.from_negative_feedback` takes as it is.
+
     Examples
     --------
     >>> import advrob
@@ -45,6 +49,10 @@ def kalman_predictor(plant: Plant) -> Controller:
     (C_2 \Sigma_\star C_2^\top + D_{20} D_{20}^\top)^{-1}` as the static gain :math:`u = L_\star y`
     of a state-prediction plant, :math:`\Sigma_\star = \mathrm{dare}(A^\top, C_2^\top, B_0 B_0^\top,
     D_{20} D_{20}^\top, B_0 D_{20}^\top)`.
+
+    The sign is advrob's positive feedback: the prediction error is
+    :math:`e_{t+1} = (A + L_\star C_2) e_t + \dots`, so :math:`L_\star` is the negative of the
+    textbook predictor gain :math:`L_p` in :math:`\hat x_{t+1} = A \hat x_t + L_p (y_t - C_2 \hat x_t)`.
 
     Examples
     --------
@@ -64,6 +72,10 @@ def lqg(plant: Plant) -> Controller:
     :math:`L = \Sigma_\star C_2^\top (C_2 \Sigma_\star C_2^\top + D_{20} D_{20}^\top)^{-1}`
     (requires :math:`B_0 D_{20}^\top = 0`).
 
+    The controller maps :math:`y` to :math:`u` with the sign as written (positive feedback);
+    as a python-control system (:meth:`Controller.to_statespace`) it closes the loop with
+    ``control.feedback(P, K, sign=1)``, not the default negative feedback.
+
     Examples
     --------
     >>> import advrob
@@ -78,6 +90,9 @@ def lqg(plant: Plant) -> Controller:
 @dataclass(frozen=True)
 class Lemma1:
     r"""Lemma 1 at level :math:`\gamma`: :math:`u = F x`, worst case :math:`\delta = E x + \Delta w`.
+
+    Both gains are positive feedback, with the signs as written (python-control's ``dlqr``
+    convention :math:`u = -K x` has :math:`K = -F`).
 
     Attributes
     ----------
@@ -196,6 +211,7 @@ class SoftDesign:
     Attributes
     ----------
     controller : Controller
+        From :math:`y` to :math:`u`, positive feedback (:class:`Controller`).
     gamma : float
     algorithm_value : float
         The design algorithm's own value of the soft cost (Lemma 1's
@@ -262,6 +278,7 @@ class RobustDesign:
     Attributes
     ----------
     controller : Controller
+        From :math:`y` to :math:`u`, positive feedback (:class:`Controller`).
     gamma : float
         The design level (``inf`` for ``eps = 0``, the nominal design).
     power : float

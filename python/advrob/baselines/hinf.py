@@ -36,19 +36,21 @@ Riccati equations.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, Optional, Tuple, Union
+from typing import Any, Dict, Optional, Tuple, Union
 
 import numpy as np
 
-from .. import _core
+from .. import _core, _statespace
 from .._arrays import as_matrix, choice, level, real_scalar
 from .._boundary import from_core
 from ..controller import Controller
-from ..errors import ArgumentTypeError
+from ..errors import ArgumentTypeError, InvalidArgumentError
 from ..plant import Plant, core_plant
 
 GENERALIZED_NAMES = ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22")
 DISTURBANCES = ("adversary", "noise_and_adversary")
+# The rank conditions of the standard form, in the terms of a StateSpace's signals.
+_RANK = {"D12": "from u to z", "D21": "from w to y"}
 
 #: Default relative width of the gamma-iteration's final bracket.
 DEFAULT_REL_TOL = 1e-6
@@ -130,6 +132,128 @@ class GeneralizedPlant:
         g._adopt(_core.GeneralizedPlant.from_plant(core_plant(plant), choice("disturbance", disturbance, DISTURBANCES)))
         return g
 
+    @classmethod
+    def from_statespace(cls, sys: Any, *, w: Any, u: Any, z: Any, y: Any) -> GeneralizedPlant:
+        r"""The standard form of a discrete-time python-control ``StateSpace`` whose signals are partitioned.
+
+        ``sys``'s inputs are the disturbance :math:`w` and the control :math:`u`, its outputs
+        the performance :math:`z` and the measurement :math:`y`, in any order; every block of
+        the standard form exists, so any feedthrough is kept:
+
+        .. math::
+
+            [B_1\ B_2] = [B_{sys}^w\ B_{sys}^u],\ [C_1; C_2] = [C_{sys}^z; C_{sys}^y],\
+            \begin{bmatrix} D_{11} & D_{12} \\ D_{21} & D_{22} \end{bmatrix} =
+            \begin{bmatrix} D_{sys}^{zw} & D_{sys}^{zu} \\ D_{sys}^{yw} & D_{sys}^{yu} \end{bmatrix}.
+
+        Parameters
+        ----------
+        sys : control.StateSpace
+            Discrete time: ``sys.dt`` is ``True`` or a positive sampling period (not kept).
+        w, u : int, slice, str or list of int and str
+            The inputs of each group, by index or by name (a label, a vector's base name such as
+            ``"w"``, or python-control's slice form ``"w[0:2]"``); every input is in exactly one
+            group, and each group has one at least.
+        z, y : int, slice, str or list of int and str
+            The outputs of each group, likewise.
+
+        Returns
+        -------
+        GeneralizedPlant
+
+        Raises
+        ------
+        ImportError
+            python-control is not installed (``pip install 'advrob[control]'``).
+        ArgumentTypeError
+            ``sys`` is not a ``control.StateSpace``, or a group is of the wrong type.
+        InvalidArgumentError
+            ``sys`` is continuous-time or of unspecified timebase; a group names an unknown
+            signal, an index out of range, or nothing; a signal is selected twice or by no
+            group; or a rank condition fails: the feedthrough from ``u`` to ``z`` (:math:`D_{12}`)
+            must have full column rank, the one from ``w`` to ``y`` (:math:`D_{21}`) full row
+            rank (``details['matrix']`` names it).
+        ShapeError, NonFiniteError
+            As :class:`GeneralizedPlant`.
+
+        Examples
+        --------
+        >>> import control, numpy as np, advrob
+        >>> sys = control.ss([[1.2]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+        ...                  [[0, 0, 0], [0, 0, 1], [0, 1, 0]], True,
+        ...                  inputs=["w[0]", "w[1]", "u"], outputs=["z[0]", "z[1]", "y"])
+        >>> g = advrob.GeneralizedPlant.from_statespace(sys, w="w", u="u", z="z", y="y")
+        >>> g.nw, g.nu, g.D12.ravel().tolist(), g.D21.ravel().tolist()
+        (2, 1, [0.0, 1.0], [0.0, 1.0])
+        >>> h = advrob.GeneralizedPlant.from_statespace(g.to_statespace(), w="w", u="u", z="z", y="y")
+        >>> all(np.array_equal(m, h.matrices()[n]) for n, m in g.matrices().items())
+        True
+        """
+        A, B, C, D = _statespace.discrete_matrices(sys)
+        ins = _statespace.partition(sys, "input", {"w": w, "u": u})
+        outs = _statespace.partition(sys, "output", {"z": z, "y": y})
+
+        def block(rows: str, cols: str) -> np.ndarray:
+            return D[np.ix_(outs[rows], ins[cols])]
+
+        given = dict(A=A, B1=B[:, ins["w"]], B2=B[:, ins["u"]], C1=C[outs["z"]], C2=C[outs["y"]],
+                     D11=block("z", "w"), D12=block("z", "u"), D21=block("y", "w"), D22=block("y", "u"))
+        try:
+            return cls(**given)
+        except InvalidArgumentError as err:
+            name = err.details.get("argument")
+            if name not in _RANK:
+                raise
+            raise InvalidArgumentError(
+                f"argument `sys`: the feedthrough {_RANK[name]} ({name}) {err.details.get('reason', err)}",
+                {"argument": "sys", "matrix": name},
+            ) from err
+
+    def to_statespace(self, dt: Any = True) -> Any:
+        r"""The standard form as a python-control ``StateSpace`` with labelled signals.
+
+        .. math::
+
+            \begin{bmatrix} x_{t+1} \\ z_t \\ y_t \end{bmatrix} =
+            \begin{bmatrix} A & B_1 & B_2 \\ C_1 & D_{11} & D_{12} \\ C_2 & D_{21} & D_{22} \end{bmatrix}
+            \begin{bmatrix} x_t \\ w_t \\ u_t \end{bmatrix}
+
+        Inputs ``w[0]``, ..., ``u[0]``, ...; outputs ``z[0]``, ..., ``y[0]``, ...; states
+        ``x[0]``, ....
+
+        Parameters
+        ----------
+        dt : True or float, default True
+            The discrete timebase: ``True`` (period unspecified) or the sampling period.
+
+        Returns
+        -------
+        control.StateSpace
+
+        Raises
+        ------
+        ImportError
+            python-control is not installed (``pip install 'advrob[control]'``).
+        ArgumentTypeError
+            ``dt`` is not ``True`` or a real number.
+        InvalidArgumentError
+            ``dt`` is not ``True`` or a positive finite number.
+
+        Examples
+        --------
+        >>> import advrob
+        >>> g = advrob.GeneralizedPlant.from_plant(advrob.examples.integrator("output_feedback"))
+        >>> sys = g.to_statespace()
+        >>> sys.input_labels, sys.output_labels, sys.dt
+        (['w[0]', 'w[1]', 'w[2]', 'u[0]'], ['z[0]', 'z[1]', 'z[2]', 'y[0]'], True)
+        """
+        B = np.hstack([self.B1, self.B2])
+        C = np.vstack([self.C1, self.C2])
+        D = np.block([[self.D11, self.D12], [self.D21, self.D22]])
+        inputs = _statespace.labels("w", self.nw) + _statespace.labels("u", self.nu)
+        outputs = _statespace.labels("z", self.nz) + _statespace.labels("y", self.ny)
+        return _statespace.statespace(self.A, B, C, D, dt, inputs, outputs, _statespace.labels("x", self.nx))
+
     @property
     def nx(self) -> int:
         """State dimension."""
@@ -171,6 +295,7 @@ class HinfDesign:
     ----------
     controller : Controller
         The central controller :math:`(A_k, B_k, C_k, D_k)`, of order :math:`n_x`.
+        From :math:`y` to :math:`u`, positive feedback (:class:`~advrob.Controller`).
     gamma : float
         The level it was designed for; :math:`\|T_{zw}\|_\infty < \gamma`.
     closed_loop_norm : float

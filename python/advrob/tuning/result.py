@@ -45,6 +45,7 @@ class TuneResult:
     Attributes
     ----------
     controller : Controller
+        From :math:`y` to :math:`u`, positive feedback (:class:`~advrob.Controller`).
     theta : ndarray
         Its parameters in the structure.
     structure : str
