@@ -138,6 +138,11 @@ def labels(prefix: str, n: int) -> List[str]:
     return [f"{prefix}[{i}]" for i in range(n)]
 
 
+def _vector_index(label: str) -> int:
+    """``i`` of a vector signal's label ``base[i]`` (the only labels a base name or slice matches)."""
+    return int(label[label.rindex("[") + 1 : -1])
+
+
 def _select(group: str, spec: Any, names: List[str], find: Any, side: str) -> List[int]:
     """The indices that ``spec`` (argument ``group``) selects among the ``side`` signals ``names``."""
     n = len(names)
@@ -162,7 +167,9 @@ def _select(group: str, spec: Any, names: List[str], find: Any, side: str) -> Li
                     f"{', '.join(map(repr, names))})",
                     {"argument": group, "unknown": item},
                 )
-            out.extend(found)
+            # python-control lists a base name's or slice's matches in the system's order; the
+            # vector w is w[0], w[1], ... whatever order the system holds them in.
+            out.extend(found if item in names else sorted(found, key=lambda i: _vector_index(names[i])))
         elif isinstance(item, numbers.Integral) and not _is_bool(item):
             if not 0 <= int(item) < n:
                 raise InvalidArgumentError(
@@ -188,7 +195,8 @@ def partition(sys: Any, side: str, groups: Dict[str, Any]) -> Dict[str, List[int
 
     A group is given by :data:`SPEC_FORMS`; a name is a label of ``sys``, a vector's base name
     (``"w"`` for ``w[0]``, ``w[1]``, ...) or python-control's slice form ``"w[0:2]"``
-    (``StateSpace.find_inputs``). Every signal must be selected exactly once.
+    (``StateSpace.find_inputs``), a vector's signals in the order of their index whatever
+    their order in ``sys``. Every signal must be selected exactly once.
 
     Parameters
     ----------

@@ -181,8 +181,9 @@ class Plant:
             not kept: the plant is a difference equation).
         w, d, u : int, slice, str or list of int and str
             The inputs of each group, by index or by name: a label of ``sys.input_labels``, a
-            vector's base name (``"w"`` for ``w[0]``, ``w[1]``, ...) or python-control's slice
-            form ``"w[0:2]"``. Every input is in exactly one group, and each group has one at least.
+            vector's base name (``"w"`` for ``w[0]``, ``w[1]``, ... in the order of the index) or
+            python-control's slice form ``"w[0:2]"``. Every input is in exactly one group, and
+            each group has one at least. The order given is the order of the plant's signals.
         z, y : int, slice, str or list of int and str
             The outputs of each group, likewise (``sys.output_labels``).
         kind : PlantKind or str, optional

@@ -152,8 +152,9 @@ class GeneralizedPlant:
             Discrete time: ``sys.dt`` is ``True`` or a positive sampling period (not kept).
         w, u : int, slice, str or list of int and str
             The inputs of each group, by index or by name (a label, a vector's base name such as
-            ``"w"``, or python-control's slice form ``"w[0:2]"``); every input is in exactly one
-            group, and each group has one at least.
+            ``"w"`` for ``w[0]``, ``w[1]``, ... in the order of the index, or python-control's
+            slice form ``"w[0:2]"``); every input is in exactly one group, and each group has one
+            at least. The order given is the order of the plant's signals.
         z, y : int, slice, str or list of int and str
             The outputs of each group, likewise.
 
