@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import advrob
+from advrob.batch import _study_jobs
 from advrob.errors import AdvrobError, InvalidArgumentError, NoSolutionError, ShapeError
 
 from conftest import dare_residual, random_system
@@ -126,6 +127,34 @@ def test_design_batch_returns_failures_in_place():
         advrob.robust_design_batch([plant, plant], [0.1, 0.2], eps_eval=[0.1, 0.1, 0.1])
     with pytest.raises(InvalidArgumentError, match="plants"):
         advrob.robust_design_batch([plant, "integrator"], 0.1)
+
+
+def test_study_jobs_evaluate_each_design_at_its_own_budgets_bitwise():
+    """Per-job evaluation budgets (the core's study engine) against one-at-a-time calls."""
+    plants = [advrob.examples.integrator(s, 0.5) for s in SETTINGS]
+    budgets = [[0.1], [0.0, 0.05, 0.2], []]
+    got = _study_jobs(plants, [0.05, 0.1, 0.0], budgets, threads=2)
+    for plant, eps, evals, point in zip(plants, [0.05, 0.1, 0.0], budgets, got):
+        design = advrob.robust_controller(plant, eps)
+        assert point.eps_eval == tuple(evals) and point.design.gamma == design.gamma
+        assert point.nominal_cost == advrob.nominal_cost(plant, design.controller)
+        assert [a.cost for a in point.adversarial] == [advrob.adversarial_cost(plant, design.controller, e) for e in evals]
+    with pytest.raises(ShapeError, match="eps_eval"):
+        _study_jobs(plants, 0.1, [[0.1], [0.1]])
+
+
+def test_study_jobs_fail_an_invalid_budget_alone_naming_it():
+    plant = advrob.examples.integrator("state_feedback", 0.5)
+    good, bad = _study_jobs(plant, [0.05, -1.0], [[0.1, -0.5, float("nan"), 0.2]] * 2)
+    assert good.eps_eval[0] == 0.1 and good.eps_eval[3] == 0.2 and np.isnan(good.eps_eval[2])
+    first, last = good.adversarial[0], good.adversarial[3]
+    design = advrob.robust_controller(plant, 0.05).controller
+    assert (first.cost, last.cost) == (advrob.adversarial_cost(plant, design, 0.1), advrob.adversarial_cost(plant, design, 0.2))
+    for err in good.adversarial[1:3]:
+        assert isinstance(err, InvalidArgumentError) and err.details["argument"] == "eps_eval" and "`eps_eval`" in str(err)
+    assert isinstance(bad, InvalidArgumentError) and bad.details["argument"] == "eps"  # the design fails first
+    with pytest.raises(TypeError, match="eps_eval"):
+        _study_jobs(plant, 0.05, [["0.1"]])
 
 
 def test_design_batch_honours_ctrl_c():

@@ -227,23 +227,21 @@ def _jobs(plants: Any, eps: Any) -> Tuple[List[Plant], List[float]]:
     return plant_list, [real_scalar("eps", e) for e in _broadcast("eps", eps_list, k)]
 
 
-def _eval_budget(value: Any) -> Tuple[Optional[float], Optional[InvalidArgumentError]]:
-    """``eps_eval`` of one job for the core, and the error naming it when its value is invalid.
+def _eval_budget(value: Any) -> Tuple[float, Optional[InvalidArgumentError]]:
+    """An evaluation budget of one job and the error naming it when its value is invalid.
 
-    The core checks the evaluation budget only after the design, and reports it as ``eps``
-    (it calls the same adversarial-cost routine as :func:`advrob.adversarial_cost`). An invalid
-    value is therefore kept from the core (``None``: no evaluation) and its error, naming
-    ``eps_eval``, takes the place of that job's result if the design succeeded: the outcome the
-    core would give, named correctly, and per job as ``errors="return"`` promises. A value of
-    the wrong type is refused at once, as for ``eps``.
+    The core checks an evaluation budget only after the design, and reports it as ``eps`` (it
+    calls the same adversarial-cost routine as :func:`advrob.adversarial_cost`). An invalid
+    value is therefore kept from the core and its error, naming ``eps_eval``, takes the place
+    of that budget's evaluation (:func:`_study_jobs`): the outcome the core would give, named
+    correctly, and per job as ``errors="return"`` promises. A value of the wrong type is
+    refused at once, as for ``eps``.
     """
-    if value is None:
-        return None, None
     x = real_scalar("eps_eval", value)
     try:
         return budget("eps_eval", x), None
     except InvalidArgumentError as err:
-        return None, err
+        return x, err
 
 
 def robust_design_batch(
@@ -307,14 +305,9 @@ def robust_design_batch(
     """
     mode = choice("errors", errors, _ERRORS)
     plant_list, budgets = _jobs(plants, eps)
-    k = len(plant_list)
-    evals = [_eval_budget(e) for e in _broadcast("eps_eval", _entries("eps_eval", eps_eval), k)]
-    out = _core.study_batch(
-        [p._core for p in plant_list], budgets, [[] if v is None else [v] for v, _ in evals],
-        real_scalar("rel_tol", rel_tol), _threads(threads),
-    )
-    results = [_point(o, p.kind) for o, p in zip(out, plant_list)]
-    results = [e if e is not None and isinstance(r, DesignPoint) else r for r, (_, e) in zip(results, evals)]
+    evals = [() if e is None else (e,) for e in _broadcast("eps_eval", _entries("eps_eval", eps_eval), len(plant_list))]
+    points = _run_jobs(plant_list, budgets, [[_eval_budget(e) for e in job] for job in evals], rel_tol, threads)
+    results = [_design_point(point, p.kind, 0 if job else None) for point, p, job in zip(points, plant_list, evals)]
     if mode == "raise":
         _raise_first([r if isinstance(r, BaseException) else None for r in results])
     return results
@@ -328,19 +321,6 @@ def _failure(o: Any) -> Optional[AdvrobError]:
     if isinstance(o, BaseException):
         raise o
     return None
-
-
-def _point(o: Any, kind: str) -> Union[DesignPoint, AdvrobError]:
-    """A study point with at most one evaluation budget as a :class:`DesignPoint`: its first
-    failure (design, then evaluation, then the adversarial cost) takes its place."""
-    failed = _failure(o) or _failure(o.evaluation_error)
-    if failed is not None:
-        return failed
-    ac = o.adversarial[0] if o.adversarial else None
-    failed = _failure(ac)
-    if failed is not None:
-        return failed
-    return DesignPoint(_robust_design(o.design), kind, o.nominal_cost, None if ac is None else ac.cost)
 
 
 @dataclass(frozen=True)
@@ -371,14 +351,134 @@ class StudyPoint:
     evaluation_error: Optional[AdvrobError]
 
 
-def _study_point(o: Any, eps_eval: Tuple[float, ...]) -> Union[StudyPoint, AdvrobError]:
+def _study_point(o: Any, job: Sequence[Tuple[float, Optional[InvalidArgumentError]]]) -> Union[StudyPoint, AdvrobError]:
+    """The public result of one core job; the budgets kept from the core (:func:`_eval_budget`)
+    get their error in their place among the evaluations."""
     failed = _failure(o)
     if failed is not None:
         return failed
-    adversarial: List[Union[AdversarialCost, AdvrobError]] = [
-        _failure(a) or from_core(AdversarialCost, a) for a in o.adversarial
-    ]
+    evaluations = iter(o.adversarial)
+    adversarial: List[Union[AdversarialCost, AdvrobError]] = []
+    if o.evaluation_error is None:
+        adversarial = [err or _cost(next(evaluations)) for _, err in job]
+    eps_eval = tuple(e for e, _ in job)
     return StudyPoint(_robust_design(o.design), eps_eval, o.nominal_cost, adversarial, _failure(o.evaluation_error))
+
+
+def _cost(o: Any) -> Union[AdversarialCost, AdvrobError]:
+    return _failure(o) or from_core(AdversarialCost, o)
+
+
+def _run_jobs(
+    plant_list: Sequence[Plant],
+    budgets: Sequence[float],
+    evals: Sequence[Sequence[Tuple[float, Optional[InvalidArgumentError]]]],
+    rel_tol: float,
+    threads: Optional[int],
+) -> List[Union[StudyPoint, AdvrobError]]:
+    """Checked jobs on the core's study engine, each with its own evaluation budgets (as
+    :func:`_eval_budget` gives them: the invalid ones are not handed to the core)."""
+    out = _core.study_batch(
+        [p._core for p in plant_list], budgets, [[e for e, err in job if err is None] for job in evals],
+        real_scalar("rel_tol", rel_tol), _threads(threads),
+    )
+    return [_study_point(o, job) for o, job in zip(out, evals)]
+
+
+def _study_jobs(
+    plants: Union[Plant, Sequence[Plant]],
+    eps: Union[float, Sequence[float]],
+    eps_eval: Sequence[Sequence[float]],
+    *,
+    rel_tol: float = DEFAULT_REL_TOL,
+    threads: Optional[int] = None,
+) -> List[Union[StudyPoint, AdvrobError]]:
+    r""":func:`study_batch` with evaluation budgets of each job's own, failures returned.
+
+    The core's study engine takes a list of evaluation budgets per job; :func:`study_batch`
+    gives every job the same one. Tradeoff curves for several evaluation budgets share their
+    designs (:class:`advrob.paper.experiments.DesignCache`) but evaluate each only at the
+    budgets of the curves it lies on.
+
+    Parameters
+    ----------
+    plants : Plant or sequence of Plant
+    eps : float or sequence of float
+        Design budgets; a single plant or budget is broadcast against the other's length.
+    eps_eval : sequence of (sequence of float)
+        ``eps_eval[i]``: the evaluation budgets of job ``i``, in the order wanted (a single
+        entry is every job's).
+    rel_tol : float, default 1e-9
+    threads : int, optional
+        Worker threads, ``1 <= threads <=`` :data:`MAX_THREADS`; default one per core.
+
+    Returns
+    -------
+    list of (StudyPoint or AdvrobError)
+        A failed design's exception in its place. An evaluation budget that is negative or not
+        finite fails only its own entry of :attr:`StudyPoint.adversarial`, with an
+        :class:`~advrob.errors.InvalidArgumentError` naming ``eps_eval``.
+
+    Raises
+    ------
+    ArgumentTypeError, InvalidArgumentError, ShapeError
+        As :func:`study_batch` for the arguments' types, ``rel_tol``, ``threads`` and lengths
+        (``eps_eval`` has one entry per job, or one for all).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> from advrob.batch import _study_jobs
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> a, b = _study_jobs(plant, [0.0, 0.05], [[0.1], [0.0, 0.1]])
+    >>> [round(x.cost, 6) for x in a.adversarial], [round(x.cost, 6) for x in b.adversarial]
+    ([13.194689], [7.08338, 12.863535])
+    """
+    plant_list, budgets = _jobs(plants, eps)
+    jobs = _broadcast("eps_eval", list(eps_eval), len(plant_list))
+    evals = [[_eval_budget(e) for e in _entries("eps_eval", job)] for job in jobs]
+    return _run_jobs(plant_list, budgets, evals, rel_tol, threads)
+
+
+def _design_point(point: Union[StudyPoint, AdvrobError], kind: str, index: Optional[int]) -> Union[DesignPoint, AdvrobError]:
+    r"""A study point as the :class:`DesignPoint` of one evaluation budget, or its first failure
+    (the design, then the closed loop's evaluation, then that budget's adversarial cost).
+
+    Parameters
+    ----------
+    point : StudyPoint or AdvrobError
+        As :func:`study_batch` returns it with ``errors="return"``.
+    kind : str
+        The plant's kind.
+    index : int or None
+        The evaluation budget's position in ``point.eps_eval``; ``None`` for no adversarial
+        cost (:attr:`DesignPoint.adversarial_cost` is then ``None``).
+
+    Returns
+    -------
+    DesignPoint or AdvrobError
+
+    Raises
+    ------
+    IndexError
+        ``index`` is beyond the point's evaluation budgets.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> from advrob.batch import _design_point
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> pt = advrob.study(plant, 0.05, [0.0, 0.1])
+    >>> round(_design_point(pt, plant.kind, 1).adversarial_cost, 6)
+    12.863535
+    """
+    failed = point if isinstance(point, AdvrobError) else point.evaluation_error
+    if failed is not None:
+        return failed
+    ac = None if index is None else point.adversarial[index]
+    if isinstance(ac, AdvrobError):
+        return ac
+    return DesignPoint(point.design, kind, point.nominal_cost, None if ac is None else ac.cost)
 
 
 def _budgets(value: Any) -> Tuple[float, ...]:
@@ -433,7 +533,7 @@ def study(plant: Plant, eps: float, eps_eval: Union[float, Sequence[float]] = ()
     """
     p, e, evals = core_plant(plant), real_scalar("eps", eps), _budgets(eps_eval)
     out = _core.study(p, e, list(evals), real_scalar("rel_tol", rel_tol))
-    point = _study_point(out, evals)
+    point = _study_point(out, [(v, None) for v in evals])
     assert isinstance(point, StudyPoint)  # the core raised if the design failed
     return point
 
@@ -484,12 +584,8 @@ def study_batch(
     """
     mode = choice("errors", errors, _ERRORS)
     plant_list, budgets = _jobs(plants, eps)
-    k = len(plant_list)
-    evals = _budgets(eps_eval)
-    out = _core.study_batch(
-        [p._core for p in plant_list], budgets, [list(evals)] * k, real_scalar("rel_tol", rel_tol), _threads(threads)
-    )
-    results = [_study_point(o, evals) for o in out]
+    evals = [(v, None) for v in _budgets(eps_eval)]
+    results = _run_jobs(plant_list, budgets, [evals] * len(plant_list), rel_tol, threads)
     if mode == "raise":
         _raise_first([r if isinstance(r, BaseException) else None for r in results])
     return results
