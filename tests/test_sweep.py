@@ -6,6 +6,7 @@ serial run for the threaded and the Dask runs, the uninterrupted run for a resum
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import json
 import math
@@ -92,18 +93,33 @@ def test_failures_are_rows_and_the_rest_is_computed(monkeypatch):
     assert list(mixed.status) == ["plant_failed", "ok"] and mixed.message[0] == "ValueError: negative coupling"
 
     # An evaluation that fails keeps the design's columns and the other budgets' rows.
-    real = backends.adversarial_cost_details
+    real = backends.study
 
-    def flaky(plant, controller, eps, rel_tol):
-        if eps == 0.1:
-            raise NotConvergedError("simulated", {})
-        return real(plant, controller, eps, rel_tol)
+    def flaky(plant, eps, eps_eval, *, rel_tol):
+        point = real(plant, eps, eps_eval, rel_tol=rel_tol)
+        costs = [NotConvergedError("simulated", {}) if e == 0.1 else ac for e, ac in zip(point.eps_eval, point.adversarial)]
+        return dataclasses.replace(point, adversarial=costs)
 
-    monkeypatch.setattr(backends, "adversarial_cost_details", flaky)
+    monkeypatch.setattr(backends, "study", flaky)
     ev = sw.sweep("integrator", {"rho": [0.5]}, [0.05], [0.05, 0.1], progress=False, workers=1)
     assert list(ev.status) == ["ok", "evaluation_failed"] and ev.message[1] == "NotConvergedError: simulated"
     assert ev.nominal_cost[0] == ev.nominal_cost[1] and math.isnan(ev.adversarial_cost[1])
     assert ev.gamma[0] == ev.gamma[1]
+
+
+def test_an_evaluation_that_fails_as_a_whole_keeps_the_design_columns(monkeypatch):
+    real = backends.study
+
+    def unevaluable(plant, eps, eps_eval, *, rel_tol):
+        point = real(plant, eps, eps_eval, rel_tol=rel_tol)
+        return dataclasses.replace(point, nominal_cost=None, adversarial=[], evaluation_error=NotConvergedError("loop", {}))
+
+    monkeypatch.setattr(backends, "study", unevaluable)
+    df = sw.sweep("integrator", {"rho": [0.5]}, [0.05], [0.05, 0.1], progress=False, workers=1)
+    design = advrob.robust_controller(advrob.examples.integrator("state_feedback", 0.5), 0.05)
+    assert list(df.status) == ["evaluation_failed"] * 2 and (df.message == "NotConvergedError: loop").all()
+    assert (df.gamma == design.gamma).all() and (df.design_evaluations == design.evaluations).all()
+    assert df[["nominal_cost", "adversarial_cost", "eval_gamma"]].isna().all().all()
 
 
 @pytest.mark.parametrize(

@@ -1,7 +1,8 @@
 r"""Where a sweep's work runs: one design point's rows, chunks of points, and the backends.
 
-A design point is a plant and a design budget: :func:`point_rows` designs :math:`K_\varepsilon`
-once and evaluates it at every evaluation budget. Points are grouped into :class:`Chunk`\ s,
+A design point is a plant and a design budget: :func:`point_rows` has the core's study engine
+(:func:`advrob.study`) design :math:`K_\varepsilon` once and evaluate it at every evaluation
+budget, and turns the result into rows. Points are grouped into :class:`Chunk`\ s,
 the unit of work; :func:`run_local` runs them on local threads (every core call releases the
 GIL) and :func:`run_dask` on a ``dask.distributed.Client``. Each backend yields finished
 points in any order and cancels what is left when closed.
@@ -18,10 +19,9 @@ import time
 from dataclasses import dataclass
 from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
+from ..batch import study
 from ..errors import AdvrobError
-from ..evaluation import adversarial_cost_details, nominal_cost
 from ..plant import Plant
-from ..synthesis import robust_controller
 from .grid import _BOOLEAN, _INTEGER, RESULT_COLUMNS, Factory, Grid, Params, Point, Row, _bad, _factory, require
 
 #: Seconds a stopped local sweep (Ctrl-C, an error) waits for the points its threads are
@@ -44,7 +44,8 @@ def _fail(rows: List[Row], status: str, err: BaseException) -> List[Row]:
 
 def point_rows(plant: Union[Plant, Exception], point: Point, eps_eval: Sequence[float], rel_tol: float) -> List[Row]:
     r"""The rows of one design point: :math:`K_\varepsilon`, its :math:`NC` and its
-    :math:`AC_{\varepsilon_{eval}}` for each evaluation budget.
+    :math:`AC_{\varepsilon_{eval}}` for each evaluation budget, from one :func:`advrob.study`
+    job (the design, then one closed loop for every evaluation).
 
     Parameters
     ----------
@@ -64,30 +65,35 @@ def point_rows(plant: Union[Plant, Exception], point: Point, eps_eval: Sequence[
     None
         A failed plant, design or evaluation is a row's ``status`` and ``message``; only an
         error that is no :class:`~advrob.errors.AdvrobError` (a bug) propagates.
+
+    Examples
+    --------
+    >>> from advrob.paper.examples import integrator
+    >>> from advrob.sweep import Point
+    >>> rows = point_rows(integrator("state_feedback", 0.5), Point(0, (("rho", 0.5),), 0.05), [0.1], 1e-9)
+    >>> [(r["status"], round(r["nominal_cost"], 4), round(r["adversarial_cost"], 4)) for r in rows]
+    [('ok', 7.0834, 12.8635)]
     """
     params = dict(point.params)
     rows = [_empty_row(params, point.eps_design, e) for e in eps_eval]
     if isinstance(plant, Exception):
         return _fail(rows, "plant_failed", plant)
     try:
-        design = robust_controller(plant, point.eps_design, rel_tol)
+        result = study(plant, point.eps_design, eps_eval, rel_tol=rel_tol)
     except AdvrobError as err:
         return _fail(rows, "design_failed", err)
+    design = result.design
     for row in rows:
         row.update(
             gamma=design.gamma, design_power=design.power, design_at_boundary=bool(design.at_boundary),
             design_gamma_lo=design.gamma_lo, design_evaluations=int(design.evaluations),
         )
-    try:
-        nc = nominal_cost(plant, design.controller)
-    except AdvrobError as err:
-        return _fail(rows, "evaluation_failed", err)
-    for row in rows:
-        row["nominal_cost"] = nc
-        try:
-            ac = adversarial_cost_details(plant, design.controller, row["eps_eval"], rel_tol)
-        except AdvrobError as err:
-            _fail([row], "evaluation_failed", err)
+    if result.evaluation_error is not None:
+        return _fail(rows, "evaluation_failed", result.evaluation_error)
+    for row, ac in zip(rows, result.adversarial):
+        row["nominal_cost"] = result.nominal_cost
+        if isinstance(ac, AdvrobError):
+            _fail([row], "evaluation_failed", ac)
             continue
         row.update(adversarial_cost=ac.cost, eval_gamma=ac.gamma, eval_power=ac.power, eval_at_boundary=bool(ac.at_boundary))
     return rows
