@@ -48,17 +48,17 @@ def figure2_seconds(repeat: int) -> float:
 def figure2_jobs():
     """Every (setting, rho, eps, eps_eval) design job of Figure 2, captured from the real run."""
     jobs = []
-    real = ex.robust_design_batch
+    real = ex._study_jobs
 
     def spy(plants, eps, eps_eval, **kw):
-        jobs.extend((p.kind, float(p.A[0, 1]), e, v) for p, e, v in zip(plants, eps, eps_eval))
+        jobs.extend((p.kind, float(p.A[0, 1]), e, v) for p, e, evals in zip(plants, eps, eps_eval) for v in evals)
         return real(plants, eps, eps_eval, **kw)
 
-    ex.robust_design_batch = spy
+    ex._study_jobs = spy
     try:
         figure2.figure2_data(progress=False)
     finally:
-        ex.robust_design_batch = real
+        ex._study_jobs = real
     return jobs
 
 

@@ -174,21 +174,42 @@ def test_figure3_tradeoff_widens_as_fixation_point_decreases(fig3):
     assert ex.curves_monotone(fig3, "l0") and figure3.figure3_claim(fig3).holds
 
 
-def test_each_design_is_computed_once(monkeypatch):
+def _designs_computed(monkeypatch):
+    """The design budgets the figures hand to the study engine, recorded as they are handed."""
     calls = []
-    real = ex.robust_design_batch
+    real = ex._study_jobs
 
     def counting(plants, eps, eps_eval, **kw):
         calls.extend(eps)
         return real(plants, eps, eps_eval, **kw)
 
-    monkeypatch.setattr(ex, "robust_design_batch", counting)
+    monkeypatch.setattr(ex, "_study_jobs", counting)
+    return calls
+
+
+def test_each_design_is_computed_once(monkeypatch):
+    calls = _designs_computed(monkeypatch)
     sizes = ex.GridSizes(2, 3, 3, (0.15, 1.0), (0.9,))
     rows = figure2.figure2_data(sizes, progress=False)
     # curves: 3 settings x 2 rho x 3 budgets; envelope rho = 0.15, 0.575, 1.0 x {0, 0.1}, of
     # which rho = 0.15 and 1.0 with both budgets are curve points already.
     assert len(calls) == 3 * (2 * 3 + 2)
     assert len(rows) == 3 * (2 * 3 + 3 * 2)
+
+
+def test_curves_of_several_budgets_share_their_designs(monkeypatch):
+    """A design on two curves (eps = 0 and eps = 0.1 lie on the curves of 0.1 and 0.2) is
+    computed once and evaluated at both budgets, with the one-at-a-time functions' numbers."""
+    calls = _designs_computed(monkeypatch)
+    plant = advrob.examples.integrator("output_feedback", 0.5)
+    rows = ex.tradeoff_data(plant, (0.1, 0.2), designs=3, progress=False)
+    assert sorted(calls) == [0.0, 0.05, 0.1, 0.2]
+    assert [(r["eps_eval"], r["eps_design"]) for r in rows] == [(0.1, 0.0), (0.1, 0.05), (0.1, 0.1), (0.2, 0.0), (0.2, 0.1), (0.2, 0.2)]
+    for r in rows:
+        design = advrob.robust_controller(plant, r["eps_design"])
+        assert r["status"] == "ok" and r["gamma"] == design.gamma
+        assert r["nominal_cost"] == advrob.nominal_cost(plant, design.controller)
+        assert r["adversarial_cost"] == advrob.adversarial_cost(plant, design.controller, r["eps_eval"])
 
 
 # ------------------------------------------------------------------------------------------

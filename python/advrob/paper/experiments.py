@@ -6,8 +6,8 @@ dict of column -> value) and draws nothing. The figures are one module each
 :mod:`advrob.paper.figures` registers them and writes their files.
 
 * :class:`DesignCache` computes robust designs (Algorithm 2) and their costs once per
-  (plant, budget), through :func:`advrob.robust_design_batch` on every core, so each figure
-  computes exactly the designs it plots.
+  (plant, budget), through the core's study engine (:func:`advrob.study_batch`) on every core,
+  so each figure computes exactly the designs it plots.
 * A figure's claim function checks the paper's qualitative statement on the data and words the
   verdict with the numbers (a :class:`Claim`); the criteria shared by the tradeoff figures are
   :func:`tradeoff_widths` and :func:`curves_monotone`.
@@ -30,7 +30,7 @@ from typing import Any, Callable, Dict, Hashable, Iterable, List, Optional, Sequ
 import numpy as np
 
 from .. import _optional
-from ..batch import DesignPoint, robust_design_batch
+from ..batch import DesignPoint, _design_point, _study_jobs
 from ..errors import AdvrobError, InvalidArgumentError
 from ..plant import MATRIX_NAMES, Plant
 
@@ -253,13 +253,6 @@ class DesignCache:
     ----------
     make_plant : callable
         ``key -> Plant`` for the hashable plant keys the sweeps use.
-
-    Notes
-    -----
-    :meth:`point` designs :math:`K_\varepsilon` = ``robust_controller(plant, eps)`` (the
-    nominal design for ``eps = 0``) and evaluates :math:`NC(K_\varepsilon)` and
-    :math:`AC_{\varepsilon_{eval}}(K_\varepsilon)`. A failure (no admissible design, say) is
-    recorded in the row's ``status`` with NaN costs rather than aborting the sweep.
     """
 
     make_plant: Callable[[Hashable], Plant]
@@ -280,22 +273,51 @@ class DesignCache:
         return dict(self._points[job])
 
     def run(self, jobs: Sequence[Tuple[Hashable, float, float]], desc: str, progress: bool) -> None:
-        """Compute the distinct ``(key, eps, eps_eval)`` jobs on every core, with a progress bar.
+        r"""Compute the distinct ``(key, eps, eps_eval)`` jobs on every core: each
+        :math:`K_\varepsilon` = ``robust_controller(plant, eps)`` designed once by the core's study
+        engine (:func:`advrob.study_batch`), evaluated by :math:`NC` and :math:`AC_{\varepsilon_{eval}}`
+        at every ``eps_eval`` asked of it, in chunks of designs (the progress bar advances per chunk).
 
-        Jobs go to :func:`advrob.robust_design_batch` in chunks (the progress bar advances per
-        chunk); results are the bits the one-at-a-time functions give.
+        Parameters
+        ----------
+        jobs : sequence of (key, float, float)
+            Plant key, design and evaluation budget; repeats and computed jobs are skipped.
+        desc, progress : str, bool
+            The progress bar's label, and whether to show one.
+
+        Returns
+        -------
+        None
+            The rows are kept for :meth:`point`, in the bits the one-at-a-time functions give;
+            a failure (no admissible design, say) is a row's ``status``, with NaN costs.
+
+        Raises
+        ------
+        ArgumentTypeError, ImportError
+            A budget is not a real number or ``make_plant`` gave no :class:`~advrob.Plant`;
+            ``progress`` without tqdm (the ``figures`` extra).
+
+        Examples
+        --------
+        >>> import advrob
+        >>> cache = DesignCache(lambda rho: advrob.examples.integrator("state_feedback", rho))
+        >>> cache.run([(0.5, 0.05, 0.0), (0.5, 0.05, 0.1)], "", progress=False)
+        >>> round(cache.point(0.5, 0.05, 0.1)["adversarial_cost"], 6)
+        12.863535
         """
-        todo = [j for j in dict.fromkeys((k, _k(e), _k(v)) for k, e, v in jobs) if j not in self._points]
-        chunks = [todo[i : i + _CHUNK] for i in range(0, len(todo), _CHUNK)]
+        designs: Dict[Tuple[Hashable, float], List[float]] = {}
+        for key, eps, eps_eval in dict.fromkeys((k, _k(e), _k(v)) for k, e, v in jobs):
+            if (key, eps, eps_eval) not in self._points:
+                designs.setdefault((key, eps), []).append(eps_eval)
+        todo = list(designs.items())
         bar = _progress_bar(len(todo), desc, progress)
         try:
-            for chunk in chunks:
-                points = robust_design_batch(
-                    [self.plant(k) for k, _, _ in chunk], [e for _, e, _ in chunk], [v for _, _, v in chunk],
-                    errors="return",
-                )
-                for job, point in zip(chunk, points):
-                    self._points[job] = _row(job[1], point)
+            for chunk in (todo[i : i + _CHUNK] for i in range(0, len(todo), _CHUNK)):
+                plants = [self.plant(key) for (key, _), _ in chunk]
+                points = _study_jobs(plants, [eps for (_, eps), _ in chunk], [evals for _, evals in chunk])
+                for ((key, eps), evals), plant, point in zip(chunk, plants, points):
+                    for j, eps_eval in enumerate(evals):
+                        self._points[(key, eps, eps_eval)] = _row(eps, _design_point(point, plant.kind, j))
                 if bar is not None:
                     bar.update(len(chunk))
         finally:
@@ -309,15 +331,12 @@ _CHUNK = 32
 
 def _row(eps: float, point: Union[DesignPoint, AdvrobError]) -> Row:
     """A table row for one design: costs, or NaN costs and the error as ``status``."""
-    row: Row = {"eps_design": eps, "gamma": math.nan, "nominal_cost": math.nan, "adversarial_cost": math.nan}
     if isinstance(point, AdvrobError):
-        row["status"] = f"{type(point).__name__}: {point}"
-        return row
-    row["gamma"] = point.design.gamma
-    row["nominal_cost"] = point.nominal_cost
-    row["adversarial_cost"] = point.adversarial_cost
-    row["status"] = "at_boundary" if point.design.at_boundary else "ok"
-    return row
+        nan = dict.fromkeys(("gamma", "nominal_cost", "adversarial_cost"), math.nan)
+        return {"eps_design": eps, **nan, "status": f"{type(point).__name__}: {point}"}
+    status = "at_boundary" if point.design.at_boundary else "ok"
+    return {"eps_design": eps, "gamma": point.design.gamma, "nominal_cost": point.nominal_cost,
+            "adversarial_cost": point.adversarial_cost, "status": status}
 
 
 def _progress_bar(total: int, desc: str, enabled: bool):
