@@ -238,6 +238,8 @@ def excess_nominal_cost(plant: Plant, gamma: float) -> float:
     NoSolutionError
         No robust design exists at ``gamma``.
     """
+    # Not the study engine (advrob.study): it designs for a budget eps by Algorithm 2, while the
+    # theorems bound the soft design at a given level gamma, a job riccati::study does not take.
     return nominal_cost(plant, soft_robust_controller(plant, gamma)) - nominal_cost(plant, nominal_design(plant))
 
 
