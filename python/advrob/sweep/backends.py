@@ -68,11 +68,17 @@ def point_rows(plant: Union[Plant, Exception], point: Point, eps_eval: Sequence[
 
     Examples
     --------
-    >>> from advrob.paper.examples import integrator
-    >>> from advrob.sweep import Point
-    >>> rows = point_rows(integrator("state_feedback", 0.5), Point(0, (("rho", 0.5),), 0.05), [0.1], 1e-9)
-    >>> [(r["status"], round(r["nominal_cost"], 4), round(r["adversarial_cost"], 4)) for r in rows]
-    [('ok', 7.0834, 12.8635)]
+    >>> import advrob
+    >>> from advrob.sweep.backends import point_rows
+    >>> from advrob.sweep.grid import make_grid
+    >>> grid = make_grid("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], eps_eval=[0.1])
+    >>> point = grid.points()[1]                   # rho = 0.5, eps_design = 0.05
+    >>> rows = point_rows(advrob.examples.integrator(rho=0.5), point, grid.eps_eval, grid.rel_tol)
+    >>> [(r["status"], round(r["gamma"], 4), round(r["nominal_cost"], 4), round(r["adversarial_cost"], 4)) for r in rows]
+    [('ok', 6.6615, 7.0834, 12.8635)]
+    >>> failed = point_rows(ValueError("no such plant"), point, grid.eps_eval, grid.rel_tol)
+    >>> failed[0]["status"], failed[0]["message"]
+    ('plant_failed', 'ValueError: no such plant')
     """
     params = dict(point.params)
     rows = [_empty_row(params, point.eps_design, e) for e in eps_eval]
