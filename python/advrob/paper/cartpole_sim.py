@@ -36,7 +36,7 @@ from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
-from .. import _optional
+from .. import _optional, _progress
 from ..controller import Controller
 from ..errors import InvalidArgumentError
 
@@ -221,7 +221,8 @@ def simulate(
     method, rtol, atol
         Passed to :func:`scipy.integrate.solve_ivp`.
     progress : bool, default False
-        A tqdm progress bar over the steps (needs tqdm, the ``figures`` extra).
+        A tqdm progress bar over the steps, drawn only when stderr is a terminal (needs tqdm, the
+        ``figures`` extra).
 
     Returns
     -------
@@ -233,7 +234,7 @@ def simulate(
         ``steps < 1``, no seeds, a negative or non-finite ``dt`` or noise level, a controller
         that is not single-input single-output, or a failed integration.
     ImportError
-        scipy, or with ``progress`` tqdm, is not installed (the ``figures`` extra).
+        scipy is not installed, or tqdm is not and a progress bar is drawn (the ``figures`` extra).
     """
     if steps < 1:
         raise InvalidArgumentError(f"argument `steps` must be >= 1, got {steps}", {"argument": "steps"})
@@ -282,10 +283,9 @@ def simulate(
 
 
 def _steps(steps: int, progress: bool):
-    if not progress:
-        return range(steps)
-    tqdm = _optional.require("tqdm", "figures", "the cart-pole simulation").tqdm
-    return tqdm(range(steps), desc="Figure 4 simulation", unit="step", leave=False, dynamic_ncols=True)
+    shown = _progress.bar(progress, "figures", "the cart-pole simulation", iterable=range(steps), desc="Figure 4 simulation",
+                          unit="step")
+    return range(steps) if shown is None else shown
 
 
 __all__ = ["CartPoleParams", "derivative", "energy", "integrate_held", "Simulation", "simulate", "FALLEN_ANGLE"]

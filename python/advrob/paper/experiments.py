@@ -30,6 +30,7 @@ from typing import Any, Callable, Dict, Hashable, Iterable, List, Optional, Sequ
 import numpy as np
 
 from .. import _optional
+from .._progress import bar as _bar
 from ..batch import DesignPoint, robust_design_batch
 from ..errors import AdvrobError, InvalidArgumentError
 from ..plant import MATRIX_NAMES, Plant
@@ -231,9 +232,8 @@ def require(module: str) -> ModuleType:
 
 
 def _progress(items: Sequence[Any], desc: str, enabled: bool, unit: str = "design") -> Iterable[Any]:
-    if not enabled:
-        return items
-    return require("tqdm").tqdm(items, desc=desc, unit=unit, leave=False, dynamic_ncols=True)
+    shown = _bar(enabled, "figures", "advrob's figures", iterable=items, desc=desc, unit=unit)
+    return items if shown is None else shown
 
 
 # ------------------------------------------------------------------------------------------
@@ -321,9 +321,7 @@ def _row(eps: float, point: Union[DesignPoint, AdvrobError]) -> Row:
 
 
 def _progress_bar(total: int, desc: str, enabled: bool):
-    if not enabled or total == 0:
-        return None
-    return require("tqdm").tqdm(total=total, desc=desc, unit="design", leave=False, dynamic_ncols=True)
+    return _bar(enabled and total > 0, "figures", "advrob's figures", total=total, desc=desc, unit="design")
 
 
 def _k(x: float) -> float:
@@ -506,7 +504,7 @@ def tradeoff_data(
     designs : int, default 11
         Designs per curve.
     progress : bool, default True
-        A tqdm progress bar.
+        A tqdm progress bar, drawn only when stderr is a terminal (:func:`advrob._progress.wanted`).
 
     Returns
     -------
@@ -518,7 +516,7 @@ def tradeoff_data(
     InvalidArgumentError
         ``designs < 2`` (:func:`design_budgets`).
     ImportError
-        ``progress`` without tqdm (the ``figures`` extra).
+        ``progress`` on a terminal without tqdm (the ``figures`` extra).
     """
     cache = DesignCache(lambda _key: plant)
     evals = [_k(e) for e in eps_evals]

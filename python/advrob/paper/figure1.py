@@ -37,7 +37,7 @@ def figure1_data(sizes: GridSizes = FULL, progress: bool = True, a: float = FIG1
     sizes : GridSizes, default FULL
         ``scalar_c`` values of :math:`c` are used.
     progress : bool, default True
-        A tqdm progress bar.
+        A tqdm progress bar, drawn only when stderr is a terminal (:func:`advrob._progress.wanted`).
     a : float, default FIG1_A
     gamma : float, default FIG1_GAMMA
 
@@ -51,7 +51,7 @@ def figure1_data(sizes: GridSizes = FULL, progress: bool = True, a: float = FIG1
     Raises
     ------
     ImportError
-        ``progress`` without tqdm (the ``figures`` extra).
+        ``progress`` on a terminal without tqdm (the ``figures`` extra).
     """
     cs = np.geomspace(*FIG1_C_RANGE, sizes.scalar_c)
     return [_figure1_row(a, float(c), gamma) for c in _progress(list(cs), "Figure 1", progress, unit="c")]

@@ -60,7 +60,7 @@ def figure2_data(sizes: GridSizes = FULL, progress: bool = True) -> Table:
     sizes : GridSizes, default FULL
         ``curve_rhos``, ``designs_per_curve`` and ``envelope_rhos`` are used.
     progress : bool, default True
-        A tqdm progress bar.
+        A tqdm progress bar, drawn only when stderr is a terminal (:func:`advrob._progress.wanted`).
 
     Returns
     -------
@@ -71,7 +71,7 @@ def figure2_data(sizes: GridSizes = FULL, progress: bool = True) -> Table:
     Raises
     ------
     ImportError
-        ``progress`` without tqdm (the ``figures`` extra).
+        ``progress`` on a terminal without tqdm (the ``figures`` extra).
     InvalidArgumentError
         ``sizes.designs_per_curve < 2``.
     """

@@ -43,7 +43,7 @@ def figure3_data(sizes: GridSizes = FULL, progress: bool = True, meas_noise_std:
     sizes : GridSizes, default FULL
         ``fixation_points`` and ``designs_per_curve`` are used.
     progress : bool, default True
-        A tqdm progress bar.
+        A tqdm progress bar, drawn only when stderr is a terminal (:func:`advrob._progress.wanted`).
     meas_noise_std : float, default 0.1
         The measurement noise of :func:`advrob.paper.examples.cartpole`.
 
@@ -56,7 +56,7 @@ def figure3_data(sizes: GridSizes = FULL, progress: bool = True, meas_noise_std:
     Raises
     ------
     ImportError
-        ``progress`` without tqdm (the ``figures`` extra).
+        ``progress`` on a terminal without tqdm (the ``figures`` extra).
     InvalidArgumentError
         ``sizes.designs_per_curve < 2``, or ``meas_noise_std <= 0``.
     """

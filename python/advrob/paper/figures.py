@@ -154,7 +154,7 @@ def reproduce(
         Small grids (:data:`advrob.paper.experiments.QUICK`), for tests; every verdict line then
         says it was computed on the quick grid and is no verdict on the paper's claim.
     progress : bool, default True
-        tqdm progress bars on stderr.
+        tqdm progress bars on stderr, drawn only when it is a terminal.
     echo : callable, default print
         Receives each figure's summary line as it is done.
 

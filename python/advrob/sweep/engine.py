@@ -8,6 +8,7 @@ import contextlib
 import os
 from typing import Any, Callable, Iterable, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
 
+from .. import _progress
 from ..evaluation import DEFAULT_REL_TOL
 from .backends import LocalRun, _backend
 from .checkpoint import Checkpoint, _Memory
@@ -66,7 +67,7 @@ def sweep(
         Design points per task. Default: about 32 chunks per local thread, 16 per Dask worker
         thread (fewer, larger tasks amortize the scheduler's overhead).
     progress : bool, default True
-        A tqdm progress bar over design points.
+        A tqdm progress bar over design points, drawn only when stderr is a terminal.
     on_chunk : callable, optional
         Called with the rows of each batch of finished design points after they are
         checkpointed (locally the points finished since the last call, with Dask a chunk; in
@@ -115,8 +116,7 @@ def sweep(
 
 
 def _drive(record, results: Iterator, total: int, done: int, progress: bool, on_chunk) -> None:
-    tqdm = require("tqdm", "sweep").tqdm if progress else None
-    bar = tqdm(total=total, initial=done, unit="design", desc="sweep", dynamic_ncols=True) if tqdm else None
+    bar = _progress.bar(progress, "sweep", "advrob sweeps", total=total, initial=done, unit="design", desc="sweep", leave=True)
     try:
         with contextlib.closing(results):
             try:
