@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -37,3 +39,37 @@ def random_system(rng, n, m, radius=1.2):
 def rng():
     """A seeded generator: every test sees the same systems on every run."""
     return np.random.default_rng(20261213)
+
+
+#: The matplotlib Figures `quick_run` drew, by PNG file name (closed, still inspectable).
+_DRAWN: dict = {}
+
+
+@pytest.fixture(scope="session")
+def quick_run(tmp_path_factory):
+    """`advrob reproduce --quick` once for the session: (output directory, stdout).
+
+    Each figure module's ``_save`` is wrapped so that the Figure it saves is kept for
+    :func:`quick_figures`; what is written is unchanged."""
+    import contextlib
+    import io
+
+    from advrob.cli import main
+    from advrob.paper import figure1, figure2, figure3, figure4
+
+    out_dir = tmp_path_factory.mktemp("reproduce")
+    buf = io.StringIO()
+    with pytest.MonkeyPatch.context() as mp, contextlib.redirect_stdout(buf):
+        for module in (figure1, figure2, figure3, figure4):
+            def keep(fig, path, _save=module._save):
+                _DRAWN[Path(path).name] = fig
+                return _save(fig, path)
+            mp.setattr(module, "_save", keep)
+        assert main(["reproduce", "--quick", "--out", str(out_dir), "--no-progress"]) == 0
+    return out_dir, buf.getvalue()
+
+
+@pytest.fixture(scope="session")
+def quick_figures(quick_run):
+    """The matplotlib Figures of `quick_run`, by PNG file name."""
+    return dict(_DRAWN)

@@ -7,10 +7,9 @@ tradeoff is not monotone) and that quick-grid verdicts are labelled as such."""
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import dataclasses
-import io
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -249,14 +248,7 @@ def _assert_png(path):
     assert float(image[..., :3].std()) > 0.01  # not blank
 
 
-@pytest.fixture(scope="module")
-def quick_run(tmp_path_factory):
-    """`advrob reproduce --quick` once for the module: (output directory, stdout)."""
-    out_dir = tmp_path_factory.mktemp("reproduce")
-    buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
-        assert main(["reproduce", "--quick", "--out", str(out_dir), "--no-progress"]) == 0
-    return out_dir, buf.getvalue()
+# quick_run: `advrob reproduce --quick` once for the session (conftest.py).
 
 
 def test_cli_reproduce_quick_writes_pngs_and_csvs(quick_run):
@@ -265,7 +257,7 @@ def test_cli_reproduce_quick_writes_pngs_and_csvs(quick_run):
         _assert_png(tmp_path / f"{stem}.png")
         rows = _read_csv(tmp_path / f"{stem}.csv")
         assert rows and all(float(r["nominal_cost" if n > 1 else "true_gap"]) > 0 for r in rows)
-        assert f"Figure {n} [quick grid:" in out
+        assert f"Figure {n} [quick grid]: check " in out
     summary = (tmp_path / "summary.txt").read_text().splitlines()
     assert len(summary) == len(FIGURES) == 4
     fig3_rows = _read_csv(tmp_path / "figure3_cartpole_tradeoffs.csv")
@@ -278,13 +270,38 @@ def test_cli_reproduce_quick_labels_every_verdict(quick_run):
     label = ex.grid_label("quick")
     assert label.startswith("[quick grid: a check of this grid's data, not the paper's verdict")
     for n, line in enumerate(summary, start=1):
-        assert line.startswith(f"Figure {n}") and label in line and line in out
+        assert line.startswith(f"Figure {n}") and label in line
+        assert label not in out  # the long label is in summary.txt, not on the terminal
     # What holds on the quick grid: Figures 2 and 3 trend as claimed; Figure 1's lower bound
     # does not track; Figure 4's gap cannot grow over a single fixation point.
     verdicts = {n: line for n, line in enumerate(summary, start=1)}
     assert ": no (" in verdicts[1].split("lower bound tracks the true gap")[1]
     assert "state feedback: yes" in verdicts[2] and "output feedback: yes" in verdicts[2]
     assert "gap nom - adv grows as l0 decreases: not checked (1 fixation point), so no" in verdicts[4]
+
+
+SHORT = 120  # characters: a terminal line
+
+
+def test_cli_reproduce_prints_short_lines_and_writes_the_details(quick_run):
+    out_dir, out = quick_run
+    lines = out.splitlines()
+    assert len(lines) == len(FIGURES) + 2  # one per figure, the tally, where the details are
+    assert all(len(line.replace(str(out_dir), "DIR")) <= SHORT for line in lines), [len(x) for x in lines]
+    summary = (out_dir / "summary.txt").read_text().splitlines()
+    held = 0
+    for n, (short, detail) in enumerate(zip(lines, summary), start=1):
+        verdict = re.fullmatch(rf"Figure {n} \[quick grid\]: check (holds|does not hold); (\S+\.png) and \.csv \(\d+\.\d s\)", short)
+        assert verdict, short
+        held += verdict[1] == "holds"
+        png = out_dir / verdict[2]
+        assert png.is_file() and png.with_suffix(".csv").is_file()
+        # The details are the claim's full text: every sub-claim's yes/no with its numbers.
+        assert detail.startswith(f"Figure {n}") and ex.grid_label("quick") in detail, detail
+        assert re.search(r": (yes|no)\b.*\d", detail), detail
+        assert detail.endswith(f"[{verdict[2]}, {short.rsplit('(', 1)[1][:-1]}]")
+    assert lines[-2].startswith(f"{held}/{len(FIGURES)} figures' checks hold on the quick grid")
+    assert lines[-1].startswith(f"files and details (summary.txt) in {out_dir}/ (")
 
 
 def _result(n, holds, grid):
@@ -326,7 +343,7 @@ def test_figure4_quick_simulation_and_designs(quick_run):
         assert float(last["time"]) == pytest.approx(ex.QUICK.sim_seconds - 0.04)
         assert float(last["mean"]) == pytest.approx(np.mean(finals), rel=1e-12)
         assert float(last["min"]) <= min(finals) * (1 + 1e-12) and float(last["max"]) >= max(finals) * (1 - 1e-12)
-    line = next(x for x in out.splitlines() if x.startswith("Figure 4"))
+    line = next(x for x in (tmp_path / "summary.txt").read_text().splitlines() if x.startswith("Figure 4"))
     assert f"l0 = {l0:g}: adv beats nom: " in line and "mixed H2/H-inf bound 20 infeasible" in line
     nom, adv, mix = ([float(r["final_running_average"]) for r in rows if r["panel"] == "final" and r["controller"] == n]
                      for n in figure4.FIG4_CONTROLLERS)

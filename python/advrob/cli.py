@@ -144,7 +144,9 @@ def _reproduce(args: argparse.Namespace) -> int:
     with removing_new_directories(out):
         results = reproduce(args.figure, out, quick=args.quick, progress=not args.no_progress)
     # The count is worded for the grid it was computed on: a quick grid's checks are no verdict.
-    print(f"{tally(results)}; files in {out}/ ({time.perf_counter() - start:.1f} s)")
+    # Short lines for a terminal; the numbers behind each verdict are in summary.txt.
+    print(tally(results))
+    print(f"files and details (summary.txt) in {out}/ ({time.perf_counter() - start:.1f} s)")
     return 0
 
 

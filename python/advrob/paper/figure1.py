@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, Callable, Dict, Tuple
+from typing import Any, Callable, Dict, List, Tuple
 
 import numpy as np
 
 from . import bounds
 from .experiments import FULL, Claim, GridSizes, Row, Table, _nonincreasing, _progress, _yes
-from .plotting import _column, _pyplot, _save
+from .plotting import _column, _figure, _save, decimal_log_ticks, panel_titles, styled
 
 #: The paper's parameters (Section 6).
 FIG1_A, FIG1_GAMMA = 0.9, 4.0
@@ -150,10 +150,11 @@ def _masked(rows: Table, key: str, keep: Callable[[Dict[str, Any]], bool]) -> np
     return np.array([r[key] if keep(r) and np.isfinite(r[key]) and r[key] > 0 else np.nan for r in rows])
 
 
+@styled
 def plot_figure1(rows: Table, path: Path) -> Path:
     r"""Figure 1: Theorem 8 (left) and Theorem 7 (right) against the true excess filtering
-    cost, log-log in :math:`c`. Solid: the bound where its conditions hold; faint: the formula
-    where they fail (not a bound).
+    cost, log-log in :math:`c`. Solid: the bound where its conditions hold; dotted: the formula
+    where they fail (not a bound). Each panel's legend is below it, off the data.
 
     Parameters
     ----------
@@ -173,28 +174,32 @@ def plot_figure1(rows: Table, path: Path) -> Path:
     KeyError
         ``rows`` lacks a column the data function writes.
     """
-    plt = _pyplot()
     rows = sorted(rows, key=lambda r: r["c"])
     c, true = _column(rows, "c"), _column(rows, "true_gap")
-    fig, axes = plt.subplots(1, 2, figsize=(11.5, 4.6), sharex=True)
-    panels = [
-        (axes[0], "lower", "Theorem 8 lower bound", "tab:blue", "(a) lower bound and true gap"),
-        (axes[1], "upper", "Theorem 7 upper bound", "tab:red", "(b) upper bound and true gap"),
-    ]
-    for ax, kind, label, color, title in panels:
-        ax.plot(c, true, "k-o", ms=3, lw=1.8, label=r"true $\Sigma_{L_\gamma} - \Sigma_*$")
-        ax.plot(c, _masked(rows, kind, lambda r, kind=kind: r[f"{kind}_valid"]), "-", color=color, lw=2, label=f"{label} (conditions hold)")
-        ax.plot(c, _masked(rows, f"{kind}_formula", lambda r, kind=kind: not r[f"{kind}_valid"]), ":", color=color, lw=1.5, alpha=0.6,
-                label="formula where its conditions fail (not a bound)")
-        ax.set(xscale="log", yscale="log", title=title)
-        ax.set(xlabel="measurement gain $c$ (observability)", ylabel="excess filtering cost")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8, loc="upper right")
+    fig, axes = _figure(1, 2, figsize=(11.5, 5.8))
+    for ax, kind, bound, color in [(axes[0, 0], "lower", "lower bound (Theorem 8)", "tab:blue"),
+                                   (axes[0, 1], "upper", "upper bound (Theorem 7)", "tab:red")]:
+        ax.plot(c, true, "k-o", ms=3, lw=1.8, label=r"true excess cost $\Sigma_{L_\gamma} - \Sigma_\star$")
+        ax.plot(c, _masked(rows, kind, lambda r, kind=kind: r[f"{kind}_valid"]), "-", color=color, lw=2,
+                label=f"{bound}, where its conditions hold")
+        ax.plot(c, _masked(rows, f"{kind}_formula", lambda r, kind=kind: not r[f"{kind}_valid"]), ":", color=color, lw=1.8,
+                label="its formula where they fail (not a bound)")
+        ax.set(xscale="log", yscale="log", xlabel="measurement gain $c$ (observability)", ylabel="excess filtering cost")
+        decimal_log_ticks(ax.xaxis, _c_ticks(c))
+        ax.grid(True, which="major", alpha=0.3)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False)  # below the axes, off the data
+    panel_titles(axes.flat, ["Theorem 8's lower bound and the true excess cost",
+                             "Theorem 7's upper bound and the true excess cost"])
     a, gamma = rows[0]["a"], rows[0]["gamma"]
-    fig.suptitle(
-        f"Figure 1: scalar robust predictor vs Kalman predictor, a = {a:g}, $\\gamma$ = {gamma:g} (true $\\xi$, $Y_\\gamma$)"
-    )
+    fig.suptitle(f"Figure 1: the scalar robust predictor against the Kalman predictor, a = {a:g}, $\\gamma$ = {gamma:g} "
+                 "(bounds with the true $\\xi$ and $Y_\\gamma$)")
     return _save(fig, path)
+
+
+def _c_ticks(c: np.ndarray) -> List[float]:
+    # Round values, at least a factor 1.5 apart, so their labels never collide.
+    lo, hi = float(np.min(c)), float(np.max(c))
+    return [t for t in (0.1, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0) if lo * 0.999 <= t <= hi * 1.001]
 
 
 __all__ = ["FIG1_A", "FIG1_GAMMA", "FIG1_C_RANGE", "FIG1_TRACK_RATIO", "FIG1_UPPER_FACTOR", "figure1_data", "figure1_claim", "plot_figure1"]

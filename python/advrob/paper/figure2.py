@@ -10,7 +10,7 @@ designs for :math:`\rho \in [0.15, 1]`. The data (:func:`figure2_data`), the pap
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Tuple
+from typing import Any, List, Tuple
 
 import numpy as np
 
@@ -28,8 +28,9 @@ from .experiments import (
     _widening,
     _yes,
     curves_monotone,
+    require,
 )
-from .plotting import _arrows, _column, _groups, _plot_curves, _pyplot, _save
+from .plotting import FONT, _arrows, _column, _curve_colors, _figure, _groups, _plot_curves, _save, panel_titles, styled
 
 FIG2_EPS = 0.1
 FIG2_RHO_RANGE = (0.15, 1.0)
@@ -115,33 +116,53 @@ def figure2_claim(rows: Table) -> Claim:
 
 
 def _plot_envelope(ax, rows: Table) -> None:
+    """The envelopes: the nominal and the robust designs for every rho, with arrows toward
+    increasing rho and a thin grey line from each rho's nominal design to its robust design."""
     by_rho = _groups(rows, "rho")
     nominal = [g[0] for _, g in by_rho]
     robust = [g[-1] for _, g in by_rho]
     for pair in zip(nominal, robust):  # each rho's tradeoff, end to end
-        ax.plot(_column(list(pair), "nominal_cost"), _column(list(pair), "adversarial_cost"), "-", color="0.8", lw=0.8, zorder=1)
-    series = [
-        (nominal, "tab:blue", "nominal design ($\\varepsilon$ = 0)"),
-        (robust, "tab:orange", "robust design ($\\varepsilon$ = 0.1)"),
-    ]
-    for pts, color, label in series:
+        ax.plot(_column(list(pair), "nominal_cost"), _column(list(pair), "adversarial_cost"), "-", color="0.82", lw=0.8, zorder=1)
+    for pts, color in ((nominal, _ENVELOPE_COLORS[0]), (robust, _ENVELOPE_COLORS[1])):
         x, y = _column(pts, "nominal_cost"), _column(pts, "adversarial_cost")
-        ax.plot(x, y, "-o", color=color, ms=3.5, lw=1.6, label=label, zorder=2)
+        ax.plot(x, y, "-", color=color, lw=1.3, alpha=0.8, zorder=2)
         _arrows(ax, x, y, color)
-    first, last = by_rho[0][0], by_rho[-1][0]
-    ax.annotate(f"$\\rho$ = {first:g}", (nominal[0]["nominal_cost"], nominal[0]["adversarial_cost"]), fontsize=8,
-                xytext=(6, 0), textcoords="offset points")
-    ax.annotate(f"$\\rho$ = {last:g}", (robust[-1]["nominal_cost"], robust[-1]["adversarial_cost"]), fontsize=8,
-                xytext=(-4, -12), textcoords="offset points", ha="right")
-    ax.set(xlabel="nominal cost", ylabel="adversarial cost $AC_{0.1}$")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, title="arrows: increasing $\\rho$", title_fontsize=7)
+    for (rho, _), point, offset, ha in ((by_rho[0], nominal[0], (6, 2), "left"), (by_rho[-1], robust[-1], (6, -12), "left")):
+        ax.annotate(f"$\\rho$ = {rho:g}", (point["nominal_cost"], point["adversarial_cost"]), fontsize=FONT["note"],
+                    xytext=offset, textcoords="offset points", ha=ha)
 
 
+#: The nominal (epsilon = 0) and robust (epsilon = 0.1) envelopes.
+_ENVELOPE_COLORS = ("tab:blue", "tab:orange")
+
+
+def _legend_handles(rows: Table) -> List[Any]:
+    """Figure 2's shared legend, in two rows: the colour of each rho's curve; the end markers and
+    the envelopes. Ordered for matplotlib's column-by-column filling of a two-row legend."""
+    Line2D = require("matplotlib.lines").Line2D
+    rhos = sorted({r["rho"] for r in rows if r["panel"] == "curve"})
+    first = [Line2D([], [], color=c, lw=1.8, marker=".", label=f"$\\rho$ = {rho:g}") for rho, c in zip(rhos, _curve_colors(len(rhos)))]
+    second = [
+        Line2D([], [], ls="", marker="o", mfc="white", mec="0.2", ms=7, label="nominal design ($\\varepsilon$ = 0)"),
+        Line2D([], [], ls="", marker="s", color="0.2", ms=6, label="robust design ($\\varepsilon$ = 0.1)"),
+        Line2D([], [], color=_ENVELOPE_COLORS[0], lw=1.3, label="nominal designs, $\\rho$ in [0.15, 1] (arrows: $\\rho$ up)"),
+        Line2D([], [], color=_ENVELOPE_COLORS[1], lw=1.3, label="robust designs, $\\rho$ in [0.15, 1]"),
+        Line2D([], [], color="0.82", lw=0.8, label="one $\\rho$'s nominal to robust design"),
+    ]
+    n = max(len(first), len(second))
+    blank = [Line2D([], [], ls="", label=" ")]
+    first, second = first + blank * (n - len(first)), second + blank * (n - len(second))
+    return [h for pair in zip(first, second) for h in pair]
+
+
+@styled
 def plot_figure2(rows: Table, path: Path) -> Path:
-    r"""Figure 2, one column per setting: (a) tradeoff curves per :math:`\rho` in the paper's
-    plane, (b) envelopes over :math:`\rho`, (c) the curves of (a) relative to the nominal
-    design (the small-cost curves of (a) are hard to see at its scale).
+    r"""Figure 2, one column per setting. Top row: the tradeoff curves for several
+    :math:`\rho` in the paper's plane (nominal cost, adversarial cost), on the envelopes they
+    run between (the nominal and the robust designs for :math:`\rho` in [0.15, 1]). Bottom
+    row: the same curves relative to their nominal design, where curves of very different cost
+    levels compare at one scale; its legends give each curve's width
+    :math:`NC(K_{0.1}) - NC(K_0)`. One legend, below the panels, for colours and markers.
 
     Parameters
     ----------
@@ -161,20 +182,22 @@ def plot_figure2(rows: Table, path: Path) -> Path:
     KeyError
         ``rows`` lacks a column the data function writes.
     """
-    plt = _pyplot()
-    fig, axes = plt.subplots(3, 3, figsize=(16, 14))
+    fig, axes = _figure(2, len(SETTINGS), figsize=(16, 11))
     rho_label = lambda v: f"$\\rho$ = {v:g}"  # noqa: E731
+    titles = [["", ""] for _ in SETTINGS]
     for col, setting in enumerate(SETTINGS):
         mine = [r for r in rows if r["setting"] == setting]
         curves = [r for r in mine if r["panel"] == "curve"]
-        name = _SETTING_TITLES[setting]
-        _plot_curves(axes[0, col], curves, "rho", rho_label, "0.1")
-        axes[0, col].set_title(f"(a) tradeoff curves, {name}")
-        _plot_envelope(axes[1, col], [r for r in mine if r["panel"] == "envelope"])
-        axes[1, col].set_title(f"(b) envelopes over $\\rho$ in [0.15, 1], {name}")
-        _plot_curves(axes[2, col], curves, "rho", rho_label, "0.1", relative=True)
-        axes[2, col].set_title(f"(c) (a) relative to the nominal design, {name}")
-    fig.suptitle("Figure 2: integrator, designs for $\\varepsilon$ in [0, 0.1], evaluated at $\\varepsilon$ = 0.1")
+        name = _SETTING_TITLES[setting].capitalize()
+        _plot_envelope(axes[0, col], [r for r in mine if r["panel"] == "envelope"])
+        _plot_curves(axes[0, col], curves, "rho", rho_label, "0.1", legend=False)
+        _plot_curves(axes[1, col], curves, "rho", rho_label, "0.1", relative=True)
+        axes[1, col].legend(loc="best", title="curve widths $NC(K_{0.1}) - NC(K_0)$")
+        titles[col] = [f"{name}: curves and envelopes", f"{name}: relative to the nominal design"]
+    panel_titles(axes.flat, [titles[col][row] for row in range(2) for col in range(len(SETTINGS))])
+    handles = _legend_handles(rows)
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles) // 2, frameon=False)
+    fig.suptitle("Figure 2: the integrator's tradeoffs, designs for $\\varepsilon$ in [0, 0.1] evaluated at $\\varepsilon$ = 0.1")
     return _save(fig, path)
 
 

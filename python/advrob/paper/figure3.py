@@ -26,7 +26,7 @@ from .experiments import (
     _yes,
     curves_monotone,
 )
-from .plotting import _plot_curves, _pyplot, _save
+from .plotting import _figure, _plot_curves, _save, styled
 
 FIG3_EPS = 0.125
 
@@ -90,6 +90,7 @@ def figure3_claim(rows: Table) -> Claim:
     return Claim(widens and monotone, text + f"; curves monotone in the design budget: {_yes(monotone)}")
 
 
+@styled
 def plot_figure3(rows: Table, path: Path) -> Path:
     r"""Figure 3: cart-pole tradeoff curves, one per fixation point :math:`\ell_0`.
 
@@ -111,13 +112,11 @@ def plot_figure3(rows: Table, path: Path) -> Path:
     KeyError
         ``rows`` lacks a column the data function writes.
     """
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
-    _plot_curves(ax, rows, "l0", lambda v: f"$\\ell_0$ = {v:g}", "0.125")
+    fig, axes = _figure(figsize=(8, 6))
+    _plot_curves(axes[0, 0], rows, "l0", lambda v: f"$\\ell_0$ = {v:g}", "0.125")
     sigma = rows[0].get("meas_noise_std", math.nan)
-    ax.set_title(
-        f"Figure 3: cart-pole tradeoff curves, designs for $\\varepsilon$ in [0, 0.125]\n(measurement noise std {sigma:g})"
-    )
+    fig.suptitle(f"Figure 3: the cart-pole's tradeoff curves, one per fixation point $\\ell_0$\n"
+                 f"designs for $\\varepsilon$ in [0, 0.125], measurement noise std {sigma:g}")
     return _save(fig, path)
 
 

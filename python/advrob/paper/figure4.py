@@ -21,7 +21,7 @@ from ..plant import Plant
 from ..synthesis import lqg
 from .examples import cartpole, cartpole_matrices
 from .experiments import FULL, Claim, GridSizes, Table, _k, _progress, _yes, require
-from .plotting import _column, _pyplot, _save
+from .plotting import FONT, _column, _figure, _save, panel_titles, styled
 
 FIG4_EPS = 0.015
 #: The paper's H-infinity bound for its (continuous-time) mixed design; raised to the nearest
@@ -262,10 +262,16 @@ _FIG4_STYLE = {
 }
 
 
+@styled
 def plot_figure4(rows: Table, path: Path) -> Path:
     r"""Figure 4: running-average cost against time on the nonlinear cart-pole, one panel per
-    :math:`\ell_0`; lines are the mean over seeds, bands the min-max range. The legend gives each
-    design's nominal cost (squared H2 norm) and H-infinity norm on the linear design model.
+    :math:`\ell_0`; lines are the mean over seeds, bands the min-max range. The legend, below
+    each panel, gives each design's nominal cost (squared H2 norm) and H-infinity norm on the
+    linear design model.
+
+    The cost axis is logarithmic and starts at :data:`FIG4_FLOOR` times the smallest final
+    mean: the first steps' averages (zero at the upright start) would squash the picture, so
+    values below it are not drawn (the panel says so).
 
     Parameters
     ----------
@@ -285,34 +291,49 @@ def plot_figure4(rows: Table, path: Path) -> Path:
     KeyError
         ``rows`` lacks a column the data function writes.
     """
-    plt = _pyplot()
     series = [r for r in rows if r["panel"] == "running_average"]
     designs = {(r["l0"], r["controller"]): r for r in rows if r["panel"] == "design"}
     l0s = sorted({r["l0"] for r in series})
-    fig, axes = plt.subplots(1, len(l0s), figsize=(5.2 * len(l0s), 4.6), squeeze=False)
+    fig, axes = _figure(1, len(l0s), figsize=(max(8.0, 5.6 * len(l0s)), 6.4))
     for ax, l0 in zip(axes[0], l0s):
+        mine = [r for r in series if r["l0"] == l0]
+        last = max(r["time"] for r in mine)
+        floor = FIG4_FLOOR * min(r["mean"] for r in mine if r["time"] == last)
         for name, (color, style, label) in _FIG4_STYLE.items():
-            g = sorted((r for r in series if r["l0"] == l0 and r["controller"] == name), key=lambda r: r["time"])
-            if not g:
-                continue
-            t = _column(g, "time")
-            ax.fill_between(t, _column(g, "min"), _column(g, "max"), color=color, alpha=0.18, lw=0)
-            d = designs.get((l0, name), {})
-            extra = f"NC {d.get('nominal_cost', math.nan):.4g}, H$_\\infty$ {d.get('hinf_norm', math.nan):.4g}"
-            if name == "mixed":
-                extra += f", bound {d.get('hinf_bound', math.nan):.4g}"
-            ax.plot(t, _column(g, "mean"), style, color=color, lw=1.8, label=f"{label}: {extra}")
-        finals = [r["mean"] for r in series if r["l0"] == l0 and r["time"] == max(x["time"] for x in series)]
-        ax.set(yscale="log", xlabel="time (s)", ylabel="running-average cost", title=f"$\\ell_0$ = {l0:g}")
-        ax.set_ylim(bottom=min(finals) / 30)  # the first steps' tiny averages would squash the picture
+            g = sorted((r for r in mine if r["controller"] == name), key=lambda r: r["time"])
+            if g:
+                _plot_run(ax, g, floor, color, style, f"{label}: {_design_text(designs.get((l0, name), {}), name)}")
+        ax.set(yscale="log", xlabel="time (s)", ylabel="running-average cost", ylim=(floor, None), xlim=(0, math.ceil(last)))
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7, loc="upper left")
+        ax.text(0.99, 0.02, f"not drawn: values below 1/{1 / FIG4_FLOOR:.0f} of the lowest final mean", transform=ax.transAxes,
+                ha="right", va="bottom", fontsize=FONT["note"], color="0.35")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False)  # below the axes, off the data
+    panel_titles(axes.flat, [f"Fixation point $\\ell_0$ = {l0:g}" for l0 in l0s])
     n_seeds = len({r["seed"] for r in rows if r["panel"] == "final"})
-    fig.suptitle(
-        f"Figure 4: nonlinear cart-pole under discrete controllers (ZOH, 0.04 s), actuation noise std "
-        f"{FIG4_ACT_NOISE_STD:g}; mean and min-max over {n_seeds} seeds"
-    )
+    fig.suptitle(f"Figure 4: the nonlinear cart-pole under three discrete-time controllers (ZOH, 0.04 s)\n"
+                 f"actuation noise std {FIG4_ACT_NOISE_STD:g}; mean and min-max range over {n_seeds} seeds")
     return _save(fig, path)
+
+
+#: The cost axis of :func:`plot_figure4` starts at this fraction of the smallest final mean.
+FIG4_FLOOR = 1 / 30
+
+
+def _plot_run(ax, g: Table, floor: float, color: str, style: str, label: str) -> None:
+    # Values below the axis are masked (mean) or clipped to it (band), not left to matplotlib's
+    # clipping, so what is drawn is what the axis shows.
+    t, mean = _column(g, "time"), _column(g, "mean")
+    low, high = np.maximum(_column(g, "min"), floor), _column(g, "max")
+    band = high > floor
+    ax.fill_between(t, low, np.maximum(high, floor), where=band, color=color, alpha=0.18, lw=0)
+    ax.plot(t, np.where(mean >= floor, mean, np.nan), style, color=color, lw=1.8, label=label)
+
+
+def _design_text(design: Dict[str, Any], name: str) -> str:
+    text = f"NC {design.get('nominal_cost', math.nan):.4g}, H$_\\infty$ {design.get('hinf_norm', math.nan):.4g}"
+    if name == "mixed":
+        text += f", bound {design.get('hinf_bound', math.nan):.4g}"
+    return text
 
 
 __all__ = [
@@ -322,6 +343,7 @@ __all__ = [
     "FIG4_STRIDE",
     "FIG4_LIKE_MIXED_RTOL",
     "FIG4_CONTROLLERS",
+    "FIG4_FLOOR",
     "figure4_data",
     "figure4_claim",
     "plot_figure4",

@@ -2,10 +2,11 @@ r"""The paper's figures: PNG pictures, CSV data and a one-line verdict per figur
 
 :func:`reproduce` computes each figure's data (the modules :mod:`~advrob.paper.figure1` ...
 :mod:`~advrob.paper.figure4`), writes ``figureN_*.csv`` and ``figureN_*.png`` into the output
-directory, checks the paper's qualitative claim on the data and returns (and writes to
-``summary.txt``) one line per figure saying whether the claim holds, with the numbers. Only
-the full grid gives verdicts on the paper's claims; ``quick=True`` lines say they are checks of
-the quick grid (:func:`tally` words the count the same way).
+directory, checks the paper's qualitative claim on the data, writes to ``summary.txt`` one line
+per figure saying whether the claim holds, with the numbers, and prints one short line per
+figure (:func:`headline`: the figure, its verdict and its files). Only the full grid gives
+verdicts on the paper's claims; on ``quick=True`` the lines say they are checks of the quick
+grid (:func:`tally` words the count the same way).
 
 matplotlib (Agg backend, no display needed) and tqdm are imported only when a figure is made,
 so ``import advrob`` works without them; without them this module raises an ImportError that
@@ -111,7 +112,8 @@ def tally(results: Sequence[FigureResult]) -> str:
 
     On :data:`~advrob.paper.experiments.FULL`: ``"2/4 figures support the paper's claim"``. On any
     other grid the count is of checks of that grid's data, and the line says it is no verdict
-    on the paper (Figure 2 holds on the quick grid and not on the full one).
+    on the paper (Figure 2 holds on the quick grid and not on the full one). Short enough for
+    one terminal line (about 100 characters).
 
     Parameters
     ----------
@@ -132,7 +134,7 @@ def tally(results: Sequence[FigureResult]) -> str:
     if grids == ["full"]:
         return f"{held}/{len(results)} figures support the paper's claim"
     return (f"{held}/{len(results)} figures' checks hold on the {', '.join(grids)} grid; not a verdict on the "
-            "paper's claims, which needs the full grid (run without --quick)")
+            "paper's claims: run without --quick")
 
 
 def reproduce(
@@ -156,7 +158,8 @@ def reproduce(
     progress : bool, default True
         tqdm progress bars on stderr, drawn only when it is a terminal.
     echo : callable, default print
-        Receives each figure's summary line as it is done.
+        Receives each figure's short line (:func:`headline`) as it is done; the detailed
+        line, with the numbers behind the verdict, goes to ``summary.txt``.
 
     Returns
     -------
@@ -179,13 +182,77 @@ def reproduce(
     results = []
     for n in numbers:
         result = make_figure(FIGURES[n], out, ex.grid_sizes(quick), progress)
-        echo(_line(result))
+        echo(headline(result))
         results.append(result)
-    (out / "summary.txt").write_text("".join(_line(r) + "\n" for r in results))
+    (out / "summary.txt").write_text("".join(details(r) + "\n" for r in results))
     return results
 
 
-def _line(result: FigureResult) -> str:
+def headline(result: FigureResult) -> str:
+    """The short terminal line for one figure: its number, verdict and files.
+
+    ``"claim"`` on :data:`~advrob.paper.experiments.FULL`, where the verdict is on the paper's
+    claim; ``"check"`` with the grid's name in brackets on any other grid. Files are named
+    relative to the output directory; the numbers behind the verdict are in :func:`details`.
+
+    Parameters
+    ----------
+    result : FigureResult
+        As :func:`make_figure` returns it.
+
+    Returns
+    -------
+    str
+        About 60 to 100 characters.
+
+    Raises
+    ------
+    None
+        It only formats ``result``.
+
+    Examples
+    --------
+    >>> from advrob.paper.experiments import Claim
+    >>> claim = Claim(True, "Figure 3 [quick grid: ...]: tradeoff widens ...", grid="quick")
+    >>> headline(FigureResult(3, claim, Path("out/fig3.png"), Path("out/fig3.csv"), 2.04))
+    'Figure 3 [quick grid]: check holds; fig3.png and .csv (2.0 s)'
+    >>> headline(FigureResult(3, Claim(False, "Figure 3: ...", grid="full"), Path("a.png"), Path("b.csv"), 9.0))
+    'Figure 3: claim does not hold; a.png, b.csv (9.0 s)'
+    """
+    claim = result.claim
+    tag = "" if claim.is_paper_verdict or not claim.grid else f" [{claim.grid} grid]"
+    noun = "claim" if claim.is_paper_verdict else "check"
+    verdict = "holds" if claim.holds else "does not hold"
+    same_stem = result.csv == result.png.with_suffix(".csv")
+    files = f"{result.png.name} and .csv" if same_stem else f"{result.png.name}, {result.csv.name}"
+    return f"Figure {result.number}{tag}: {noun} {verdict}; {files} ({result.seconds:.1f} s)"
+
+
+def details(result: FigureResult) -> str:
+    """The line of ``summary.txt`` for one figure: the claim's full text, the PNG and the time.
+
+    Parameters
+    ----------
+    result : FigureResult
+        As :func:`make_figure` returns it.
+
+    Returns
+    -------
+    str
+        ``"<claim text> [<png name>, <seconds> s]"``: every sub-claim with its yes/no and the
+        numbers behind it, often several hundred characters.
+
+    Raises
+    ------
+    None
+        It only formats ``result``.
+
+    Examples
+    --------
+    >>> from advrob.paper.experiments import Claim
+    >>> details(FigureResult(3, Claim(True, "Figure 3: widens: yes, 205 vs 42.4"), Path("f.png"), Path("f.csv"), 2.0))
+    'Figure 3: widens: yes, 205 vs 42.4 [f.png, 2.0 s]'
+    """
     return f"{result.claim.text} [{result.png.name}, {result.seconds:.1f} s]"
 
 
@@ -231,6 +298,8 @@ __all__ = [
     "FigureResult",
     "reproduce",
     "make_figure",
+    "headline",
+    "details",
     "tally",
     "tradeoff",
 ]

@@ -8,11 +8,13 @@ matplotlib is the optional ``figures`` extra, imported only when a picture is dr
 from __future__ import annotations
 
 import csv
+import functools
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Tuple
+from typing import Any, Callable, Dict, List, Sequence, Tuple
 
 import numpy as np
 
+from ..errors import InvalidArgumentError
 from .experiments import Table, require
 
 
@@ -54,11 +56,142 @@ def write_csv(rows: Table, path: Path) -> Path:
     return path
 
 
+#: Font sizes (points) of the figures' text: legible at the PNG's size without zooming.
+FONT = {"legend": 10, "title": 12, "label": 11, "tick": 10, "note": 9}
+
+
+def _rc() -> Dict[str, Any]:
+    return {"axes.titlesize": FONT["title"], "axes.labelsize": FONT["label"], "xtick.labelsize": FONT["tick"],
+            "ytick.labelsize": FONT["tick"], "legend.fontsize": FONT["legend"], "legend.title_fontsize": FONT["legend"],
+            "figure.titlesize": FONT["title"] + 1}
+
+
+def styled(plot: Callable[..., Path]) -> Callable[..., Path]:
+    """A plot function drawn in the figures' style (:data:`FONT`), without changing the user's
+    matplotlib settings outside it.
+
+    Parameters
+    ----------
+    plot : callable
+        ``(rows, path) -> path``, one of the figures' plot functions.
+
+    Returns
+    -------
+    callable
+        ``plot`` run inside :func:`matplotlib.pyplot.rc_context` with the figures' font sizes.
+
+    Raises
+    ------
+    None
+        Calling the result raises what ``plot`` raises, and ImportError without matplotlib.
+
+    Examples
+    --------
+    >>> from advrob.paper.plotting import _figure
+    >>> @styled
+    ... def title_size(rows, path):
+    ...     fig, axes = _figure()
+    ...     return axes[0, 0].set_title("t").get_fontsize()
+    >>> title_size([], None) == FONT["title"]
+    True
+    """
+
+    @functools.wraps(plot)
+    def drawn(*args: Any, **kwargs: Any) -> Path:
+        with _pyplot().rc_context(_rc()):
+            return plot(*args, **kwargs)
+
+    return drawn
+
+
+def _figure(nrows: int = 1, ncols: int = 1, figsize: Tuple[float, float] = (7.5, 5.5)):
+    """A figure and its axes (a 2-D array) with constrained layout, which makes room for titles,
+    outside legends and the suptitle."""
+    return _pyplot().subplots(nrows, ncols, figsize=figsize, squeeze=False, layout="constrained")
+
+
 def _save(fig, path: Path) -> Path:
-    fig.tight_layout(rect=(0, 0, 1, 0.97))  # room for the suptitle
+    if fig.get_layout_engine() is None:
+        fig.tight_layout(rect=(0, 0, 1, 0.97))  # room for the suptitle
     fig.savefig(path, dpi=130)
     _pyplot().close(fig)
     return Path(path)
+
+
+def panel_titles(axes: Sequence[Any], titles: Sequence[str]) -> None:
+    """Title the panels of one figure ``"(a) ..."``, ``"(b) ..."``, ... in reading order.
+
+    Each panel gets its letter once, so a figure's letters are unique; a figure of one panel
+    gets no letter (there is nothing to tell apart).
+
+    Parameters
+    ----------
+    axes : sequence of matplotlib Axes
+        The panels in reading order (row by row: ``axes.flat`` of :func:`matplotlib.pyplot.subplots`).
+    titles : sequence of str
+        One title per panel, a phrase that reads on its own after its letter.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``titles`` and ``axes`` differ in length, or there are more than 26 panels.
+
+    Examples
+    --------
+    >>> from advrob.paper.plotting import _figure
+    >>> fig, axes = _figure(1, 2)
+    >>> panel_titles(axes.flat, ["Lower bound", "Upper bound"])
+    >>> [ax.get_title() for ax in axes.flat]
+    ['(a) Lower bound', '(b) Upper bound']
+    """
+    axes, titles = list(axes), list(titles)
+    if len(axes) != len(titles) or len(axes) > 26:
+        raise InvalidArgumentError(f"argument `titles` must give one title to each of at most 26 panels, got {len(titles)} "
+                                   f"titles for {len(axes)} panels", {"argument": "titles"})
+    for i, (ax, title) in enumerate(zip(axes, titles)):
+        ax.set_title(title if len(axes) == 1 else f"({chr(ord('a') + i)}) {title}")
+
+
+def decimal_log_ticks(axis: Any, ticks: Sequence[float]) -> None:
+    """Label a log axis at ``ticks`` only, as plain decimals (``0.25``, ``1``, ``2``).
+
+    matplotlib's default labels on a log axis spanning less than a decade are
+    ``3 \u00d7 10^-1``-style minor labels, which collide; these are short and few.
+
+    Parameters
+    ----------
+    axis : matplotlib Axis
+        ``ax.xaxis`` or ``ax.yaxis`` of a log-scaled axes.
+    ticks : sequence of float
+        The labelled values (positive).
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    None
+        matplotlib accepts any tick values; those outside the view are not drawn.
+
+    Examples
+    --------
+    >>> from advrob.paper.plotting import _figure
+    >>> fig, axes = _figure()
+    >>> ax = axes[0, 0]
+    >>> _ = ax.plot([0.25, 2.0], [1.0, 2.0]); ax.set_xscale("log")
+    >>> decimal_log_ticks(ax.xaxis, [0.25, 0.5, 1.0, 2.0])
+    >>> [t.get_text() for t in ax.get_xticklabels()]
+    ['0.25', '0.5', '1', '2']
+    """
+    ticker = require("matplotlib.ticker")
+    axis.set_major_locator(ticker.FixedLocator(list(ticks)))
+    axis.set_major_formatter(ticker.FuncFormatter(lambda v, _pos: f"{v:g}"))
+    axis.set_minor_formatter(ticker.NullFormatter())
 
 
 def _column(rows: Table, key: str) -> np.ndarray:
@@ -72,31 +205,37 @@ def _groups(rows: Table, key: str) -> List[Tuple[Any, Table]]:
     return [(k, sorted(v, key=lambda r: r["eps_design"])) for k, v in sorted(out.items())]
 
 
-def _plot_curves(ax, rows: Table, by: str, label: Callable[[Any], str], eps_label: str, relative: bool = False) -> None:
+def _curve_colors(n: int) -> np.ndarray:
+    return _pyplot().get_cmap("viridis")(np.linspace(0.0, 0.9, n))
+
+
+def _plot_curves(ax, rows: Table, by: str, label: Callable[[Any], str], eps_label: str, relative: bool = False,
+                 legend: bool = True) -> None:
     r"""One tradeoff curve per value of ``by``, from the nominal design (circle) to the most
     robust design (square); the legend gives each curve's width
     :math:`NC(K_{\varepsilon_{max}}) - NC(K_0)`.
 
     ``relative=False``: x = nominal cost, y = adversarial cost (the paper's plane).
     ``relative=True``: both in percent of the nominal design's, so curves of very different
-    cost levels can be compared at one scale.
+    cost levels can be compared at one scale. ``legend=False`` leaves the legend to the caller
+    (a figure's shared one).
     """
     groups = _groups(rows, by)
-    colors = _pyplot().get_cmap("viridis")(np.linspace(0.0, 0.9, len(groups)))
-    for (value, g), color in zip(groups, colors):
+    for (value, g), color in zip(groups, _curve_colors(len(groups))):
         x, y = _column(g, "nominal_cost"), _column(g, "adversarial_cost")
         width = x[-1] - x[0]
         if relative:
             x, y = 100 * (x / x[0] - 1), 100 * (y / y[0] - 1)
-        ax.plot(x, y, "-", color=color, lw=1.8, marker=".", ms=5, label=f"{label(value)} (width {width:.3g})")
+        ax.plot(x, y, "-", color=color, lw=1.8, marker=".", ms=5, label=f"{label(value)}: width {width:.3g}")
         ax.plot(x[:1], y[:1], "o", color=color, ms=7, mfc="white")
         ax.plot(x[-1:], y[-1:], "s", color=color, ms=6)
     if relative:
-        ax.set(xlabel="nominal cost increase (% of the nominal design's)", ylabel="adversarial cost change (%)")
+        ax.set(xlabel="nominal cost increase (%)", ylabel="adversarial cost change (%)")
     else:
         ax.set(xlabel="nominal cost $NC(K_\\varepsilon)$", ylabel=f"adversarial cost $AC_{{{eps_label}}}(K_\\varepsilon)$")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, title="o: $\\varepsilon$ = 0,  \u25a0: $\\varepsilon$ = max", title_fontsize=7)
+    if legend:
+        ax.legend(loc="best", title="\u25cb $\\varepsilon$ = 0 (nominal),  \u25a0 $\\varepsilon$ = max")
 
 
 def _arrows(ax, x: np.ndarray, y: np.ndarray, color: str) -> None:
@@ -105,6 +244,7 @@ def _arrows(ax, x: np.ndarray, y: np.ndarray, color: str) -> None:
         ax.annotate("", xy=(x[i + 1], y[i + 1]), xytext=(x[i], y[i]), arrowprops=dict(arrowstyle="->", color=color, lw=1.5))
 
 
+@styled
 def plot_tradeoff(rows: Table, path: Path) -> Path:
     """A user's tradeoff curves, one per evaluation budget.
 
@@ -126,11 +266,11 @@ def plot_tradeoff(rows: Table, path: Path) -> Path:
     KeyError
         ``rows`` lacks a column of the tradeoff table.
     """
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    fig, axes = _figure()
+    ax = axes[0, 0]
     _plot_curves(ax, rows, "eps_eval", lambda v: f"$\\varepsilon_{{eval}}$ = {v:g}", "\\varepsilon_{eval}")
-    ax.set_title("tradeoff curves: designs for $\\varepsilon$ in [0, $\\varepsilon_{eval}$]")
+    ax.set_title("Tradeoff curves: designs for $\\varepsilon$ in [0, $\\varepsilon_{eval}$]")
     return _save(fig, path)
 
 
-__all__ = ["write_csv", "plot_tradeoff"]
+__all__ = ["FONT", "styled", "write_csv", "plot_tradeoff", "panel_titles", "decimal_log_ticks"]
