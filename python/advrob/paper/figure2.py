@@ -127,9 +127,9 @@ def _plot_envelope(ax, rows: Table) -> None:
         x, y = _column(pts, "nominal_cost"), _column(pts, "adversarial_cost")
         ax.plot(x, y, "-", color=color, lw=1.3, alpha=0.8, zorder=2)
         _arrows(ax, x, y, color)
-    for (rho, _), point, offset, ha in ((by_rho[0], nominal[0], (6, 2), "left"), (by_rho[-1], robust[-1], (6, -12), "left")):
+    for (rho, _), point, offset in ((by_rho[0], nominal[0], (6, 2)), (by_rho[-1], robust[-1], (6, -12))):
         ax.annotate(f"$\\rho$ = {rho:g}", (point["nominal_cost"], point["adversarial_cost"]), fontsize=FONT["note"],
-                    xytext=offset, textcoords="offset points", ha=ha)
+                    xytext=offset, textcoords="offset points")
 
 
 #: The nominal (epsilon = 0) and robust (epsilon = 0.1) envelopes.
@@ -141,12 +141,14 @@ def _legend_handles(rows: Table) -> List[Any]:
     the envelopes. Ordered for matplotlib's column-by-column filling of a two-row legend."""
     Line2D = require("matplotlib.lines").Line2D
     rhos = sorted({r["rho"] for r in rows if r["panel"] == "curve"})
-    first = [Line2D([], [], color=c, lw=1.8, marker=".", label=f"$\\rho$ = {rho:g}") for rho, c in zip(rhos, _curve_colors(len(rhos)))]
+    first = [Line2D([], [], color=c, lw=1.8, marker=".", label=f"tradeoff curve, $\\rho$ = {rho:g}")
+             for rho, c in zip(rhos, _curve_colors(len(rhos)))]
+    span = "$\\rho$ in [{:g}, {:g}]".format(*FIG2_RHO_RANGE)
     second = [
         Line2D([], [], ls="", marker="o", mfc="white", mec="0.2", ms=7, label="nominal design ($\\varepsilon$ = 0)"),
         Line2D([], [], ls="", marker="s", color="0.2", ms=6, label="robust design ($\\varepsilon$ = 0.1)"),
-        Line2D([], [], color=_ENVELOPE_COLORS[0], lw=1.3, label="nominal designs, $\\rho$ in [0.15, 1] (arrows: $\\rho$ up)"),
-        Line2D([], [], color=_ENVELOPE_COLORS[1], lw=1.3, label="robust designs, $\\rho$ in [0.15, 1]"),
+        Line2D([], [], color=_ENVELOPE_COLORS[0], lw=1.3, label=f"nominal designs, {span} (arrows: $\\rho$ up)"),
+        Line2D([], [], color=_ENVELOPE_COLORS[1], lw=1.3, label=f"robust designs, {span}"),
         Line2D([], [], color="0.82", lw=0.8, label="one $\\rho$'s nominal to robust design"),
     ]
     n = max(len(first), len(second))
@@ -184,17 +186,15 @@ def plot_figure2(rows: Table, path: Path) -> Path:
     """
     fig, axes = _figure(2, len(SETTINGS), figsize=(16, 11))
     rho_label = lambda v: f"$\\rho$ = {v:g}"  # noqa: E731
-    titles = [["", ""] for _ in SETTINGS]
     for col, setting in enumerate(SETTINGS):
         mine = [r for r in rows if r["setting"] == setting]
         curves = [r for r in mine if r["panel"] == "curve"]
-        name = _SETTING_TITLES[setting].capitalize()
         _plot_envelope(axes[0, col], [r for r in mine if r["panel"] == "envelope"])
         _plot_curves(axes[0, col], curves, "rho", rho_label, "0.1", legend=False)
-        _plot_curves(axes[1, col], curves, "rho", rho_label, "0.1", relative=True)
+        _plot_curves(axes[1, col], curves, "rho", rho_label, "0.1", relative=True, legend=False)
         axes[1, col].legend(loc="best", title="curve widths $NC(K_{0.1}) - NC(K_0)$")
-        titles[col] = [f"{name}: curves and envelopes", f"{name}: relative to the nominal design"]
-    panel_titles(axes.flat, [titles[col][row] for row in range(2) for col in range(len(SETTINGS))])
+    names = [_SETTING_TITLES[s].capitalize() for s in SETTINGS]
+    panel_titles(axes.flat, [f"{n}: curves and envelopes" for n in names] + [f"{n}: relative to the nominal design" for n in names])
     handles = _legend_handles(rows)
     fig.legend(handles=handles, loc="outside lower center", ncol=len(handles) // 2, frameon=False)
     fig.suptitle("Figure 2: the integrator's tradeoffs, designs for $\\varepsilon$ in [0, 0.1] evaluated at $\\varepsilon$ = 0.1")

@@ -87,11 +87,15 @@ def styled(plot: Callable[..., Path]) -> Callable[..., Path]:
 
     Examples
     --------
-    >>> from advrob.paper.plotting import _figure
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
     >>> @styled
     ... def title_size(rows, path):
-    ...     fig, axes = _figure()
-    ...     return axes[0, 0].set_title("t").get_fontsize()
+    ...     fig, ax = plt.subplots()
+    ...     size = ax.set_title("t").get_fontsize()
+    ...     plt.close(fig)
+    ...     return size
     >>> title_size([], None) == FONT["title"]
     True
     """
@@ -142,11 +146,14 @@ def panel_titles(axes: Sequence[Any], titles: Sequence[str]) -> None:
 
     Examples
     --------
-    >>> from advrob.paper.plotting import _figure
-    >>> fig, axes = _figure(1, 2)
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> fig, axes = plt.subplots(1, 2)
     >>> panel_titles(axes.flat, ["Lower bound", "Upper bound"])
     >>> [ax.get_title() for ax in axes.flat]
     ['(a) Lower bound', '(b) Upper bound']
+    >>> plt.close(fig)
     """
     axes, titles = list(axes), list(titles)
     if len(axes) != len(titles) or len(axes) > 26:
@@ -180,13 +187,15 @@ def decimal_log_ticks(axis: Any, ticks: Sequence[float]) -> None:
 
     Examples
     --------
-    >>> from advrob.paper.plotting import _figure
-    >>> fig, axes = _figure()
-    >>> ax = axes[0, 0]
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots()
     >>> _ = ax.plot([0.25, 2.0], [1.0, 2.0]); ax.set_xscale("log")
     >>> decimal_log_ticks(ax.xaxis, [0.25, 0.5, 1.0, 2.0])
     >>> [t.get_text() for t in ax.get_xticklabels()]
     ['0.25', '0.5', '1', '2']
+    >>> plt.close(fig)
     """
     ticker = require("matplotlib.ticker")
     axis.set_major_locator(ticker.FixedLocator(list(ticks)))
