@@ -478,6 +478,7 @@ def test_cli_runs_a_config_and_resumes_after_ctrl_c(tmp_path, monkeypatch, capsy
     assert main(["sweep", str(cfg), "--out", str(out), "--workers", "1", "--chunk-size", "1", "--no-progress"]) == 130
     assert "3 finished design points kept" in capsys.readouterr().err and not out.exists()
     monkeypatch.setattr(backends, "point_rows", real)
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # bars are drawn on a terminal only
     assert main(["sweep", str(cfg), "--out", str(out)]) == 0  # with the progress bar, from 3 of 6
     captured = capsys.readouterr()
     assert "6 rows (6 ok)" in captured.out and "6/6" in captured.err
