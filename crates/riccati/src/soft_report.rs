@@ -4,13 +4,14 @@
 //! the power); a user looking at one level wants the diagnostics too: the algorithm's own value
 //! of the soft cost, the independent closed-loop evaluation `J_gamma(K)`, how the alternation
 //! and the continuation converged, and the algorithm's matrices (`Y`, and `L`, `N`, `Sigma`
-//! where they exist). [`soft_design_report`] is that one dispatch on the plant's kind, so that
-//! no binding has to repeat it.
+//! where they exist). Both run the plant kind's algorithm through one dispatch
+//! (`synth::design_by_kind`), so that neither they nor a binding repeat it.
 
 use crate::controller::{closed_loop, Controller};
 use crate::error::Result;
 use crate::eval::soft_cost;
-use crate::plant::{Plant, PlantKind};
+use crate::plant::Plant;
+use crate::synth::{design_by_kind, KindDesign};
 use crate::Convergence;
 use faer::Mat;
 
@@ -39,10 +40,9 @@ pub struct SoftDesignReport {
 /// The soft-constrained design of the plant's kind at `gamma` (Lemma 1, the robust predictor,
 /// or Lemma 2 with Algorithm 1), cold-started, with its diagnostics.
 pub fn soft_design_report(plant: &Plant, gamma: f64) -> Result<SoftDesignReport> {
-    match plant.kind {
-        PlantKind::StateFeedback => state_feedback_report(plant, gamma),
-        PlantKind::StatePrediction => {
-            let r = crate::robust_predictor(plant, gamma, &Default::default())?;
+    match design_by_kind(plant, gamma, None)? {
+        KindDesign::StateFeedback(l) => state_feedback_report(plant, gamma, l),
+        KindDesign::StatePrediction(r) => {
             let matrices = vec![("L", r.gain), ("Y", r.y), ("Sigma", r.sigma)];
             Ok(iterative(
                 gamma,
@@ -53,8 +53,7 @@ pub fn soft_design_report(plant: &Plant, gamma: f64) -> Result<SoftDesignReport>
                 matrices,
             ))
         }
-        _ => {
-            let r = crate::output_feedback(plant, gamma, &Default::default())?;
+        KindDesign::OutputFeedback(r) => {
             let matrices = vec![("L", r.l), ("N", r.n), ("Y", r.y), ("Sigma", r.sigma)];
             Ok(iterative(
                 gamma,
@@ -90,8 +89,7 @@ fn iterative(
 
 /// Lemma 1 is closed form; its soft cost is still measured on the closed loop, so that
 /// `soft_cost` means the same thing for every kind.
-fn state_feedback_report(plant: &Plant, gamma: f64) -> Result<SoftDesignReport> {
-    let l = crate::lemma1(plant, gamma)?;
+fn state_feedback_report(plant: &Plant, gamma: f64, l: crate::game::Lemma1) -> Result<SoftDesignReport> {
     let controller = Controller::static_gain(l.f.as_ref())?;
     let measured = soft_cost(&closed_loop(plant, &controller)?, gamma)?;
     Ok(SoftDesignReport {

@@ -514,38 +514,66 @@ pub fn nominal_controller(plant: &Plant) -> Result<Controller> {
     }
 }
 
+/// The design algorithm of each plant kind, run at one level `gamma`: the one dispatch on
+/// [`PlantKind`] that [`soft_robust_design`] and [`crate::soft_design_report`] share.
+pub(crate) enum KindDesign {
+    /// Lemma 1, closed form: `u = F x`.
+    StateFeedback(crate::game::Lemma1),
+    /// The robust predictor (Algorithm 1 on the full-control problem with `N = 0`).
+    StatePrediction(crate::predictor::RobustPredictor),
+    /// Lemma 2 with Algorithm 1.
+    OutputFeedback(crate::output_feedback::OutputFeedback),
+}
+
+/// Run the plant kind's soft-constrained design at `gamma`, started from the converged gain
+/// `known = (gamma_k, K_k)` of another level when given (ignored by the closed-form Lemma 1).
+pub(crate) fn design_by_kind(
+    plant: &Plant,
+    gamma: f64,
+    known: Option<(f64, faer::MatRef<'_, f64>)>,
+) -> Result<KindDesign> {
+    Ok(match plant.kind {
+        PlantKind::StateFeedback => KindDesign::StateFeedback(crate::game::lemma1(plant, gamma)?),
+        PlantKind::StatePrediction => KindDesign::StatePrediction(crate::predictor::robust_predictor_from(
+            plant,
+            gamma,
+            known,
+            &Default::default(),
+        )?),
+        _ => KindDesign::OutputFeedback(crate::output_feedback::output_feedback_from(
+            plant,
+            gamma,
+            known,
+            &Default::default(),
+        )?),
+    })
+}
+
 /// The soft-constrained robust design at level gamma for the plant's kind: Lemma 1 (state
 /// feedback), the robust predictor (state prediction) or Lemma 2 with Algorithm 1, started
-/// from `warm` when given.
+/// from `warm` when given; what Algorithm 2 needs of it (controller, warm start, power).
 pub fn soft_robust_design(plant: &Plant, gamma: f64, warm: Option<&WarmStart>) -> Result<SoftDesign> {
     let known = warm.map(|w| (w.gamma, w.gain.as_ref()));
-    match plant.kind {
-        PlantKind::StateFeedback => {
-            let f = crate::game::lemma1(plant, gamma)?.f;
-            Ok(SoftDesign {
-                controller: Controller::static_gain(f.as_ref())?,
-                warm: None,
-                power: None,
-            })
-        }
-        PlantKind::StatePrediction => {
-            let p = crate::predictor::robust_predictor_from(plant, gamma, known, &Default::default())?;
-            Ok(SoftDesign {
-                controller: p.controller,
-                warm: Some(WarmStart { gamma, gain: p.gain }),
-                power: Some(p.soft_cost.power),
-            })
-        }
-        _ => {
-            let o = crate::output_feedback::output_feedback_from(plant, gamma, known, &Default::default())?;
-            let gain = crate::controller::vstack(o.l.as_ref(), o.n.as_ref());
-            Ok(SoftDesign {
-                controller: o.controller,
-                warm: Some(WarmStart { gamma, gain }),
-                power: Some(o.soft_cost.power),
-            })
-        }
-    }
+    Ok(match design_by_kind(plant, gamma, known)? {
+        KindDesign::StateFeedback(l) => SoftDesign {
+            controller: Controller::static_gain(l.f.as_ref())?,
+            warm: None,
+            power: None,
+        },
+        KindDesign::StatePrediction(p) => SoftDesign {
+            controller: p.controller,
+            warm: Some(WarmStart { gamma, gain: p.gain }),
+            power: Some(p.soft_cost.power),
+        },
+        KindDesign::OutputFeedback(o) => SoftDesign {
+            warm: Some(WarmStart {
+                gamma,
+                gain: crate::controller::vstack(o.l.as_ref(), o.n.as_ref()),
+            }),
+            controller: o.controller,
+            power: Some(o.soft_cost.power),
+        },
+    })
 }
 
 /// [`soft_robust_design`] from a cold start, returning only the controller.
