@@ -85,8 +85,14 @@ def test_scipy_trap_is_solved_or_refused():
     """scipy returns a non-solution here silently (theory page: where the usual tools fail); advrob must not."""
     Acl, B1cl = _kalman_predictor_closed_loop(0.15)
     Q, R = np.eye(2), -16.0 * np.eye(3)
-    ref = sla.solve_discrete_are(Acl, B1cl, Q, R)
-    assert dare_residual(Acl, B1cl, Q, R, ref) > 1e-3  # the trap is still there in scipy
+    # The trap is still there in scipy: it returns a non-solution, or, where its BLAS kernels
+    # round differently (seen on an AMD EPYC machine), refuses the equation.
+    try:
+        ref = sla.solve_discrete_are(Acl, B1cl, Q, R)
+    except np.linalg.LinAlgError:
+        pass
+    else:
+        assert dare_residual(Acl, B1cl, Q, R, ref) > 1e-3
     try:
         sol = advrob.dare(Acl, B1cl, Q, R, maximizer_inputs=3)
     except advrob.NoSolutionError as err:

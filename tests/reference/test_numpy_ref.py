@@ -114,9 +114,15 @@ def test_dare_trap_rho015_kalman_closed_loop():
     L, _ = R.kalman_predictor_gain(p.A, p.C2, p.B0, p.D20)
     Acl, _, B1, C, _, _ = R.closed_loop(p, L)
     Q, Rm, S = C.T @ C, -16.0 * np.eye(3), np.zeros((2, 3))
-    Xs = sla.solve_discrete_are(Acl, B1, Q, Rm)
-    ok, rel_res, _ = R._dare_check(Xs, Acl, B1, Q, Rm, S, 1e-9)
-    assert not ok and rel_res > 1.0          # the trap is real (relative residual ~1.47)
+    # The trap is real: scipy returns a non-solution (relative residual ~1.47) or, where its BLAS
+    # kernels round differently (seen on an AMD EPYC machine), refuses the equation.
+    try:
+        Xs = sla.solve_discrete_are(Acl, B1, Q, Rm)
+    except np.linalg.LinAlgError:
+        pass
+    else:
+        ok, rel_res, _ = R._dare_check(Xs, Acl, B1, Q, Rm, S, 1e-9)
+        assert not ok and rel_res > 1.0
     with pytest.raises(ValueError):
         R.dare(Acl, B1, Q, Rm)
     with pytest.raises(ValueError):
