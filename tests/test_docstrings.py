@@ -19,26 +19,6 @@ import advrob
 
 # Release 0.1's flat modules: aliases that re-export other modules' functions.
 DEPRECATED = {"bounds", "experiments", "figures", "cartpole_sim", "demo", "hinf", "mixed"}
-# Docstrings still without Parameters, Returns and Raises sections: the typed boundary (issue 17,
-# item 1) rewrote these functions and their numpydoc sections are still to be written. Strict, so
-# each entry must be removed as soon as its docstring is complete.
-# Strict: once one is complete, its entry here must go.
-PENDING = {
-    "advrob.evaluation.closed_loop",
-    "advrob.evaluation.nominal_cost",
-    "advrob.evaluation.soft_cost",
-    "advrob.evaluation.adversarial_cost",
-    "advrob.evaluation.adversarial_cost_details",
-    "advrob.evaluation.hinf_norm",
-    "advrob.synthesis.lqr",
-    "advrob.synthesis.lqg",
-    "advrob.synthesis.kalman_predictor",
-    "advrob.synthesis.lemma1",
-    "advrob.synthesis.gamma_min",
-    "advrob.synthesis.soft_robust_controller",
-    "advrob.synthesis.robust_controller",
-    "advrob.synthesis.soft_robust_design",
-}
 
 
 def _public_modules():
@@ -78,13 +58,8 @@ def _missing(fn) -> list:
 def test_the_scan_finds_the_public_functions():
     assert len(FUNCTIONS) > 80
     assert {"advrob.sweep.engine.sweep", "advrob.paper.figure2.figure2_data", "advrob.riccati.dare"} <= set(FUNCTIONS)
-    assert PENDING <= set(FUNCTIONS)
 
 
-@pytest.mark.parametrize(
-    "name",
-    [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="numpydoc sections not yet written (issue 17)")) if n in PENDING else n
-     for n in sorted(FUNCTIONS)],
-)
+@pytest.mark.parametrize("name", sorted(FUNCTIONS))
 def test_public_function_documents_parameters_returns_and_raises(name):
     assert _missing(FUNCTIONS[name]) == []

@@ -28,14 +28,38 @@ DEFAULT_REL_TOL = 1e-9
 def lqr(plant: Plant) -> Controller:
     r"""The LQR state feedback :math:`u = F_\star x`,
     :math:`F_\star = -(R + B_2^\top P_\star B_2)^{-1} B_2^\top P_\star A`,
-    :math:`P_\star = \mathrm{dare}(A, B_2, Q, R)`; needs a state-feedback plant.
+    :math:`P_\star = \mathrm{dare}(A, B_2, Q, R)`, with :math:`Q = C_1^\top C_1`,
+    :math:`R = D_{12}^\top D_{12}`; needs a state-feedback plant. The nominal (:math:`\varepsilon = 0`)
+    design of that kind: it minimizes :math:`NC` (theory page, "Algorithm 2").
+
+    Parameters
+    ----------
+    plant : Plant
+        State measured: :math:`C_2 = I`, :math:`D_{20} = 0`, :math:`D_{21} = 0` (as
+        :meth:`~advrob.Plant.state_feedback` builds it), and :math:`C_1^\top D_{12} = 0`.
+
+    Returns
+    -------
+    Controller
+        The static gain :math:`D_k = F_\star`, shape ``(nu, nx)`` (``order == 0``).
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``plant`` is not a :class:`~advrob.Plant`, does not measure the state
+        (``details['argument'] == 'plant'``), or has a cross weight :math:`C_1^\top D_{12} \ne 0`
+        (``details['argument'] == 'D12'``).
+    NoSolutionError
+        The Riccati equation has no verified stabilizing solution (:math:`(A, B_2)` not
+        stabilizable, say); ``details`` has the best ``residual`` and ``spectral_radius``.
 
     Examples
     --------
     >>> import advrob
-    >>> K = advrob.lqr(advrob.examples.integrator("state_feedback", rho=0.5))
-    >>> K.order, K.D.shape
-    (0, (1, 2))
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> K = advrob.lqr(plant)
+    >>> K.order, K.D.shape, round(advrob.nominal_cost(plant, K), 6)
+    (0, (1, 2), 7.0)
     """
     return Controller._wrap(_core.lqr(core_plant(plant)))
 
@@ -44,7 +68,29 @@ def kalman_predictor(plant: Plant) -> Controller:
     r"""The Kalman predictor gain :math:`L_\star = -(A\Sigma_\star C_2^\top + B_0 D_{20}^\top)
     (C_2 \Sigma_\star C_2^\top + D_{20} D_{20}^\top)^{-1}` as the static gain :math:`u = L_\star y`
     of a state-prediction plant, :math:`\Sigma_\star = \mathrm{dare}(A^\top, C_2^\top, B_0 B_0^\top,
-    D_{20} D_{20}^\top, B_0 D_{20}^\top)`.
+    D_{20} D_{20}^\top, B_0 D_{20}^\top)`. In the state-prediction plant (:math:`B_2 = I`,
+    :math:`z = e`) the error then follows :math:`e_{t+1} = (A + L_\star C_2) e_t + \dots`: the
+    nominal (:math:`\varepsilon = 0`) design of that kind, minimizing :math:`NC`.
+
+    Parameters
+    ----------
+    plant : Plant
+        A state-prediction plant, as :meth:`~advrob.Plant.state_prediction` builds it
+        (:math:`B_2 = I`).
+
+    Returns
+    -------
+    Controller
+        The static gain :math:`D_k = L_\star`, shape ``(nx, ny)`` (``order == 0``).
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``plant`` is not a :class:`~advrob.Plant`, or is not a state-prediction plant
+        (``details['argument'] == 'plant'``).
+    NoSolutionError
+        The filter Riccati equation has no verified stabilizing solution (:math:`(A, C_2)` not
+        detectable, say); the message says "Kalman filter Riccati equation".
 
     Examples
     --------
@@ -62,7 +108,30 @@ def lqg(plant: Plant) -> Controller:
     :math:`\hat x_{t+1} = (A + B_2 F_\star)(I - L C_2)\hat x_t + (A + B_2 F_\star) L y_t`,
     :math:`u_t = F_\star (I - L C_2)\hat x_t + F_\star L y_t`, with
     :math:`L = \Sigma_\star C_2^\top (C_2 \Sigma_\star C_2^\top + D_{20} D_{20}^\top)^{-1}`
-    (requires :math:`B_0 D_{20}^\top = 0`).
+    (requires :math:`B_0 D_{20}^\top = 0`), where :math:`F_\star` is :func:`lqr`'s gain and
+    :math:`\Sigma_\star` the filter Riccati solution of :func:`kalman_predictor`. The nominal
+    (:math:`\varepsilon = 0`) output-feedback design, minimizing :math:`NC`.
+
+    Parameters
+    ----------
+    plant : Plant
+        Any kind, with :math:`B_0 D_{20}^\top = 0` and :math:`C_1^\top D_{12} = 0`.
+
+    Returns
+    -------
+    Controller
+        Of order ``nx``: :math:`A_k = (A + B_2 F_\star)(I - L C_2)`,
+        :math:`B_k = (A + B_2 F_\star) L`, :math:`C_k = F_\star (I - L C_2)`,
+        :math:`D_k = F_\star L`.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``plant`` is not a :class:`~advrob.Plant`, :math:`B_0 D_{20}^\top \ne 0`
+        (``details['argument'] == 'D20'``), or :math:`C_1^\top D_{12} \ne 0`
+        (``details['argument'] == 'D12'``).
+    NoSolutionError
+        The control or the filter Riccati equation has no verified stabilizing solution.
 
     Examples
     --------
@@ -117,22 +186,54 @@ def lemma1(plant: Plant, gamma: float) -> Lemma1:
     admissibility conditions :math:`P \succeq 0`, :math:`\gamma^2 I - B_1^\top P B_1 \succ 0`
     checked.
 
+    .. math::
+
+        P = \mathrm{dare}\bigl(A, [B_1\ B_2], Q, \mathrm{blkdiag}(-\gamma^2 I, R)\bigr), \qquad
+        \begin{bmatrix} E \\ F \end{bmatrix} = -\Psi^{-1} [B_1\ B_2]^\top P A,
+
+    :math:`\Psi = [B_1\ B_2]^\top P [B_1\ B_2] + \mathrm{blkdiag}(-\gamma^2 I, R)`,
+    :math:`\Delta = (\gamma^2 I - B_1^\top P B_1)^{-1} B_1^\top P B_0`,
+    :math:`M = P + P B_1 (\gamma^2 I - B_1^\top P B_1)^{-1} B_1^\top P`; the controller is
+    :math:`u_t = F x_t`, the worst-case adversary :math:`\delta_t = E x_t + \Delta w_t`, the
+    soft cost :math:`\mathrm{tr}(M B_0 B_0^\top)` (theory page, "Lemma 1"; the sign of
+    :math:`[E; F]` is corrected there). Only :math:`A, B_0, B_1, B_2, Q, R` enter.
+
+    Parameters
+    ----------
+    plant : Plant
+        With :math:`C_1^\top D_{12} = 0`; the measurement matrices are not used.
+    gamma : float
+        The level :math:`\gamma > 0`.
+
+    Returns
+    -------
+    Lemma1
+        ``P``, ``M`` (shape ``(nx, nx)``), ``F`` (``(nu, nx)``), ``E`` (``(nd, nx)``), ``Delta``
+        (``(nd, nw)``), ``Psi`` (``(nd + nu, nd + nu)``), ``gamma``, ``cost`` and the Riccati
+        solve's ``residual`` and ``spectral_radius``; ``.controller`` is :math:`u = F x`.
+
     Raises
     ------
     NotAdmissibleError, NoSolutionError
-        :math:`\gamma` is below the smallest admissible level (:func:`gamma_min`).
+        :math:`\gamma` is below the smallest admissible level (:func:`gamma_min`): the game
+        Riccati equation has no stabilizing solution, or it violates :math:`P \succeq 0`,
+        :math:`\gamma^2 I - B_1^\top P B_1 \succ 0` (``details['failed']``).
     ArgumentTypeError
         ``gamma`` is not a real number (a bool, a string, an array).
     InvalidArgumentError
         ``gamma`` is not finite and positive, or outside about ``[1.5e-154, 9.5e153]``, where
         :math:`\gamma^2` (which the equations hold) under- or overflows float64; or
-        ``plant`` is not a :class:`~advrob.Plant`.
+        ``plant`` is not a :class:`~advrob.Plant`, or has :math:`C_1^\top D_{12} \ne 0`
+        (``details['argument'] == 'D12'``).
 
     Examples
     --------
     >>> import advrob
     >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
-    >>> round(advrob.lemma1(plant, 6.0).cost, 6)
+    >>> sol = advrob.lemma1(plant, 6.0)
+    >>> round(sol.cost, 6), sol.F.shape
+    (9.251996, (1, 2))
+    >>> round(advrob.soft_cost(plant, sol.controller, 6.0).cost, 6)  # the closed loop agrees
     9.251996
     """
     p = core_plant(plant)
@@ -143,12 +244,39 @@ def gamma_min(plant: Plant, rel_tol: float = DEFAULT_REL_TOL) -> float:
     r"""Smallest level :math:`\gamma` at which Lemma 1 is admissible (state feedback), to
     relative tolerance ``rel_tol`` (an admissible upper bound is returned).
 
+    .. math::
+
+        \gamma_{\min} = \inf\{\gamma > 0 : P = \mathrm{dare}(A, [B_1\ B_2], Q,
+        \mathrm{blkdiag}(-\gamma^2 I, R)) \text{ exists, } P \succeq 0,\
+        \gamma^2 I - B_1^\top P B_1 \succ 0\},
+
+    by bisection on :func:`lemma1`'s admissibility: below it the state-feedback adversary's
+    gain is unbounded; Algorithm 2 designs approach it as :math:`\varepsilon \to \infty`.
+    For every plant kind see :func:`gamma_inf`.
+
+    Parameters
+    ----------
+    plant : Plant
+        With :math:`C_1^\top D_{12} = 0`; only :math:`A, B_0, B_1, B_2, Q, R` enter (as in
+        :func:`lemma1`).
+    rel_tol : float, default 1e-9
+        Relative width of the final bracket.
+
+    Returns
+    -------
+    float
+        The admissible upper end of the final bracket.
+
     Raises
     ------
+    NotConvergedError
+        No admissible level was found, or the bracket did not close within the iteration bound
+        (e.g. :math:`(A, B_2)` not stabilizable); ``details['history']`` lists the levels tried.
     ArgumentTypeError
         ``rel_tol`` is not a real number.
     InvalidArgumentError
-        ``rel_tol`` is not positive and finite.
+        ``rel_tol`` is not positive and finite, ``plant`` is not a :class:`~advrob.Plant`, or
+        it has :math:`C_1^\top D_{12} \ne 0`.
 
     Examples
     --------
@@ -164,23 +292,54 @@ def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
     r"""The optimal controller against the soft-penalized adversary at level :math:`\gamma`.
 
     Dispatches on ``plant.kind``: Lemma 1 (``"state_feedback"``), the robust predictor
-    (``"state_prediction"``), Lemma 2 with Algorithm 1 (``"output_feedback"``).
+    (``"state_prediction"``), Lemma 2 with Algorithm 1 (``"output_feedback"``). The controller
+    :math:`K_\gamma` minimizes the soft cost
+
+    .. math::
+
+        J_\gamma(K) = \lim_T \frac1T \mathbb E \max_\delta \sum_t |z_t|^2 - \gamma^2 |\delta_t|^2
+
+    (theory page: "Lemma 1", "Lemma 2 and Algorithm 1"); the equations of each case are there.
+    Output feedback and prediction start from a large :math:`\gamma` and continue down to the
+    requested level (:attr:`SoftDesign.levels`).
+
+    Parameters
+    ----------
+    plant : Plant
+        Any kind; synthesis needs :math:`C_1^\top D_{12} = 0`.
+    gamma : float
+        The level :math:`\gamma > 0`, above :func:`gamma_inf`.
+
+    Returns
+    -------
+    Controller
+        State feedback: the static gain :math:`F`, shape ``(nu, nx)``; state prediction: the
+        static gain :math:`L`, shape ``(nx, ny)``; output feedback: a controller of order ``nx``.
 
     Raises
     ------
+    NotAdmissibleError, NoSolutionError
+        No admissible design exists at ``gamma`` (at or below :func:`gamma_inf`): a game
+        Riccati equation has no admissible stabilizing solution, or the continuation found no
+        admissible gain (``details['lowest_gamma_reached']``).
+    NotConvergedError
+        Algorithm 1's alternation or the continuation stopped at its iteration bound
+        (``details['iterations']``, ``details['last_change']``).
     ArgumentTypeError
         ``gamma`` is not a real number (a bool, a string, an array).
     InvalidArgumentError
         ``gamma`` is not finite and positive, or outside about ``[1.5e-154, 9.5e153]``, where
         :math:`\gamma^2` (which the equations hold) under- or overflows float64; or
-        ``plant`` is not a :class:`~advrob.Plant`.
+        ``plant`` is not a :class:`~advrob.Plant`, or a condition of its kind fails (the cross
+        weight, ``details['argument'] == 'D12'``).
 
     Examples
     --------
     >>> import advrob
     >>> plant = advrob.examples.integrator("output_feedback", rho=0.5)
-    >>> advrob.soft_robust_controller(plant, 25.0).order
-    2
+    >>> K = advrob.soft_robust_controller(plant, 25.0)
+    >>> K.order, round(advrob.soft_cost(plant, K, 25.0).cost, 4)
+    (2, 22.8839)
     """
     p = core_plant(plant)
     return Controller._wrap(_core.soft_robust_controller(p, level("gamma", gamma)))
@@ -234,14 +393,39 @@ SoftRobustDesign = SoftDesign
 def soft_robust_design(plant: Plant, gamma: float) -> SoftDesign:
     r""":func:`soft_robust_controller` with the algorithm's diagnostics and matrices.
 
+    The same design :math:`K_\gamma = \arg\min_K J_\gamma(K)` (Lemma 1, the robust predictor,
+    or Lemma 2 with Algorithm 1, by the plant's kind), reported with two values of its soft
+    cost: ``soft_cost``, the independent closed-loop evaluation :math:`J_\gamma(K_\gamma)` of
+    :func:`~advrob.soft_cost` (the truth), and ``algorithm_value``, the design algorithm's own
+    value (Lemma 1's :math:`\mathrm{tr}(M B_0 B_0^\top)`; Algorithm 1's, which differs when
+    :math:`D_{21} \ne 0`: theory page, "What Algorithm 1 reports when :math:`D_{21} \neq 0`").
+
+    Parameters
+    ----------
+    plant : Plant
+        Any kind; synthesis needs :math:`C_1^\top D_{12} = 0`.
+    gamma : float
+        The level :math:`\gamma > 0`, above :func:`gamma_inf`.
+
+    Returns
+    -------
+    SoftDesign
+        ``controller``, ``gamma``, ``algorithm_value``, ``soft_cost``, ``iterations`` (0 for
+        Lemma 1), ``final_change``, ``gradient_norm``, ``levels`` (the continuation's levels,
+        ending at ``gamma``) and ``matrices`` (``Y``; with ``L``, ``N``, ``Sigma`` for
+        Algorithm 1).
+
     Raises
     ------
+    NotAdmissibleError, NoSolutionError, NotConvergedError
+        As :func:`soft_robust_controller`.
     ArgumentTypeError
         ``gamma`` is not a real number (a bool, a string, an array).
     InvalidArgumentError
         ``gamma`` is not finite and positive, or outside about ``[1.5e-154, 9.5e153]``, where
         :math:`\gamma^2` (which the equations hold) under- or overflows float64; or
-        ``plant`` is not a :class:`~advrob.Plant`.
+        ``plant`` is not a :class:`~advrob.Plant`, or a condition of its kind fails (the cross
+        weight, ``details['argument'] == 'D12'``).
 
     Examples
     --------
@@ -294,7 +478,17 @@ def robust_controller(plant: Plant, eps: float, rel_tol: float = DEFAULT_REL_TOL
     Searches :math:`\gamma` so that the worst-case adversary of the soft design
     :math:`K_\gamma` has power :math:`\varepsilon` (bracketing from above, then Illinois
     regula falsi on :math:`\log p_\gamma` vs :math:`\log\gamma`, bisection where a level is
-    infeasible). ``eps = 0`` returns the nominal controller.
+    infeasible). ``eps = 0`` returns the nominal controller (:func:`nominal_controller`).
+
+    .. math::
+
+        K^\star_\varepsilon = K_{\gamma^\star}, \qquad
+        \gamma^\star: \ p_{\gamma^\star}(K_{\gamma^\star}) = \varepsilon, \qquad
+        K_\gamma = \arg\min_K J_\gamma(K),
+
+    which minimizes :math:`AC_\varepsilon(K) = \min_\gamma J_\gamma(K) + \gamma^2\varepsilon`
+    (theory page, "Algorithm 2"). When the power stays below ``eps`` down to the smallest
+    feasible level, the design sits at that boundary (``at_boundary``).
 
     Parameters
     ----------
@@ -304,20 +498,39 @@ def robust_controller(plant: Plant, eps: float, rel_tol: float = DEFAULT_REL_TOL
     rel_tol : float, default 1e-9
         Relative width of the final :math:`\gamma` bracket.
 
+    Returns
+    -------
+    RobustDesign
+        ``controller`` (:math:`K_{\gamma^\star}`, of :func:`soft_robust_controller`'s form),
+        ``gamma`` (the bracket's feasible upper end; ``inf`` for ``eps = 0``), ``power`` (at
+        most ``eps``), ``eps``, ``at_boundary``, ``gamma_lo``, ``evaluations`` and ``history``
+        (``(gamma, lo, hi)`` per level evaluated).
+
     Raises
     ------
+    NoSolutionError
+        No level has a design because the plant cannot be stabilized: the nominal design's
+        error is raised (a Riccati equation without a verified stabilizing solution), as it is
+        for ``eps = 0``.
+    NotConvergedError
+        The level search hit its bound on designs although the nominal design exists
+        (``details['history']`` lists the levels).
     ArgumentTypeError
         ``eps`` or ``rel_tol`` is not a real number.
     InvalidArgumentError
-        ``eps`` is negative or not finite, ``rel_tol`` not positive and finite.
+        ``eps`` is negative or not finite, ``rel_tol`` not positive and finite, ``plant`` is
+        not a :class:`~advrob.Plant`, or a condition of its kind fails (as
+        :func:`nominal_controller`, :func:`soft_robust_controller`).
 
     Examples
     --------
     >>> import advrob
     >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
     >>> d = advrob.robust_controller(plant, 0.05)
-    >>> round(d.gamma, 5)
-    6.66145
+    >>> round(d.gamma, 5), round(d.power, 6), d.at_boundary
+    (6.66145, 0.05, False)
+    >>> round(advrob.nominal_cost(plant, d.controller), 6)
+    7.08338
     """
     p = core_plant(plant)
     return _robust_design(_core.robust_controller(p, real_scalar("eps", eps), real_scalar("rel_tol", rel_tol)))
