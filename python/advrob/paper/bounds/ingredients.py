@@ -50,6 +50,17 @@ def controllability_gramian(A: Any, B: Any, steps: Optional[int] = None) -> np.n
     :math:`1 + |c|^{-1} = 1 + \sigma_{\min}(W_1)^{-1/2}`) and Mania et al.'s
     :math:`\ell`-step controllability matrix :math:`[B, AB, \dots, A^{\ell-1}B]` both use
     :math:`\ell` terms, so that is the definition here.
+
+    Examples
+    --------
+    >>> import numpy as np, advrob.paper.bounds as b
+    >>> A, B = np.array([[0.5, 1.0], [0.0, 0.5]]), np.array([[0.0], [1.0]])
+    >>> b.controllability_gramian(A, B, steps=2)      # B B' + A B B' A'
+    array([[1.  , 0.5 ],
+           [0.5 , 1.25]])
+    >>> W = b.controllability_gramian(A, B)            # the infinite sum
+    >>> bool(np.allclose(W, A @ W @ A.T + B @ B.T))
+    True
     """
     A, B = as_matrix("A", A), as_matrix("B", B)
     if steps is None:
@@ -87,6 +98,14 @@ def observability_gramian(A: Any, C: Any, steps: Optional[int] = None) -> np.nda
         ``steps=None`` and :math:`\rho(A) \ge 1`.
     InvalidArgumentError
         ``steps < 1``.
+
+    Examples
+    --------
+    >>> import numpy as np, advrob.paper.bounds as b
+    >>> A, C = np.array([[0.5, 1.0], [0.0, 0.5]]), np.array([[1.0, 0.0]])
+    >>> b.observability_gramian(A, C, steps=2)         # C'C + A'C'C A
+    array([[1.25, 0.5 ],
+           [0.5 , 1.  ]])
     """
     return controllability_gramian(as_matrix("A", A).T, as_matrix("C", C).T, steps)
 
@@ -170,6 +189,12 @@ def gamma_inf(plant: Plant, rel_tol: float = 1e-6) -> float:
         ``details['history']`` lists the levels probed.
     InvalidArgumentError
         ``rel_tol`` is not positive and finite.
+
+    Examples
+    --------
+    >>> import advrob, advrob.paper.bounds as b
+    >>> round(b.gamma_inf(advrob.examples.integrator("state_feedback", rho=0.5)), 4)
+    3.284
     """
     return synthesis.gamma_inf(plant, rel_tol)
 
@@ -190,6 +215,13 @@ def nominal_hinf_norm(plant: Plant) -> float:
     ------
     NoSolutionError
         The nominal design cannot be computed or its loop is unstable (:func:`advrob.hinf_norm`).
+
+    Examples
+    --------
+    >>> import advrob, advrob.paper.bounds as b
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> round(b.nominal_hinf_norm(plant), 4), round(b.gamma_inf(plant), 4)   # LQR's norm exceeds gamma_inf
+    (4.8442, 3.284)
     """
     return hinf_norm(plant, nominal_design(plant))
 
@@ -210,6 +242,12 @@ def nominal_design(plant: Plant) -> Controller:
     ------
     NoSolutionError
         No stabilizing nominal design exists (the Riccati equation has no stabilizing solution).
+
+    Examples
+    --------
+    >>> import advrob, advrob.paper.bounds as b
+    >>> b.nominal_design(advrob.examples.integrator("output_feedback", rho=0.5)).order  # LQG
+    2
     """
     return synthesis.nominal_controller(plant)
 
@@ -237,6 +275,13 @@ def excess_nominal_cost(plant: Plant, gamma: float) -> float:
     ------
     NoSolutionError
         No robust design exists at ``gamma``.
+
+    Examples
+    --------
+    >>> import advrob, advrob.paper.bounds as b
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)
+    >>> round(b.excess_nominal_cost(plant, 6.0), 6), round(b.excess_nominal_cost(plant, 60.0), 6)
+    (0.133145, 1.1e-05)
     """
     return nominal_cost(plant, soft_robust_controller(plant, gamma)) - nominal_cost(plant, nominal_design(plant))
 

@@ -117,6 +117,13 @@ def filter_gain_remainder(a: float, c: float, gamma: float) -> Bound:
     ------
     None
         A level without a robust design gives a :class:`Bound` whose condition fails.
+
+    Examples
+    --------
+    >>> import advrob.paper.bounds as b
+    >>> bd = b.filter_gain_remainder(0.9, 0.5, 20.0)
+    >>> bd.holds_condition, bool(bd.actual <= bd.value), round(bd.actual, 6)
+    (True, True, 0.003343)
     """
     try:
         sc = _scalar(a, c, gamma)
@@ -168,6 +175,13 @@ def scalar_upper_bound(a: float, c: float, gamma: float, *, xi: XiMode = "true",
     the printed :math:`16\bar x\tilde\Sigma_\gamma` absorbs :math:`|c|` only for :math:`|c| \le 4`,
     hence :math:`\max(1, |c|/4)` (equal to the printed form on that range). The proof takes
     :math:`\rho = 1` and :math:`\tau(a, 1) = 1`, which needs :math:`|a| < 1`: checked.
+
+    Examples
+    --------
+    >>> import advrob.paper.bounds as b
+    >>> bd = b.scalar_upper_bound(0.9, 0.5, 20.0)
+    >>> bd.holds_condition, bool(bd.value >= bd.actual)
+    (True, True)
     """
     try:
         sc = _scalar(a, c, gamma)
@@ -224,6 +238,13 @@ def scalar_lower_bound(a: float, c: float, gamma: float, *, xi: XiMode = "true")
     With the true :math:`\xi` no condition on :math:`\gamma` is needed (Lemma 4's condition
     only serves its bound on :math:`|\xi|`). :math:`\mathrm{dlyap}(a + L_\gamma c, 1) =
     1/(1 - (a + L_\gamma c)^2)`.
+
+    Examples
+    --------
+    >>> import advrob.paper.bounds as b
+    >>> bd = b.scalar_lower_bound(0.9, 0.5, 20.0)
+    >>> bd.holds_condition, bool(0 < bd.value <= bd.actual)
+    (True, True)
     """
     try:
         sc = _scalar(a, c, gamma)

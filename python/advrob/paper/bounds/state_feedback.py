@@ -128,6 +128,16 @@ def state_feedback_upper_bound(
     The printed statement ends with :math:`(m^2\|P_\star\|^2 + \gamma_\infty^2)`; squaring the
     proof's :math:`\|M_\gamma - P_\star\| \le \|P_\gamma - P_\star\| + \gamma_\infty^4/(\gamma^2 -
     \gamma_\infty^2)` gives :math:`\gamma_\infty^4`, used here.
+
+    Examples
+    --------
+    >>> import advrob, advrob.paper.bounds as b
+    >>> plant = advrob.examples.integrator("state_feedback", rho=0.5)   # B1 = B0 = I
+    >>> bd = b.state_feedback_upper_bound(plant, 100.0)
+    >>> bd.holds_condition, bool(bd.value >= bd.actual)
+    (True, True)
+    >>> b.state_feedback_upper_bound(plant, 20.0).holds_condition      # gamma too small for the theorem
+    False
     """
     g2 = float(gamma) ** 2
     try:
@@ -200,6 +210,13 @@ def state_feedback_lower_bound(plant: Plant, gamma: float) -> Bound:
       are valid, hence :math:`b` and :math:`\tilde b`;
     * the proof yields :math:`\|F_\gamma - F_\star\| \ge c/2`, whose square carries
       :math:`1/4`; the printed constant is :math:`1/2`.
+
+    Examples
+    --------
+    >>> import advrob, advrob.paper.bounds as b
+    >>> bd = b.state_feedback_lower_bound(advrob.examples.integrator("state_feedback", rho=0.5), 20.0)
+    >>> bd.holds_condition, bool(0 < bd.value <= bd.actual)
+    (True, True)
     """
     g2 = float(gamma) ** 2
     try:

@@ -145,6 +145,15 @@ def state_prediction_upper_bound(
     unsquared DARE perturbation bound); :math:`X` is the observability-form gramian, as in the
     printed theorem (Section 4's intermediate display uses the other form); the proof's
     :math:`x^2 \le x` needs :math:`x \le 1`, checked.
+
+    Examples
+    --------
+    >>> import advrob, advrob.paper.bounds as b
+    >>> plant = advrob.Plant.state_prediction(     # x+ = 0.9 x + w1 + d + u, y = x + w2
+    ...     [[0.9]], [[1.0, 0.0]], [[1.0]], [[1.0]], [[0.0, 1.0]], [[0.0]])
+    >>> bd = b.state_prediction_upper_bound(plant, 20.0)
+    >>> bd.holds_condition, bool(bd.value >= bd.actual)
+    (True, True)
     """
     _adversary_on_state_only(plant, "Theorem 5")
     try:
@@ -219,6 +228,15 @@ def state_prediction_lower_bound(plant: Plant, gamma: float, *, kappa_bar: Optio
     and the denominator uses :math:`\Sigma_\gamma`, the matrix of the perturbed gain's
     objective, not :math:`\Sigma_{L_\gamma}`. When :math:`s \le 0` the bound is vacuous (the
     printed form turns negative there too) and is reported as a failed condition.
+
+    Examples
+    --------
+    >>> import advrob, advrob.paper.bounds as b
+    >>> plant = advrob.Plant.state_prediction(     # x+ = 0.9 x + w1 + d + u, y = x + w2
+    ...     [[0.9]], [[1.0, 0.0]], [[1.0]], [[1.0]], [[0.0, 1.0]], [[0.0]])
+    >>> bd = b.state_prediction_lower_bound(plant, 20.0)
+    >>> bd.holds_condition, bool(0 < bd.value <= bd.actual)
+    (True, True)
     """
     _adversary_on_state_only(plant, "Theorem 6")
     try:
