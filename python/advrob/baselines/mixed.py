@@ -193,6 +193,18 @@ def mixed_lmi(plant: Plant, gamma: float) -> MixedLmiSolution:
         ``gamma`` is not a positive finite number.
     ImportError
         cvxpy/Clarabel are missing (the ``baselines`` extra).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> from advrob.baselines.mixed import mixed_lmi
+    >>> plant = advrob.examples.integrator("output_feedback", rho=0.5)
+    >>> sol = mixed_lmi(plant, 50.0)
+    >>> K = sol.controller
+    >>> sol.status, K.order, bool(advrob.hinf_norm(plant, K) < 50.0)
+    ('optimal', 2, True)
+    >>> bool(advrob.nominal_cost(plant, K) <= sol.h2_bound**2)   # NC = ||T_wz||_2^2
+    True
     """
     _check_positive("gamma", gamma)
     cp = _cvxpy()
@@ -283,6 +295,15 @@ def hinf_optimum(plant: Plant, margin: float = 1e-3) -> HinfOptimum:
     NoSolutionError
         The solver failed, or the controller recovered at :math:`\gamma_\star(1 + \text{margin})`
         does not meet that level on independent evaluation.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> from advrob.baselines.mixed import hinf_optimum
+    >>> plant = advrob.examples.integrator("output_feedback", rho=0.5)
+    >>> opt = hinf_optimum(plant)
+    >>> round(opt.gamma, 2), bool(opt.gamma <= opt.hinf_norm <= opt.gamma * (1 + 1e-3))
+    (6.19, True)
     """
     _check_positive("margin", margin)
     cp = _cvxpy()

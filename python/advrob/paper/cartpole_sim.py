@@ -77,6 +77,15 @@ def derivative(state: np.ndarray, force: np.ndarray, params: CartPoleParams = Ca
     ------
     ValueError
         ``state`` does not have 4 rows.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from advrob.paper.cartpole_sim import derivative
+    >>> derivative(np.zeros(4), 0.0)              # upright at rest: an equilibrium
+    array([0., 0., 0., 0.])
+    >>> np.round(derivative(np.array([0.0, 0.0, 0.1, 0.0]), 0.0), 4)   # tilted: it falls
+    array([ 0.    , -0.0992,  0.    ,  1.0971])
     """
     P = params
     _, hd, th, thd = state
@@ -106,6 +115,15 @@ def energy(state: np.ndarray, params: CartPoleParams = CartPoleParams()) -> np.n
     ------
     ValueError
         ``state`` does not have 4 rows.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from advrob.paper.cartpole_sim import energy
+    >>> round(float(energy(np.zeros(4))), 6)          # m g l at the top, at rest
+    1.0
+    >>> energy(np.zeros((4, 3))).shape
+    (3,)
     """
     P = params
     _, hd, th, thd = state
@@ -143,6 +161,16 @@ def integrate_held(
         The integrator failed (its message is given).
     ImportError
         scipy is not installed (the ``figures`` extra).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from advrob.paper.cartpole_sim import CartPoleParams, energy, integrate_held
+    >>> frictionless = CartPoleParams(d_h=0.0, d_theta=0.0)
+    >>> x = np.array([[0.0], [0.5], [0.3], [0.0]])    # one system, shape (4, 1)
+    >>> x1 = integrate_held(x, np.zeros(1), 0.5, frictionless)
+    >>> x1.shape, bool(abs(energy(x1, frictionless) - energy(x, frictionless))[0] < 1e-8)   # energy kept
+    ((4, 1), True)
     """
     solve_ivp = _optional.require("scipy.integrate", "figures", "the cart-pole simulation").solve_ivp
 
@@ -234,6 +262,15 @@ def simulate(
         that is not single-input single-output, or a failed integration.
     ImportError
         scipy, or with ``progress`` tqdm, is not installed (the ``figures`` extra).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> from advrob.paper.cartpole_sim import simulate
+    >>> K = advrob.lqg(advrob.examples.cartpole(0.5))
+    >>> sim = simulate([(K, 0.5)], seeds=[0, 1], steps=25, x0=[0.0, 0.0, 0.1, 0.0])
+    >>> sim.cost.shape, sim.fallen_step.tolist()        # 1 loop, 2 seeds, 25 steps; none fell
+    ((1, 2, 25), [[-1, -1]])
     """
     if steps < 1:
         raise InvalidArgumentError(f"argument `steps` must be >= 1, got {steps}", {"argument": "steps"})

@@ -36,6 +36,17 @@ def integrator_game(rho: float, gamma: float):
     ------
     None
         It only builds the matrices (:func:`advrob.dare` checks them).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> from advrob.paper.demo import integrator_game
+    >>> A, B, Q, R = integrator_game(0.5, 5.0)
+    >>> B.shape, R.diagonal().tolist()
+    ((2, 3), [-25.0, -25.0, 1.0])
+    >>> sol = advrob.dare(A, B, Q, R, maximizer_inputs=2)   # Lemma 1's game, verified
+    >>> bool(sol.spectral_radius < 1)
+    True
     """
     A = np.array([[1.0, rho], [0.0, 1.0]])
     B = np.hstack([np.eye(2), np.array([[0.0], [1.0]])])
@@ -92,6 +103,17 @@ def run_demo(rho: float = 0.5, gamma: float = 5.0) -> int:
     None
         A refused level is printed, not raised; the solver's argument errors (a non-finite
         ``rho``, say) propagate.
+
+    Examples
+    --------
+    >>> from advrob.paper.demo import run_demo
+    >>> status = run_demo()  # doctest: +ELLIPSIS
+    advrob demo: robust LQ game on the integrator, rho = 0.5
+    gamma = 5: verified solution
+    ...
+    gamma = 1: refused, NoSolutionError: ...
+    >>> status
+    0
     """
     print(f"advrob demo: robust LQ game on the integrator, rho = {rho:g}")
     ok = _solve_and_report(rho, gamma)

@@ -43,6 +43,13 @@ def integrator(setting: str = "state_feedback", rho: float = 0.5) -> Plant:
         An unknown ``setting``.
     NonFiniteError
         A parameter is NaN or infinite (the plant's validation names the matrix).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("output_feedback", rho=0.5)
+    >>> plant.kind, plant.A.tolist(), plant.C2.tolist()
+    ('output_feedback', [[1.0, 0.5], [0.0, 1.0]], [[1.0, 0.0]])
     """
     if setting not in SETTINGS:
         raise InvalidArgumentError(f"argument `setting` must be one of {SETTINGS}, got {setting!r}", {"argument": "setting"})
@@ -143,6 +150,16 @@ def cartpole_matrices(
     ------
     ZeroDivisionError
         ``M = 0`` or ``l = 0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from advrob.paper.examples import cartpole_matrices
+    >>> A, B = cartpole_matrices()
+    >>> A.shape, B.ravel().tolist()
+    ((4, 4), [0.0, 0.04, 0.0, -0.04])
+    >>> bool(max(abs(np.linalg.eigvals(A))) > 1)      # the upright pole is unstable
+    True
     """
     Ac = np.array(
         [[0.0, 1.0, 0.0, 0.0], [0.0, -d_h, -m * g / M, 0.0], [0.0, 0.0, 0.0, 1.0], [0.0, 0.0, (M + m) * g / (M * l), -d_theta]]
@@ -193,6 +210,15 @@ def cartpole(l0: float, *, meas_noise_std: float = 0.1, adversary: str = "input"
         A keyword in ``params`` that :func:`cartpole_matrices` does not take.
     NonFiniteError
         A parameter is NaN or infinite (the plant's validation names the matrix).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.cartpole(0.5)
+    >>> plant.kind, plant.C2.tolist(), plant.B1.shape
+    ('output_feedback', [[1.0, 0.0, 0.5, 0.0]], (4, 1))
+    >>> advrob.examples.cartpole(0.5, adversary="all").B1.shape
+    (4, 5)
     """
     if adversary not in CARTPOLE_ADVERSARIES:
         raise InvalidArgumentError(
