@@ -52,6 +52,17 @@ def figure1_data(sizes: GridSizes = FULL, progress: bool = True, a: float = FIG1
     ------
     ImportError
         ``progress`` without tqdm (the ``figures`` extra).
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure1 import figure1_data
+    >>> rows = figure1_data(replace(QUICK, scalar_c=3), progress=False)   # c = 0.25, 0.707, 2
+    >>> [(round(r["c"], 3), r["lower_valid"], r["upper_valid"]) for r in rows]
+    [(0.25, False, False), (0.707, True, False), (2.0, True, True)]
+    >>> all(r["lower"] <= r["true_gap"] for r in rows if r["lower_valid"])
+    True
     """
     cs = np.geomspace(*FIG1_C_RANGE, sizes.scalar_c)
     return [_figure1_row(a, float(c), gamma) for c in _progress(list(cs), "Figure 1", progress, unit="c")]
@@ -103,6 +114,15 @@ def figure1_claim(rows: Table) -> Claim:
     ------
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure1 import figure1_claim, figure1_data
+    >>> claim = figure1_claim(figure1_data(replace(QUICK, scalar_c=3), progress=False))
+    >>> claim.holds, claim.text.split(";")[0]
+    (False, 'Figure 1: excess filtering cost grows as c decreases: yes, 0.674 at c = 0.25 vs 0.000143 at c = 2')
     """
     ok = sorted((r for r in rows if np.isfinite(r["true_gap"])), key=lambda r: r["c"])
     if len(ok) < 2:
@@ -172,6 +192,20 @@ def plot_figure1(rows: Table, path: Path) -> Path:
         matplotlib is not installed (the ``figures`` extra).
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure1 import figure1_data, plot_figure1
+    >>> with tempfile.TemporaryDirectory() as tmp:  # doctest: +SKIP
+    ...     png = plot_figure1(figure1_data(QUICK, progress=False), Path(tmp) / "figure1.png")
+    ...     print(png.name)
+    figure1.png
+
+    Skipped in the doctest run: laying out and rendering the two log-log panels takes about
+    1.5 s whatever the data.
     """
     plt = _pyplot()
     rows = sorted(rows, key=lambda r: r["c"])

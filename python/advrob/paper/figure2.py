@@ -74,6 +74,18 @@ def figure2_data(sizes: GridSizes = FULL, progress: bool = True) -> Table:
         ``progress`` without tqdm (the ``figures`` extra).
     InvalidArgumentError
         ``sizes.designs_per_curve < 2``.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure2 import figure2_data
+    >>> rows = figure2_data(replace(QUICK, curve_rhos=(0.5,), designs_per_curve=2, envelope_rhos=2), progress=False)
+    >>> [(r["eps_design"], round(r["nominal_cost"], 4), round(r["adversarial_cost"], 4))
+    ...  for r in rows if r["panel"] == "curve" and r["setting"] == "state_feedback"]
+    [(0.0, 7.0, 13.1947), (0.1, 7.147, 12.8428)]
+    >>> sorted({r["rho"] for r in rows if r["panel"] == "envelope"})
+    [0.15, 1.0]
     """
     cache = DesignCache(_integrator_plant)
     curve_keys = [(s, _k(r)) for s in SETTINGS for r in sizes.curve_rhos]
@@ -104,6 +116,15 @@ def figure2_claim(rows: Table) -> Claim:
     ------
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure2 import figure2_claim, figure2_data
+    >>> claim = figure2_claim(figure2_data(replace(QUICK, curve_rhos=(0.5,), designs_per_curve=2, envelope_rhos=2), progress=False))
+    >>> claim.holds, "state feedback: yes, width 0.858 at rho = 0.15" in claim.text
+    (True, True)
     """
     env = [r for r in rows if r["panel"] == "envelope"]
     curves = [r for r in rows if r["panel"] == "curve"]
@@ -160,6 +181,20 @@ def plot_figure2(rows: Table, path: Path) -> Path:
         matplotlib is not installed (the ``figures`` extra).
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure2 import figure2_data, plot_figure2
+    >>> with tempfile.TemporaryDirectory() as tmp:  # doctest: +SKIP
+    ...     png = plot_figure2(figure2_data(QUICK, progress=False), Path(tmp) / "figure2.png")
+    ...     print(png.name)
+    figure2.png
+
+    Skipped in the doctest run: laying out and rendering the nine panels takes about 2 s
+    whatever the data.
     """
     plt = _pyplot()
     fig, axes = plt.subplots(3, 3, figsize=(16, 14))

@@ -59,6 +59,18 @@ def figure3_data(sizes: GridSizes = FULL, progress: bool = True, meas_noise_std:
         ``progress`` without tqdm (the ``figures`` extra).
     InvalidArgumentError
         ``sizes.designs_per_curve < 2``, or ``meas_noise_std <= 0``.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure3 import figure3_data
+    >>> rows = figure3_data(replace(QUICK, fixation_points=(0.95,), designs_per_curve=2), progress=False)  # doctest: +SKIP
+    >>> [(r["eps_design"], r["status"]) for r in rows]  # doctest: +SKIP
+    [(0.0, 'ok'), (0.125, 'ok')]
+
+    Skipped in the doctest run: Algorithm 2 on the output-feedback cart-pole takes about 2 s
+    per robust design.
     """
     cache = DesignCache(lambda l0: cartpole(l0, meas_noise_std=meas_noise_std))
     keys = [_k(l0) for l0 in sizes.fixation_points]
@@ -84,6 +96,19 @@ def figure3_claim(rows: Table) -> Claim:
     ------
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    On two hand-made curves, widths 10 at :math:`\ell_0 = 0.5` and 2 at :math:`\ell_0 = 0.95`
+    (:func:`figure3_data` computes the real ones):
+
+    >>> from advrob.paper.figure3 import figure3_claim
+    >>> rows = [{"l0": l0, "eps_design": e, "nominal_cost": nc, "adversarial_cost": ac}   # two curves
+    ...         for l0, e, nc, ac in [(0.5, 0.0, 50.0, 90.0), (0.5, 0.125, 60.0, 80.0),
+    ...                               (0.95, 0.0, 20.0, 40.0), (0.95, 0.125, 22.0, 38.0)]]
+    >>> claim = figure3_claim(rows)
+    >>> claim.holds, claim.text.split(";")[0]
+    (True, 'Figure 3: tradeoff widens as l0 decreases: yes, width 10 at l0 = 0.5 vs 2 at l0 = 0.95')
     """
     widens, text = _widening(rows, "l0", "Figure 3: tradeoff widens as l0 decreases")
     monotone = curves_monotone(rows, "l0")
@@ -110,6 +135,21 @@ def plot_figure3(rows: Table, path: Path) -> Path:
         matplotlib is not installed (the ``figures`` extra).
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    On two hand-made curves (:func:`figure3_data` computes the real ones):
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from advrob.paper.figure3 import plot_figure3
+    >>> rows = [{"l0": l0, "eps_design": e, "nominal_cost": nc, "adversarial_cost": ac}   # two curves
+    ...         for l0, e, nc, ac in [(0.5, 0.0, 50.0, 90.0), (0.5, 0.125, 60.0, 80.0),
+    ...                               (0.95, 0.0, 20.0, 40.0), (0.95, 0.125, 22.0, 38.0)]]
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     png = plot_figure3(rows, Path(tmp) / "figure3.png")
+    ...     print(png.name, png.stat().st_size > 0)
+    figure3.png True
     """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5.5))

@@ -141,6 +141,18 @@ def figure4_data(sizes: GridSizes = FULL, progress: bool = True, meas_noise_std:
         The robust or the mixed design does not exist for a fixation point.
     InvalidArgumentError
         A simulation argument is out of range (:func:`advrob.paper.cartpole_sim.simulate`).
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure4 import figure4_data
+    >>> rows = figure4_data(replace(QUICK, sim_seeds=1, sim_seconds=0.4), progress=False)  # doctest: +SKIP
+    >>> sorted({r["panel"] for r in rows})  # doctest: +SKIP
+    ['design', 'final', 'running_average']
+
+    Skipped in the doctest run: the mixed H2/H-infinity design (cvxpy, a bisection on its
+    bound) and the robust design of the cart-pole take about 10 s.
     """
     from .cartpole_sim import simulate
 
@@ -206,6 +218,22 @@ def figure4_claim(rows: Table) -> Claim:
     ------
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    On hand-made final costs for one fixation point, two seeds each (:func:`figure4_data`
+    computes the real ones):
+
+    >>> from advrob.paper.figure4 import figure4_claim
+    >>> mixed = {"panel": "design", "l0": 0.9, "controller": "mixed", "hinf_bound": 20.0, "hinf_bound_requested": 20.0}
+    >>> finals = [{"panel": "final", "l0": 0.9, "controller": name, "seed": seed, "final_running_average": cost}
+    ...           for name, costs in {"nom": (2.0, 2.2), "adv": (1.0, 1.1), "mixed": (1.02, 1.08)}.items()
+    ...           for seed, cost in enumerate(costs)]
+    >>> claim = figure4_claim([mixed] + finals)
+    >>> claim.holds          # (i) and (ii) hold; (iii) needs two fixation points
+    False
+    >>> claim.text.split("; ")[-3:]
+    ['adv beats nom at every l0: yes', 'adv performs like mixed (adv/mixed within 10%) at every l0: yes', 'gap nom - adv grows as l0 decreases: not checked (1 fixation point), so no']
     """
     l0s = sorted({r["l0"] for r in rows if r["panel"] == "final"})
     stats = [_figure4_stats(rows, l0) for l0 in l0s]
@@ -284,6 +312,20 @@ def plot_figure4(rows: Table, path: Path) -> Path:
         matplotlib is not installed (the ``figures`` extra).
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from dataclasses import replace
+    >>> from pathlib import Path
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure4 import figure4_data, plot_figure4
+    >>> rows = figure4_data(replace(QUICK, sim_seeds=1, sim_seconds=0.4), progress=False)  # doctest: +SKIP
+    >>> with tempfile.TemporaryDirectory() as tmp:  # doctest: +SKIP
+    ...     print(plot_figure4(rows, Path(tmp) / "figure4.png").name)
+    figure4.png
+
+    Skipped in the doctest run: its data take about 10 s (:func:`figure4_data`).
     """
     plt = _pyplot()
     series = [r for r in rows if r["panel"] == "running_average"]

@@ -97,6 +97,27 @@ def make_figure(spec: FigureSpec, out: Path, sizes: GridSizes, progress: bool = 
     ------
     ImportError
         As the figure's data and plot functions.
+
+    Examples
+    --------
+    A figure of one's own, registered as :data:`FIGURES` registers the paper's: a user's
+    tradeoff curves of the integrator.
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import advrob
+    >>> from advrob.paper import experiments as ex
+    >>> from advrob.paper.figures import FigureSpec, make_figure
+    >>> from advrob.paper.plotting import plot_tradeoff
+    >>> spec = FigureSpec(5, "integrator_tradeoff",
+    ...                   lambda sizes, progress: ex.tradeoff_data(advrob.examples.integrator(), designs=2, progress=progress),
+    ...                   plot_tradeoff, ex.tradeoff_claim)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     result = make_figure(spec, Path(tmp), ex.QUICK, progress=False)
+    ...     print(result.png.name, result.csv.name, result.claim.holds)
+    integrator_tradeoff.png integrator_tradeoff.csv True
+    >>> result.claim.text.split(":")[0]     # not computed on the full grid: labelled so
+    'tradeoff [quick grid'
     """
     start = time.perf_counter()
     rows = spec.compute(sizes, progress)
@@ -126,6 +147,16 @@ def tally(results: Sequence[FigureResult]) -> str:
     ------
     None
         It only counts and words.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from advrob.paper.experiments import Claim
+    >>> from advrob.paper.figures import FigureResult, tally
+    >>> done = [FigureResult(n, Claim(n != 3, f"Figure {n}: ...", grid="full"), Path(f"{n}.png"), Path(f"{n}.csv"), 0.0)
+    ...         for n in (1, 2, 3)]
+    >>> tally(done)
+    "2/3 figures support the paper's claim"
     """
     held = sum(r.claim.holds for r in results)
     grids = sorted({r.claim.grid or "unlabelled" for r in results})
@@ -169,6 +200,19 @@ def reproduce(
     ImportError
         A figure's optional dependency is missing (the ``figures`` extra; Figure 4 also
         ``baselines``).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from advrob.paper.figures import reproduce
+    >>> with tempfile.TemporaryDirectory() as tmp:  # doctest: +SKIP
+    ...     results = reproduce([2], out=tmp, quick=True, progress=False, echo=lambda line: None)
+    ...     print([r.png.name for r in results], results[0].claim.grid)
+    ['figure2_integrator_tradeoffs.png'] quick
+
+    Skipped in the doctest run: even the quick grid of Figure 2 takes several seconds (its
+    designs and its nine-panel picture). ``advrob reproduce --quick --figure 2`` is the same
+    from the command line.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -218,6 +262,19 @@ def tradeoff(
         ``designs < 2``.
     ImportError
         matplotlib is not installed (the ``figures`` extra).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> from advrob.paper.figures import tradeoff
+    >>> A = np.array([[1.0, 0.5], [0.0, 1.0]])    # the integrator, as Plant.state_feedback's arguments
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     np.savez(Path(tmp) / "plant.npz", A=A, B0=np.eye(2), B1=np.eye(2), B2=[[0.0], [1.0]], Q=np.eye(2), R=np.eye(1))
+    ...     claim, csv, png = tradeoff(Path(tmp) / "plant.npz", [0.1], Path(tmp) / "out", designs=2, progress=False)
+    ...     print(csv.name, png.name, claim.holds)
+    tradeoff.csv tradeoff.png True
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -44,6 +44,16 @@ def write_csv(rows: Table, path: Path) -> Path:
     ------
     OSError
         ``path`` cannot be written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from advrob.paper.plotting import write_csv
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = write_csv([{"c": 0.5, "gap": 1.25}, {"c": 2.0, "gap": 0.5, "status": "ok"}], Path(tmp) / "t.csv")
+    ...     print(path.read_text().splitlines())
+    ['c,gap,status', '0.5,1.25,', '2.0,0.5,ok']
     """
     path = Path(path)
     columns = list(dict.fromkeys(k for r in rows for k in r))
@@ -125,6 +135,19 @@ def plot_tradeoff(rows: Table, path: Path) -> Path:
         matplotlib is not installed (the ``figures`` extra).
     KeyError
         ``rows`` lacks a column of the tradeoff table.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import advrob
+    >>> from advrob.paper.experiments import tradeoff_data
+    >>> from advrob.paper.plotting import plot_tradeoff
+    >>> rows = tradeoff_data(advrob.examples.integrator("state_feedback"), designs=2, progress=False)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     png = plot_tradeoff(rows, Path(tmp) / "tradeoff.png")
+    ...     print(png.name, png.stat().st_size > 0)
+    tradeoff.png True
     """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
