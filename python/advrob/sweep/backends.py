@@ -64,6 +64,20 @@ def point_rows(plant: Union[Plant, Exception], point: Point, eps_eval: Sequence[
     None
         A failed plant, design or evaluation is a row's ``status`` and ``message``; only an
         error that is no :class:`~advrob.errors.AdvrobError` (a bug) propagates.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> from advrob.sweep.backends import point_rows
+    >>> from advrob.sweep.grid import make_grid
+    >>> grid = make_grid("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], eps_eval=[0.1])
+    >>> point = grid.points()[1]                   # rho = 0.5, eps_design = 0.05
+    >>> rows = point_rows(advrob.examples.integrator(rho=0.5), point, grid.eps_eval, grid.rel_tol)
+    >>> [(r["status"], round(r["gamma"], 4), round(r["nominal_cost"], 4), round(r["adversarial_cost"], 4)) for r in rows]
+    [('ok', 6.6615, 7.0834, 12.8635)]
+    >>> failed = point_rows(ValueError("no such plant"), point, grid.eps_eval, grid.rel_tol)
+    >>> failed[0]["status"], failed[0]["message"]
+    ('plant_failed', 'ValueError: no such plant')
     """
     params = dict(point.params)
     rows = [_empty_row(params, point.eps_design, e) for e in eps_eval]
@@ -122,6 +136,15 @@ def run_chunk(chunk: Chunk) -> List[Tuple[int, List[Row]]]:
     ------
     InvalidArgumentError
         The chunk names an unknown example.
+
+    Examples
+    --------
+    >>> from advrob.sweep.backends import Chunk, run_chunk
+    >>> from advrob.sweep.grid import make_grid
+    >>> grid = make_grid("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], eps_eval=[0.1])
+    >>> chunk = Chunk(grid.factory, tuple(grid.points()), grid.eps_eval, grid.rel_tol)
+    >>> [(index, [r["status"] for r in rows]) for index, rows in run_chunk(chunk)]
+    [(0, ['ok']), (1, ['ok'])]
     """
     return list(iter_chunk(chunk))
 
@@ -145,6 +168,20 @@ def iter_chunk(chunk: Chunk, halt: Optional[threading.Event] = None) -> Iterator
     ------
     InvalidArgumentError
         The chunk names an unknown example.
+
+    Examples
+    --------
+    >>> import threading
+    >>> from advrob.sweep.backends import Chunk, iter_chunk
+    >>> from advrob.sweep.grid import make_grid
+    >>> grid = make_grid("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], eps_eval=[0.1])
+    >>> chunk = Chunk(grid.factory, tuple(grid.points()), grid.eps_eval, grid.rel_tol)
+    >>> [index for index, _rows in iter_chunk(chunk)]
+    [0, 1]
+    >>> halt = threading.Event()
+    >>> halt.set()                                  # stopped: no point is started
+    >>> list(iter_chunk(chunk, halt))
+    []
     """
     factory = _factory(chunk.factory)
     plants: Dict[Tuple, Union[Plant, Exception]] = {}
@@ -276,6 +313,16 @@ def run_local(chunks: Sequence[Chunk], workers: int) -> LocalRun:
     ------
     None
         An exception in a thread is raised when iterating, in the calling thread.
+
+    Examples
+    --------
+    >>> from advrob.sweep.backends import Chunk, run_local
+    >>> from advrob.sweep.grid import make_grid
+    >>> grid = make_grid("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], eps_eval=[0.1])
+    >>> chunk = Chunk(grid.factory, tuple(grid.points()), grid.eps_eval, grid.rel_tol)
+    >>> run = run_local([chunk], workers=1)
+    >>> sorted(index for batch in run for index, _rows in batch)
+    [0, 1]
     """
     return LocalRun(chunks, workers)
 
@@ -298,6 +345,20 @@ def run_dask(chunks: Sequence[Chunk], client) -> Iterator[List[Tuple[int, List[R
     ------
     ImportError
         dask's ``distributed`` is not installed (the ``distributed`` extra).
+
+    Examples
+    --------
+    An in-process client (threads); a cluster's ``Client("tcp://...")`` is used the same way.
+
+    >>> import distributed
+    >>> from advrob.sweep.backends import Chunk, run_dask
+    >>> from advrob.sweep.grid import make_grid
+    >>> grid = make_grid("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], eps_eval=[0.1])
+    >>> chunk = Chunk(grid.factory, tuple(grid.points()), grid.eps_eval, grid.rel_tol)
+    >>> with distributed.Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as client:
+    ...     done = [index for result in run_dask([chunk], client) for index, _rows in result]
+    >>> sorted(done)
+    [0, 1]
     """
     distributed = require("distributed", "distributed")
     futures = client.map(run_chunk, list(chunks), pure=False)

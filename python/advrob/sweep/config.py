@@ -64,6 +64,24 @@ def read_plant_file(path: Union[str, os.PathLike]) -> Plant:
         The file is missing or not a file, is not an ``.npz`` archive of numeric arrays
         (``numpy.savez`` writes one), its keys match no plant form, or its matrices make no
         valid plant (wrong shapes, NaN, ...).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> import advrob
+    >>> from advrob.sweep.config import read_plant_file
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp) / "plant.npz"
+    ...     np.savez(path, A=[[0.9]], B0=[[1.0, 0.0]], B1=[[1.0, 0.0]], C2=[[0.5]], D20=[[0.0, 1.0]], D21=[[0.0, 1.0]])
+    ...     print(read_plant_file(path).kind)
+    ...     try:
+    ...         read_plant_file(Path(tmp) / "missing.npz")
+    ...     except advrob.InvalidArgumentError as err:
+    ...         print(err.details["argument"])
+    state_prediction
+    plant_file
     """
     path = Path(path)
     if not path.is_file():
@@ -136,6 +154,26 @@ def load_study(path: Union[str, os.PathLike], output: Union[str, os.PathLike, No
         Unknown keys, not exactly one plant source, a plant file :func:`read_plant_file`
         refuses, an output name that is no .csv or .parquet file, a grid :func:`make_grid` refuses,
         or a malformed value (naming it).
+
+    Examples
+    --------
+    >>> from advrob.sweep.config import load_study
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> config = Path(tmp.name) / "study.toml"
+    >>> _ = config.write_text('''
+    ... example = "integrator"
+    ... [params]
+    ... rho = [0.5, 1.0]
+    ... [budgets]
+    ... design = {linspace = [0, 0.05, 2]}
+    ... eval = [0.1]
+    ... ''')
+    >>> study = load_study(config)
+    >>> study.grid.plants, study.grid.eps_design, study.output.name
+    (({'rho': 0.5}, {'rho': 1.0}), (0.0, 0.05), 'study.csv')
+    >>> tmp.cleanup()
     """
     path = Path(path)
     try:
@@ -263,6 +301,27 @@ def run_study(study: Study, *, restart: bool = False, write_failed: bool = True,
         As :func:`sweep`, or an output that cannot be written.
     StudyFailedError
         With ``write_failed=False``, when every row failed.
+
+    Examples
+    --------
+    >>> from advrob.sweep.config import load_study, run_study
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> config = Path(tmp.name) / "study.toml"
+    >>> _ = config.write_text('''
+    ... example = "integrator"
+    ... [params]
+    ... rho = [0.5, 1.0]
+    ... [budgets]
+    ... design = {linspace = [0, 0.05, 2]}
+    ... eval = [0.1]
+    ... ''')
+    >>> study = load_study(config, output=Path(tmp.name) / "out" / "study.csv")
+    >>> table = run_study(study, progress=False)
+    >>> list(table["status"]), study.output.exists(), study.checkpoint.exists()
+    (['ok', 'ok', 'ok', 'ok'], True, False)
+    >>> tmp.cleanup()
     """
     output = check_output(study.output, "output")
     with removing_new_directories(output.parent):

@@ -34,6 +34,21 @@ def failure_reason(table, grid: Grid) -> Optional[str]:
     ------
     KeyError
         ``table`` has no ``status`` column (it is not a sweep table).
+
+    Examples
+    --------
+    >>> import advrob.sweep as sw
+    >>> from advrob.sweep.diagnosis import failure_reason
+    >>> from advrob.sweep.grid import make_grid
+    >>> args = ("integrator", {"rho": [0.0]}, [0.0])          # rho = 0: the input cannot reach x1
+    >>> table = sw.sweep(*args, progress=False)
+    >>> print(failure_reason(table, make_grid(*args)).replace(": ", ":\\n"))
+    all 1 rows failed; rho = 0.0:
+    (A, B2) is not stabilizable:
+    the mode of A at eigenvalue 1 (on or outside the unit circle) cannot be moved by the input u
+    >>> ok = ("integrator", {"rho": [0.5]}, [0.0])
+    >>> failure_reason(sw.sweep(*ok, progress=False), make_grid(*ok)) is None
+    True
     """
     if (table["status"] == "ok").any():
         return None

@@ -80,6 +80,16 @@ def require(module: str, extra: str) -> ModuleType:
     ------
     ImportError
         With the install command, e.g. ``pip install 'advrob[sweep]'``.
+
+    Examples
+    --------
+    >>> from advrob.sweep.grid import require
+    >>> require("math", "sweep").sqrt(9.0)
+    3.0
+    >>> require("not_a_module_anywhere", "sweep")
+    Traceback (most recent call last):
+    ...
+    ImportError: advrob sweeps need not_a_module_anywhere, which is not installed: pip install 'advrob[sweep]'
     """
     return _optional.require(module, extra, "advrob sweeps")
 
@@ -169,6 +179,15 @@ def plant_digest(grid: Grid) -> str:
     ------
     InvalidArgumentError
         The grid names an unknown example. A factory's own exception is hashed, not raised.
+
+    Examples
+    --------
+    >>> from advrob.sweep.grid import make_grid, plant_digest
+    >>> digest = plant_digest(make_grid("integrator", {"rho": [0.5]}))
+    >>> len(digest), digest == plant_digest(make_grid("integrator", {"rho": [0.5]}))
+    (64, True)
+    >>> digest == plant_digest(make_grid("integrator", {"rho": [0.6]}))   # other matrices
+    False
     """
     factory = _factory(grid.factory)
     digest = hashlib.sha256()
@@ -220,6 +239,20 @@ def make_grid(
         required one missing, a parameter value that is not a string, bool or finite number, a
         parameter named like a result column, an empty or negative budget list, more than
         :data:`MAX_ROWS` rows in all (checked before the parameter sets are expanded).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> from advrob.sweep.grid import make_grid
+    >>> grid = make_grid("integrator", {"setting": ["state_feedback", "output_feedback"], "rho": [0.5, 1.0]},
+    ...                  eps_design=[0.0, 0.05], eps_eval=[0.1, 0.2])
+    >>> len(grid.plants), len(grid.points()), grid.parameter_names     # 4 plants x 2 designs
+    (4, 8, ['setting', 'rho'])
+    >>> try:
+    ...     make_grid("integrator", {"sigma": [1.0]})
+    ... except advrob.InvalidArgumentError as err:
+    ...     print(err.details["argument"])
+    params
     """
     factory = _factory(plant)
     budgets = _budgets("eps_design", eps_design), _budgets("eps_eval", eps_eval)

@@ -33,6 +33,18 @@ def to_frame(rows: List[Row], parameter_names: Sequence[str], pd=None):
     ------
     ImportError
         pandas is not installed (the ``sweep`` extra).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> from advrob.sweep.backends import point_rows
+    >>> from advrob.sweep.grid import make_grid
+    >>> from advrob.sweep.tables import to_frame
+    >>> grid = make_grid("integrator", {"rho": [0.5]}, eps_design=[0.05])
+    >>> rows = point_rows(advrob.examples.integrator(rho=0.5), grid.points()[0], grid.eps_eval, grid.rel_tol)
+    >>> df = to_frame(rows, grid.parameter_names)
+    >>> list(df.columns[:4]), str(df["design_at_boundary"].dtype), str(df["design_evaluations"].dtype)
+    (['rho', 'eps_design', 'eps_eval', 'gamma'], 'boolean', 'Int64')
     """
     pd = pd or require("pandas", "sweep")
     columns = list(parameter_names) + list(RESULT_COLUMNS)
@@ -69,6 +81,17 @@ def write_table(df, path: Union[str, os.PathLike]) -> Path:
     ------
     InvalidArgumentError
         :func:`check_output` refuses ``path``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import advrob.sweep as sw
+    >>> df = sw.sweep("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], progress=False)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = sw.write_table(df, Path(tmp) / "new" / "study.csv")     # the directory is created
+    ...     print(path.name, sw.read_table(path).equals(df))
+    study.csv True
     """
     path = check_output(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -100,6 +123,21 @@ def check_output(path: Union[str, os.PathLike], argument: str = "path") -> Path:
         Naming ``argument``: a suffix other than ``.csv`` or ``.parquet``, ``.parquet`` without
         pyarrow, an existing directory, or a directory that cannot be created or written in
         (:func:`writable_directory`).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import advrob
+    >>> from advrob.sweep.tables import check_output
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     print(check_output(Path(tmp) / "not" / "yet" / "study.csv").name)   # nothing is created
+    ...     try:
+    ...         check_output(Path(tmp) / "study.txt", "--out")
+    ...     except advrob.InvalidArgumentError as err:
+    ...         print(err.details["argument"])
+    study.csv
+    --out
     """
     path = _table_name(path, argument)
     problem = _directory_problem(path.parent)
@@ -142,6 +180,23 @@ def writable_directory(path: Union[str, os.PathLike], argument: str = "path") ->
     ------
     InvalidArgumentError
         Naming ``argument`` and the ancestor in the way.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import advrob
+    >>> from advrob.sweep.tables import writable_directory
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     target = writable_directory(Path(tmp) / "figures")
+    ...     print(target.name, target.exists())                      # can be created; not created
+    ...     _ = (Path(tmp) / "file").write_text("")
+    ...     try:
+    ...         writable_directory(Path(tmp) / "file" / "figures", "--out")
+    ...     except advrob.InvalidArgumentError as err:
+    ...         print(err.details["argument"])
+    figures False
+    --out
     """
     path = Path(path)
     problem = _directory_problem(path)
@@ -183,6 +238,22 @@ def removing_new_directories(path: Union[str, os.PathLike]) -> Iterator[None]:
     ------
     BaseException
         Whatever the block raises, after the empty new directories are removed.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from advrob.sweep.tables import removing_new_directories
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = Path(tmp) / "a" / "b"
+    ...     try:
+    ...         with removing_new_directories(out):
+    ...             out.mkdir(parents=True)
+    ...             raise RuntimeError("the run failed")
+    ...     except RuntimeError:
+    ...         pass
+    ...     print((Path(tmp) / "a").exists())                        # no empty directory left
+    False
     """
     missing = []
     probe = Path(path)
@@ -221,6 +292,17 @@ def read_table(path: Union[str, os.PathLike]):
         pandas, or for Parquet pyarrow, is not installed (the ``sweep``, ``parquet`` extras).
     OSError
         The file cannot be read.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import advrob.sweep as sw
+    >>> df = sw.sweep("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], progress=False)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     back = sw.read_table(sw.write_table(df, Path(tmp) / "study.csv"))
+    >>> back.equals(df), back["adversarial_cost"].tolist() == df["adversarial_cost"].tolist()   # bit for bit
+    (True, True)
     """
     pd = require("pandas", "sweep")
     path = Path(path)
