@@ -328,10 +328,9 @@ def soft_robust_controller(plant: Plant, gamma: float) -> Controller:
     ArgumentTypeError
         ``gamma`` is not a real number (a bool, a string, an array).
     InvalidArgumentError
-        ``gamma`` is not finite and positive, or outside about ``[1.5e-154, 9.5e153]``, where
-        :math:`\gamma^2` (which the equations hold) under- or overflows float64; or
-        ``plant`` is not a :class:`~advrob.Plant`, or a condition of its kind fails (the cross
-        weight, ``details['argument'] == 'D12'``).
+        ``gamma`` is out of range (as in :func:`lemma1`), ``plant`` is not a
+        :class:`~advrob.Plant`, or a condition of its kind fails (the cross weight,
+        ``details['argument'] == 'D12'``).
 
     Examples
     --------
@@ -417,15 +416,8 @@ def soft_robust_design(plant: Plant, gamma: float) -> SoftDesign:
 
     Raises
     ------
-    NotAdmissibleError, NoSolutionError, NotConvergedError
+    NotAdmissibleError, NoSolutionError, NotConvergedError, ArgumentTypeError, InvalidArgumentError
         As :func:`soft_robust_controller`.
-    ArgumentTypeError
-        ``gamma`` is not a real number (a bool, a string, an array).
-    InvalidArgumentError
-        ``gamma`` is not finite and positive, or outside about ``[1.5e-154, 9.5e153]``, where
-        :math:`\gamma^2` (which the equations hold) under- or overflows float64; or
-        ``plant`` is not a :class:`~advrob.Plant`, or a condition of its kind fails (the cross
-        weight, ``details['argument'] == 'D12'``).
 
     Examples
     --------
@@ -475,20 +467,16 @@ class RobustDesign:
 def robust_controller(plant: Plant, eps: float, rel_tol: float = DEFAULT_REL_TOL) -> RobustDesign:
     r"""Algorithm 2: the controller minimizing the hard adversarial cost :math:`AC_\varepsilon`.
 
-    Searches :math:`\gamma` so that the worst-case adversary of the soft design
-    :math:`K_\gamma` has power :math:`\varepsilon` (bracketing from above, then Illinois
-    regula falsi on :math:`\log p_\gamma` vs :math:`\log\gamma`, bisection where a level is
-    infeasible). ``eps = 0`` returns the nominal controller (:func:`nominal_controller`).
-
     .. math::
 
-        K^\star_\varepsilon = K_{\gamma^\star}, \qquad
-        \gamma^\star: \ p_{\gamma^\star}(K_{\gamma^\star}) = \varepsilon, \qquad
-        K_\gamma = \arg\min_K J_\gamma(K),
+        K^\star_\varepsilon = K_{\gamma^\star}, \quad p_{\gamma^\star}(K_{\gamma^\star}) = \varepsilon,
+        \quad K_\gamma = \arg\min_K J_\gamma(K),
 
-    which minimizes :math:`AC_\varepsilon(K) = \min_\gamma J_\gamma(K) + \gamma^2\varepsilon`
-    (theory page, "Algorithm 2"). When the power stays below ``eps`` down to the smallest
-    feasible level, the design sits at that boundary (``at_boundary``).
+    minimizing :math:`AC_\varepsilon(K) = \min_\gamma J_\gamma(K) + \gamma^2\varepsilon` (theory
+    page, "Algorithm 2"): :math:`\gamma^\star` is bracketed from above, then found by Illinois
+    regula falsi on :math:`\log p_\gamma` vs :math:`\log\gamma` (bisection where a level is
+    infeasible). ``eps = 0`` gives :func:`nominal_controller`'s design; when the power stays below
+    ``eps`` down to the smallest feasible level, the design sits there (``at_boundary``).
 
     Parameters
     ----------
@@ -510,8 +498,7 @@ def robust_controller(plant: Plant, eps: float, rel_tol: float = DEFAULT_REL_TOL
     ------
     NoSolutionError
         No level has a design because the plant cannot be stabilized: the nominal design's
-        error is raised (a Riccati equation without a verified stabilizing solution), as it is
-        for ``eps = 0``.
+        error (a Riccati equation without a verified stabilizing solution), as for ``eps = 0``.
     NotConvergedError
         The level search hit its bound on designs although the nominal design exists
         (``details['history']`` lists the levels).
