@@ -130,8 +130,11 @@ def robust_gamma(plant: Any, eps: Any):
     >>> jax.config.update("jax_enable_x64", True)
     >>> import advrob.jax as aj
     >>> p = advrob.examples.integrator("state_feedback")
-    >>> abs(float(aj.robust_gamma(p, 0.05)) - advrob.robust_controller(p, 0.05).gamma) < 1e-6
+    >>> abs(float(aj.robust_gamma(p, 0.05)) - advrob.robust_controller(p, 0.05).gamma) < 1e-6  # doctest: +SKIP
     True
+
+    Skipped in the doctest run: the eager differentiation of the design's power takes 5 to 15 s
+    (``tests/test_jax.py`` checks the value and its derivatives).
     """
     p = _state_feedback(plant)
     eps = _float64("eps", eps)
