@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import importlib
 import warnings
-from typing import Any, Callable, Iterable, List, Mapping
+from typing import Any, Callable, Dict, Iterable, List, Mapping
 
 
 def lazy_submodules(package: str, names: Iterable[str], aliases: Mapping[str, str] = {}) -> Callable[[str], Any]:
@@ -47,7 +47,7 @@ def lazy_submodules(package: str, names: Iterable[str], aliases: Mapping[str, st
     return __getattr__
 
 
-def deprecated_alias(namespace: dict, *modules: str) -> List[str]:
+def deprecated_alias(namespace: Dict[str, Any], *modules: str) -> List[str]:
     """Make the module whose ``globals()`` is ``namespace`` a deprecated alias of ``modules``.
 
     Warns once, naming the new path, and copies each new module's public names (its

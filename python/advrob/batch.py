@@ -190,7 +190,7 @@ def dare_batch(
     return from_core(DareBatch, out)
 
 
-def _entries(name: str, value: Any) -> list:
+def _entries(name: str, value: Any) -> List[Any]:
     """The entries of a per-job argument: a list, tuple or array, or one value for every job."""
     refuse_masked(name, value)  # list() would hand out the masked entries' hidden values
     if isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.ndim > 0):
@@ -198,7 +198,7 @@ def _entries(name: str, value: Any) -> list:
     return [value]
 
 
-def _broadcast(name: str, items: list, k: int) -> list:
+def _broadcast(name: str, items: List[Any], k: int) -> List[Any]:
     if len(items) == 1:
         items = items * k
     if len(items) != k:
@@ -209,7 +209,7 @@ def _broadcast(name: str, items: list, k: int) -> list:
     return items
 
 
-def _plant_entries(items: list) -> list:
+def _plant_entries(items: List[Any]) -> List[Plant]:
     for i, p in enumerate(items):
         if not isinstance(p, Plant):
             raise ArgumentTypeError(

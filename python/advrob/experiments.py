@@ -15,5 +15,5 @@ __all__ = deprecated_alias(
 )
 
 #: Release 0.1's name of :class:`~advrob.paper.experiments.DesignCache`.
-Designer = DesignCache  # noqa: F821 -- defined by deprecated_alias
+Designer = globals()["DesignCache"]  # copied in by deprecated_alias
 __all__.append("Designer")

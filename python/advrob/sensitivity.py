@@ -32,7 +32,7 @@ full equations are in the Rust documentation of ``riccati::sensitivity`` and on 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Any, Optional, Tuple
 
 import numpy as np
 
@@ -84,7 +84,7 @@ class DareVjp:
     S: np.ndarray
 
 
-def _dare_data(A: Any, B: Any, Q: Any, R: Any, S: Optional[Any]) -> tuple:
+def _dare_data(A: Any, B: Any, Q: Any, R: Any, S: Optional[Any]) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Optional[np.ndarray]]:
     a, b, q, r = as_matrix("A", A), as_matrix("B", B), as_matrix("Q", Q), as_matrix("R", R)
     return a, b, q, r, None if S is None else as_matrix("S", S)
 
@@ -226,7 +226,7 @@ def dare_vjp(
     return DareVjp(*out)
 
 
-def dlyap_jvp(A: Any, W: Any, *, dA: Optional[Any] = None, dW: Optional[Any] = None) -> tuple:
+def dlyap_jvp(A: Any, W: Any, *, dA: Optional[Any] = None, dW: Optional[Any] = None) -> Tuple[np.ndarray, np.ndarray]:
     r"""Forward mode of :math:`X = A X A^\top + W`: ``(X, dX)`` with
     :math:`\mathrm{d}X = A\,\mathrm{d}X A^\top + \mathrm{d}A\, X A^\top + A X \mathrm{d}A^\top + \mathrm{d}W`.
 
@@ -261,7 +261,7 @@ def dlyap_jvp(A: Any, W: Any, *, dA: Optional[Any] = None, dW: Optional[Any] = N
     return _core.dlyap_jvp(a, w, _tangent("dA", dA, a), _tangent("dW", dW, w))
 
 
-def dlyap_vjp(A: Any, W: Any, *, x_bar: Any) -> tuple:
+def dlyap_vjp(A: Any, W: Any, *, x_bar: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     r"""Reverse mode of :math:`X = A X A^\top + W` for symmetric :math:`W`: ``(X, A_bar, W_bar)``
     with :math:`\bar A = 2 Y A X`, :math:`\bar W = Y`, :math:`Y = A^\top Y A + \operatorname{sym}\bar X`.
 

@@ -12,7 +12,7 @@ r"""Synthesis: nominal baselines, the paper's soft-constrained designs and Algor
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import List, Tuple
+from typing import Dict, List, Tuple
 
 import numpy as np
 
@@ -382,7 +382,7 @@ class SoftDesign:
     final_change: float
     gradient_norm: float
     levels: List[float]
-    matrices: dict = field(default_factory=dict)
+    matrices: Dict[str, np.ndarray] = field(default_factory=dict)
 
 
 #: The former name of :class:`SoftDesign`.

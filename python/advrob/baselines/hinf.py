@@ -133,27 +133,27 @@ class GeneralizedPlant:
     @property
     def nx(self) -> int:
         """State dimension."""
-        return self.A.shape[0]
+        return int(self.A.shape[0])
 
     @property
     def nw(self) -> int:
         """Disturbance dimension."""
-        return self.B1.shape[1]
+        return int(self.B1.shape[1])
 
     @property
     def nu(self) -> int:
         """Control dimension."""
-        return self.B2.shape[1]
+        return int(self.B2.shape[1])
 
     @property
     def nz(self) -> int:
         """Performance-output dimension."""
-        return self.C1.shape[0]
+        return int(self.C1.shape[0])
 
     @property
     def ny(self) -> int:
         """Measurement dimension."""
-        return self.C2.shape[0]
+        return int(self.C2.shape[0])
 
     def matrices(self) -> Dict[str, np.ndarray]:
         """The nine matrices by name."""
@@ -201,6 +201,12 @@ class HinfDesign:
 
 
 GeneralizedLike = Union[GeneralizedPlant, Plant]
+
+
+def _core_of(g: GeneralizedPlant) -> _core.GeneralizedPlant:
+    """The validated core plant that travels with ``g`` (set by ``_adopt``; not a field)."""
+    core: _core.GeneralizedPlant = vars(g)["_core"]
+    return core
 
 
 def _generalized(plant: GeneralizedLike) -> GeneralizedPlant:
@@ -258,7 +264,7 @@ def hinf_controller(plant: GeneralizedLike, gamma: float) -> HinfDesign:
     (True, True)
     """
     g = _generalized(plant)
-    return _design(_core.hinf_controller(g._core, level("gamma", gamma)))
+    return _design(_core.hinf_controller(_core_of(g), level("gamma", gamma)))
 
 
 def hinf_synthesis(plant: GeneralizedLike, rel_tol: float = DEFAULT_REL_TOL) -> HinfDesign:
@@ -303,7 +309,7 @@ def hinf_synthesis(plant: GeneralizedLike, rel_tol: float = DEFAULT_REL_TOL) -> 
     True
     """
     g = _generalized(plant)
-    return _design(_core.hinf_synthesis(g._core, real_scalar("rel_tol", rel_tol)))
+    return _design(_core.hinf_synthesis(_core_of(g), real_scalar("rel_tol", rel_tol)))
 
 
 __all__ = [

@@ -59,7 +59,8 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field
-from typing import Any, List, Optional, Tuple
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, List, Optional, Tuple, Union
 
 import numpy as np
 
@@ -69,6 +70,12 @@ from ..errors import AdvrobError, InvalidArgumentError, NoSolutionError
 from ..evaluation import closed_loop, hinf_norm, nominal_cost
 from ..plant import Plant
 
+if TYPE_CHECKING:
+    # For annotations only: cvxpy is imported at run time through _cvxpy(), so that a missing
+    # `baselines` extra gives one line naming it.
+    from cvxpy import Expression, Problem, Variable
+    from cvxpy.constraints.constraint import Constraint
+
 #: Strictness margin of the LMIs (solvers return boundary points): relative to gamma for the
 #: bounded real lemma, absolute for the H2 inequalities.
 LMI_MARGIN = 1e-7
@@ -77,7 +84,7 @@ LMI_MARGIN = 1e-7
 BOUND_SLACK = 1.0 + 1e-4
 
 
-def _cvxpy():
+def _cvxpy() -> ModuleType:
     cvxpy = _optional.require("cvxpy", "baselines", "advrob.baselines.mixed")
     if "CLARABEL" not in cvxpy.installed_solvers():
         raise ImportError("advrob.baselines.mixed needs the Clarabel solver for cvxpy: pip install 'advrob[baselines]'")
@@ -112,7 +119,7 @@ class MixedLmiSolution:
 class _Lmis:
     """The affine closed-loop data of the change of variables (module docstring) and its LMIs."""
 
-    def __init__(self, cp, plant: Plant) -> None:
+    def __init__(self, cp: ModuleType, plant: Plant) -> None:
         names = ("A", "B0", "B1", "B2", "C1", "D12", "C2", "D20", "D21")
         A, B0, B1, B2, C1, D12, C2, D20, D21 = (np.asarray(getattr(plant, k)) for k in names)
         self.cp, self.A, self.B2, self.C2 = cp, A, B2, C2
@@ -129,17 +136,18 @@ class _Lmis:
         self.B1c = cp.bmat([[B1 + B2 @ Dh @ D21], [X @ B1 + Bh @ D21]])
         self.D0c, self.D1c = D12 @ Dh @ D20, D12 @ Dh @ D21
 
-    def hinf(self, gamma):
+    def hinf(self, gamma: Union[float, Variable]) -> Expression:
         """Bounded real lemma, :math:`\\|T_{\\delta z}\\|_\\infty < \\gamma` (``gamma`` may be a variable)."""
         cp, n, nd, nz, O = self.cp, self.n, self.nd, self.nz, np.zeros
-        return cp.bmat([
+        lmi: Expression = cp.bmat([
             [self.Xc, self.Ac, self.B1c, O((2 * n, nz))],
             [self.Ac.T, self.Xc, O((2 * n, nd)), self.Cc.T],
             [self.B1c.T, O((nd, 2 * n)), gamma * np.eye(nd), self.D1c.T],
             [O((nz, 2 * n)), self.Cc, self.D1c, gamma * np.eye(nz)],
         ])
+        return lmi
 
-    def h2(self, Z):
+    def h2(self, Z: Variable) -> List[Expression]:
         r""":math:`\mathrm{tr}\, Z > \|T_{wz}\|_2^2` (the Gramian and output LMIs)."""
         cp, n, nw, O = self.cp, self.n, self.nw, np.zeros
         state = cp.bmat([[self.Xc, self.Ac, self.B0c], [self.Ac.T, self.Xc, O((2 * n, nw))], [self.B0c.T, O((nw, 2 * n)), np.eye(nw)]])
@@ -150,7 +158,7 @@ class _Lmis:
         return _recover(self.A, self.B2, self.C2, *(v.value for v in (self.X, self.Y, self.Kh, self.Bh, self.Ch, self.Dh)))
 
 
-def _solve(cp, problem, what: str, gamma: float) -> None:
+def _solve(cp: ModuleType, problem: Problem, what: str, gamma: float) -> None:
     try:
         with warnings.catch_warnings():
             # "optimal_inaccurate" is accepted here: every controller is verified independently.
@@ -162,8 +170,9 @@ def _solve(cp, problem, what: str, gamma: float) -> None:
         raise NoSolutionError(f"{what}: solver status {problem.status}", {"gamma": gamma, "status": problem.status})
 
 
-def _strict(cp, M, margin: float):
-    return (M + M.T) / 2 >> margin * np.eye(M.shape[0])
+def _strict(cp: ModuleType, M: Expression, margin: float) -> Constraint:
+    constraint: Constraint = (M + M.T) / 2 >> margin * np.eye(M.shape[0])
+    return constraint
 
 
 def _check_positive(name: str, value: Any) -> None:
@@ -218,7 +227,10 @@ def mixed_lmi(plant: Plant, gamma: float) -> MixedLmiSolution:
     return MixedLmiSolution(controller, float(gamma), float(np.sqrt(max(np.trace(Z.value), 0.0))), problem.status, cond)
 
 
-def _recover(A, B2, C2, X, Y, Kh, Bh, Ch, Dh) -> Tuple[Controller, float]:
+def _recover(
+    A: np.ndarray, B2: np.ndarray, C2: np.ndarray, X: np.ndarray, Y: np.ndarray, Kh: np.ndarray, Bh: np.ndarray,
+    Ch: np.ndarray, Dh: np.ndarray,
+) -> Tuple[Controller, float]:
     r"""Invert the change of variables: :math:`UV^\top = I - XY` by a balanced SVD split.
 
     Returns the controller and the condition number of :math:`I - XY`."""
@@ -266,7 +278,7 @@ class HinfOptimum:
     status: str
 
 
-def _verified(plant: Plant, controller: Controller, level: float):
+def _verified(plant: Plant, controller: Controller, level: float) -> Optional[Tuple[Controller, float]]:
     """``(controller, verified norm)`` if the controller stabilizes and meets ``level``, else None."""
     try:
         norm = hinf_norm(plant, controller)
@@ -372,7 +384,7 @@ class MixedDesign:
     history: List[Tuple[float, str]] = field(default_factory=list)
 
 
-def _attempt(plant: Plant, gamma: float) -> Tuple[Any, str]:
+def _attempt(plant: Plant, gamma: float) -> Tuple[Optional[Tuple[MixedLmiSolution, float, float]], str]:
     """A verified design at ``gamma`` (or None) and the outcome: the solver's word is not enough,
     the recovered controller must stabilize and meet the bound on independent evaluation."""
     try:
@@ -435,7 +447,7 @@ def mixed_h2_hinf(plant: Plant, hinf_bound: float, rel_tol: float = 1e-2, max_do
         raise InvalidArgumentError(f"argument `rel_tol` must be in (0, 1), got {rel_tol!r}", {"argument": "rel_tol"})
     history: List[Tuple[float, str]] = []
 
-    def attempt(gamma):
+    def attempt(gamma: float) -> Optional[Tuple[MixedLmiSolution, float, float]]:
         out, outcome = _attempt(plant, gamma)
         history.append((gamma, outcome))
         return out

@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import functools
 import threading
-from typing import Callable, Optional, Sequence, Tuple
+from typing import Any, Callable, List, Optional, Sequence, Tuple, TypeVar, cast
 
 import numpy as np
 
 from .. import _core
 from ..batch import dare_batch
+from ..errors import AdvrobError
 from ..lyapunov import dlyap
 from ..riccati import dare
 
@@ -23,22 +24,24 @@ from ..riccati import dare
 #: callbacks into its own runtime error, and the eager wrappers re-raise the typed original.
 _failure = threading.local()
 
+F = TypeVar("F", bound=Callable[..., Any])
 
-def recording(fn: Callable) -> Callable:
+
+def recording(fn: F) -> F:
     """``fn`` that records the exception it raises (see :func:`reraise_typed`)."""
 
     @functools.wraps(fn)
-    def call(*args, **kwargs):
+    def call(*args: Any, **kwargs: Any) -> Any:
         try:
             return fn(*args, **kwargs)
         except Exception as err:
             _failure.error = err
             raise
 
-    return call
+    return cast(F, call)
 
 
-def reraise_typed(fn: Callable) -> Callable:
+def reraise_typed(fn: F) -> F:
     """``fn`` raising the advrob exception behind a JAX runtime error from one of our callbacks.
 
     Under ``jax.jit`` the error surfaces where the compiled call runs, outside this wrapper, and
@@ -46,7 +49,7 @@ def reraise_typed(fn: Callable) -> Callable:
     """
 
     @functools.wraps(fn)
-    def call(*args, **kwargs):
+    def call(*args: Any, **kwargs: Any) -> Any:
         _failure.error = None
         try:
             return fn(*args, **kwargs)
@@ -59,10 +62,10 @@ def reraise_typed(fn: Callable) -> Callable:
             _failure.error = None
             raise original from err
 
-    return call
+    return cast(F, call)
 
 
-def broadcast_batch(arrays: Sequence[np.ndarray], core_ndim: int = 2) -> Tuple[Tuple[int, ...], list]:
+def broadcast_batch(arrays: Sequence[np.ndarray], core_ndim: int = 2) -> Tuple[Tuple[int, ...], List[np.ndarray]]:
     """The common batch shape of ``arrays`` (all but their last ``core_ndim`` axes) and the
     arrays broadcast to it and flattened to one batch axis."""
     batch = np.broadcast_shapes(*(a.shape[:-core_ndim] for a in arrays))
@@ -71,7 +74,9 @@ def broadcast_batch(arrays: Sequence[np.ndarray], core_ndim: int = 2) -> Tuple[T
 
 
 @recording
-def dare_x_gain(a, b, q, r, s, maximizer_inputs: Optional[int]):
+def dare_x_gain(
+    a: Any, b: Any, q: Any, r: Any, s: Any, maximizer_inputs: Optional[int]
+) -> Tuple[np.ndarray, np.ndarray]:
     """``(X, K)`` of the verified DARE, for one problem or a batch along leading axes."""
     a, b, q, r, s = (np.asarray(m, dtype=np.float64) for m in (a, b, q, r, s))
     if a.ndim == 2:
@@ -84,7 +89,7 @@ def dare_x_gain(a, b, q, r, s, maximizer_inputs: Optional[int]):
 
 
 @recording
-def stein(a, w):
+def stein(a: Any, w: Any) -> np.ndarray:
     """The verified ``X = A X A' + W`` for one problem or a batch along leading axes (one
 parallel core call; the first failed problem's error is raised with ``details["index"]``)."""
     a, w = np.asarray(a, dtype=np.float64), np.asarray(w, dtype=np.float64)
@@ -94,6 +99,8 @@ parallel core call; the first failed problem's error is raised with ``details["i
     x, errors = _core.dlyap_batch(np.ascontiguousarray(a), np.ascontiguousarray(w), False, None)
     for i, err in enumerate(errors):
         if err is not None:
-            err.details["index"] = i
+            if isinstance(err, AdvrobError):
+                err.details["index"] = i
             raise err
-    return x.reshape(batch + w.shape[-2:])
+    xs: np.ndarray = x.reshape(batch + w.shape[-2:])
+    return xs

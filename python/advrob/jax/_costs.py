@@ -18,7 +18,7 @@ equations as :func:`advrob.closed_loop`, and the costs are built on the verified
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import Any, Dict, Mapping, Sequence, Tuple
 
 import jax
 import jax.numpy as jnp
@@ -37,8 +37,11 @@ CONTROLLER_FIELDS = ("A", "B", "C", "D")
 #: exact at the exact minimizer and off by about this relative amount at an approximate one.
 AC_REL_TOL = 1e-12
 
+#: A plant, controller or closed loop: its matrices by name.
+Arrays = Dict[str, jax.Array]
 
-def _fields(name: str, value: Any, fields) -> dict:
+
+def _fields(name: str, value: Any, fields: Sequence[str]) -> Arrays:
     """A plant or controller as a dict of float64 arrays (from a mapping or the advrob object)."""
     if isinstance(value, Mapping):
         missing = [f for f in fields if f not in value]
@@ -53,7 +56,7 @@ def _fields(name: str, value: Any, fields) -> dict:
     )
 
 
-def closed_loop(plant: Any, controller: Any) -> dict:
+def closed_loop(plant: Any, controller: Any) -> Arrays:
     r"""The closed-loop matrices ``A, B0, B1, C, D0, D1`` as JAX arrays (as :func:`advrob.closed_loop`).
 
     Parameters
@@ -96,7 +99,7 @@ def closed_loop(plant: Any, controller: Any) -> dict:
 
 
 @_callbacks.reraise_typed
-def nominal_cost(plant: Any, controller: Any):
+def nominal_cost(plant: Any, controller: Any) -> jax.Array:
     r"""Nominal cost :math:`NC = \operatorname{tr}(C\Sigma C^\top) + \|D_0\|_F^2` as a JAX function.
 
     :math:`\Sigma = A\Sigma A^\top + B_0B_0^\top` on the closed loop (certified stable).
@@ -132,10 +135,11 @@ def nominal_cost(plant: Any, controller: Any):
     """
     cl = closed_loop(plant, controller)
     sigma = _stein(cl["A"], cl["B0"] @ cl["B0"].T)
-    return jnp.trace(cl["C"] @ sigma @ cl["C"].T) + jnp.sum(cl["D0"] ** 2)
+    nc: jax.Array = jnp.trace(cl["C"] @ sigma @ cl["C"].T) + jnp.sum(cl["D0"] ** 2)
+    return nc
 
 
-def _soft(cl: dict, gamma):
+def _soft(cl: Arrays, gamma: jax.Array) -> Tuple[jax.Array, jax.Array]:
     """``(J_gamma, power)`` of a closed loop (the equations of :func:`soft_cost`)."""
     nd = cl["B1"].shape[1]
     c, d0, d1, b0, b1 = cl["C"], cl["D0"], cl["D1"], cl["B0"], cl["B1"]
@@ -153,7 +157,7 @@ def _soft(cl: dict, gamma):
 
 
 @_callbacks.reraise_typed
-def soft_cost(plant: Any, controller: Any, gamma: Any):
+def soft_cost(plant: Any, controller: Any, gamma: Any) -> Tuple[jax.Array, jax.Array]:
     r"""Soft cost :math:`J_\gamma` and the maximizing adversary's power, as JAX functions.
 
     .. math::
@@ -198,7 +202,7 @@ def soft_cost(plant: Any, controller: Any, gamma: Any):
     return _soft(closed_loop(plant, controller), _float64("gamma", gamma))
 
 
-def _optimal_level(cl_numpy: tuple, eps: float) -> tuple:
+def _optimal_level(cl_numpy: Tuple[np.ndarray, ...], eps: float) -> Tuple[np.float64, np.float64, np.bool_]:
     """``(gamma*, power, at_boundary)`` of ``min_gamma J_gamma + gamma^2 eps`` by the core."""
     a, b0, b1, c, d0, d1 = (np.asarray(m, dtype=np.float64) for m in cl_numpy)
     n, nz = a.shape[0], c.shape[0]
@@ -212,7 +216,7 @@ def _optimal_level(cl_numpy: tuple, eps: float) -> tuple:
 
 
 @_callbacks.reraise_typed
-def adversarial_cost(plant: Any, controller: Any, eps: float):
+def adversarial_cost(plant: Any, controller: Any, eps: Any) -> jax.Array:
     r"""Hard adversarial cost :math:`AC_\varepsilon = \min_\gamma J_\gamma + \gamma^2\varepsilon` as a JAX function.
 
     The minimizing level :math:`\gamma^\star` (power :math:`p_{\gamma^\star} = \varepsilon`) is
@@ -262,4 +266,5 @@ def adversarial_cost(plant: Any, controller: Any, eps: float):
             {"gamma": float(gamma), "power": float(power), "eps": float(eps)},
         )
     cost, _ = _soft(cl, jnp.asarray(gamma))
-    return cost + gamma**2 * eps
+    ac: jax.Array = cost + gamma**2 * eps
+    return ac

@@ -12,7 +12,7 @@ r"""The paper's state-feedback designs as differentiable JAX functions (see :mod
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Tuple
 
 import jax
 import jax.numpy as jnp
@@ -22,11 +22,11 @@ from ..errors import InvalidArgumentError, NotDifferentiableError
 from ..plant import Plant
 from ..synthesis import robust_controller
 from . import _callbacks
-from ._costs import PLANT_FIELDS, _fields, _soft, closed_loop
+from ._costs import PLANT_FIELDS, Arrays, _fields, _soft, closed_loop
 from ._solves import _dare, _float64
 
 
-def _lemma1(p: dict, gamma):
+def _lemma1(p: Arrays, gamma: jax.Array) -> Tuple[jax.Array, jax.Array, jax.Array]:
     """``(F, E, cost)`` of Lemma 1 for a plant dict (module docs)."""
     nd, nu = p["B1"].shape[1], p["B2"].shape[1]
     b = jnp.hstack([p["B1"], p["B2"]])
@@ -37,7 +37,7 @@ def _lemma1(p: dict, gamma):
     return -gain[nd:], -gain[:nd], jnp.trace(p["B0"].T @ m @ p["B0"])
 
 
-def _state_feedback(plant: Any) -> dict:
+def _state_feedback(plant: Any) -> Arrays:
     p = _fields("plant", plant, PLANT_FIELDS)
     n = p["A"].shape[0]
     sf = (p["C2"].shape == (n, n) and bool(jnp.all(p["C2"] == jnp.eye(n)))
@@ -49,7 +49,7 @@ def _state_feedback(plant: Any) -> dict:
 
 
 @_callbacks.reraise_typed
-def lemma1(plant: Any, gamma: Any):
+def lemma1(plant: Any, gamma: Any) -> Tuple[jax.Array, jax.Array, jax.Array]:
     r"""Lemma 1's controller gain :math:`F` (:math:`u = Fx`), adversary gain :math:`E` and soft cost.
 
     Parameters
@@ -85,18 +85,18 @@ def lemma1(plant: Any, gamma: Any):
     return _lemma1(_state_feedback(plant), _float64("gamma", gamma))
 
 
-def _static(f):
+def _static(f: jax.Array) -> Arrays:
     return {"A": jnp.zeros((0, 0)), "B": jnp.zeros((0, f.shape[1])), "C": jnp.zeros((f.shape[0], 0)), "D": f}
 
 
-def _design_power(p: dict, gamma):
+def _design_power(p: Arrays, gamma: jax.Array) -> jax.Array:
     """The worst-case adversary power against Lemma 1's design at ``gamma``."""
     f, _, _ = _lemma1(p, gamma)
     return _soft(closed_loop(p, _static(f)), gamma)[1]
 
 
 @_callbacks.reraise_typed
-def robust_gamma(plant: Any, eps: Any):
+def robust_gamma(plant: Any, eps: Any) -> jax.Array:
     r"""Algorithm 2's level :math:`\gamma^\star` for the budget ``eps``, differentiable in the plant and ``eps``.
 
     The level is found by the core (:func:`advrob.robust_controller`) and differentiated by the
@@ -148,4 +148,5 @@ def robust_gamma(plant: Any, eps: Any):
         )
     gamma = jnp.asarray(design.gamma)
     slope = jax.lax.stop_gradient(jax.grad(lambda g: _design_power(p, g))(gamma))
-    return gamma - (_design_power(p, gamma) - eps) / slope
+    level: jax.Array = gamma - (_design_power(p, gamma) - eps) / slope
+    return level

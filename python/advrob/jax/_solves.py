@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from functools import partial
-from typing import Any, Optional, Tuple
+from typing import Any, Callable, Optional, Tuple
 
 try:
     import jax
@@ -15,11 +15,11 @@ from ..errors import ArgumentTypeError
 from . import _callbacks
 
 
-def _sym(m):
+def _sym(m: jax.Array) -> jax.Array:
     return (m + jnp.swapaxes(m, -1, -2)) / 2
 
 
-def _float64(name: str, value: Any):
+def _float64(name: str, value: Any) -> jax.Array:
     """``value`` as a float64 JAX array; float32 is refused (module docs, Precision)."""
     arr = jnp.asarray(value)
     if arr.dtype != jnp.float64:
@@ -31,16 +31,18 @@ def _float64(name: str, value: Any):
     return arr
 
 
-def _callback(fn, shapes, *args):
+def _callback(fn: Callable[..., Any], shapes: Any, *args: jax.Array) -> Any:
+    # `shapes` and the result are a pytree of jax.ShapeDtypeStruct and of arrays of that structure.
     return jax.pure_callback(fn, shapes, *args, vmap_method="expand_dims")
 
 
-def _stein_solve(a, rhs):
+def _stein_solve(a: jax.Array, rhs: jax.Array) -> jax.Array:
     """``X = A X A' + rhs`` by the core's verified solver (a host callback)."""
-    return _callback(_callbacks.stein, jax.ShapeDtypeStruct(rhs.shape, rhs.dtype), a, rhs)
+    x: jax.Array = _callback(_callbacks.stein, jax.ShapeDtypeStruct(rhs.shape, rhs.dtype), a, rhs)
+    return x
 
 
-def _stein(a, w):
+def _stein(a: jax.Array, w: jax.Array) -> jax.Array:
     r"""The solution of :math:`X - A X A^\top = W`, differentiable in ``A`` and ``W``.
 
     ``custom_linear_solve`` differentiates through the linear map :math:`X \mapsto X - AXA^\top`
@@ -50,11 +52,12 @@ def _stein(a, w):
     matvec = lambda x: x - a @ x @ jnp.swapaxes(a, -1, -2)  # noqa: E731
     solve = lambda _, rhs: _stein_solve(a, rhs)  # noqa: E731
     transpose_solve = lambda _, rhs: _stein_solve(jnp.swapaxes(a, -1, -2), rhs)  # noqa: E731
-    return jax.lax.custom_linear_solve(matvec, w, solve, transpose_solve)
+    x: jax.Array = jax.lax.custom_linear_solve(matvec, w, solve, transpose_solve)
+    return x
 
 
 @_callbacks.reraise_typed
-def dlyap(A: Any, W: Any):
+def dlyap(A: Any, W: Any) -> jax.Array:
     r"""The verified solution of :math:`X = A X A^\top + W` as a JAX function.
 
     Parameters
@@ -87,21 +90,26 @@ def dlyap(A: Any, W: Any):
 
 
 @partial(jax.custom_jvp, nondiff_argnums=(5,))
-def _dare(a, b, q, r, s, maximizer_inputs: Optional[int]) -> Tuple[Any, Any]:
+def _dare(
+    a: jax.Array, b: jax.Array, q: jax.Array, r: jax.Array, s: jax.Array, maximizer_inputs: Optional[int]
+) -> Tuple[jax.Array, jax.Array]:
     n, m = a.shape[-1], b.shape[-1]
     batch = jnp.broadcast_shapes(a.shape[:-2], b.shape[:-2], q.shape[:-2], r.shape[:-2], s.shape[:-2])
     shapes = (jax.ShapeDtypeStruct(batch + (n, n), a.dtype), jax.ShapeDtypeStruct(batch + (m, n), a.dtype))
     solve = partial(_callbacks.dare_x_gain, maximizer_inputs=maximizer_inputs)
-    return _callback(solve, shapes, a, b, q, r, s)
+    x_gain: Tuple[jax.Array, jax.Array] = _callback(solve, shapes, a, b, q, r, s)
+    return x_gain
 
 
 @_dare.defjvp
-def _dare_jvp(maximizer_inputs, primals, tangents):
+def _dare_jvp(
+    maximizer_inputs: Optional[int], primals: Tuple[jax.Array, ...], tangents: Tuple[jax.Array, ...]
+) -> Tuple[Tuple[jax.Array, jax.Array], Tuple[jax.Array, jax.Array]]:
     """The DARE's tangent: one Stein solve on the closed loop (module docs)."""
     a, b, q, r, s = primals
     da, db, dq, dr, ds = tangents
     x, k = _dare(a, b, q, r, s, maximizer_inputs)
-    t = lambda m: jnp.swapaxes(m, -1, -2)  # noqa: E731
+    t = _transpose
     ac = a - b @ k
     dq, dr = _sym(dq), _sym(dr)
     dcl = da - db @ k
@@ -112,14 +120,20 @@ def _dare_jvp(maximizer_inputs, primals, tangents):
     return (x, k), (dx, jnp.linalg.solve(g, rhs))
 
 
-def _dare_args(A, B, Q, R, S):
+def _transpose(m: jax.Array) -> jax.Array:
+    return jnp.swapaxes(m, -1, -2)
+
+
+def _dare_args(
+    A: Any, B: Any, Q: Any, R: Any, S: Optional[Any]
+) -> Tuple[jax.Array, jax.Array, jax.Array, jax.Array, jax.Array]:
     a, b, q, r = (_float64(n, v) for n, v in (("A", A), ("B", B), ("Q", Q), ("R", R)))
     s = jnp.zeros(a.shape[:-1] + b.shape[-1:], a.dtype) if S is None else _float64("S", S)
     return a, b, q, r, s
 
 
 @_callbacks.reraise_typed
-def dare(A: Any, B: Any, Q: Any, R: Any, S: Optional[Any] = None, *, maximizer_inputs: Optional[int] = None):
+def dare(A: Any, B: Any, Q: Any, R: Any, S: Optional[Any] = None, *, maximizer_inputs: Optional[int] = None) -> jax.Array:
     r"""The verified stabilizing DARE solution :math:`X` as a JAX function.
 
     .. math::
@@ -160,7 +174,7 @@ def dare(A: Any, B: Any, Q: Any, R: Any, S: Optional[Any] = None, *, maximizer_i
 
 
 @_callbacks.reraise_typed
-def dare_gain(A: Any, B: Any, Q: Any, R: Any, S: Optional[Any] = None, *, maximizer_inputs: Optional[int] = None):
+def dare_gain(A: Any, B: Any, Q: Any, R: Any, S: Optional[Any] = None, *, maximizer_inputs: Optional[int] = None) -> jax.Array:
     r"""The DARE's gain :math:`K = (B^\top X B + R)^{-1}(B^\top X A + S^\top)` as a JAX function
     (the control law is :math:`u = -Kx`).
 

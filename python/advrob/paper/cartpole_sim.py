@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional, Sequence, Tuple
+from typing import Iterable, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -127,7 +127,8 @@ def energy(state: np.ndarray, params: CartPoleParams = CartPoleParams()) -> np.n
     """
     P = params
     _, hd, th, thd = state
-    return 0.5 * (P.M + P.m) * hd**2 + P.m * P.l * hd * thd * np.cos(th) + 0.5 * P.m * P.l**2 * thd**2 + P.m * P.g * P.l * np.cos(th)
+    e: np.ndarray = 0.5 * (P.M + P.m) * hd**2 + P.m * P.l * hd * thd * np.cos(th) + 0.5 * P.m * P.l**2 * thd**2 + P.m * P.g * P.l * np.cos(th)
+    return e
 
 
 def integrate_held(
@@ -176,13 +177,14 @@ def integrate_held(
 
     shape = state.shape
 
-    def rhs(_t, flat):
+    def rhs(_t: float, flat: np.ndarray) -> np.ndarray:
         return derivative(flat.reshape(shape), force, params).ravel()
 
     sol = solve_ivp(rhs, (0.0, dt), state.ravel(), method=method, rtol=rtol, atol=atol)
     if not sol.success:
         raise InvalidArgumentError(f"ODE integration failed: {sol.message}", {"argument": "state"})
-    return sol.y[:, -1].reshape(shape)
+    end: np.ndarray = sol.y[:, -1].reshape(shape)
+    return end
 
 
 @dataclass(frozen=True)
@@ -318,11 +320,12 @@ def simulate(
     )
 
 
-def _steps(steps: int, progress: bool):
+def _steps(steps: int, progress: bool) -> Iterable[int]:
     if not progress:
         return range(steps)
     tqdm = _optional.require("tqdm", "figures", "the cart-pole simulation").tqdm
-    return tqdm(range(steps), desc="Figure 4 simulation", unit="step", leave=False, dynamic_ncols=True)
+    bar: Iterable[int] = tqdm(range(steps), desc="Figure 4 simulation", unit="step", leave=False, dynamic_ncols=True)
+    return bar
 
 
 __all__ = ["CartPoleParams", "derivative", "energy", "integrate_held", "Simulation", "simulate", "FALLEN_ANGLE"]

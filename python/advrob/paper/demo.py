@@ -11,13 +11,15 @@ admissible when :math:`P \succeq 0` and :math:`\gamma^2 I - P \succ 0`.
 
 from __future__ import annotations
 
+from typing import Tuple
+
 import numpy as np
 
 from ..errors import NoSolutionError
 from ..riccati import dare
 
 
-def integrator_game(rho: float, gamma: float):
+def integrator_game(rho: float, gamma: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The integrator game's ``(A, B, Q, R)`` with ``B = [B1 B2]``, ``R = blkdiag(-gamma^2 I, 1)``.
 
     Parameters

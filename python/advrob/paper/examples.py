@@ -11,6 +11,8 @@ r"""The paper's example systems.
 
 from __future__ import annotations
 
+from typing import Tuple
+
 import numpy as np
 
 from ..errors import InvalidArgumentError
@@ -109,7 +111,7 @@ CARTPOLE_ADVERSARIES = ("input", "all")
 
 def cartpole_matrices(
     *, dt: float = 0.04, M: float = 1.0, m: float = 0.1, l: float = 1.0, g: float = 10.0, d_h: float = 0.2, d_theta: float = 0.2
-):
+) -> Tuple[np.ndarray, np.ndarray]:
     r"""The cart-pole linearized about the upright equilibrium and Euler-discretized.
 
     The paper's model, with :math:`p = \ddot h + d_h\dot h`, :math:`q = \ddot\theta + d_\theta\dot\theta`:

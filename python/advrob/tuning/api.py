@@ -5,7 +5,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import sys
-from typing import Any, Callable, List, Optional, Tuple
+from typing import Any, Callable, Dict, Iterator, List, Optional, Tuple
 
 import numpy as np
 
@@ -13,8 +13,13 @@ from .._arrays import real_scalar
 from ..errors import ArgumentTypeError, InvalidArgumentError, NoSolutionError
 from ..plant import Plant
 from . import objectives, starts, structures
-from .optimize import REJECTED, bfgs
+from .optimize import REJECTED, Trace, bfgs
 from .result import Run, TuneResult
+
+#: ``report(start label, iteration, value, gradient norm)``, called after each accepted step.
+Reporter = Callable[[str, int, float, float], None]
+#: A start: its label and its parameter vector.
+Candidate = Tuple[str, np.ndarray]
 
 
 def _enable_x64() -> None:
@@ -26,7 +31,9 @@ def _enable_x64() -> None:
     jax.config.update("jax_enable_x64", True)
 
 
-def _structure(plant: Plant, order, structure, size) -> Tuple[structures.Structure, Optional[int]]:
+def _structure(
+    plant: Plant, order: Optional[int], structure: Any, size: Optional[int]
+) -> Tuple[structures.Structure, Optional[int]]:
     """The structure named by ``order``/``structure`` and the order the design starts reduce to."""
     if structure is not None:
         if order is not None:
@@ -48,32 +55,41 @@ def _structure(plant: Plant, order, structure, size) -> Tuple[structures.Structu
     return structures.fixed_order(int(order), plant.nu, plant.ny), int(order)
 
 
-def _reporter(progress) -> Optional[Callable]:
+def _reporter(progress: Any) -> Optional[Reporter]:
     if progress is None or progress is False:
         return None
     if progress is True:
         return lambda start, it, value, gnorm: print(f"[tune] {start}: step {it} value {value:.10g} |grad| {gnorm:.2e}",
                                                      file=sys.stderr)
     if callable(progress):
-        return progress
+        report: Reporter = progress
+        return report
     raise ArgumentTypeError("argument `progress` must be True, a callable or None", {"argument": "progress"})
 
 
-def _run(objective: objectives.Objective, structure, label: str, theta0, maxiter: int, gtol: float, report):
+def _run(
+    objective: objectives.Objective, structure: structures.Structure, label: str, theta0: np.ndarray, maxiter: int,
+    gtol: float, report: Optional[Reporter],
+) -> Tuple[np.ndarray, List[float], int, int, Trace]:
     """BFGS through every barrier stage from ``theta0``; the final point and its record."""
-    theta, history, iterations, rejected, trace = theta0, [], 0, 0, None
+    theta, iterations, rejected = theta0, 0, 0
+    history: List[float] = []
+    trace: Optional[Trace] = None
     for weight in objective.weights:
-        def fg(th, w=weight):
+        def fg(th: np.ndarray, w: float = weight) -> Tuple[float, np.ndarray]:
             return objective.smooth(th, w)
 
         callback = None if report is None else (lambda it, v, g, base=iterations: report(label, base + it, v, g))
         trace = bfgs(fg, theta, maxiter=maxiter, gtol=gtol, callback=callback)
         theta, iterations, rejected = trace.theta, iterations + trace.iterations, rejected + trace.rejected_steps
         history.extend(trace.history)
+    assert trace is not None, "an objective has at least one barrier stage"
     return theta, history, iterations, rejected, trace
 
 
-def _try_start(objective, structure, label, theta, user: bool):
+def _try_start(
+    objective: objectives.Objective, structure: structures.Structure, label: str, theta: np.ndarray, user: bool
+) -> Tuple[Optional[float], Optional[str]]:
     """The start's independent score, or ``None`` (or a raise, for a user start) if it does not evaluate."""
     try:
         objective.smooth(theta, objective.weights[0])
@@ -195,7 +211,7 @@ def tune(plant: Plant, eps: float, *, order: Optional[int] = None, structure: An
 
 
 @contextlib.contextmanager
-def _quiet_callbacks():
+def _quiet_callbacks() -> Iterator[None]:
     """Silence JAX's traceback log of failing callbacks: here they are rejected trial steps."""
     log = logging.getLogger("jax._src.callback")
     level = log.level
@@ -206,7 +222,10 @@ def _quiet_callbacks():
         log.setLevel(level)
 
 
-def _admissible_start(plant, obj, struct, label, theta0, user: bool, tried: List[str]):
+def _admissible_start(
+    plant: Plant, obj: objectives.Objective, struct: structures.Structure, label: str, theta0: np.ndarray, user: bool,
+    tried: List[str],
+) -> Optional[Tuple[str, np.ndarray, float]]:
     """``(label, theta, value)`` of a start that evaluates (random draws stabilized first), or ``None``."""
     start_value, why = _try_start(obj, struct, label, theta0, user)
     if why is not None and label.startswith("random"):
@@ -218,10 +237,11 @@ def _admissible_start(plant, obj, struct, label, theta0, user: bool, tried: List
     if why is not None:
         tried.append(why)
         return None
+    assert start_value is not None, "_try_start gives a value exactly when it gives no reason"
     return label, theta0, start_value
 
 
-def _verify(plant, eps, obj, struct, theta) -> dict:
+def _verify(plant: Plant, eps: float, obj: objectives.Objective, struct: structures.Structure, theta: np.ndarray) -> Dict[str, Any]:
     """The independent evaluation of the end point: objective, feasibility, AC, NC (raises if any fails)."""
     import advrob
 
@@ -232,11 +252,14 @@ def _verify(plant, eps, obj, struct, theta) -> dict:
             "hinf_norm": advrob.hinf_norm(plant, k) if obj.name.startswith("NC s.t. hinf") else None}
 
 
-def _best(plant, eps, obj, struct, candidates, user: bool, maxiter, gtol, report) -> TuneResult:
+def _best(
+    plant: Plant, eps: float, obj: objectives.Objective, struct: structures.Structure, candidates: List[Candidate],
+    user: bool, maxiter: int, gtol: float, report: Optional[Reporter],
+) -> TuneResult:
     """Run from every evaluating candidate; the best verified improvement, or a typed failure."""
     tried: List[str] = []
     runs: List[Run] = []
-    improved: List[Tuple[Run, Any, Any, dict]] = []
+    improved: List[Tuple[Run, np.ndarray, List[float], Dict[str, Any]]] = []
     for candidate in candidates:
         admissible = _admissible_start(plant, obj, struct, *candidate, user, tried)
         if admissible is None:

@@ -25,14 +25,24 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import TYPE_CHECKING, Any, Callable, Dict, Optional, Tuple
 
 import numpy as np
 
 from .._arrays import real_scalar
+from ..controller import Controller
 from ..errors import InvalidArgumentError, NoSolutionError, NotDifferentiableError, NotStableError
 from ..evaluation import adversarial_cost, adversarial_cost_details, closed_loop, hinf_norm, nominal_cost, soft_cost
-from .structures import Structure
+from ..plant import Plant
+from .structures import Array, Structure
+
+if TYPE_CHECKING:
+    import jax
+
+#: ``(value, gradient)`` of a smooth piece at ``theta``, in numpy.
+ValueGrad = Tuple[float, np.ndarray]
+#: A compiled ``(value, gradient in theta)`` of one smooth piece (see :func:`_kernels`).
+Kernel = Callable[..., Tuple["jax.Array", "jax.Array"]]
 
 #: Barrier weights, largest first; each stage starts where the previous one ended.
 BARRIER_WEIGHTS = (1.0, 1e-1, 1e-2, 1e-3, 1e-4)
@@ -58,13 +68,13 @@ class Objective:
     """
 
     name: str
-    weights: tuple
-    smooth: Callable
-    score: Callable
+    weights: Tuple[float, ...]
+    smooth: Callable[[np.ndarray, float], ValueGrad]
+    score: Callable[[Controller], Tuple[float, bool]]
 
 
 @functools.cache
-def _kernels() -> dict:
+def _kernels() -> Dict[str, Kernel]:
     """The compiled ``(value, gradient in theta)`` of the three smooth pieces, built once.
 
     Eager JAX spends about 0.5 s per evaluation dispatching the costs' few hundred operations;
@@ -80,22 +90,24 @@ def _kernels() -> dict:
 
     from ..jax import _callbacks
 
-    def soft_plus(theta, gamma, eps, plant, structure):
+    def soft_plus(theta: jax.Array, gamma: float, eps: float, plant: Dict[str, jax.Array], structure: Structure) -> jax.Array:
         return aj.soft_cost(plant, structure.matrices(theta), gamma)[0] + gamma**2 * eps
 
-    def soft(theta, gamma, plant, structure):
+    def soft(theta: jax.Array, gamma: float, plant: Dict[str, jax.Array], structure: Structure) -> jax.Array:
         return aj.soft_cost(plant, structure.matrices(theta), gamma)[0]
 
-    def nominal(theta, plant, structure):
+    def nominal(theta: jax.Array, plant: Dict[str, jax.Array], structure: Structure) -> jax.Array:
         return aj.nominal_cost(plant, structure.matrices(theta))
 
-    def compile_(fn):
+    def compile_(fn: Callable[..., jax.Array]) -> Kernel:
         return _callbacks.reraise_typed(jax.jit(jax.value_and_grad(fn), static_argnames=("structure",)))
 
     return {"soft_plus": compile_(soft_plus), "soft": compile_(soft), "nominal": compile_(nominal)}
 
 
-def _pieces(plant, eps: float, structure: Structure, max_radius: float):
+def _pieces(
+    plant: Plant, eps: float, structure: Structure, max_radius: float
+) -> Tuple[Callable[[Array], ValueGrad], Callable[[Array], ValueGrad], Callable[[Array, float], ValueGrad]]:
     r"""``theta -> (value, gradient)`` of :math:`AC_\varepsilon`, :math:`NC` and :math:`J_\gamma`.
 
     Each first runs the core's evaluation of the controller (:func:`advrob.nominal_cost`,
@@ -117,11 +129,11 @@ def _pieces(plant, eps: float, structure: Structure, max_radius: float):
     kernels = _kernels()
     fields = {f: jnp.asarray(getattr(plant, f)) for f in PLANT_FIELDS}
 
-    def out(value_grad):
+    def out(value_grad: Tuple[Any, Any]) -> ValueGrad:
         value, grad = value_grad
         return float(value), np.asarray(grad, dtype=np.float64)
 
-    def guarded(theta):
+    def guarded(theta: Array) -> Controller:
         # Loops at the stability boundary are rejected with a margin: there the core's
         # evaluations lose accuracy (a PID whose integral gain tends to 0 leaves a mode at 1).
         k = structure.controller(theta)
@@ -131,25 +143,25 @@ def _pieces(plant, eps: float, structure: Structure, max_radius: float):
                                  {"spectral_radius": radius, "max_radius": max_radius})
         return k
 
-    def ac(theta):
+    def ac(theta: Array) -> ValueGrad:
         level = adversarial_cost_details(plant, guarded(theta), eps, rel_tol=AC_REL_TOL)
         if level.at_boundary:
             raise NotDifferentiableError(f"AC_{eps:g} is attained at the H-infinity boundary (gamma = {level.gamma:.6g})",
                                          {"gamma": level.gamma, "power": level.power})
         return out(kernels["soft_plus"](jnp.asarray(theta), level.gamma, eps, fields, structure=structure))
 
-    def nc(theta):
+    def nc(theta: Array) -> ValueGrad:
         nominal_cost(plant, guarded(theta))
         return out(kernels["nominal"](jnp.asarray(theta), fields, structure=structure))
 
-    def soft(theta, gamma):
+    def soft(theta: Array, gamma: float) -> ValueGrad:
         soft_cost(plant, guarded(theta), gamma)
         return out(kernels["soft"](jnp.asarray(theta), gamma, fields, structure=structure))
 
     return ac, nc, soft
 
 
-def make(plant, eps: float, structure: Structure, objective: str, ac_bound: Optional[float],
+def make(plant: Plant, eps: float, structure: Structure, objective: str, ac_bound: Optional[float],
          hinf_bound: Optional[float], max_radius: float = 0.999) -> Objective:
     """The :class:`Objective` named by :func:`advrob.tune`'s arguments.
 
@@ -178,8 +190,10 @@ def make(plant, eps: float, structure: Structure, objective: str, ac_bound: Opti
     return _hinf_constrained(plant, soft, nc, real_scalar("hinf_bound", hinf_bound))
 
 
-def _ac_constrained(plant, eps, ac, nc, bound) -> Objective:
-    def smooth(theta, weight):
+def _ac_constrained(
+    plant: Plant, eps: float, ac: Callable[[Array], ValueGrad], nc: Callable[[Array], ValueGrad], bound: float
+) -> Objective:
+    def smooth(theta: np.ndarray, weight: float) -> ValueGrad:
         a_val, a_grad = ac(theta)
         if not a_val < bound:
             raise Infeasible(f"AC = {a_val:.6g} >= ac_bound = {bound:.6g}", {"ac": a_val})
@@ -187,19 +201,21 @@ def _ac_constrained(plant, eps, ac, nc, bound) -> Objective:
         slack = bound - a_val
         return n_val - weight * np.log(slack), n_grad + (weight / slack) * a_grad
 
-    def score(k):
+    def score(k: Controller) -> Tuple[float, bool]:
         return nominal_cost(plant, k), adversarial_cost(plant, k, eps) <= bound
 
     return Objective(f"NC s.t. AC <= {bound:g}", BARRIER_WEIGHTS, smooth, score)
 
 
-def _hinf_constrained(plant, soft, nc, bound) -> Objective:
-    def smooth(theta, weight):
+def _hinf_constrained(
+    plant: Plant, soft: Callable[[Array, float], ValueGrad], nc: Callable[[Array], ValueGrad], bound: float
+) -> Objective:
+    def smooth(theta: np.ndarray, weight: float) -> ValueGrad:
         s_val, s_grad = soft(theta, bound)
         n_val, n_grad = nc(theta)
         return n_val + weight * s_val, n_grad + weight * s_grad
 
-    def score(k):
+    def score(k: Controller) -> Tuple[float, bool]:
         return nominal_cost(plant, k), hinf_norm(plant, k) < bound
 
     return Objective(f"NC s.t. hinf < {bound:g}", BARRIER_WEIGHTS, smooth, score)

@@ -17,7 +17,7 @@ is not a descent direction.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable, List, Optional
+from typing import Callable, List, Optional, Tuple
 
 import numpy as np
 
@@ -29,6 +29,9 @@ MAX_HALVINGS = 40
 STALL_STEPS = 3
 #: What a trial evaluation may raise where the objective does not exist.
 REJECTED = (NoSolutionError, NotDifferentiableError)
+
+#: ``theta -> (value, gradient)`` of the objective, in numpy.
+ValueAndGrad = Callable[[np.ndarray], Tuple[float, np.ndarray]]
 
 
 @dataclass
@@ -44,7 +47,9 @@ class Trace:
     history: List[float] = field(default_factory=list)
 
 
-def _line_search(fg: Callable, theta, value, grad, direction, trace: Trace):
+def _line_search(
+    fg: ValueAndGrad, theta: np.ndarray, value: float, grad: np.ndarray, direction: np.ndarray, trace: Trace
+) -> Optional[Tuple[np.ndarray, float, np.ndarray]]:
     """The first step ``t = 1, 1/2, ...`` that evaluates and satisfies Armijo, or ``None``."""
     slope = float(grad @ direction)
     t = 1.0
@@ -62,8 +67,8 @@ def _line_search(fg: Callable, theta, value, grad, direction, trace: Trace):
     return None
 
 
-def bfgs(fg: Callable, theta0: np.ndarray, *, maxiter: int = 200, gtol: float = 1e-9, ftol: float = 1e-13,
-         callback: Optional[Callable] = None) -> Trace:
+def bfgs(fg: ValueAndGrad, theta0: np.ndarray, *, maxiter: int = 200, gtol: float = 1e-9, ftol: float = 1e-13,
+         callback: Optional[Callable[[int, float, float], None]] = None) -> Trace:
     r"""Minimize ``fg``'s value from the admissible ``theta0``.
 
     Parameters

@@ -16,18 +16,19 @@ are listed in the failure's diagnostics.
 
 from __future__ import annotations
 
-from typing import Any, List, Tuple
+from typing import Any, Callable, List, Optional, Tuple
 
 import numpy as np
 
 from ..controller import Controller
 from ..errors import ArgumentTypeError, InvalidArgumentError
+from ..plant import Plant
 from .structures import Structure
 
 RANDOM_SCALES = (0.1, 0.5)
 
 
-def _split_unstable(a, b, c):
+def _split_unstable(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Block-diagonalize ``(a, b, c)`` into the modes on/outside the unit circle and the stable ones."""
     import scipy.linalg as sla  # scipy comes with the jax extra; `import advrob` must not need it
 
@@ -114,14 +115,15 @@ def _reduced(controller: Controller, order: int) -> List[Tuple[str, Controller]]
         return []
 
 
-def design_starts(plant, eps: float, structure: Structure, order) -> List[Tuple[str, np.ndarray]]:
+def design_starts(plant: Plant, eps: float, structure: Structure, order: Optional[int]) -> List[Tuple[str, np.ndarray]]:
     """The full-order designs projected on ``structure`` (empty for PID and custom structures)."""
     import advrob
 
     if order is None:
         return []
     nominal = ("LQR", advrob.lqr) if plant.kind == "state_feedback" else ("LQG", advrob.lqg)
-    designs = [("Algorithm 2", lambda p: advrob.robust_controller(p, eps).controller), nominal]
+    designs: List[Tuple[str, Callable[[Plant], Controller]]] = [
+        ("Algorithm 2", lambda p: advrob.robust_controller(p, eps).controller), nominal]
     out = []
     for label, design in designs:
         try:
@@ -133,7 +135,7 @@ def design_starts(plant, eps: float, structure: Structure, order) -> List[Tuple[
     return out
 
 
-def random_starts(structure: Structure, around: List[Tuple[str, np.ndarray]], count: int, seed: int):
+def random_starts(structure: Structure, around: List[Tuple[str, np.ndarray]], count: int, seed: int) -> List[Tuple[str, np.ndarray]]:
     """``count`` seeded draws per scale: perturbations of ``around`` and draws around zero."""
     rng = np.random.default_rng(seed)
     out = []
@@ -150,7 +152,7 @@ def random_starts(structure: Structure, around: List[Tuple[str, np.ndarray]], co
 TARGET_RADIUS = 0.98
 
 
-def stabilized(plant, structure: Structure, theta: np.ndarray, maxiter: int = 2000):
+def stabilized(plant: Plant, structure: Structure, theta: np.ndarray, maxiter: int = 2000) -> Optional[np.ndarray]:
     r"""``theta`` moved into the stabilizing set by minimizing the closed loop's spectral radius.
 
     The spectral radius :math:`\rho(A_{cl}(\theta))` is not smooth, so Nelder-Mead minimizes
@@ -161,7 +163,7 @@ def stabilized(plant, structure: Structure, theta: np.ndarray, maxiter: int = 20
 
     from ..evaluation import closed_loop
 
-    def radius(th):
+    def radius(th: np.ndarray) -> float:
         try:
             return max(float(np.max(np.abs(np.linalg.eigvals(closed_loop(plant, structure.controller(th)).A)))),
                        TARGET_RADIUS)

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import Any, Callable, Dict, Optional
 
 import numpy as np
 
@@ -31,6 +31,11 @@ from ..controller import Controller
 from ..errors import ArgumentTypeError, InvalidArgumentError
 
 FIELDS = ("A", "B", "C", "D")
+
+#: A parameter vector or controller matrix: a numpy array where the controller is evaluated by
+#: the core, a JAX array (possibly a tracer) where it is differentiated; one code path serves both.
+Array = Any
+Matrices = Dict[str, Array]
 
 
 @dataclass(frozen=True)
@@ -51,14 +56,14 @@ class Structure:
 
     name: str
     size: int
-    build: Callable
-    fit: Optional[Callable] = None
+    build: Callable[[Array], Matrices]
+    fit: Optional[Callable[[Controller], np.ndarray]] = None
 
-    def matrices(self, theta) -> dict:
+    def matrices(self, theta: Array) -> Matrices:
         """The controller matrices at ``theta`` (JAX arrays, differentiable)."""
         return self.build(theta)
 
-    def controller(self, theta) -> Controller:
+    def controller(self, theta: Array) -> Controller:
         """The :class:`~advrob.Controller` at ``theta`` (numpy, for the independent evaluation)."""
         m = self.build(np.asarray(theta, dtype=np.float64))
         return Controller(*(np.asarray(m[f], dtype=np.float64) for f in FIELDS))
@@ -106,10 +111,10 @@ def fixed_order(order: int, nu: int, ny: int) -> Structure:
     sizes = [int(np.prod(shapes[f])) for f in FIELDS]
     offsets = np.concatenate([[0], np.cumsum(sizes)])
 
-    def build(theta):
+    def build(theta: Array) -> Matrices:
         return {f: theta[offsets[i]:offsets[i + 1]].reshape(shapes[f]) for i, f in enumerate(FIELDS)}
 
-    def fit(controller: Controller):
+    def fit(controller: Controller) -> np.ndarray:
         got = {f: getattr(controller, f).shape for f in FIELDS}
         if got != shapes:
             raise InvalidArgumentError(
@@ -123,7 +128,7 @@ def fixed_order(order: int, nu: int, ny: int) -> Structure:
     return Structure(name, int(offsets[-1]), build, fit)
 
 
-def pid_matrices(kp, ki, kd, xp=np):
+def pid_matrices(kp: Array, ki: Array, kd: Array, xp: Any = np) -> Matrices:
     r"""State-space matrices of the discrete PID :math:`u_t = k_p y_t + k_i I_t + k_d (y_t - y_{t-1})`.
 
     The integral is backward Euler, :math:`I_t = I_{t-1} + y_t`, and the derivative the backward
@@ -193,11 +198,11 @@ def pid(nu: int, ny: int) -> Structure:
             {"argument": "structure", "nu": nu, "ny": ny},
         )
 
-    def build(theta):
+    def build(theta: Array) -> Matrices:
         xp = np if isinstance(theta, np.ndarray) else _jnp()
         return pid_matrices(theta[0], theta[1], theta[2], xp)
 
-    def fit(controller: Controller):
+    def fit(controller: Controller) -> np.ndarray:
         structural = np.array([[1.0, 0.0], [0.0, 0.0]]), np.array([[1.0], [1.0]])
         if controller.order != 2 or not (np.array_equal(controller.A, structural[0]) and np.array_equal(controller.B, structural[1])):
             raise InvalidArgumentError("argument `start` is not a PID of this form (see advrob.tuning.pid_matrices)",
@@ -209,7 +214,7 @@ def pid(nu: int, ny: int) -> Structure:
 
 
 @functools.lru_cache(maxsize=16)  # the same function gives the same (hashable) structure: no recompilation
-def custom(fn: Callable, size: int) -> Structure:
+def custom(fn: Callable[[Array], Any], size: int) -> Structure:
     """A user parametrization: ``fn(theta)`` returns a dict ``A, B, C, D`` or a 4-tuple, in JAX.
 
     Raises
@@ -224,14 +229,14 @@ def custom(fn: Callable, size: int) -> Structure:
         raise ArgumentTypeError(f"argument `size` must be a positive int with a callable structure, got {size!r}",
                                 {"argument": "size"})
 
-    def build(theta):
+    def build(theta: Array) -> Matrices:
         out = fn(theta)
         return dict(out) if isinstance(out, dict) else dict(zip(FIELDS, out))
 
     return Structure(getattr(fn, "__name__", "custom"), int(size), build)
 
 
-def _jnp():
+def _jnp() -> Any:  # the jax.numpy module, imported on first use
     import jax.numpy as jnp
 
     return jnp

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import Optional, Tuple, Union
+from typing import List, Optional, Tuple, Union
 
 import numpy as np
 
@@ -76,7 +76,7 @@ def _scalar(a: float, c: float, gamma: float) -> _Scalar:
     )
 
 
-def _remainder(sc: _Scalar) -> Tuple[float, list]:
+def _remainder(sc: _Scalar) -> Tuple[float, List[Condition]]:
     r"""Lemma 4's bound on :math:`|\xi|` at :math:`\gamma` and its condition on :math:`\gamma`."""
     a, c, S, Y, g2 = sc.a, sc.c, sc.Sigma, sc.Y, sc.gamma**2
     need = max(2 * S * Y * (a**2 - c**2), 32 * S**2 * Y * a**2 * c**2, Y / 2)
@@ -84,7 +84,7 @@ def _remainder(sc: _Scalar) -> Tuple[float, list]:
     return bound, [Condition("gamma^2 >= max(2 S Y (a^2-c^2), 32 S^2 Y a^2 c^2, Y/2) (Lemma 4)", g2, need)]
 
 
-def _xi(sc: _Scalar, xi: XiMode) -> Tuple[float, list]:
+def _xi(sc: _Scalar, xi: XiMode) -> Tuple[float, List[Condition]]:
     if xi == "true":
         return abs(sc.xi), []
     if xi == "lemma":

@@ -49,17 +49,20 @@ class _StateFeedback:
     @property
     def R_star(self) -> np.ndarray:
         r""":math:`R + B^\top P_\star B`."""
-        return self.R + self.B.T @ self.P_star @ self.B
+        out: np.ndarray = self.R + self.B.T @ self.P_star @ self.B
+        return out
 
     @property
     def R_gamma(self) -> np.ndarray:
         r""":math:`R + B^\top M_\gamma B`."""
-        return self.R + self.B.T @ self.M @ self.B
+        out: np.ndarray = self.R + self.B.T @ self.M @ self.B
+        return out
 
     @property
     def A_star(self) -> np.ndarray:
         r""":math:`A + B F_\star`."""
-        return self.A + self.B @ self.F_star
+        out: np.ndarray = self.A + self.B @ self.F_star
+        return out
 
 
 def _state_feedback(plant: Plant, gamma: float, theorem: str) -> _StateFeedback:

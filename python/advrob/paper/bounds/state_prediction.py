@@ -4,7 +4,7 @@ r"""Section 4: state prediction, Theorems 5 (upper bound) and 6 (lower bound) on
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import List, Optional, Tuple
 
 import numpy as np
 
@@ -51,7 +51,8 @@ class _Predictor:
     def Sigma_tilde(self) -> np.ndarray:
         r""":math:`\tilde\Sigma_\gamma = (I+\Lambda_\gamma)^{-1}\Sigma_\gamma(I+\Lambda_\gamma)^{-\top}`."""
         T = np.linalg.inv(np.eye(len(self.Lam)) + self.Lam)
-        return T @ self.Sigma @ T.T
+        out: np.ndarray = T @ self.Sigma @ T.T
+        return out
 
 
 def _predictor(plant: Plant, gamma: float) -> _Predictor:
@@ -78,7 +79,7 @@ def _adversary_on_state_only(plant: Plant, theorem: str) -> None:
     _require_close("D21 = 0 (adversary on the state only)", plant.D21, np.zeros_like(plant.D21), theorem)
 
 
-def _y_bar(Y: np.ndarray, y_bar: Optional[float]) -> Tuple[float, list]:
+def _y_bar(Y: np.ndarray, y_bar: Optional[float]) -> Tuple[float, List[Condition]]:
     # Default: ||Y_gamma|| at this gamma (the paper's Figure 1 choice); a user-supplied uniform
     # bound must dominate it.
     if y_bar is None:
@@ -265,5 +266,6 @@ def state_prediction_lower_bound(plant: Plant, gamma: float, *, kappa_bar: Optio
 
 def _sqrtm_psd(Y: np.ndarray) -> np.ndarray:
     w, V = np.linalg.eigh(0.5 * (Y + Y.T))
-    return (V * np.sqrt(np.clip(w, 0.0, None))) @ V.T
+    root: np.ndarray = (V * np.sqrt(np.clip(w, 0.0, None))) @ V.T
+    return root
 
