@@ -66,6 +66,7 @@ fi
 
 # Lint the Python (rules in pyproject.toml; no formatter is run).
 "$root/.venv/bin/ruff" check python tests benches examples
+"$root/.venv/bin/mypy"  # the package, strictly ([tool.mypy] in pyproject.toml)
 # pytest exits 5 when it collects nothing; set -e turns that into a failure too.
 # tests/: the suite; examples/test_tutorial.py executes the tutorial notebook; the doctests are
 # the docstrings' Examples sections.

@@ -19,7 +19,12 @@ import math
 import sys
 import time
 import warnings
-from typing import Iterator, List, Optional, Sequence
+from typing import TYPE_CHECKING, ContextManager, Iterator, List, NoReturn, Optional, Sequence
+
+if TYPE_CHECKING:  # imported where used, so that `advrob --help` stays fast
+    import distributed
+
+    from .errors import InvalidArgumentError
 
 COMMANDS = ("reproduce", "tradeoff", "sweep", "demo")
 #: Exit status for a user mistake (argparse's too).
@@ -33,7 +38,7 @@ INTERRUPTED = 130
 class _Parser(argparse.ArgumentParser):
     # One line for a mistake on the command line too; argparse's usage block adds nothing
     # that `--help` does not say.
-    def error(self, message: str):
+    def error(self, message: str) -> NoReturn:
         self.exit(USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
@@ -199,16 +204,17 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
-def _dask_client(address: Optional[str]):
+def _dask_client(address: Optional[str]) -> ContextManager[Optional[distributed.Client]]:
     # A context manager either way, so a client we open is closed.
     if address is None:
         return contextlib.nullcontext(None)
     from .sweep import require
 
-    return require("distributed", "distributed").Client(address)
+    client: distributed.Client = require("distributed", "distributed").Client(address)
+    return client
 
 
-def _mistake(message: str):
+def _mistake(message: str) -> InvalidArgumentError:
     from .errors import InvalidArgumentError
 
     return InvalidArgumentError(message, {"argument": "command line"})

@@ -3,13 +3,16 @@ r"""LTI controllers :math:`x^k_{t+1} = A_k x^k_t + B_k y_t`, :math:`u_t = C_k x^
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 
 from . import _core
 from ._arrays import as_matrix
 from .errors import ArgumentTypeError, InvalidArgumentError
+
+if TYPE_CHECKING:
+    import control
 
 
 @dataclass(frozen=True)
@@ -77,9 +80,9 @@ class Controller:
     @property
     def order(self) -> int:
         """Number of controller states (0 for a static gain)."""
-        return self.A.shape[0]
+        return int(self.A.shape[0])
 
-    def to_statespace(self, dt: float = True):
+    def to_statespace(self, dt: Union[float, bool] = True) -> control.StateSpace:
         """Convert to ``control.StateSpace`` (requires python-control, the ``control`` extra)."""
         try:
             import control
@@ -88,7 +91,7 @@ class Controller:
         return control.StateSpace(self.A, self.B, self.C, self.D, dt)
 
     @classmethod
-    def from_statespace(cls, sys) -> Controller:
+    def from_statespace(cls, sys: control.StateSpace) -> Controller:
         """Build from a discrete-time ``control.StateSpace``; refuses continuous-time systems."""
         dt = getattr(sys, "dt", None)
         if dt is None or dt == 0:

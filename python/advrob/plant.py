@@ -184,7 +184,8 @@ class Plant:
     @property
     def kind(self) -> _KindBase:
         """The problem the plant poses (:class:`PlantKind`)."""
-        return PlantKind(self._core.kind)
+        kind: _KindBase = PlantKind(self._core.kind)
+        return kind
 
     A = _matrix("A", "State matrix, (nx, nx).")
     B0 = _matrix("B0", "Noise input, (nx, nw).")

@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from types import ModuleType
-from typing import Any, Callable, Dict, Hashable, Iterable, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Generic, Hashable, Iterable, List, Optional, Sequence, Tuple, TypeVar, Union
 
 import numpy as np
 
@@ -36,6 +36,8 @@ from ..plant import MATRIX_NAMES, Plant
 
 Row = Dict[str, Any]
 Table = List[Row]
+#: A plant's key in a :class:`DesignCache`.
+K = TypeVar("K", bound=Hashable)
 
 
 @dataclass(frozen=True)
@@ -233,7 +235,8 @@ def require(module: str) -> ModuleType:
 def _progress(items: Sequence[Any], desc: str, enabled: bool, unit: str = "design") -> Iterable[Any]:
     if not enabled:
         return items
-    return require("tqdm").tqdm(items, desc=desc, unit=unit, leave=False, dynamic_ncols=True)
+    bar: Iterable[Any] = require("tqdm").tqdm(items, desc=desc, unit=unit, leave=False, dynamic_ncols=True)
+    return bar
 
 
 # ------------------------------------------------------------------------------------------
@@ -242,7 +245,7 @@ def _progress(items: Sequence[Any], desc: str, enabled: bool, unit: str = "desig
 
 
 @dataclass
-class DesignCache:
+class DesignCache(Generic[K]):
     r"""Robust designs (Algorithm 2) and their costs, each computed once.
 
     Named for what it is, a cache: release 0.1 called it ``Designer``, the name the Rust core
@@ -262,24 +265,24 @@ class DesignCache:
     recorded in the row's ``status`` with NaN costs rather than aborting the sweep.
     """
 
-    make_plant: Callable[[Hashable], Plant]
-    _plants: Dict[Hashable, Plant] = field(default_factory=dict)
-    _points: Dict[Tuple[Hashable, float, float], Row] = field(default_factory=dict)
+    make_plant: Callable[[K], Plant]
+    _plants: Dict[K, Plant] = field(default_factory=dict)
+    _points: Dict[Tuple[K, float, float], Row] = field(default_factory=dict)
 
-    def plant(self, key: Hashable) -> Plant:
+    def plant(self, key: K) -> Plant:
         """The plant for ``key`` (built once)."""
         if key not in self._plants:
             self._plants[key] = self.make_plant(key)
         return self._plants[key]
 
-    def point(self, key: Hashable, eps: float, eps_eval: float) -> Row:
+    def point(self, key: K, eps: float, eps_eval: float) -> Row:
         """``{eps_design, gamma, nominal_cost, adversarial_cost, status}`` for one design."""
         job = (key, _k(eps), _k(eps_eval))
         if job not in self._points:
             self.run([job], "", progress=False)
         return dict(self._points[job])
 
-    def run(self, jobs: Sequence[Tuple[Hashable, float, float]], desc: str, progress: bool) -> None:
+    def run(self, jobs: Sequence[Tuple[K, float, float]], desc: str, progress: bool) -> None:
         """Compute the distinct ``(key, eps, eps_eval)`` jobs on every core, with a progress bar.
 
         Jobs go to :func:`advrob.robust_design_batch` in chunks (the progress bar advances per
@@ -320,7 +323,7 @@ def _row(eps: float, point: Union[DesignPoint, AdvrobError]) -> Row:
     return row
 
 
-def _progress_bar(total: int, desc: str, enabled: bool):
+def _progress_bar(total: int, desc: str, enabled: bool) -> Any:  # a tqdm bar, or None
     if not enabled or total == 0:
         return None
     return require("tqdm").tqdm(total=total, desc=desc, unit="design", leave=False, dynamic_ncols=True)
@@ -358,11 +361,11 @@ def design_budgets(eps_eval: float, n: int) -> List[float]:
     return [_k(e) for e in np.linspace(0.0, eps_eval, n)]
 
 
-def _curve_jobs(keys: Iterable[Hashable], eps_eval: float, n: int) -> List[Tuple[Hashable, float, float]]:
+def _curve_jobs(keys: Iterable[K], eps_eval: float, n: int) -> List[Tuple[K, float, float]]:
     return [(key, eps, eps_eval) for key in keys for eps in design_budgets(eps_eval, n)]
 
 
-def _curve_rows(cache: DesignCache, key: Hashable, eps_eval: float, n: int, **labels: Any) -> Table:
+def _curve_rows(cache: DesignCache[K], key: K, eps_eval: float, n: int, **labels: Any) -> Table:
     return [{**labels, **cache.point(key, eps, eps_eval), "eps_eval": eps_eval} for eps in design_budgets(eps_eval, n)]
 
 
@@ -483,7 +486,8 @@ def load_plant(path: str) -> Plant:
         return Plant(**{k: mats[k] for k in MATRIX_NAMES})
     for kind, names in _SHORTHANDS.items():
         if set(names) <= set(mats):
-            return getattr(Plant, kind)(*(mats[k] for k in names))
+            plant: Plant = getattr(Plant, kind)(*(mats[k] for k in names))
+            return plant
     raise InvalidArgumentError(
         f"{path}: keys {sorted(mats)} match no plant form; need {list(MATRIX_NAMES)} or one of "
         + ", ".join(str(list(v)) for v in _SHORTHANDS.values()),
@@ -520,7 +524,7 @@ def tradeoff_data(
     ImportError
         ``progress`` without tqdm (the ``figures`` extra).
     """
-    cache = DesignCache(lambda _key: plant)
+    cache = DesignCache[str](lambda _key: plant)
     evals = [_k(e) for e in eps_evals]
     cache.run([job for e in evals for job in _curve_jobs(["plant"], e, designs)], "tradeoff", progress)
     return [row for e in evals for row in _curve_rows(cache, "plant", e, designs)]

@@ -165,6 +165,11 @@ def _min_c(rows: Table) -> str:
     return f"{min(r['c'] for r in rows):.3g}" if rows else "none"
 
 
+def _valid(kind: str, holds: bool) -> Callable[[Dict[str, Any]], bool]:
+    """Whether a row's ``kind`` bound (``"lower"``, ``"upper"``) has its conditions hold, or fail."""
+    return lambda r: bool(r[f"{kind}_valid"]) == holds
+
+
 def _masked(rows: Table, key: str, keep: Callable[[Dict[str, Any]], bool]) -> np.ndarray:
     # NaN where a point is not to be drawn: matplotlib breaks the line there.
     return np.array([r[key] if keep(r) and np.isfinite(r[key]) and r[key] > 0 else np.nan for r in rows])
@@ -217,8 +222,8 @@ def plot_figure1(rows: Table, path: Path) -> Path:
     ]
     for ax, kind, label, color, title in panels:
         ax.plot(c, true, "k-o", ms=3, lw=1.8, label=r"true $\Sigma_{L_\gamma} - \Sigma_*$")
-        ax.plot(c, _masked(rows, kind, lambda r, kind=kind: r[f"{kind}_valid"]), "-", color=color, lw=2, label=f"{label} (conditions hold)")
-        ax.plot(c, _masked(rows, f"{kind}_formula", lambda r, kind=kind: not r[f"{kind}_valid"]), ":", color=color, lw=1.5, alpha=0.6,
+        ax.plot(c, _masked(rows, kind, _valid(kind, True)), "-", color=color, lw=2, label=f"{label} (conditions hold)")
+        ax.plot(c, _masked(rows, f"{kind}_formula", _valid(kind, False)), ":", color=color, lw=1.5, alpha=0.6,
                 label="formula where its conditions fail (not a bound)")
         ax.set(xscale="log", yscale="log", title=title)
         ax.set(xlabel="measurement gain $c$ (observability)", ylabel="excess filtering cost")

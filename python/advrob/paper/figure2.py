@@ -10,7 +10,7 @@ designs for :math:`\rho \in [0.15, 1]`. The data (:func:`figure2_data`), the pap
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Tuple
+from typing import TYPE_CHECKING, List, Tuple
 
 import numpy as np
 
@@ -30,6 +30,9 @@ from .experiments import (
     curves_monotone,
 )
 from .plotting import _arrows, _column, _groups, _plot_curves, _pyplot, _save
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 FIG2_EPS = 0.1
 FIG2_RHO_RANGE = (0.15, 1.0)
@@ -92,7 +95,7 @@ def figure2_data(sizes: GridSizes = FULL, progress: bool = True) -> Table:
     env_keys = [(s, _k(r)) for s in SETTINGS for r in np.linspace(*FIG2_RHO_RANGE, sizes.envelope_rhos)]
     jobs = _curve_jobs(curve_keys, FIG2_EPS, sizes.designs_per_curve) + _curve_jobs(env_keys, FIG2_EPS, 2)
     cache.run(jobs, "Figure 2", progress)
-    def rows(keys, n, panel):
+    def rows(keys: List[Tuple[str, float]], n: int, panel: str) -> Table:
         return [row for s, r in keys for row in _curve_rows(cache, (s, r), FIG2_EPS, n, panel=panel, setting=s, rho=r)]
 
     return rows(curve_keys, sizes.designs_per_curve, "curve") + rows(env_keys, 2, "envelope")
@@ -135,7 +138,7 @@ def figure2_claim(rows: Table) -> Claim:
     return Claim(holds, text + f"; curves monotone in the design budget: {_yes(monotone)}")
 
 
-def _plot_envelope(ax, rows: Table) -> None:
+def _plot_envelope(ax: Axes, rows: Table) -> None:
     by_rho = _groups(rows, "rho")
     nominal = [g[0] for _, g in by_rho]
     robust = [g[-1] for _, g in by_rho]

@@ -72,7 +72,7 @@ def figure3_data(sizes: GridSizes = FULL, progress: bool = True, meas_noise_std:
     Skipped in the doctest run: Algorithm 2 on the output-feedback cart-pole takes about 2 s
     per robust design.
     """
-    cache = DesignCache(lambda l0: cartpole(l0, meas_noise_std=meas_noise_std))
+    cache = DesignCache[float](lambda l0: cartpole(l0, meas_noise_std=meas_noise_std))
     keys = [_k(l0) for l0 in sizes.fixation_points]
     cache.run(_curve_jobs(keys, FIG3_EPS, sizes.designs_per_curve), "Figure 3", progress)
     n = sizes.designs_per_curve

@@ -11,17 +11,22 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, Dict, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Dict, List, Sequence, Tuple, Union
 
 import numpy as np
 
-from ..batch import robust_design_batch
+from ..batch import DesignPoint, robust_design_batch
+from ..controller import Controller
+from ..errors import AdvrobError
 from ..evaluation import hinf_norm, nominal_cost
 from ..plant import Plant
-from ..synthesis import lqg
+from ..synthesis import RobustDesign, lqg
 from .examples import cartpole, cartpole_matrices
 from .experiments import FULL, Claim, GridSizes, Table, _k, _progress, _yes, require
 from .plotting import _column, _pyplot, _save
+
+if TYPE_CHECKING:
+    from ..baselines.mixed import MixedDesign
 
 FIG4_EPS = 0.015
 #: The paper's H-infinity bound for its (continuous-time) mixed design; raised to the nearest
@@ -44,7 +49,9 @@ def _figure4_plant(l0: float, meas_noise_std: float) -> Plant:
     return cartpole(l0, meas_noise_std=meas_noise_std, adversary="all")
 
 
-def _figure4_designs(l0: float, meas_noise_std: float, adv, mixed) -> Tuple[Dict[str, Any], Table]:
+def _figure4_designs(
+    l0: float, meas_noise_std: float, adv: RobustDesign, mixed: MixedDesign
+) -> Tuple[Dict[str, Any], Table]:
     """The three controllers for one fixation point and their design rows (independent evaluation)."""
     plant = _figure4_plant(l0, meas_noise_std)
     controllers = {"nom": lqg(plant), "adv": adv.controller, "mixed": mixed.controller}
@@ -78,12 +85,19 @@ def _zoh_cartpole(dt: float = 0.04) -> Tuple[np.ndarray, np.ndarray]:
     return E[:n, :n], E[:n, n:]
 
 
-def _loop_radius(A: np.ndarray, B: np.ndarray, C: np.ndarray, K) -> float:
+def _loop_radius(A: np.ndarray, B: np.ndarray, C: np.ndarray, K: Controller) -> float:
     Acl = np.block([[A + B @ K.D @ C, B @ K.C], [K.B @ C, K.A]])
     return float(max(abs(np.linalg.eigvals(Acl))))
 
 
-def _run_designs(l0s: Sequence[float], meas_noise_std: float, progress: bool):
+def _design(point: Union[DesignPoint, AdvrobError]) -> RobustDesign:
+    """A batch job's design (robust_design_batch raises the first failure with errors="raise")."""
+    if isinstance(point, AdvrobError):
+        raise point
+    return point.design
+
+
+def _run_designs(l0s: Sequence[float], meas_noise_std: float, progress: bool) -> List[Tuple[Dict[str, Any], Table]]:
     # Algorithm 2 runs on every core (the batch API releases the GIL) in a helper thread while
     # this thread solves the mixed LMIs one after another (cvxpy is not made to run concurrently).
     from concurrent.futures import ThreadPoolExecutor
@@ -94,7 +108,7 @@ def _run_designs(l0s: Sequence[float], meas_noise_std: float, progress: bool):
     with ThreadPoolExecutor(max_workers=1) as pool:
         advs = pool.submit(robust_design_batch, plants, FIG4_EPS)
         mixed = [mixed_h2_hinf(plant, FIG4_HINF_BOUND) for plant in _progress(plants, "Figure 4 mixed designs", progress, unit="l0")]
-        designs = [point.design for point in advs.result()]
+        designs = [_design(point) for point in advs.result()]
     return [_figure4_designs(l0, meas_noise_std, a, m) for l0, a, m in zip(l0s, designs, mixed)]
 
 

@@ -9,14 +9,19 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Tuple
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, Callable, Dict, List, Tuple
 
 import numpy as np
 
 from .experiments import Table, require
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
-def _pyplot():
+
+def _pyplot() -> ModuleType:
     # Lazy: the plotting stack is the optional `figures` extra; Agg renders without a display.
     matplotlib = require("matplotlib")
     matplotlib.use("Agg")
@@ -64,7 +69,7 @@ def write_csv(rows: Table, path: Path) -> Path:
     return path
 
 
-def _save(fig, path: Path) -> Path:
+def _save(fig: Figure, path: Path) -> Path:
     fig.tight_layout(rect=(0, 0, 1, 0.97))  # room for the suptitle
     fig.savefig(path, dpi=130)
     _pyplot().close(fig)
@@ -82,7 +87,7 @@ def _groups(rows: Table, key: str) -> List[Tuple[Any, Table]]:
     return [(k, sorted(v, key=lambda r: r["eps_design"])) for k, v in sorted(out.items())]
 
 
-def _plot_curves(ax, rows: Table, by: str, label: Callable[[Any], str], eps_label: str, relative: bool = False) -> None:
+def _plot_curves(ax: Axes, rows: Table, by: str, label: Callable[[Any], str], eps_label: str, relative: bool = False) -> None:
     r"""One tradeoff curve per value of ``by``, from the nominal design (circle) to the most
     robust design (square); the legend gives each curve's width
     :math:`NC(K_{\varepsilon_{max}}) - NC(K_0)`.
@@ -109,7 +114,7 @@ def _plot_curves(ax, rows: Table, by: str, label: Callable[[Any], str], eps_labe
     ax.legend(fontsize=8, title="o: $\\varepsilon$ = 0,  \u25a0: $\\varepsilon$ = max", title_fontsize=7)
 
 
-def _arrows(ax, x: np.ndarray, y: np.ndarray, color: str) -> None:
+def _arrows(ax: Axes, x: np.ndarray, y: np.ndarray, color: str) -> None:
     # A few arrowheads along the line, pointing toward increasing rho (the paper's convention).
     for i in range(0, len(x) - 1, max(1, (len(x) - 1) // 4)):
         ax.annotate("", xy=(x[i + 1], y[i + 1]), xytext=(x[i], y[i]), arrowprops=dict(arrowstyle="->", color=color, lw=1.5))

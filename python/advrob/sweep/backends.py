@@ -16,13 +16,16 @@ import queue
 import threading
 import time
 from dataclasses import dataclass
-from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Any, Callable, Dict, Generator, Iterator, List, Optional, Sequence, Tuple, Union
 
 from ..errors import AdvrobError
 from ..evaluation import adversarial_cost_details, nominal_cost
 from ..plant import Plant
 from ..synthesis import robust_controller
 from .grid import _BOOLEAN, _INTEGER, RESULT_COLUMNS, Factory, Grid, Params, Point, Row, _bad, _factory, require
+
+if TYPE_CHECKING:
+    import distributed
 
 #: Seconds a stopped local sweep (Ctrl-C, an error) waits for the points its threads are
 #: computing; those finished by then are kept, the others abandoned.
@@ -184,7 +187,7 @@ def iter_chunk(chunk: Chunk, halt: Optional[threading.Event] = None) -> Iterator
     []
     """
     factory = _factory(chunk.factory)
-    plants: Dict[Tuple, Union[Plant, Exception]] = {}
+    plants: Dict[Tuple[Tuple[str, Any], ...], Union[Plant, Exception]] = {}
     for point in chunk.points:
         if halt is not None and halt.is_set():
             return
@@ -220,10 +223,11 @@ class LocalRun:
     """
 
     def __init__(self, chunks: Sequence[Chunk], workers: int) -> None:
-        self._todo: queue.SimpleQueue = queue.SimpleQueue()
+        self._todo: queue.SimpleQueue[Chunk] = queue.SimpleQueue()
         for chunk in chunks:
             self._todo.put(chunk)
-        self._results: queue.SimpleQueue = queue.SimpleQueue()
+        # Finished points, _Raised errors and _FINISHED, from the threads.
+        self._results: queue.SimpleQueue[Any] = queue.SimpleQueue()
         self._halt = threading.Event()
         self._error: Optional[BaseException] = None
         self._running = min(workers, len(chunks))
@@ -327,7 +331,7 @@ def run_local(chunks: Sequence[Chunk], workers: int) -> LocalRun:
     return LocalRun(chunks, workers)
 
 
-def run_dask(chunks: Sequence[Chunk], client) -> Iterator[List[Tuple[int, List[Row]]]]:
+def run_dask(chunks: Sequence[Chunk], client: distributed.Client) -> Generator[List[Tuple[int, List[Row]]], None, None]:
     """Run chunks as tasks on a ``dask.distributed.Client``, yielding each as it finishes;
     closing the generator cancels the tasks still pending.
 
@@ -369,7 +373,13 @@ def run_dask(chunks: Sequence[Chunk], client) -> Iterator[List[Tuple[int, List[R
         client.cancel(futures)
 
 
-def _backend(client, workers: Optional[int], chunk_size: Optional[int]):
+#: What a backend returns: finished points as they come, closed to cancel the rest.
+Results = Union[LocalRun, Generator[List[Tuple[int, List[Row]]], None, None]]
+
+
+def _backend(
+    client: Optional[distributed.Client], workers: Optional[int], chunk_size: Optional[int]
+) -> Callable[[Grid, Sequence[Point]], Results]:
     if chunk_size is not None and not (isinstance(chunk_size, numbers.Integral) and chunk_size >= 1):
         raise _bad("chunk_size", f"argument `chunk_size` must be an integer >= 1, got {chunk_size!r}")
     if client is not None:

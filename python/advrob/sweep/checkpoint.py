@@ -6,7 +6,7 @@ import json
 import os
 import warnings
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from ..errors import InvalidArgumentError
 from .grid import (
@@ -47,7 +47,7 @@ class Checkpoint:
         is corrupt before its last line.
     """
 
-    def __init__(self, path: Union[str, os.PathLike], grid: Grid) -> None:
+    def __init__(self, path: Union[str, os.PathLike[str]], grid: Grid) -> None:
         self.path = Path(path)
         self.done: Dict[int, List[Row]] = {}
         self._points = grid.points()
@@ -179,7 +179,7 @@ def _row_problem(row: Any, point: Point, eps_eval: float) -> Optional[str]:
         # By type too: JSON keeps str, bool, int and float apart, and True == 1.
         if not (type(row[name]) is type(value) and row[name] == value):
             return f"`{name}` is {row[name]!r}, the grid says {value!r}"
-    checks = [(c, _is_float) for c in _FLOAT] + [(c, _is_flag) for c in _BOOLEAN] + [(c, _is_count) for c in _INTEGER]
+    checks: List[Tuple[str, Callable[[Any], bool]]] = [(c, _is_float) for c in _FLOAT] + [(c, _is_flag) for c in _BOOLEAN] + [(c, _is_count) for c in _INTEGER]
     checks += [("status", STATUSES.__contains__), ("message", lambda v: isinstance(v, str))]
     for name, valid in checks:
         if not valid(row[name]):

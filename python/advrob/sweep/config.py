@@ -10,7 +10,8 @@ import zipfile
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
-from typing import Any, Callable, Mapping, Union
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Union
 
 import numpy as np
 
@@ -22,6 +23,9 @@ from .diagnosis import failure_reason
 from .engine import sweep
 from .grid import MAX_ROWS, Factory, Grid, _bad, make_grid, require
 from .tables import _table_name, check_output, removing_new_directories, write_table
+
+if TYPE_CHECKING:
+    import pandas
 
 _CONFIG_KEYS = {"example", "factory", "plant_file", "params", "budgets", "output", "rel_tol"}
 
@@ -46,7 +50,7 @@ class Study:
             return max(0, sum(raw.endswith(b"\n") for raw in fh) - 1)
 
 
-def read_plant_file(path: Union[str, os.PathLike]) -> Plant:
+def read_plant_file(path: Union[str, os.PathLike[str]]) -> Plant:
     """:func:`advrob.paper.experiments.load_plant`, with every mistake in the file refused by name.
 
     Parameters
@@ -116,7 +120,7 @@ def _config_error(path: Path, message: str) -> InvalidArgumentError:
     return InvalidArgumentError(f"config {path}: {message}", {"argument": "config"})
 
 
-def _toml():
+def _toml() -> ModuleType:
     if sys.version_info >= (3, 11):
         import tomllib
 
@@ -124,7 +128,7 @@ def _toml():
     return require("tomli", "sweep")
 
 
-def load_study(path: Union[str, os.PathLike], output: Union[str, os.PathLike, None] = None) -> Study:
+def load_study(path: Union[str, os.PathLike[str]], output: Union[str, os.PathLike[str], None] = None) -> Study:
     """Read a study configuration.
 
     The file names one plant source -- ``example = "integrator"`` (a name in
@@ -202,7 +206,7 @@ def load_study(path: Union[str, os.PathLike], output: Union[str, os.PathLike, No
     return Study(grid, _output(cfg, path) if output is None else _table_name(output, "output"))
 
 
-def _output(cfg: Mapping, path: Path) -> Path:
+def _output(cfg: Mapping[str, Any], path: Path) -> Path:
     value = cfg.get("output", path.stem + ".csv")
     if not isinstance(value, str):
         raise _config_error(path, f"`output` must be a file name ending in .csv or .parquet, got {value!r}")
@@ -212,20 +216,21 @@ def _output(cfg: Mapping, path: Path) -> Path:
         raise _config_error(path, str(err)) from None
 
 
-def _table(cfg: Mapping, key: str, path: Path) -> Mapping:
+def _table(cfg: Mapping[str, Any], key: str, path: Path) -> Mapping[str, Any]:
     value = cfg.get(key, {})
     if not isinstance(value, Mapping):
         raise _config_error(path, f"`{key}` must be a table ([{key}])")
     return value
 
 
-def _plant_source(cfg: Mapping, path: Path) -> Factory:
+def _plant_source(cfg: Mapping[str, Any], path: Path) -> Factory:
     given = [k for k in ("example", "factory", "plant_file") if k in cfg]
     if len(given) != 1:
         raise _config_error(path, f"give exactly one of `example`, `factory`, `plant_file` (found {given or 'none'})")
     key, value = given[0], cfg[given[0]]
     if key == "example":
-        return value
+        example: Factory = value  # a name of EXAMPLES; make_grid refuses anything else
+        return example
     if key == "plant_file":
         if not isinstance(value, str):
             raise _config_error(path, f"`plant_file` must be a file name, got {value!r}")
@@ -246,7 +251,8 @@ def _import_factory(spec: Any, path: Path) -> Callable[..., Plant]:
     if here not in sys.path:
         sys.path.insert(0, here)
     try:
-        return getattr(importlib.import_module(module), name)
+        factory: Callable[..., Plant] = getattr(importlib.import_module(module), name)
+        return factory
     except (ImportError, AttributeError) as err:
         raise _config_error(path, f"cannot import factory {spec!r}: {err}") from err
 
@@ -274,7 +280,7 @@ class StudyFailedError(NoSolutionError):
     """Every row of a study failed; the message says why in plain words (:func:`failure_reason`)."""
 
 
-def run_study(study: Study, *, restart: bool = False, write_failed: bool = True, **options):
+def run_study(study: Study, *, restart: bool = False, write_failed: bool = True, **options: Any) -> pandas.DataFrame:
     """Run a :class:`Study` with its checkpoint, write its table and remove the checkpoint.
 
     The output is checked (:func:`check_output`) before anything is computed. Directories

@@ -5,15 +5,18 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import Dict, List, Optional
+from typing import TYPE_CHECKING, Dict, List, Optional
 
 import numpy as np
 
 from ..plant import Plant
 from .grid import Grid, Params, _factory
 
+if TYPE_CHECKING:
+    import pandas
 
-def failure_reason(table, grid: Grid) -> Optional[str]:
+
+def failure_reason(table: pandas.DataFrame, grid: Grid) -> Optional[str]:
     """Why every row of a sweep table failed, in plain words; ``None`` if a row succeeded.
 
     Parameter sets are grouped by reason. For a failed design the plant is rebuilt and
@@ -62,7 +65,7 @@ def failure_reason(table, grid: Grid) -> Optional[str]:
     return f"all {len(table)} rows failed; " + "; ".join(parts) + more
 
 
-def _plain_reason(grid: Grid, params: Params, rows) -> str:
+def _plain_reason(grid: Grid, params: Params, rows: pandas.DataFrame) -> str:
     first = rows.iloc[0]
     if first["status"] == "design_failed":
         try:

@@ -6,13 +6,17 @@ from __future__ import annotations
 
 import contextlib
 import os
-from typing import Any, Callable, Iterable, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Any, Callable, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 from ..evaluation import DEFAULT_REL_TOL
-from .backends import LocalRun, _backend
+from .backends import LocalRun, Results, _backend
 from .checkpoint import Checkpoint, _Memory
 from .grid import Factory, Row, make_grid, require
 from .tables import to_frame
+
+if TYPE_CHECKING:
+    import distributed
+    import pandas
 
 
 def sweep(
@@ -22,13 +26,13 @@ def sweep(
     eps_eval: Iterable[float] = (0.1,),
     *,
     rel_tol: float = DEFAULT_REL_TOL,
-    checkpoint: Union[str, os.PathLike, None] = None,
-    client=None,
+    checkpoint: Union[str, os.PathLike[str], None] = None,
+    client: Optional[distributed.Client] = None,
     workers: Optional[int] = None,
     chunk_size: Optional[int] = None,
     progress: bool = True,
     on_chunk: Optional[Callable[[List[Row]], None]] = None,
-):
+) -> pandas.DataFrame:
     r"""Robust designs for every (parameters, design budget), evaluated at every evaluation
     budget: a tidy table.
 
@@ -114,7 +118,10 @@ def sweep(
     return to_frame([row for i in range(len(points)) for row in record.done[i]], grid.parameter_names, pd)
 
 
-def _drive(record, results: Iterator, total: int, done: int, progress: bool, on_chunk) -> None:
+def _drive(
+    record: Union[Checkpoint, _Memory], results: Results, total: int, done: int, progress: bool,
+    on_chunk: Optional[Callable[[List[Row]], None]],
+) -> None:
     tqdm = require("tqdm", "sweep").tqdm if progress else None
     bar = tqdm(total=total, initial=done, unit="design", desc="sweep", dynamic_ncols=True) if tqdm else None
     try:
@@ -135,7 +142,7 @@ def _drive(record, results: Iterator, total: int, done: int, progress: bool, on_
             bar.close()
 
 
-def _keep(record, batch: List[Tuple[int, List[Row]]], bar) -> None:
+def _keep(record: Union[Checkpoint, _Memory], batch: List[Tuple[int, List[Row]]], bar: Any) -> None:  # bar: tqdm or None
     record.append(batch)
     if bar is not None:
         bar.update(len(batch))

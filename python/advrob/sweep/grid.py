@@ -146,7 +146,7 @@ class Grid:
         return hashlib.sha256(json.dumps(spec).encode()).hexdigest()
 
 
-def _qualified_name(fn: Callable) -> str:
+def _qualified_name(fn: Callable[..., Any]) -> str:
     inner = getattr(fn, "func", fn)  # functools.partial
     name = f"{getattr(inner, '__module__', '?')}.{getattr(inner, '__qualname__', repr(inner))}"
     extra = (getattr(fn, "args", ()), getattr(fn, "keywords", {})) if inner is not fn else ()
@@ -267,7 +267,7 @@ def _check_size(plants: int, eps_design: Sequence[float], eps_eval: Sequence[flo
     if rows > MAX_ROWS:
         counts = {"params": plants, "eps_design": len(eps_design), "eps_eval": len(eps_eval)}
         raise _bad(
-            max(counts, key=counts.get),
+            max(counts, key=lambda name: counts[name]),
             f"the grid has {rows:,} rows ({plants:,} parameter sets x {len(eps_design):,} design budgets x "
             f"{len(eps_eval):,} evaluation budgets), more than {MAX_ROWS:,}; split the study",
         )
@@ -286,7 +286,9 @@ def _factory(plant: Factory) -> Callable[..., Plant]:
     return plant
 
 
-def _parameter_sets(params, check_size: Callable[[int], None]) -> Iterator[Params]:
+def _parameter_sets(
+    params: Union[Mapping[str, Any], Sequence[Mapping[str, Any]], None], check_size: Callable[[int], None]
+) -> Iterator[Params]:
     # check_size(number of sets) runs before a Cartesian product is expanded.
     if params is None:
         check_size(1)
@@ -327,7 +329,7 @@ def _scalar(where: str, v: Any) -> Any:
     raise _bad("params", f"argument `{where}`: parameter values must be strings, bools or finite numbers, got {v!r}")
 
 
-def _check_signature(name: Factory, factory: Callable, p: Params) -> None:
+def _check_signature(name: Factory, factory: Callable[..., Plant], p: Params) -> None:
     clash = sorted(set(p) & set(RESULT_COLUMNS))
     if clash:
         raise _bad("params", f"argument `params`: parameter names {clash} clash with result columns")

@@ -7,12 +7,16 @@ import contextlib
 import os
 import tempfile
 from pathlib import Path
-from typing import Iterator, List, Optional, Sequence, Union
+from types import ModuleType
+from typing import TYPE_CHECKING, Iterator, List, Optional, Sequence, Union
 
 from .grid import _BOOLEAN, _INTEGER, _TEXT, RESULT_COLUMNS, Row, _bad, require
 
+if TYPE_CHECKING:
+    import pandas
 
-def to_frame(rows: List[Row], parameter_names: Sequence[str], pd=None):
+
+def to_frame(rows: List[Row], parameter_names: Sequence[str], pd: Optional[ModuleType] = None) -> pandas.DataFrame:
     """Rows as a DataFrame with the sweep's column order and dtypes (nullable ``boolean`` for
     the boundary flags, ``Int64`` for the design's evaluation count).
 
@@ -51,7 +55,7 @@ def to_frame(rows: List[Row], parameter_names: Sequence[str], pd=None):
     return _typed(pd.DataFrame(rows, columns=columns), pd)
 
 
-def _typed(df, pd):
+def _typed(df: pandas.DataFrame, pd: ModuleType) -> pandas.DataFrame:
     for c in _BOOLEAN:
         df[c] = df[c].astype("boolean")
     for c in _INTEGER:
@@ -61,7 +65,7 @@ def _typed(df, pd):
     return df
 
 
-def write_table(df, path: Union[str, os.PathLike]) -> Path:
+def write_table(df: pandas.DataFrame, path: Union[str, os.PathLike[str]]) -> Path:
     """Write a sweep table as ``.csv`` or ``.parquet`` (by the suffix; Parquet needs the
     ``parquet`` extra). Floats are written so that :func:`read_table` gives them back exactly.
 
@@ -102,7 +106,7 @@ def write_table(df, path: Union[str, os.PathLike]) -> Path:
     return path
 
 
-def check_output(path: Union[str, os.PathLike], argument: str = "path") -> Path:
+def check_output(path: Union[str, os.PathLike[str]], argument: str = "path") -> Path:
     """``path`` as a :class:`~pathlib.Path` if a table can be written there, checked before
     anything is computed.
 
@@ -146,7 +150,7 @@ def check_output(path: Union[str, os.PathLike], argument: str = "path") -> Path:
     return path
 
 
-def _table_name(path: Union[str, os.PathLike], argument: str) -> Path:
+def _table_name(path: Union[str, os.PathLike[str]], argument: str) -> Path:
     # What can be said of a table's name without writing anything.
     path = Path(path)
     if path.suffix not in (".csv", ".parquet"):
@@ -161,7 +165,7 @@ def _table_name(path: Union[str, os.PathLike], argument: str) -> Path:
     return path
 
 
-def writable_directory(path: Union[str, os.PathLike], argument: str = "path") -> Path:
+def writable_directory(path: Union[str, os.PathLike[str]], argument: str = "path") -> Path:
     """``path`` as a :class:`~pathlib.Path` if it is, or can be created as, a directory this
     process can write in. Nothing is created: the nearest existing ancestor is probed with a
     temporary file (permission bits do not tell, e.g. for root or on a read-only mount).
@@ -221,7 +225,7 @@ def _directory_problem(path: Path) -> Optional[str]:
 
 
 @contextlib.contextmanager
-def removing_new_directories(path: Union[str, os.PathLike]) -> Iterator[None]:
+def removing_new_directories(path: Union[str, os.PathLike[str]]) -> Iterator[None]:
     """Remove the directories of ``path`` that did not exist before the block and are empty
     after it, when it raises: a failed run leaves no empty output directory behind.
 
@@ -269,7 +273,7 @@ def removing_new_directories(path: Union[str, os.PathLike]) -> Iterator[None]:
         raise
 
 
-def read_table(path: Union[str, os.PathLike]):
+def read_table(path: Union[str, os.PathLike[str]]) -> pandas.DataFrame:
     """Read a table written by :func:`write_table`, with the sweep's dtypes restored.
 
     In a CSV only the result columns' empty fields are missing values: string parameters
