@@ -190,7 +190,7 @@ def dare_batch(
     return from_core(DareBatch, out)
 
 
-def _entries(name: str, value: Any) -> list:
+def _entries(name: str, value: Any) -> List[Any]:
     """The entries of a per-job argument: a list, tuple or array, or one value for every job."""
     refuse_masked(name, value)  # list() would hand out the masked entries' hidden values
     if isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.ndim > 0):
@@ -198,7 +198,7 @@ def _entries(name: str, value: Any) -> list:
     return [value]
 
 
-def _broadcast(name: str, items: list, k: int) -> list:
+def _broadcast(name: str, items: List[Any], k: int) -> List[Any]:
     if len(items) == 1:
         items = items * k
     if len(items) != k:
@@ -209,7 +209,7 @@ def _broadcast(name: str, items: list, k: int) -> list:
     return items
 
 
-def _plant_entries(items: list) -> list:
+def _plant_entries(items: List[Any]) -> List[Plant]:
     for i, p in enumerate(items):
         if not isinstance(p, Plant):
             raise ArgumentTypeError(
@@ -258,7 +258,8 @@ def robust_design_batch(
     Job ``i`` designs :math:`K_{\varepsilon_i}` = ``robust_controller(plants[i], eps[i])`` and
     evaluates :math:`NC(K_{\varepsilon_i})` and, when ``eps_eval[i]`` is given,
     :math:`AC_{\varepsilon_{eval,i}}(K_{\varepsilon_i})`, with the numbers the one-at-a-time
-    functions give (same tolerances, same bits).
+    functions give (same tolerances, same bits). A single plant or budget is broadcast against
+    the others' length.
 
     Parameters
     ----------
@@ -273,8 +274,6 @@ def robust_design_batch(
         ``"return"`` puts each failed job's typed exception in its place in the list.
     threads : int, optional
         Worker threads, ``1 <= threads <=`` :data:`MAX_THREADS`; default one per core.
-
-    A single plant or budget is broadcast against the others' length.
 
     Returns
     -------
@@ -379,7 +378,7 @@ def _run_jobs(
     """Checked jobs on the core's study engine, each with its own evaluation budgets (as
     :func:`_eval_budget` gives them: the invalid ones are not handed to the core)."""
     out = _core.study_batch(
-        [p._core for p in plant_list], budgets, [[e for e, err in job if err is None] for job in evals],
+        [p._core for p in plant_list], list(budgets), [[e for e, err in job if err is None] for job in evals],
         real_scalar("rel_tol", rel_tol), _threads(threads),
     )
     return [_study_point(o, job) for o, job in zip(out, evals)]
@@ -472,9 +471,11 @@ def _design_point(point: Union[StudyPoint, AdvrobError], kind: str, index: Optio
     >>> round(_design_point(pt, plant.kind, 1).adversarial_cost, 6)
     12.863535
     """
-    failed = point if isinstance(point, AdvrobError) else point.evaluation_error
-    if failed is not None:
-        return failed
+    if isinstance(point, AdvrobError):
+        return point
+    if point.evaluation_error is not None:
+        return point.evaluation_error
+    assert point.nominal_cost is not None, "a study point has its nominal cost unless its evaluation failed"
     ac = None if index is None else point.adversarial[index]
     if isinstance(ac, AdvrobError):
         return ac

@@ -11,6 +11,8 @@ r"""The paper's example systems.
 
 from __future__ import annotations
 
+from typing import Tuple
+
 import numpy as np
 
 from ..errors import InvalidArgumentError
@@ -43,6 +45,13 @@ def integrator(setting: str = "state_feedback", rho: float = 0.5) -> Plant:
         An unknown ``setting``.
     NonFiniteError
         A parameter is NaN or infinite (the plant's validation names the matrix).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.integrator("output_feedback", rho=0.5)
+    >>> plant.kind, plant.A.tolist(), plant.C2.tolist()
+    ('output_feedback', [[1.0, 0.5], [0.0, 1.0]], [[1.0, 0.0]])
     """
     if setting not in SETTINGS:
         raise InvalidArgumentError(f"argument `setting` must be one of {SETTINGS}, got {setting!r}", {"argument": "setting"})
@@ -102,7 +111,7 @@ CARTPOLE_ADVERSARIES = ("input", "all")
 
 def cartpole_matrices(
     *, dt: float = 0.04, M: float = 1.0, m: float = 0.1, l: float = 1.0, g: float = 10.0, d_h: float = 0.2, d_theta: float = 0.2
-):
+) -> Tuple[np.ndarray, np.ndarray]:
     r"""The cart-pole linearized about the upright equilibrium and Euler-discretized.
 
     The paper's model, with :math:`p = \ddot h + d_h\dot h`, :math:`q = \ddot\theta + d_\theta\dot\theta`:
@@ -143,6 +152,16 @@ def cartpole_matrices(
     ------
     ZeroDivisionError
         ``M = 0`` or ``l = 0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from advrob.paper.examples import cartpole_matrices
+    >>> A, B = cartpole_matrices()
+    >>> A.shape, B.ravel().tolist()
+    ((4, 4), [0.0, 0.04, 0.0, -0.04])
+    >>> bool(max(abs(np.linalg.eigvals(A))) > 1)      # the upright pole is unstable
+    True
     """
     Ac = np.array(
         [[0.0, 1.0, 0.0, 0.0], [0.0, -d_h, -m * g / M, 0.0], [0.0, 0.0, 0.0, 1.0], [0.0, 0.0, (M + m) * g / (M * l), -d_theta]]
@@ -193,6 +212,15 @@ def cartpole(l0: float, *, meas_noise_std: float = 0.1, adversary: str = "input"
         A keyword in ``params`` that :func:`cartpole_matrices` does not take.
     NonFiniteError
         A parameter is NaN or infinite (the plant's validation names the matrix).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> plant = advrob.examples.cartpole(0.5)
+    >>> plant.kind, plant.C2.tolist(), plant.B1.shape
+    ('output_feedback', [[1.0, 0.0, 0.5, 0.0]], (4, 1))
+    >>> advrob.examples.cartpole(0.5, adversary="all").B1.shape
+    (4, 5)
     """
     if adversary not in CARTPOLE_ADVERSARIES:
         raise InvalidArgumentError(

@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from types import ModuleType
-from typing import Any, Callable, Dict, Hashable, Iterable, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Generic, Hashable, Iterable, List, Optional, Sequence, Tuple, TypeVar, Union
 
 import numpy as np
 
@@ -37,6 +37,7 @@ from ..plant import MATRIX_NAMES, Plant
 
 Row = Dict[str, Any]
 Table = List[Row]
+K = TypeVar("K", bound=Hashable)  # a plant's key in a DesignCache
 
 
 @dataclass(frozen=True)
@@ -242,7 +243,7 @@ def _progress(items: Sequence[Any], desc: str, enabled: bool, unit: str = "desig
 
 
 @dataclass
-class DesignCache:
+class DesignCache(Generic[K]):
     r"""Robust designs (Algorithm 2) and their costs, each computed once.
 
     Named for what it is, a cache: release 0.1 called it ``Designer``, the name the Rust core
@@ -255,24 +256,24 @@ class DesignCache:
         ``key -> Plant`` for the hashable plant keys the sweeps use.
     """
 
-    make_plant: Callable[[Hashable], Plant]
-    _plants: Dict[Hashable, Plant] = field(default_factory=dict)
-    _points: Dict[Tuple[Hashable, float, float], Row] = field(default_factory=dict)
+    make_plant: Callable[[K], Plant]
+    _plants: Dict[K, Plant] = field(default_factory=dict)
+    _points: Dict[Tuple[K, float, float], Row] = field(default_factory=dict)
 
-    def plant(self, key: Hashable) -> Plant:
+    def plant(self, key: K) -> Plant:
         """The plant for ``key`` (built once)."""
         if key not in self._plants:
             self._plants[key] = self.make_plant(key)
         return self._plants[key]
 
-    def point(self, key: Hashable, eps: float, eps_eval: float) -> Row:
+    def point(self, key: K, eps: float, eps_eval: float) -> Row:
         """``{eps_design, gamma, nominal_cost, adversarial_cost, status}`` for one design."""
         job = (key, _k(eps), _k(eps_eval))
         if job not in self._points:
             self.run([job], "", progress=False)
         return dict(self._points[job])
 
-    def run(self, jobs: Sequence[Tuple[Hashable, float, float]], desc: str, progress: bool) -> None:
+    def run(self, jobs: Sequence[Tuple[K, float, float]], desc: str, progress: bool) -> None:
         r"""Compute the distinct ``(key, eps, eps_eval)`` jobs on every core: each
         :math:`K_\varepsilon` = ``robust_controller(plant, eps)`` designed once by the core's study
         engine (:func:`advrob.study_batch`), evaluated by :math:`NC` and :math:`AC_{\varepsilon_{eval}}`
@@ -305,7 +306,7 @@ class DesignCache:
         >>> round(cache.point(0.5, 0.05, 0.1)["adversarial_cost"], 6)
         12.863535
         """
-        designs: Dict[Tuple[Hashable, float], List[float]] = {}
+        designs: Dict[Tuple[K, float], List[float]] = {}
         for key, eps, eps_eval in dict.fromkeys((k, _k(e), _k(v)) for k, e, v in jobs):
             if (key, eps, eps_eval) not in self._points:
                 designs.setdefault((key, eps), []).append(eps_eval)
@@ -339,7 +340,7 @@ def _row(eps: float, point: Union[DesignPoint, AdvrobError]) -> Row:
             "adversarial_cost": point.adversarial_cost, "status": status}
 
 
-def _progress_bar(total: int, desc: str, enabled: bool):
+def _progress_bar(total: int, desc: str, enabled: bool) -> Any:  # a tqdm bar, or None
     return _bar(enabled and total > 0, "figures", "advrob's figures", total=total, desc=desc, unit="design")
 
 
@@ -375,11 +376,11 @@ def design_budgets(eps_eval: float, n: int) -> List[float]:
     return [_k(e) for e in np.linspace(0.0, eps_eval, n)]
 
 
-def _curve_jobs(keys: Iterable[Hashable], eps_eval: float, n: int) -> List[Tuple[Hashable, float, float]]:
+def _curve_jobs(keys: Iterable[K], eps_eval: float, n: int) -> List[Tuple[K, float, float]]:
     return [(key, eps, eps_eval) for key in keys for eps in design_budgets(eps_eval, n)]
 
 
-def _curve_rows(cache: DesignCache, key: Hashable, eps_eval: float, n: int, **labels: Any) -> Table:
+def _curve_rows(cache: DesignCache[K], key: K, eps_eval: float, n: int, **labels: Any) -> Table:
     return [{**labels, **cache.point(key, eps, eps_eval), "eps_eval": eps_eval} for eps in design_budgets(eps_eval, n)]
 
 
@@ -500,7 +501,8 @@ def load_plant(path: str) -> Plant:
         return Plant(**{k: mats[k] for k in MATRIX_NAMES})
     for kind, names in _SHORTHANDS.items():
         if set(names) <= set(mats):
-            return getattr(Plant, kind)(*(mats[k] for k in names))
+            plant: Plant = getattr(Plant, kind)(*(mats[k] for k in names))
+            return plant
     raise InvalidArgumentError(
         f"{path}: keys {sorted(mats)} match no plant form; need {list(MATRIX_NAMES)} or one of "
         + ", ".join(str(list(v)) for v in _SHORTHANDS.values()),
@@ -537,7 +539,7 @@ def tradeoff_data(
     ImportError
         ``progress`` on a terminal without tqdm (the ``figures`` extra).
     """
-    cache = DesignCache(lambda _key: plant)
+    cache = DesignCache[str](lambda _key: plant)
     evals = [_k(e) for e in eps_evals]
     cache.run([job for e in evals for job in _curve_jobs(["plant"], e, designs)], "tradeoff", progress)
     return [row for e in evals for row in _curve_rows(cache, "plant", e, designs)]

@@ -52,6 +52,17 @@ def figure1_data(sizes: GridSizes = FULL, progress: bool = True, a: float = FIG1
     ------
     ImportError
         ``progress`` on a terminal without tqdm (the ``figures`` extra).
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure1 import figure1_data
+    >>> rows = figure1_data(replace(QUICK, scalar_c=3), progress=False)   # c = 0.25, 0.707, 2
+    >>> [(round(r["c"], 3), r["lower_valid"], r["upper_valid"]) for r in rows]
+    [(0.25, False, False), (0.707, True, False), (2.0, True, True)]
+    >>> all(r["lower"] <= r["true_gap"] for r in rows if r["lower_valid"])
+    True
     """
     cs = np.geomspace(*FIG1_C_RANGE, sizes.scalar_c)
     return [_figure1_row(a, float(c), gamma) for c in _progress(list(cs), "Figure 1", progress, unit="c")]
@@ -103,6 +114,15 @@ def figure1_claim(rows: Table) -> Claim:
     ------
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure1 import figure1_claim, figure1_data
+    >>> claim = figure1_claim(figure1_data(replace(QUICK, scalar_c=3), progress=False))
+    >>> claim.holds, claim.text.split(";")[0]
+    (False, 'Figure 1: excess filtering cost grows as c decreases: yes, 0.674 at c = 0.25 vs 0.000143 at c = 2')
     """
     ok = sorted((r for r in rows if np.isfinite(r["true_gap"])), key=lambda r: r["c"])
     if len(ok) < 2:
@@ -145,6 +165,11 @@ def _min_c(rows: Table) -> str:
     return f"{min(r['c'] for r in rows):.3g}" if rows else "none"
 
 
+def _valid(kind: str, holds: bool) -> Callable[[Dict[str, Any]], bool]:
+    """Whether a row's ``kind`` bound (``"lower"``, ``"upper"``) has its conditions hold, or fail."""
+    return lambda r: bool(r[f"{kind}_valid"]) == holds
+
+
 def _masked(rows: Table, key: str, keep: Callable[[Dict[str, Any]], bool]) -> np.ndarray:
     # NaN where a point is not to be drawn: matplotlib breaks the line there.
     return np.array([r[key] if keep(r) and np.isfinite(r[key]) and r[key] > 0 else np.nan for r in rows])
@@ -173,6 +198,20 @@ def plot_figure1(rows: Table, path: Path) -> Path:
         matplotlib is not installed (the ``figures`` extra).
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure1 import figure1_data, plot_figure1
+    >>> with tempfile.TemporaryDirectory() as tmp:  # doctest: +SKIP
+    ...     png = plot_figure1(figure1_data(QUICK, progress=False), Path(tmp) / "figure1.png")
+    ...     print(png.name)
+    figure1.png
+
+    Skipped in the doctest run: laying out and rendering the two log-log panels takes about
+    1.5 s whatever the data.
     """
     rows = sorted(rows, key=lambda r: r["c"])
     c, true = _column(rows, "c"), _column(rows, "true_gap")
@@ -180,9 +219,9 @@ def plot_figure1(rows: Table, path: Path) -> Path:
     for ax, kind, bound, color in [(axes[0, 0], "lower", "lower bound (Theorem 8)", "tab:blue"),
                                    (axes[0, 1], "upper", "upper bound (Theorem 7)", "tab:red")]:
         ax.plot(c, true, "k-o", ms=3, lw=1.8, label=r"true excess cost $\Sigma_{L_\gamma} - \Sigma_\star$")
-        ax.plot(c, _masked(rows, kind, lambda r, kind=kind: r[f"{kind}_valid"]), "-", color=color, lw=2,
+        ax.plot(c, _masked(rows, kind, _valid(kind, True)), "-", color=color, lw=2,
                 label=f"{bound}, where its conditions hold")
-        ax.plot(c, _masked(rows, f"{kind}_formula", lambda r, kind=kind: not r[f"{kind}_valid"]), ":", color=color, lw=1.8,
+        ax.plot(c, _masked(rows, f"{kind}_formula", _valid(kind, False)), ":", color=color, lw=1.8,
                 label="its formula where they fail (not a bound)")
         ax.set(xscale="log", yscale="log", xlabel="measurement gain $c$ (observability)", ylabel="excess filtering cost")
         decimal_log_ticks(ax.xaxis, _c_ticks(c))

@@ -10,7 +10,7 @@ designs for :math:`\rho \in [0.15, 1]`. The data (:func:`figure2_data`), the pap
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, List, Tuple
+from typing import TYPE_CHECKING, Any, List, Tuple
 
 import numpy as np
 
@@ -31,6 +31,9 @@ from .experiments import (
     require,
 )
 from .plotting import FONT, _arrows, _column, _curve_colors, _figure, _groups, _plot_curves, _save, panel_titles, styled
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 FIG2_EPS = 0.1
 FIG2_RHO_RANGE = (0.15, 1.0)
@@ -75,13 +78,25 @@ def figure2_data(sizes: GridSizes = FULL, progress: bool = True) -> Table:
         ``progress`` on a terminal without tqdm (the ``figures`` extra).
     InvalidArgumentError
         ``sizes.designs_per_curve < 2``.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure2 import figure2_data
+    >>> rows = figure2_data(replace(QUICK, curve_rhos=(0.5,), designs_per_curve=2, envelope_rhos=2), progress=False)
+    >>> [(r["eps_design"], round(r["nominal_cost"], 4), round(r["adversarial_cost"], 4))
+    ...  for r in rows if r["panel"] == "curve" and r["setting"] == "state_feedback"]
+    [(0.0, 7.0, 13.1947), (0.1, 7.147, 12.8428)]
+    >>> sorted({r["rho"] for r in rows if r["panel"] == "envelope"})
+    [0.15, 1.0]
     """
     cache = DesignCache(_integrator_plant)
     curve_keys = [(s, _k(r)) for s in SETTINGS for r in sizes.curve_rhos]
     env_keys = [(s, _k(r)) for s in SETTINGS for r in np.linspace(*FIG2_RHO_RANGE, sizes.envelope_rhos)]
     jobs = _curve_jobs(curve_keys, FIG2_EPS, sizes.designs_per_curve) + _curve_jobs(env_keys, FIG2_EPS, 2)
     cache.run(jobs, "Figure 2", progress)
-    def rows(keys, n, panel):
+    def rows(keys: List[Tuple[str, float]], n: int, panel: str) -> Table:
         return [row for s, r in keys for row in _curve_rows(cache, (s, r), FIG2_EPS, n, panel=panel, setting=s, rho=r)]
 
     return rows(curve_keys, sizes.designs_per_curve, "curve") + rows(env_keys, 2, "envelope")
@@ -105,6 +120,15 @@ def figure2_claim(rows: Table) -> Claim:
     ------
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure2 import figure2_claim, figure2_data
+    >>> claim = figure2_claim(figure2_data(replace(QUICK, curve_rhos=(0.5,), designs_per_curve=2, envelope_rhos=2), progress=False))
+    >>> claim.holds, "state feedback: yes, width 0.858 at rho = 0.15" in claim.text
+    (True, True)
     """
     env = [r for r in rows if r["panel"] == "envelope"]
     curves = [r for r in rows if r["panel"] == "curve"]
@@ -115,7 +139,7 @@ def figure2_claim(rows: Table) -> Claim:
     return Claim(holds, text + f"; curves monotone in the design budget: {_yes(monotone)}")
 
 
-def _plot_envelope(ax, rows: Table) -> None:
+def _plot_envelope(ax: Axes, rows: Table) -> None:
     """The envelopes: the nominal and the robust designs for every rho, with arrows toward
     increasing rho and a thin grey line from each rho's nominal design to its robust design."""
     by_rho = _groups(rows, "rho")
@@ -183,6 +207,20 @@ def plot_figure2(rows: Table, path: Path) -> Path:
         matplotlib is not installed (the ``figures`` extra).
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure2 import figure2_data, plot_figure2
+    >>> with tempfile.TemporaryDirectory() as tmp:  # doctest: +SKIP
+    ...     png = plot_figure2(figure2_data(QUICK, progress=False), Path(tmp) / "figure2.png")
+    ...     print(png.name)
+    figure2.png
+
+    Skipped in the doctest run: laying out and rendering the nine panels takes about 2 s
+    whatever the data.
     """
     fig, axes = _figure(2, len(SETTINGS), figsize=(16, 11))
     rho_label = lambda v: f"$\\rho$ = {v:g}"  # noqa: E731

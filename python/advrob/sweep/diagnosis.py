@@ -5,15 +5,18 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import Dict, List, Optional
+from typing import TYPE_CHECKING, Dict, List, Optional
 
 import numpy as np
 
 from ..plant import Plant
 from .grid import Grid, Params, _factory
 
+if TYPE_CHECKING:
+    import pandas
 
-def failure_reason(table, grid: Grid) -> Optional[str]:
+
+def failure_reason(table: pandas.DataFrame, grid: Grid) -> Optional[str]:
     """Why every row of a sweep table failed, in plain words; ``None`` if a row succeeded.
 
     Parameter sets are grouped by reason. For a failed design the plant is rebuilt and
@@ -34,6 +37,21 @@ def failure_reason(table, grid: Grid) -> Optional[str]:
     ------
     KeyError
         ``table`` has no ``status`` column (it is not a sweep table).
+
+    Examples
+    --------
+    >>> import advrob.sweep as sw
+    >>> from advrob.sweep.diagnosis import failure_reason
+    >>> from advrob.sweep.grid import make_grid
+    >>> args = ("integrator", {"rho": [0.0]}, [0.0])          # rho = 0: the input cannot reach x1
+    >>> table = sw.sweep(*args, progress=False)
+    >>> print(failure_reason(table, make_grid(*args)).replace(": ", ":\\n"))
+    all 1 rows failed; rho = 0.0:
+    (A, B2) is not stabilizable:
+    the mode of A at eigenvalue 1 (on or outside the unit circle) cannot be moved by the input u
+    >>> ok = ("integrator", {"rho": [0.5]}, [0.0])
+    >>> failure_reason(sw.sweep(*ok, progress=False), make_grid(*ok)) is None
+    True
     """
     if (table["status"] == "ok").any():
         return None
@@ -47,7 +65,7 @@ def failure_reason(table, grid: Grid) -> Optional[str]:
     return f"all {len(table)} rows failed; " + "; ".join(parts) + more
 
 
-def _plain_reason(grid: Grid, params: Params, rows) -> str:
+def _plain_reason(grid: Grid, params: Params, rows: pandas.DataFrame) -> str:
     first = rows.iloc[0]
     if first["status"] == "design_failed":
         try:

@@ -7,12 +7,16 @@ import contextlib
 import os
 import tempfile
 from pathlib import Path
-from typing import Iterator, List, Optional, Sequence, Union
+from types import ModuleType
+from typing import TYPE_CHECKING, Iterator, List, Optional, Sequence, Union
 
 from .grid import _BOOLEAN, _INTEGER, _TEXT, RESULT_COLUMNS, Row, _bad, require
 
+if TYPE_CHECKING:
+    import pandas
 
-def to_frame(rows: List[Row], parameter_names: Sequence[str], pd=None):
+
+def to_frame(rows: List[Row], parameter_names: Sequence[str], pd: Optional[ModuleType] = None) -> pandas.DataFrame:
     """Rows as a DataFrame with the sweep's column order and dtypes (nullable ``boolean`` for
     the boundary flags, ``Int64`` for the design's evaluation count).
 
@@ -33,13 +37,25 @@ def to_frame(rows: List[Row], parameter_names: Sequence[str], pd=None):
     ------
     ImportError
         pandas is not installed (the ``sweep`` extra).
+
+    Examples
+    --------
+    >>> import advrob
+    >>> from advrob.sweep.backends import point_rows
+    >>> from advrob.sweep.grid import make_grid
+    >>> from advrob.sweep.tables import to_frame
+    >>> grid = make_grid("integrator", {"rho": [0.5]}, eps_design=[0.05])
+    >>> rows = point_rows(advrob.examples.integrator(rho=0.5), grid.points()[0], grid.eps_eval, grid.rel_tol)
+    >>> df = to_frame(rows, grid.parameter_names)
+    >>> list(df.columns[:4]), str(df["design_at_boundary"].dtype), str(df["design_evaluations"].dtype)
+    (['rho', 'eps_design', 'eps_eval', 'gamma'], 'boolean', 'Int64')
     """
     pd = pd or require("pandas", "sweep")
     columns = list(parameter_names) + list(RESULT_COLUMNS)
     return _typed(pd.DataFrame(rows, columns=columns), pd)
 
 
-def _typed(df, pd):
+def _typed(df: pandas.DataFrame, pd: ModuleType) -> pandas.DataFrame:
     for c in _BOOLEAN:
         df[c] = df[c].astype("boolean")
     for c in _INTEGER:
@@ -49,7 +65,7 @@ def _typed(df, pd):
     return df
 
 
-def write_table(df, path: Union[str, os.PathLike]) -> Path:
+def write_table(df: pandas.DataFrame, path: Union[str, os.PathLike[str]]) -> Path:
     """Write a sweep table as ``.csv`` or ``.parquet`` (by the suffix; Parquet needs the
     ``parquet`` extra). Floats are written so that :func:`read_table` gives them back exactly.
 
@@ -69,6 +85,17 @@ def write_table(df, path: Union[str, os.PathLike]) -> Path:
     ------
     InvalidArgumentError
         :func:`check_output` refuses ``path``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import advrob.sweep as sw
+    >>> df = sw.sweep("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], progress=False)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = sw.write_table(df, Path(tmp) / "new" / "study.csv")     # the directory is created
+    ...     print(path.name, sw.read_table(path).equals(df))
+    study.csv True
     """
     path = check_output(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -79,7 +106,7 @@ def write_table(df, path: Union[str, os.PathLike]) -> Path:
     return path
 
 
-def check_output(path: Union[str, os.PathLike], argument: str = "path") -> Path:
+def check_output(path: Union[str, os.PathLike[str]], argument: str = "path") -> Path:
     """``path`` as a :class:`~pathlib.Path` if a table can be written there, checked before
     anything is computed.
 
@@ -100,6 +127,21 @@ def check_output(path: Union[str, os.PathLike], argument: str = "path") -> Path:
         Naming ``argument``: a suffix other than ``.csv`` or ``.parquet``, ``.parquet`` without
         pyarrow, an existing directory, or a directory that cannot be created or written in
         (:func:`writable_directory`).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import advrob
+    >>> from advrob.sweep.tables import check_output
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     print(check_output(Path(tmp) / "not" / "yet" / "study.csv").name)   # nothing is created
+    ...     try:
+    ...         check_output(Path(tmp) / "study.txt", "--out")
+    ...     except advrob.InvalidArgumentError as err:
+    ...         print(err.details["argument"])
+    study.csv
+    --out
     """
     path = _table_name(path, argument)
     problem = _directory_problem(path.parent)
@@ -108,7 +150,7 @@ def check_output(path: Union[str, os.PathLike], argument: str = "path") -> Path:
     return path
 
 
-def _table_name(path: Union[str, os.PathLike], argument: str) -> Path:
+def _table_name(path: Union[str, os.PathLike[str]], argument: str) -> Path:
     # What can be said of a table's name without writing anything.
     path = Path(path)
     if path.suffix not in (".csv", ".parquet"):
@@ -123,7 +165,7 @@ def _table_name(path: Union[str, os.PathLike], argument: str) -> Path:
     return path
 
 
-def writable_directory(path: Union[str, os.PathLike], argument: str = "path") -> Path:
+def writable_directory(path: Union[str, os.PathLike[str]], argument: str = "path") -> Path:
     """``path`` as a :class:`~pathlib.Path` if it is, or can be created as, a directory this
     process can write in. Nothing is created: the nearest existing ancestor is probed with a
     temporary file (permission bits do not tell, e.g. for root or on a read-only mount).
@@ -142,6 +184,23 @@ def writable_directory(path: Union[str, os.PathLike], argument: str = "path") ->
     ------
     InvalidArgumentError
         Naming ``argument`` and the ancestor in the way.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import advrob
+    >>> from advrob.sweep.tables import writable_directory
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     target = writable_directory(Path(tmp) / "figures")
+    ...     print(target.name, target.exists())                      # can be created; not created
+    ...     _ = (Path(tmp) / "file").write_text("")
+    ...     try:
+    ...         writable_directory(Path(tmp) / "file" / "figures", "--out")
+    ...     except advrob.InvalidArgumentError as err:
+    ...         print(err.details["argument"])
+    figures False
+    --out
     """
     path = Path(path)
     problem = _directory_problem(path)
@@ -166,7 +225,7 @@ def _directory_problem(path: Path) -> Optional[str]:
 
 
 @contextlib.contextmanager
-def removing_new_directories(path: Union[str, os.PathLike]) -> Iterator[None]:
+def removing_new_directories(path: Union[str, os.PathLike[str]]) -> Iterator[None]:
     """Remove the directories of ``path`` that did not exist before the block and are empty
     after it, when it raises: a failed run leaves no empty output directory behind.
 
@@ -183,6 +242,22 @@ def removing_new_directories(path: Union[str, os.PathLike]) -> Iterator[None]:
     ------
     BaseException
         Whatever the block raises, after the empty new directories are removed.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from advrob.sweep.tables import removing_new_directories
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = Path(tmp) / "a" / "b"
+    ...     try:
+    ...         with removing_new_directories(out):
+    ...             out.mkdir(parents=True)
+    ...             raise RuntimeError("the run failed")
+    ...     except RuntimeError:
+    ...         pass
+    ...     print((Path(tmp) / "a").exists())                        # no empty directory left
+    False
     """
     missing = []
     probe = Path(path)
@@ -198,7 +273,7 @@ def removing_new_directories(path: Union[str, os.PathLike]) -> Iterator[None]:
         raise
 
 
-def read_table(path: Union[str, os.PathLike]):
+def read_table(path: Union[str, os.PathLike[str]]) -> pandas.DataFrame:
     """Read a table written by :func:`write_table`, with the sweep's dtypes restored.
 
     In a CSV only the result columns' empty fields are missing values: string parameters
@@ -221,6 +296,17 @@ def read_table(path: Union[str, os.PathLike]):
         pandas, or for Parquet pyarrow, is not installed (the ``sweep``, ``parquet`` extras).
     OSError
         The file cannot be read.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import advrob.sweep as sw
+    >>> df = sw.sweep("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], progress=False)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     back = sw.read_table(sw.write_table(df, Path(tmp) / "study.csv"))
+    >>> back.equals(df), back["adversarial_cost"].tolist() == df["adversarial_cost"].tolist()   # bit for bit
+    (True, True)
     """
     pd = require("pandas", "sweep")
     path = Path(path)

@@ -4,7 +4,7 @@ r"""Section 4: state prediction, Theorems 5 (upper bound) and 6 (lower bound) on
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import List, Optional, Tuple
 
 import numpy as np
 
@@ -51,7 +51,8 @@ class _Predictor:
     def Sigma_tilde(self) -> np.ndarray:
         r""":math:`\tilde\Sigma_\gamma = (I+\Lambda_\gamma)^{-1}\Sigma_\gamma(I+\Lambda_\gamma)^{-\top}`."""
         T = np.linalg.inv(np.eye(len(self.Lam)) + self.Lam)
-        return T @ self.Sigma @ T.T
+        out: np.ndarray = T @ self.Sigma @ T.T
+        return out
 
 
 def _predictor(plant: Plant, gamma: float) -> _Predictor:
@@ -78,7 +79,7 @@ def _adversary_on_state_only(plant: Plant, theorem: str) -> None:
     _require_close("D21 = 0 (adversary on the state only)", plant.D21, np.zeros_like(plant.D21), theorem)
 
 
-def _y_bar(Y: np.ndarray, y_bar: Optional[float]) -> Tuple[float, list]:
+def _y_bar(Y: np.ndarray, y_bar: Optional[float]) -> Tuple[float, List[Condition]]:
     # Default: ||Y_gamma|| at this gamma (the paper's Figure 1 choice); a user-supplied uniform
     # bound must dominate it.
     if y_bar is None:
@@ -145,6 +146,15 @@ def state_prediction_upper_bound(
     unsquared DARE perturbation bound); :math:`X` is the observability-form gramian, as in the
     printed theorem (Section 4's intermediate display uses the other form); the proof's
     :math:`x^2 \le x` needs :math:`x \le 1`, checked.
+
+    Examples
+    --------
+    >>> import advrob, advrob.paper.bounds as b
+    >>> plant = advrob.Plant.state_prediction(     # x+ = 0.9 x + w1 + d + u, y = x + w2
+    ...     [[0.9]], [[1.0, 0.0]], [[1.0]], [[1.0]], [[0.0, 1.0]], [[0.0]])
+    >>> bd = b.state_prediction_upper_bound(plant, 20.0)
+    >>> bd.holds_condition, bool(bd.value >= bd.actual)
+    (True, True)
     """
     _adversary_on_state_only(plant, "Theorem 5")
     try:
@@ -219,6 +229,15 @@ def state_prediction_lower_bound(plant: Plant, gamma: float, *, kappa_bar: Optio
     and the denominator uses :math:`\Sigma_\gamma`, the matrix of the perturbed gain's
     objective, not :math:`\Sigma_{L_\gamma}`. When :math:`s \le 0` the bound is vacuous (the
     printed form turns negative there too) and is reported as a failed condition.
+
+    Examples
+    --------
+    >>> import advrob, advrob.paper.bounds as b
+    >>> plant = advrob.Plant.state_prediction(     # x+ = 0.9 x + w1 + d + u, y = x + w2
+    ...     [[0.9]], [[1.0, 0.0]], [[1.0]], [[1.0]], [[0.0, 1.0]], [[0.0]])
+    >>> bd = b.state_prediction_lower_bound(plant, 20.0)
+    >>> bd.holds_condition, bool(0 < bd.value <= bd.actual)
+    (True, True)
     """
     _adversary_on_state_only(plant, "Theorem 6")
     try:
@@ -247,5 +266,6 @@ def state_prediction_lower_bound(plant: Plant, gamma: float, *, kappa_bar: Optio
 
 def _sqrtm_psd(Y: np.ndarray) -> np.ndarray:
     w, V = np.linalg.eigh(0.5 * (Y + Y.T))
-    return (V * np.sqrt(np.clip(w, 0.0, None))) @ V.T
+    root: np.ndarray = (V * np.sqrt(np.clip(w, 0.0, None))) @ V.T
+    return root
 
