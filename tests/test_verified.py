@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import advrob
-from advrob.errors import NoSolutionError, NotAdmissibleError, NotStableError
+from advrob.errors import InvalidArgumentError, NoSolutionError, NotAdmissibleError, NotStableError
 
 mpmath.mp.dps = 60
 
@@ -218,6 +218,22 @@ def test_dare_with_huge_q_checks_its_residual():
     assert np.all(np.isfinite(s.x))
     assert np.allclose(s.x / 3e307, float(t) * np.eye(2), rtol=1e-13, atol=1e-13)
     assert np.isfinite(s.residual) and s.residual <= 1e-14
+
+
+def test_dare_whose_products_overflow_says_so_not_residual_zero():
+    # B'XB overflows: the gain rounded to 0 and the open loop's Lyapunov solution 1/(1 - a^2)
+    # came back "verified" with residual 0, where the closed form is X = 1 + a^2 r / b^2 ~ 1.
+    with pytest.raises(NoSolutionError, match="overflowed") as info:
+        advrob.dare([[0.5]], [[1.5e199]], [[1.0]], [[1.0]])
+    assert info.value.details["what"] == "B'XB + R"
+
+
+def test_dare_weights_beyond_the_range_of_float64_are_refused_naming_q():
+    # Q = 1e-100 beside R = 1e220 underflows in the solver's units: it came back X = 0.
+    with pytest.raises(InvalidArgumentError, match="Q"):
+        advrob.dare([[0.5]], [[1.0]], [[1e-100]], [[1e220]])
+    s = advrob.dare([[0.5]], [[1.0]], [[1e-100]], [[1e200]])
+    assert abs(s.x[0, 0] / (1e-100 / 0.75) - 1) < 1e-12
 
 
 @pytest.mark.parametrize("excess", [1e-14, 7e-13])

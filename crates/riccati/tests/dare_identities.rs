@@ -372,3 +372,51 @@ fn power_of_two_rescaling_keeps_the_verdict() {
         "both verdicts exercised: {solved} solved, {refused} refused"
     );
 }
+
+/// `B'XB` overflows for `|B| ~ 1.5e199`: the solve must say so, not return the open loop's
+/// Lyapunov solution with a gain rounded to 0 and a residual of exactly 0 (the true
+/// `X = 1 + a^2 r / b^2 ~ 1`, closed form of the scalar equation, against `X = 1/(1 - a^2)`).
+#[test]
+fn overflowing_products_are_refused_not_verified() {
+    let (a, b, q, r) = (mat![[0.5]], mat![[1.5e199]], mat![[1.0]], mat![[1.0]]);
+    let e = dare(
+        a.as_ref(),
+        b.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+        None,
+        &DareOptions::default(),
+    )
+    .unwrap_err();
+    assert!(matches!(e, Error::Overflow { .. }), "{e}");
+}
+
+/// Weights whose ratio leaves the range of `f64` (`Q = 1e-100` beside `R = 1e220`) lose `Q`
+/// to underflow in the solver's units; they are refused naming `Q`, not solved as `Q = 0`.
+#[test]
+fn weights_beyond_the_range_of_f64_are_refused_by_name() {
+    let (a, b, q, r) = (mat![[0.5]], mat![[1.0]], mat![[1e-100]], mat![[1e220]]);
+    let e = dare(
+        a.as_ref(),
+        b.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+        None,
+        &DareOptions::default(),
+    )
+    .unwrap_err();
+    assert!(matches!(e, Error::InvalidArgument { name: "Q", .. }), "{e}");
+    // Within the range the same shape of problem is solved: X = q + a^2 X - ... ~ q / (1 - a^2).
+    let (q, r) = (mat![[1e-100]], mat![[1e200]]);
+    let sol = dare(
+        a.as_ref(),
+        b.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+        None,
+        &DareOptions::default(),
+    )
+    .unwrap();
+    let closed_form = 1e-100 / (1.0 - 0.25);
+    assert!((sol.x[(0, 0)] / closed_form - 1.0).abs() < 1e-12, "{}", sol.x[(0, 0)]);
+}

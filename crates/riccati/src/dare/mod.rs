@@ -264,6 +264,8 @@ struct Candidate {
     h: Mat<f64>,
     axb_s: Mat<f64>,
     residual: f64,
+    /// The product that overflowed, if one did; the residual is then infinite.
+    overflowed: Option<&'static str>,
 }
 
 impl Problem {
@@ -308,6 +310,7 @@ impl Problem {
             }
         }
         let unit = check::power_of_two_near(q.norm_max().max(r.norm_max()).max(s.norm_max()));
+        weights_survive_unit([("Q", q.as_ref()), ("R", r.as_ref()), ("S", s.as_ref())], unit)?;
         let down = Scale(1.0 / unit);
         let data = Data {
             a: a.to_owned(),
@@ -393,6 +396,14 @@ impl Problem {
         // report: the equation was solved, the game has no value at this level.
         if let Some(e) = not_admissible {
             return Err(e);
+        }
+        // Even the best candidate could not be measured: the data's scale, not the equation,
+        // is what failed.
+        if let Some(what) = best.as_ref().and_then(|c| c.overflowed) {
+            return Err(Error::Overflow {
+                what,
+                value: f64::INFINITY,
+            });
         }
         let (residual, spectral_radius) = best.map_or((f64::INFINITY, f64::INFINITY), |c| {
             (
@@ -504,6 +515,11 @@ impl Problem {
     /// The residual test, the closed loop's stability certificate and the Newton-Kantorovich
     /// test ([`kantorovich`]); the certificate on success, the reason otherwise.
     fn verdict(&self, c: &Candidate, opts: &DareOptions) -> std::result::Result<Certificate, String> {
+        if let Some(what) = c.overflowed {
+            return Err(format!(
+                "{what} overflowed in these units, so the residual cannot be formed"
+            ));
+        }
         if c.residual.is_nan() || c.residual > opts.residual_tol {
             return Err(format!(
                 "relative residual {:.3e} exceeds {:.1e}",
@@ -657,6 +673,14 @@ impl Data {
             res.norm_l2()
         };
         let residual = if residual.is_finite() { residual } else { f64::INFINITY };
+        // A product that overflowed makes the residual meaningless rather than large: with
+        // B'XB + R = inf the gain rounds to 0 and the residual of the open loop's Lyapunov
+        // solution comes out exactly 0 (B near 1e199, X = 1).
+        let overflowed = [("A'XA", &axa), ("A'XB + S", &axb_s), ("B'XB + R", &h)]
+            .into_iter()
+            .find(|(_, m)| !check::all_finite(m.as_ref()))
+            .map(|(what, _)| what);
+        let residual = if overflowed.is_some() { f64::INFINITY } else { residual };
         let acl = &self.a - &self.b * &gain;
         Candidate {
             x,
@@ -666,8 +690,33 @@ impl Data {
             h,
             axb_s,
             residual,
+            overflowed,
         }
     }
+}
+
+/// The weights are divided by `unit`, a power of two near their largest entry, so that no
+/// product overflows; a nonzero entry that this division would push below the normal range
+/// (`f64::MIN_POSITIVE`) loses its digits, and the equation solved and verified would be
+/// another one (`Q = 1e-100`, `R = 1e220` came back as `X = 0` with residual 0). Such data are
+/// refused, naming the matrix.
+fn weights_survive_unit(weights: [(&'static str, MatRef<'_, f64>); 3], unit: f64) -> Result<()> {
+    for (name, w) in weights {
+        let smallest = (0..w.ncols())
+            .flat_map(|j| (0..w.nrows()).map(move |i| w[(i, j)].abs()))
+            .filter(|&v| v >= f64::MIN_POSITIVE)
+            .fold(f64::INFINITY, f64::min);
+        if smallest.is_finite() && smallest / unit < f64::MIN_POSITIVE {
+            return Err(Error::InvalidArgument {
+                name,
+                reason: format!(
+                    "has an entry of magnitude {smallest:.3e}, more than 2^1022 below the largest \
+                     entry of Q, R and S ({unit:.3e}): the weights' ratio leaves the range of f64"
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Factor within which a candidate of the data's own units must meet the residual tolerance
