@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import advrob
-from advrob.errors import InvalidArgumentError, NoSolutionError, NotAdmissibleError, NotStableError
+from advrob.errors import NoSolutionError, NotAdmissibleError, NotStableError
 
 mpmath.mp.dps = 60
 
@@ -230,8 +230,9 @@ def test_dare_whose_products_overflow_says_so_not_residual_zero():
 
 def test_dare_weights_beyond_the_range_of_float64_are_refused_naming_q():
     # Q = 1e-100 beside R = 1e220 underflows in the solver's units: it came back X = 0.
-    with pytest.raises(InvalidArgumentError, match="Q"):
+    with pytest.raises(NoSolutionError, match="Q's smallest") as info:
         advrob.dare([[0.5]], [[1.0]], [[1e-100]], [[1e220]])
+    assert info.value.details["value"] > 2.0**1022
     s = advrob.dare([[0.5]], [[1.0]], [[1e-100]], [[1e200]])
     assert abs(s.x[0, 0] / (1e-100 / 0.75) - 1) < 1e-12
 

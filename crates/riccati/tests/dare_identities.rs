@@ -405,7 +405,7 @@ fn weights_beyond_the_range_of_f64_are_refused_by_name() {
         &DareOptions::default(),
     )
     .unwrap_err();
-    assert!(matches!(e, Error::InvalidArgument { name: "Q", .. }), "{e}");
+    assert!(matches!(e, Error::Overflow { what, .. } if what.contains("Q's")), "{e}");
     // Within the range the same shape of problem is solved: X = q + a^2 X - ... ~ q / (1 - a^2).
     let (q, r) = (mat![[1e-100]], mat![[1e200]]);
     let sol = dare(

@@ -699,7 +699,8 @@ impl Data {
 /// product overflows; a nonzero entry that this division would push below the normal range
 /// (`f64::MIN_POSITIVE`) loses its digits, and the equation solved and verified would be
 /// another one (`Q = 1e-100`, `R = 1e220` came back as `X = 0` with residual 0). Such data are
-/// refused, naming the matrix.
+/// refused as [`Error::Overflow`] of the weights' ratio, naming the matrix: a numerical limit,
+/// not an input error, since games build their `R` from a level the caller gave.
 fn weights_survive_unit(weights: [(&'static str, MatRef<'_, f64>); 3], unit: f64) -> Result<()> {
     for (name, w) in weights {
         let smallest = (0..w.ncols())
@@ -707,16 +708,22 @@ fn weights_survive_unit(weights: [(&'static str, MatRef<'_, f64>); 3], unit: f64
             .filter(|&v| v >= f64::MIN_POSITIVE)
             .fold(f64::INFINITY, f64::min);
         if smallest.is_finite() && smallest / unit < f64::MIN_POSITIVE {
-            return Err(Error::InvalidArgument {
-                name,
-                reason: format!(
-                    "has an entry of magnitude {smallest:.3e}, more than 2^1022 below the largest \
-                     entry of Q, R and S ({unit:.3e}): the weights' ratio leaves the range of f64"
-                ),
+            return Err(Error::Overflow {
+                what: ratio_name(name),
+                value: unit / smallest,
             });
         }
     }
     Ok(())
+}
+
+/// What overflowed in [`weights_survive_unit`], per matrix.
+fn ratio_name(name: &'static str) -> &'static str {
+    match name {
+        "Q" => "ratio of the largest weight entry to Q's smallest nonzero entry",
+        "R" => "ratio of the largest weight entry to R's smallest nonzero entry",
+        _ => "ratio of the largest weight entry to S's smallest nonzero entry",
+    }
 }
 
 /// Factor within which a candidate of the data's own units must meet the residual tolerance
