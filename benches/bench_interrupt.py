@@ -4,7 +4,8 @@ Runs each long call in a child process (``subprocess.Popen``: a shell's backgrou
 ignore SIGINT), sends SIGINT after ``--after`` seconds and reports the time until the child has
 exited, with its last line (``KeyboardInterrupt after ...`` when the interrupt took effect).
 
-    .venv/bin/python benches/bench_interrupt.py [design] [cart] [batch] [dare800] [--after 3]
+    .venv/bin/python benches/bench_interrupt.py [design] [cart] [batch] [dare800] [dlyap1200]
+        [nominal700] [--after 3]
 """
 
 from __future__ import annotations
@@ -26,10 +27,25 @@ CALLS = {
     "dare800": ("rng = np.random.default_rng(0); n = 800; A = rng.standard_normal((n, n)); "
                 "A[0, :] = 0; A[:, 0] = 0; A[0, 0] = 1.0; B = rng.standard_normal((n, 3)); B[0, :] = 0; "
                 "advrob.dare(A, B, np.eye(n), np.eye(3))"),
+    # Stein equations and closed-loop evaluation of large stable loops: most time in the
+    # stability certificate's eigenvalue solves (QR iteration, symmetric EVD, squarings).
+    "dlyap1200": "advrob.dlyap(A, np.eye(n))",
+    "nominal700": "advrob.nominal_cost(p, k)",
+}
+
+#: Set-up of a call, run before the clock starts (numpy's own eigenvalue solves ignore SIGINT).
+SETUP = {
+    "dlyap1200": ("rng = np.random.default_rng(0); n = 1200; A = rng.standard_normal((n, n)); "
+                  "A *= 0.9 / max(abs(np.linalg.eigvals(A)))"),
+    "nominal700": ("rng = np.random.default_rng(0); n = 700; A = rng.standard_normal((n, n)); "
+                   "A *= 0.9 / max(abs(np.linalg.eigvals(A))); I = np.eye(n); Z = np.zeros((n, n)); "
+                   "p = advrob.Plant(A=A, B0=I, B1=I, B2=I, C1=np.vstack([I, Z]), D12=np.vstack([Z, I]), "
+                   "C2=I, D20=Z, D21=Z); k = advrob.Controller.static(np.zeros((n, n)))"),
 }
 
 CHILD = """
 import time, numpy as np, advrob
+{setup}
 t0 = time.perf_counter()
 print("start", flush=True)
 try:
@@ -42,9 +58,10 @@ except advrob.errors.AdvrobError as e:
 """
 
 
-def latency(call: str, after: float) -> tuple[float, str]:
+def latency(name: str, after: float) -> tuple[float, str]:
     """Seconds from SIGINT to the child's exit, and the child's last line."""
-    child = subprocess.Popen([sys.executable, "-c", CHILD.format(call=call)], stdout=subprocess.PIPE,
+    code = CHILD.format(setup=SETUP.get(name, ""), call=CALLS[name])
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
                              stderr=subprocess.STDOUT, text=True)
     assert child.stdout is not None
     child.stdout.readline()
@@ -62,7 +79,7 @@ def main() -> None:
     parser.add_argument("--after", type=float, default=3.0, help="seconds before SIGINT (default 3)")
     args = parser.parse_args()
     for name in args.calls:
-        seconds, last = latency(CALLS[name], args.after)
+        seconds, last = latency(name, args.after)
         print(f"{name}: exited {seconds:.2f} s after SIGINT ({last})")
 
 

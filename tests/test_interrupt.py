@@ -39,3 +39,21 @@ def test_ctrl_c_stops_a_large_dare_inside_its_qz():
     elapsed = time.perf_counter() - start
     timer.cancel()
     assert elapsed < after + 1.0, elapsed
+
+
+def test_ctrl_c_stops_a_large_dlyap_inside_its_stability_certificate():
+    """A stable n = 1000 Stein equation: seconds of eigenvalue work (faer's QR iteration and
+    symmetric eigensolver, Gelfand squarings) certify the loop before and after the solve."""
+    rng = np.random.default_rng(0)
+    n = 1000
+    A = rng.standard_normal((n, n))
+    A *= 0.9 / np.max(np.abs(np.linalg.eigvals(A)))
+    after = 1.0
+    timer = threading.Timer(after, _thread.interrupt_main)
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        advrob.dlyap(A, np.eye(n))
+    elapsed = time.perf_counter() - start
+    timer.cancel()
+    assert elapsed < after + 1.0, elapsed

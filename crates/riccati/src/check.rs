@@ -103,8 +103,9 @@ pub fn eig_range(m: MatRef<'_, f64>) -> Result<(f64, f64)> {
     if m.nrows() == 0 {
         return Ok((0.0, 0.0));
     }
-    let eig = m
-        .self_adjoint_eigenvalues(Side::Lower)
+    // faer's eigensolver has no checkpoints: abandonable, so that a stop takes effect.
+    let owned = m.to_owned();
+    let eig = crate::interrupt::abandonable_for(m.nrows(), move || owned.self_adjoint_eigenvalues(Side::Lower))?
         .map_err(|_| Error::NotConverged {
             what: "symmetric eigenvalue iteration",
             iterations: 0,

@@ -141,6 +141,21 @@ fn stoppable() -> bool {
     HOOK.with(|h| h.try_borrow().map_or(true, |h| h.is_some())) || current_token().is_some()
 }
 
+/// Matrices from this order on run their checkpoint-free library calls (QZ, QR iteration,
+/// symmetric eigensolver) through [`abandonable`]: from here on such a call takes tens of
+/// milliseconds and more (seconds at n = 700), so the helper thread costs nothing in
+/// comparison, while below it the call ends well within one [`POLL_INTERVAL`].
+pub(crate) const ABANDONABLE_DIM: usize = 128;
+
+/// [`abandonable`] for a computation on a matrix of order `dim`: inline below
+/// [`ABANDONABLE_DIM`], where it is too short to need a way out.
+pub(crate) fn abandonable_for<T: Send + 'static>(dim: usize, work: impl FnOnce() -> T + Send + 'static) -> Result<T> {
+    if dim < ABANDONABLE_DIM {
+        return Ok(work());
+    }
+    abandonable(work)
+}
+
 /// Run `work`, one long computation without checkpoints of its own (a library's QZ
 /// iteration), so that a stop request still takes effect within one [`POLL_INTERVAL`].
 ///

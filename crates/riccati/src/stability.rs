@@ -174,7 +174,10 @@ impl Balanced {
         if block.nrows() == 0 {
             return Ok(isolated);
         }
-        let eig = block.eigenvalues().map_err(|_| Error::NotConverged {
+        // faer's QR iteration has no checkpoints: abandonable, so that a stop takes effect.
+        let owned = block.to_owned();
+        let eig = crate::interrupt::abandonable_for(owned.nrows(), move || owned.eigenvalues())?;
+        let eig = eig.map_err(|_| Error::NotConverged {
             what: "eigenvalue iteration (spectral radius)",
             iterations: 0,
             last_change: f64::NAN,
@@ -286,7 +289,10 @@ pub fn certify(name: &'static str, a: MatRef<'_, f64>) -> Result<Certificate> {
             lyapunov_norm: Some(p),
         });
     }
-    if eigenvalue_certificate(block) {
+    let certified = eigenvalue_certificate(block)?;
+    // A stop during the Lyapunov certificate reads as "no certificate": say what it was.
+    crate::interrupt::check()?;
+    if certified {
         Ok(Certificate {
             spectral_radius: rho,
             method: CertifiedBy::EigenvalueBounds,
@@ -302,57 +308,63 @@ pub fn certify(name: &'static str, a: MatRef<'_, f64>) -> Result<Certificate> {
 
 /// Whether every `|lambda_i| + kappa_i delta < 1`, `delta = 10 n eps ||M||_F` the
 /// eigensolver's backward error and `kappa_i` the eigenvalue's condition number; `false` for a
-/// defective eigenvalue (singular eigenvector matrix).
-fn eigenvalue_certificate(m: MatRef<'_, f64>) -> bool {
-    let Some(eig) = conditioned_eigenvalues(m) else {
-        return false;
+/// defective eigenvalue (singular eigenvector matrix). Fails only when interrupted.
+fn eigenvalue_certificate(m: MatRef<'_, f64>) -> Result<bool> {
+    let Some(eig) = conditioned_eigenvalues(m)? else {
+        return Ok(false);
     };
     // The bound trusts the eigensolver's backward stability; a second algorithm must agree
     // that the loop is stable, and place its spectral radius within half the distance to the
     // circle (faer's QR iteration was seen to report 0.993 for a small non-normal loop whose
     // spectral radius is 1.015), or no certificate is given.
     let rho = eig.iter().map(|&(lambda, _)| lambda).fold(0.0, f64::max);
-    let powers = power_radius(m);
+    let powers = power_radius(m)?;
     let agree = powers < 1.0 && (powers - rho).abs() < 0.5 * (1.0 - rho);
     if !agree {
-        return false;
+        return Ok(false);
     }
     let delta = 10.0 * m.nrows() as f64 * f64::EPSILON * m.norm_l2();
-    eig.iter().all(|&(lambda, kappa)| lambda + kappa * delta < 1.0)
+    Ok(eig.iter().all(|&(lambda, kappa)| lambda + kappa * delta < 1.0))
 }
 
 /// `(|lambda_i|, kappa_i)` with `kappa_i = ||x_i|| ||y_i|| / |y_i' x_i|` from the right
 /// eigenvectors and the rows of their inverse; `None` when the eigenvectors are not
-/// independent.
-fn conditioned_eigenvalues(m: MatRef<'_, f64>) -> Option<Vec<(f64, f64)>> {
+/// independent. Fails only when interrupted.
+fn conditioned_eigenvalues(m: MatRef<'_, f64>) -> Result<Option<Vec<(f64, f64)>>> {
     let n = m.nrows();
-    let eig = m.eigen().ok()?;
+    // faer's eigendecomposition has no checkpoints: abandonable, so that a stop takes effect.
+    let owned = m.to_owned();
+    let Ok(eig) = crate::interrupt::abandonable_for(n, move || owned.eigen())? else {
+        return Ok(None);
+    };
     let x = eig.U();
     let y = x.partial_piv_lu().solve(Mat::<Complex<f64>>::identity(n, n));
-    (0..n)
+    Ok((0..n)
         .map(|i| {
             let kappa = x.col(i).norm_l2() * y.row(i).norm_l2();
             (kappa.is_finite() && kappa >= 1.0 - 1e-8).then(|| (eig.S()[i].norm(), kappa))
         })
-        .collect()
+        .collect())
 }
 
 /// `rho(M)` by Gelfand's formula `lim ||M^k||^(1/k)`: 40 normalized squarings (`k = 2^40`),
 /// independent of any eigenvalue iteration. The transient factor `cond(V)^(1/k)` is 1 to
-/// within `1e-10` for any `cond(V) < 1e40`.
-fn power_radius(m: MatRef<'_, f64>) -> f64 {
+/// within `1e-10` for any `cond(V) < 1e40`. Fails only when interrupted (checked between
+/// squarings: 40 products of order n take seconds at n = 1000).
+fn power_radius(m: MatRef<'_, f64>) -> Result<f64> {
     let mut p = m.to_owned();
     let mut log_norm = 0.0;
     for j in 0..40 {
+        crate::interrupt::check()?;
         let norm = p.norm_l2();
         if !(norm > 0.0 && norm.is_finite()) {
-            return if norm == 0.0 { 0.0 } else { f64::INFINITY };
+            return Ok(if norm == 0.0 { 0.0 } else { f64::INFINITY });
         }
         p = &p * Scale(1.0 / norm);
         log_norm += norm.ln() / 2f64.powi(j);
         p = &p * &p;
     }
-    (log_norm + p.norm_l2().max(f64::MIN_POSITIVE).ln() / 2f64.powi(40)).exp()
+    Ok((log_norm + p.norm_l2().max(f64::MIN_POSITIVE).ln() / 2f64.powi(40)).exp())
 }
 
 /// `||P||_2` when `P = M'PM + I` is solved, positive definite and its

@@ -516,6 +516,9 @@ pub fn nominal_controller(plant: &Plant) -> Result<Controller> {
 
 /// The design algorithm of each plant kind, run at one level `gamma`: the one dispatch on
 /// [`PlantKind`] that [`soft_robust_design`] and [`crate::soft_design_report`] share.
+// One value per design, consumed at once by a match: boxing the large variant would only add
+// an allocation.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum KindDesign {
     /// Lemma 1, closed form: `u = F x`.
     StateFeedback(crate::game::Lemma1),

@@ -313,18 +313,12 @@ fn compress(h: MatRef<'_, f64>, j: MatRef<'_, f64>, n: usize) -> (Mat<f64>, Mat<
     (mp, np)
 }
 
-/// Pencils from this dimension on run their QZ where a stop request can abandon it
-/// ([`crate::interrupt::abandonable`]): faer's QZ iteration has no checkpoints, and from here on
-/// it takes long enough (tens of milliseconds and up) that the helper thread costs nothing.
-const ABANDONABLE_DIM: usize = 128;
-
 /// [`qz`], returning [`QzFailure::Interrupted`] within one poll interval of a stop request
-/// even while faer's QZ runs (large pencils only; see [`ABANDONABLE_DIM`]).
+/// even while faer's QZ runs, which has no checkpoints (large pencils only; see
+/// [`crate::interrupt::abandonable_for`]).
 fn stoppable_qz(m: Mat<f64>, nmat: Mat<f64>) -> Result<GeneralizedSchur, QzFailure> {
-    if m.nrows() < ABANDONABLE_DIM {
-        return qz(m.as_ref(), nmat.as_ref());
-    }
-    crate::interrupt::abandonable(move || qz(m.as_ref(), nmat.as_ref())).unwrap_or(Err(QzFailure::Interrupted))
+    crate::interrupt::abandonable_for(m.nrows(), move || qz(m.as_ref(), nmat.as_ref()))
+        .unwrap_or(Err(QzFailure::Interrupted))
 }
 
 /// Complex QZ of the real pencil `(M, N)`, mirroring faer's `gevd_cplx`
