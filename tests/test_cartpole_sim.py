@@ -99,7 +99,12 @@ def test_seeds_are_reproducible_and_shared_by_the_loops():
     K = advrob.lqg(cartpole(0.9))
     a = simulate([(K, 0.9), (K, 0.9)], [1, 2], 30)
     b = simulate([(K, 0.9)], [1, 2], 30)
-    assert np.array_equal(a.cost[0], a.cost[1]) and np.array_equal(a.cost[0], b.cost[0])
+    assert np.array_equal(a.cost[0], a.cost[1])
+    # One solve_ivp integrates all loops' states stacked, and its error norm over 8 rows rounds
+    # otherwise than over 4: the adaptive steps (so the costs) then differ in the last bits,
+    # by how much depends on the machine's reduction kernels (1e-14 relative on an AMD EPYC).
+    # Different noise would differ at order one.
+    np.testing.assert_allclose(a.cost[0], b.cost[0], rtol=1e-12, atol=0)
     assert not np.array_equal(a.cost[0, 0], a.cost[0, 1])  # different seeds, different noise
     assert np.all(a.fallen_step == -1)
 
