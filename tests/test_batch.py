@@ -58,7 +58,7 @@ def test_dare_batch_keeps_failures_apart(rng):
     assert all(e is None for i, e in enumerate(out.errors) if i != 2)
     with pytest.raises(NoSolutionError) as info:
         advrob.dare_batch(A, B, Q, R)
-    assert info.value.details["index"] == 2
+    assert info.value.details["batch_index"] == 2
 
 
 def test_dare_batch_bad_input_is_named(rng):
@@ -122,7 +122,7 @@ def test_design_batch_returns_failures_in_place():
     assert got[0].adversarial_cost is None
     with pytest.raises(InvalidArgumentError) as info:
         advrob.robust_design_batch(plant, [0.05, -1.0])
-    assert info.value.details["index"] == 1
+    assert info.value.details["batch_index"] == 1
     with pytest.raises(ShapeError, match="eps_eval"):
         advrob.robust_design_batch([plant, plant], [0.1, 0.2], eps_eval=[0.1, 0.1, 0.1])
     with pytest.raises(InvalidArgumentError, match="plants"):

@@ -12,6 +12,7 @@ computed twice, and in several threads at once, gives identical bits.
 
 from __future__ import annotations
 
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import fields, is_dataclass
 
@@ -566,7 +567,7 @@ def test_invalid_eps_eval_is_named_eps_eval(value):
     good = advrob.robust_design_batch(SF, [0.05, 0.1], eps_eval=0.1)
     with pytest.raises(advrob.InvalidArgumentError) as info:
         advrob.robust_design_batch(SF, [0.05, 0.1], eps_eval=[0.1, value])
-    assert info.value.details == {"argument": "eps_eval", "index": 1}, str(info.value)
+    assert info.value.details == {"argument": "eps_eval", "batch_index": 1}, str(info.value)
     assert "`eps_eval`" in str(info.value)
     out = advrob.robust_design_batch(SF, [0.05, 0.1], eps_eval=[0.1, value], errors="return")
     assert same_bits(out[0], good[0])
@@ -596,4 +597,239 @@ def test_option_of_wrong_type_is_a_type_error_naming_it(which, value):
     f, name = CHOICE_CALLS[which]
     with pytest.raises(TypeError) as info:
         f(value)
+    assert_type_error(info, name)
+
+
+#: A finite number no float64 holds; only where np.longdouble is wider than float64 (x86).
+_BEYOND_F64 = np.longdouble("1e400")
+_WIDE = bool(np.isfinite(_BEYOND_F64))
+_LONGDOUBLE_CASES = _MATRIX_CASES + [("dare_batch", k) for k in _STACK]
+
+
+def _call_any(ep, arg, value):
+    if ep == "dare_batch":
+        return advrob.dare_batch(**{**_STACK, arg: value})
+    return _call_matrix(ep, arg, value)
+
+
+def _valid_matrix(ep, arg):
+    if ep == "dare_batch":
+        return _STACK[arg]
+    return G.matrices()[arg] if ep == "GeneralizedPlant" else ENTRY_POINTS[ep][1][arg]
+
+
+@pytest.mark.skipif(not _WIDE, reason="np.longdouble is float64 here: 1e400 is not a finite longdouble")
+@pytest.mark.parametrize("ep, arg", _LONGDOUBLE_CASES)
+def test_finite_longdouble_beyond_float64_is_out_of_range_not_non_finite(ep, arg):
+    """Before: numpy's cast made the entry inf (with a RuntimeWarning) and the core reported a
+    NaN or infinity the caller never passed."""
+    bad = np.array(_valid_matrix(ep, arg), dtype=np.longdouble)
+    bad[(0,) * bad.ndim] = -_BEYOND_F64
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy's overflow warning would mean the cast happened
+        with pytest.raises(advrob.InvalidArgumentError) as info:
+            _call_any(ep, arg, bad)
+    err = info.value
+    assert not isinstance(err, advrob.NonFiniteError), str(err)
+    assert err.details["argument"] == arg and f"`{arg}`" in str(err) and "float64 range" in str(err)
+    assert err.details["index"] == (0,) * bad.ndim
+
+
+@pytest.mark.parametrize("ep, arg", _LONGDOUBLE_CASES)
+def test_longdouble_within_float64_gives_the_float64_bits(ep, arg):
+    valid = np.asarray(_valid_matrix(ep, arg), dtype=float)
+    assert same_bits(_call_any(ep, arg, valid.astype(np.longdouble)), _call_any(ep, arg, valid))
+
+
+#: The matrices whose columns (1) or rows (0) are a signal's channels, of which there must be one.
+_SIGNAL_AXES = {"B0": 1, "B1": 1, "B2": 1, "C1": 0, "C2": 0}
+_SIGNAL_CASES = [(ep, arg) for ep, arg in _MATRIX_CASES if arg in _SIGNAL_AXES]
+
+
+@pytest.mark.parametrize("ep, arg", _SIGNAL_CASES)
+def test_signal_without_a_channel_is_reported_with_its_shape(ep, arg):
+    """Before: a (1, 0) B1 was "has shape 0" (the core reported the empty dimension alone)."""
+    shape = list(np.shape(_valid_matrix(ep, arg)))
+    shape[_SIGNAL_AXES[arg]] = 0
+    with pytest.raises(advrob.ShapeError) as info:
+        _call_matrix(ep, arg, np.zeros(shape))
+    err = info.value
+    assert err.details["argument"] == arg and err.details["got"] == str(tuple(shape))
+    assert f"`{arg}` has shape {tuple(shape)}" in str(err), str(err)
+
+
+def _cartpole_param(name):
+    return lambda v: advrob.examples.cartpole(0.8, **{name: v})
+
+
+def _cartpole_matrices_param(name):
+    return lambda v: advrob.examples.cartpole_matrices(**{name: v})
+
+
+#: Every parameter of every example factory, called with one value replaced.
+EXAMPLE_CALLS = {
+    "integrator.rho": lambda v: advrob.examples.integrator("state_feedback", rho=v),
+    "scalar.a": lambda v: advrob.examples.scalar(v, 0.5),
+    "scalar.c": lambda v: advrob.examples.scalar(0.9, v),
+    "cartpole.l0": lambda v: advrob.examples.cartpole(v),
+    **{f"cartpole.{n}": _cartpole_param(n) for n in ("meas_noise_std", "dt", "M", "m", "l", "g", "d_h", "d_theta")},
+    **{f"cartpole_matrices.{n}": _cartpole_matrices_param(n) for n in ("dt", "M", "m", "l", "g", "d_h", "d_theta")},
+}
+_EXAMPLE_DEFAULTS = {"integrator.rho": 0.5, "scalar.a": 0.9, "scalar.c": 0.5, "cartpole.l0": 0.8,
+                     "cartpole.meas_noise_std": 0.1, "dt": 0.04, "M": 1.0, "m": 0.1, "l": 1.0, "g": 10.0,
+                     "d_h": 0.2, "d_theta": 0.2}
+
+
+def _example_default(which):
+    return _EXAMPLE_DEFAULTS.get(which, _EXAMPLE_DEFAULTS.get(which.split(".")[1]))
+
+
+@pytest.mark.parametrize("which", EXAMPLE_CALLS)
+@pytest.mark.parametrize("value", ["abc", "0.5", None, 1j, True, np.bool_(False), [0.5], np.array([0.5, 0.5])],
+                         ids=repr)
+def test_example_parameter_of_wrong_type_is_a_type_error_naming_it(which, value):
+    """Before: float() raised a bare ValueError/TypeError, or parsed "0.5" and took True for 1."""
+    with pytest.raises(TypeError) as info:
+        EXAMPLE_CALLS[which](value)
+    assert_type_error(info, which.split(".")[1])
+
+
+@pytest.mark.parametrize("which", EXAMPLE_CALLS)
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf])
+def test_example_parameter_not_finite_is_named(which, value):
+    with pytest.raises(advrob.InvalidArgumentError) as info:
+        EXAMPLE_CALLS[which](value)
+    name = which.split(".")[1]
+    assert info.value.details["argument"] == name and f"`{name}`" in str(info.value)
+
+
+@pytest.mark.parametrize("which", EXAMPLE_CALLS)
+def test_example_parameter_as_int_or_numpy_scalar_gives_the_float_bits(which):
+    x = _example_default(which)
+    f = EXAMPLE_CALLS[which]
+    as_int = [int(x)] if float(int(x)) == x and x != 0 else []
+    for other in [np.float64(x), np.array(x), *as_int]:
+        assert same_bits(_example_result(f(other)), _example_result(f(x)))
+
+
+def _example_result(out):
+    return out.matrices() if isinstance(out, advrob.Plant) else out
+
+
+@pytest.mark.parametrize("which", ["cartpole.M", "cartpole.l", "cartpole_matrices.M", "cartpole_matrices.l"])
+def test_cartpole_divisor_zero_is_named(which):
+    """Before: a ZeroDivisionError."""
+    with pytest.raises(advrob.InvalidArgumentError) as info:
+        EXAMPLE_CALLS[which](0.0)
+    assert info.value.details["argument"] == which.split(".")[1]
+
+
+@pytest.mark.parametrize("which, name", [(lambda v: advrob.examples.integrator(v), "setting"),
+                                         (lambda v: advrob.examples.cartpole(0.8, adversary=v), "adversary")],
+                         ids=["integrator.setting", "cartpole.adversary"])
+def test_example_option_of_wrong_type_is_a_type_error_naming_it(which, name):
+    for value in (None, 3, ["input"], np.array(["state_feedback"])):
+        with pytest.raises(TypeError) as info:
+            which(value)
+        assert_type_error(info, name)
+
+
+@pytest.mark.parametrize("ep, arg", [c for c in _MATRIX_CASES if c not in FREE_SHAPE])
+@pytest.mark.parametrize("shape", [(1, 0), (0, 1)])
+def test_matrix_with_an_empty_dimension_is_named_with_the_expected_shape(ep, arg, shape):
+    """Before: a (1, 0) signal matrix was "has shape 0", without the argument's shape."""
+    with pytest.raises(advrob.ShapeError) as info:
+        _call_matrix(ep, arg, np.zeros(shape))
+    err, fixing = info.value, ENTRY_POINTS.get(ep, (None, None, None, set()))[3]
+    named = err.details["argument"]
+    assert named == arg or arg in fixing, str(err)
+    assert f"argument `{named}` has shape " in str(err) and "expected" in str(err) and err.details["expected"]
+    if named == arg:
+        assert err.details["got"] == str(shape) and str(shape) in str(err)
+
+
+def test_batch_failure_keeps_its_own_details_and_adds_batch_index():
+    """Before: errors="raise" overwrote details["index"] (a NonFiniteError's offending entry)
+    with the problem's position; errors="return" gave no position."""
+    stacks = {k: v.copy() for k, v in _STACK.items()}
+    stacks["A"][1, 0, 1] = np.nan
+    with pytest.raises(advrob.NonFiniteError) as single:
+        advrob.dare(**{k: v[1] for k, v in stacks.items()})
+    expected = {**single.value.details, "batch_index": 1}
+    assert expected["index"] == (0, 1) and expected["argument"] == "A"
+    with pytest.raises(advrob.NonFiniteError) as raised:
+        advrob.dare_batch(**stacks)
+    assert raised.value.details == expected
+    assert advrob.dare_batch(**stacks, errors="return").errors[1].details == expected
+
+
+def test_every_failure_of_a_design_or_study_job_has_its_batch_index():
+    from advrob.batch import _study_jobs
+
+    with pytest.raises(advrob.InvalidArgumentError) as single:
+        advrob.robust_controller(SF, -1.0)
+    failed = advrob.robust_design_batch(SF, [0.05, -1.0], errors="return")[1]
+    assert failed.details == {**single.value.details, "batch_index": 1}, failed.details
+    points = _study_jobs(SF, [0.05, 0.1], [[0.1], [0.1, -1.0]])
+    assert points[1].adversarial[1].details == {"argument": "eps_eval", "batch_index": 1}
+
+
+def test_stein_batch_keeps_the_offending_entry_and_adds_batch_index():
+    """The JAX callback's batch of Stein equations overwrote details["index"] as dare_batch did."""
+    pytest.importorskip("jax")
+    from advrob.jax._callbacks import stein
+
+    a, w = np.stack([0.5 * np.eye(2)] * 3), np.stack([np.eye(2)] * 3)
+    w[2, 1, 0] = np.inf
+    with pytest.raises(advrob.NonFiniteError) as info:
+        stein(a, w)
+    assert info.value.details["index"] == (1, 0) and info.value.details["batch_index"] == 2
+
+
+@pytest.mark.parametrize("errors", ["raise", "return"])
+def test_empty_dare_batch_has_the_shapes_of_a_non_empty_one(errors):
+    """Before: x and gain of shape (0, 0, 0) whatever n and m."""
+    n, m = 3, 2
+    stacks = [np.zeros((k, *s)) for k in (0, 1) for s in ((n, n), (n, m), (n, n), (m, m))]
+    out, one = advrob.dare_batch(*stacks[:4], errors=errors), advrob.dare_batch(*stacks[4:], errors="return")
+    assert out.x.shape == (0, *one.x.shape[1:]) and out.gain.shape == (0, *one.gain.shape[1:])
+    assert one.x.shape == (1, n, n) and one.gain.shape == (1, m, n)
+    assert out.residual.shape == out.spectral_radius.shape == out.ok.shape == (0,) and out.errors == []
+
+
+#: Batches of no jobs: an empty list of plants or budgets, the other one entry or empty too.
+NO_JOBS = {
+    "robust_design_batch([], eps)": lambda **k: advrob.robust_design_batch([], 0.1, eps_eval=0.1, **k),
+    "robust_design_batch(plant, [])": lambda **k: advrob.robust_design_batch(SF, [], **k),
+    "robust_design_batch([], [])": lambda **k: advrob.robust_design_batch([], [], eps_eval=[], **k),
+    "study_batch([], eps)": lambda **k: advrob.study_batch([], 0.1, eps_eval=[0.1], **k),
+    "study_batch(plant, [])": lambda **k: advrob.study_batch(SF, [], **k),
+}
+
+
+@pytest.mark.parametrize("which", NO_JOBS)
+def test_batch_of_no_jobs_is_an_empty_list(which):
+    """Before: with one plant, "`eps` has 0 entries but the batch has 1", with one budget the
+    same of `plants`, while no plants and no budgets gave []."""
+    assert NO_JOBS[which]() == [] and NO_JOBS[which](errors="return", threads=1) == []
+
+
+@pytest.mark.parametrize("which", NO_JOBS)
+def test_batch_of_no_jobs_still_checks_its_options(which):
+    for option, value in [("threads", 0), ("errors", "ignore"), ("rel_tol", "1e-9")]:
+        with pytest.raises(advrob.InvalidArgumentError) as info:
+            NO_JOBS[which](**{option: value})
+        assert info.value.details["argument"] == option, str(info.value)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: advrob.robust_design_batch([], "0.1"), "eps"),
+    (lambda: advrob.study_batch([], True), "eps"),
+    (lambda: advrob.robust_design_batch("integrator", []), "plants"),
+    (lambda: advrob.robust_design_batch(SF, [], eps_eval="0.1"), "eps_eval"),
+], ids=["eps-str", "eps-bool", "plants-str", "eps_eval-str"])
+def test_single_entry_of_the_wrong_type_is_refused_also_for_no_jobs(call, name):
+    """A single entry broadcast to no jobs is checked as it is for one job or more."""
+    with pytest.raises(TypeError) as info:
+        call()
     assert_type_error(info, name)

@@ -108,7 +108,52 @@ def as_matrix(name: str, value: Any) -> np.ndarray:
             f"argument `{name}` must be a 2-D matrix, got an array of shape {arr.shape}",
             {"argument": name, "expected": "2-D", "got": str(arr.shape)},
         )
+    return to_float64(name, arr)
+
+
+def to_float64(name: str, arr: np.ndarray) -> np.ndarray:
+    """``arr`` (real numeric) as float64, refusing finite entries beyond the float64 range.
+
+    Only a wider float (``np.longdouble``) can hold such an entry; numpy's cast would turn it
+    into an infinity with a ``RuntimeWarning``, and the core would then report a NaN or
+    infinity the caller never passed.
+
+    Raises
+    ------
+    InvalidArgumentError
+        A finite entry with magnitude above ``np.finfo(np.float64).max``; ``details['index']``
+        is the first one.
+    """
+    if arr.dtype.kind == "f" and arr.dtype.itemsize > 8:
+        beyond = np.isfinite(arr) & (np.abs(arr) > _F64.max)
+        if beyond.any():
+            index = tuple(int(i) for i in np.argwhere(beyond)[0])
+            raise InvalidArgumentError(
+                f"argument `{name}` has an entry outside the float64 range (|x| <= {float(_F64.max):.4e}) "
+                f"at {index}: {arr[index]!r}",
+                {"argument": name, "index": index},
+            )
     return np.asarray(arr, dtype=np.float64)
+
+
+def nonempty(name: str, arr: np.ndarray, axis: int) -> np.ndarray:
+    """``arr`` if its dimension ``axis`` is not zero, else a :class:`ShapeError` giving its shape.
+
+    A plant's signals each need at least one channel (the core's rule); the core, which is
+    handed the matrices, reports only the empty dimension, this the whole shape.
+
+    Raises
+    ------
+    ShapeError
+        ``arr.shape[axis] == 0``.
+    """
+    if arr.shape[axis] == 0:
+        what = "column" if axis == 1 else "row"
+        raise ShapeError(
+            f"argument `{name}` has shape {arr.shape}, expected at least one {what}",
+            {"argument": name, "expected": f"at least one {what}", "got": str(arr.shape)},
+        )
+    return arr
 
 
 def real_scalar(name: str, value: Any) -> float:
@@ -145,6 +190,25 @@ def real_scalar(name: str, value: Any) -> float:
             {"argument": name},
         )
     return out
+
+
+def finite(name: str, value: Any) -> float:
+    """Return the real number ``value`` as a float, refusing NaN and infinities by ``name``.
+
+    For parameters that have no other domain restriction (a model's coefficients), so that a
+    NaN is reported as the parameter given, not as the matrix it ends up in.
+
+    Raises
+    ------
+    ArgumentTypeError
+        Not a real number (:func:`real_scalar`).
+    InvalidArgumentError
+        NaN, infinite, or a finite number beyond the float64 range.
+    """
+    x = real_scalar(name, value)
+    if not math.isfinite(x):
+        raise InvalidArgumentError(f"argument `{name}` must be finite, got {x}", {"argument": name})
+    return x
 
 
 def integer(name: str, value: Any, lo: int, hi: int) -> int:

@@ -24,9 +24,10 @@ from typing import Any, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _core
-from ._arrays import budget, choice, integer, real_array, real_scalar, refuse_masked
+from ._arrays import budget, choice, integer, real_scalar
+from ._batching import _broadcast, _entries, _jobs, _raise_first, _stack, _tag
 from ._boundary import from_core
-from .errors import AdvrobError, ArgumentTypeError, InvalidArgumentError, ShapeError
+from .errors import AdvrobError, InvalidArgumentError
 from .evaluation import AdversarialCost
 from .plant import Plant, core_plant
 from .riccati import _METHODS, _maximizer_count
@@ -92,25 +93,6 @@ def _threads(threads: Optional[int]) -> Optional[int]:
     return None if threads is None else integer("threads", threads, 1, MAX_THREADS)
 
 
-def _stack(name: str, value: Any) -> np.ndarray:
-    """``value`` as a ``(k, rows, cols)`` float64 stack (a sequence of matrices is stacked)."""
-    arr = real_array(name, value)
-    if arr.ndim != 3:
-        raise ShapeError(
-            f"argument `{name}` must be a 3-D stack (k, rows, cols), got an array of shape {arr.shape}",
-            {"argument": name, "expected": "3-D", "got": str(arr.shape)},
-        )
-    return np.asarray(arr, dtype=np.float64)
-
-
-def _raise_first(errors: Sequence[Optional[BaseException]]) -> None:
-    for i, err in enumerate(errors):
-        if err is not None:
-            if isinstance(err, AdvrobError):
-                err.details["index"] = i
-            raise err
-
-
 def dare_batch(
     A: Any,
     B: Any,
@@ -174,8 +156,9 @@ def dare_batch(
     """
     mode = choice("errors", errors, _ERRORS)
     b = _stack("B", B)
+    a = _stack("A", A)
     out = _core.dare_batch(
-        _stack("A", A),
+        a,
         b,
         _stack("Q", Q),
         _stack("R", R),
@@ -185,46 +168,17 @@ def dare_batch(
         _maximizer_count(maximizer_inputs, b.shape[2]),
         _threads(threads),
     )
+    k, n, m = a.shape[0], a.shape[1], b.shape[2]
+    # The core's arrays of an empty batch are (0, 0, 0); the shapes of a non-empty one keep n
+    # and m (the core's n is A's rows, m B's columns). Stacks that do not fit are failures of
+    # their problems, of which an empty batch has none.
+    empty = {"x": np.zeros((0, n, n)), "gain": np.zeros((0, m, n))} if k == 0 else {}
+    result = from_core(DareBatch, out, **empty)
+    for i, err in enumerate(result.errors):
+        _tag([err], i)
     if mode == "raise":
-        _raise_first(out.errors)
-    return from_core(DareBatch, out)
-
-
-def _entries(name: str, value: Any) -> list:
-    """The entries of a per-job argument: a list, tuple or array, or one value for every job."""
-    refuse_masked(name, value)  # list() would hand out the masked entries' hidden values
-    if isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.ndim > 0):
-        return list(value)
-    return [value]
-
-
-def _broadcast(name: str, items: list, k: int) -> list:
-    if len(items) == 1:
-        items = items * k
-    if len(items) != k:
-        raise ShapeError(
-            f"argument `{name}` has {len(items)} entries but the batch has {k}",
-            {"argument": name, "expected": str(k), "got": str(len(items))},
-        )
-    return items
-
-
-def _plant_entries(items: list) -> list:
-    for i, p in enumerate(items):
-        if not isinstance(p, Plant):
-            raise ArgumentTypeError(
-                f"argument `plants` must hold advrob.Plant objects, entry {i} is {type(p).__name__}",
-                {"argument": "plants", "index": i},
-            )
-    return items
-
-
-def _jobs(plants: Any, eps: Any) -> Tuple[List[Plant], List[float]]:
-    """The plants and design budgets of a batch, a single one broadcast against the other."""
-    plant_list, eps_list = _entries("plants", plants), _entries("eps", eps)
-    k = max(len(plant_list), len(eps_list))
-    plant_list = _plant_entries(_broadcast("plants", plant_list, k))
-    return plant_list, [real_scalar("eps", e) for e in _broadcast("eps", eps_list, k)]
+        _raise_first(result.errors)
+    return result
 
 
 def _eval_budget(value: Any) -> Tuple[float, Optional[InvalidArgumentError]]:
@@ -305,7 +259,9 @@ def robust_design_batch(
     """
     mode = choice("errors", errors, _ERRORS)
     plant_list, budgets = _jobs(plants, eps)
-    evals = [() if e is None else (e,) for e in _broadcast("eps_eval", _entries("eps_eval", eps_eval), len(plant_list))]
+    # Types checked before the broadcast, as in _jobs; the values per job (_eval_budget's errors are per job).
+    given = [None if e is None else real_scalar("eps_eval", e) for e in _entries("eps_eval", eps_eval)]
+    evals = [() if e is None else (e,) for e in _broadcast("eps_eval", given, len(plant_list))]
     points = _run_jobs(plant_list, budgets, [[_eval_budget(e) for e in job] for job in evals], rel_tol, threads)
     results = [_design_point(point, p.kind, 0 if job else None) for point, p, job in zip(points, plant_list, evals)]
     if mode == "raise":
@@ -382,7 +338,10 @@ def _run_jobs(
         [p._core for p in plant_list], budgets, [[e for e, err in job if err is None] for job in evals],
         real_scalar("rel_tol", rel_tol), _threads(threads),
     )
-    return [_study_point(o, job) for o, job in zip(out, evals)]
+    points = [_study_point(o, job) for o, job in zip(out, evals)]
+    for i, point in enumerate(points):
+        _tag([point] if isinstance(point, AdvrobError) else [point.evaluation_error, *point.adversarial], i)
+    return points
 
 
 def _study_jobs(

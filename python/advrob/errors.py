@@ -32,7 +32,10 @@ class ShapeError(AdvrobError, ValueError):
 
 
 class NonFiniteError(AdvrobError, ValueError):
-    """An argument contains NaN or infinity; ``details['index']`` is the first such entry."""
+    """An argument contains NaN or infinity; ``details['index']`` is the first such entry.
+
+    Raised by a batch function, ``details['batch_index']`` is the problem's position in the batch.
+    """
 
 
 class NotSymmetricError(AdvrobError, ValueError):

@@ -12,12 +12,12 @@ where :math:`\delta` is a causal adversary. The cost is :math:`\lim \frac1T E \s
 from __future__ import annotations
 
 import enum
-from typing import Any, Dict, Tuple
+from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
 from . import _core, _statespace
-from ._arrays import as_matrix, choice
+from ._arrays import as_matrix, choice, nonempty
 from .errors import InvalidArgumentError
 
 MATRIX_NAMES = ("A", "B0", "B1", "B2", "C1", "D12", "C2", "D20", "D21")
@@ -63,6 +63,23 @@ _STRUCTURE = {
 }
 
 _CorePlant = _core.Plant  # the class attribute `_core` below shadows the module inside the class
+
+
+#: The axis of each matrix that counts a signal's channels, of which there must be at least one.
+SIGNAL_AXES = {"B0": 1, "B1": 1, "B2": 1, "C1": 0, "C2": 0}
+
+
+def plant_matrices(names: Sequence[str], values: Sequence[Any]) -> List[np.ndarray]:
+    """The matrices ``values`` as float64 (:func:`~advrob._arrays.as_matrix`), each named by
+    ``names``, with every signal's matrix checked to have a channel (:data:`SIGNAL_AXES`).
+
+    Raises
+    ------
+    ArgumentTypeError, ShapeError
+        As :func:`~advrob._arrays.as_matrix`; or a signal without a channel, with its shape.
+    """
+    mats = [as_matrix(n, v) for n, v in zip(names, values)]
+    return [nonempty(n, m, SIGNAL_AXES[n]) if n in SIGNAL_AXES else m for n, m in zip(names, mats)]
 
 
 def _matrix(name: str, doc: str) -> property:
@@ -113,7 +130,7 @@ class Plant:
 
     def __init__(self, *, A: Any, B0: Any, B1: Any, B2: Any, C1: Any, D12: Any, C2: Any, D20: Any, D21: Any) -> None:
         given = dict(A=A, B0=B0, B1=B1, B2=B2, C1=C1, D12=D12, C2=C2, D20=D20, D21=D21)
-        self._core = _core.Plant(*(as_matrix(n, given[n]) for n in MATRIX_NAMES))  # type: ignore[arg-type]
+        self._core = _core.Plant(*plant_matrices(MATRIX_NAMES, [given[n] for n in MATRIX_NAMES]))  # type: ignore[arg-type]
 
     @classmethod
     def _wrap(cls, core: _CorePlant) -> "Plant":
@@ -139,7 +156,7 @@ class Plant:
             Symmetric positive definite.
         """
         names = ("A", "B0", "B1", "B2", "Q", "R")
-        mats = [as_matrix(n, v) for n, v in zip(names, (A, B0, B1, B2, Q, R))]
+        mats = plant_matrices(names, (A, B0, B1, B2, Q, R))
         return cls._wrap(_core.Plant.state_feedback(*mats))
 
     @classmethod
@@ -153,7 +170,7 @@ class Plant:
         measurement noise): the constructor names the problem.
         """
         names = ("A", "B0", "B1", "C2", "D20", "D21")
-        mats = [as_matrix(n, v) for n, v in zip(names, (A, B0, B1, C2, D20, D21))]
+        mats = plant_matrices(names, (A, B0, B1, C2, D20, D21))
         return cls._wrap(_core.Plant.state_prediction(*mats))
 
     @classmethod

@@ -41,11 +41,11 @@ from typing import Any, Dict, Optional, Tuple, Union
 import numpy as np
 
 from .. import _core, _statespace
-from .._arrays import as_matrix, choice, level, real_scalar
+from .._arrays import choice, level, real_scalar
 from .._boundary import from_core
 from ..controller import Controller
 from ..errors import ArgumentTypeError, InvalidArgumentError
-from ..plant import Plant, core_plant
+from ..plant import Plant, core_plant, plant_matrices
 
 GENERALIZED_NAMES = ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22")
 DISTURBANCES = ("adversary", "noise_and_adversary")
@@ -99,7 +99,7 @@ class GeneralizedPlant:
     D22: np.ndarray
 
     def __post_init__(self) -> None:
-        core = _core.GeneralizedPlant(*(as_matrix(name, getattr(self, name)) for name in GENERALIZED_NAMES))
+        core = _core.GeneralizedPlant(*plant_matrices(GENERALIZED_NAMES, [getattr(self, n) for n in GENERALIZED_NAMES]))
         self._adopt(core)
 
     def _adopt(self, core: _core.GeneralizedPlant) -> None:

@@ -15,6 +15,7 @@ from typing import Callable, Optional, Sequence, Tuple
 import numpy as np
 
 from .. import _core
+from .._batching import _raise_first, _tag
 from ..batch import dare_batch
 from ..lyapunov import dlyap
 from ..riccati import dare
@@ -86,14 +87,14 @@ def dare_x_gain(a, b, q, r, s, maximizer_inputs: Optional[int]):
 @recording
 def stein(a, w):
     """The verified ``X = A X A' + W`` for one problem or a batch along leading axes (one
-parallel core call; the first failed problem's error is raised with ``details["index"]``)."""
+parallel core call; the first failed problem's error is raised with its position in the
+flattened batch in ``details["batch_index"]``, as :func:`advrob.dare_batch` does)."""
     a, w = np.asarray(a, dtype=np.float64), np.asarray(w, dtype=np.float64)
     if a.ndim == 2:
         return dlyap(a, w)
     batch, (a, w) = broadcast_batch([a, w])
     x, errors = _core.dlyap_batch(np.ascontiguousarray(a), np.ascontiguousarray(w), False, None)
     for i, err in enumerate(errors):
-        if err is not None:
-            err.details["index"] = i
-            raise err
+        _tag([err], i)
+    _raise_first(errors)
     return x.reshape(batch + w.shape[-2:])

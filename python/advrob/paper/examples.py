@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._arrays import choice, finite
 from ..errors import InvalidArgumentError
 from ..plant import Plant
 
@@ -31,6 +32,7 @@ def integrator(setting: str = "state_feedback", rho: float = 0.5) -> Plant:
         Output feedback: the prediction setting's noise and measurement with the state
         feedback setting's input and cost.
     rho : float, default 0.5
+        A real number (int, float or numpy scalar; not a string or a bool), finite.
 
     Returns
     -------
@@ -39,14 +41,24 @@ def integrator(setting: str = "state_feedback", rho: float = 0.5) -> Plant:
 
     Raises
     ------
+    ArgumentTypeError
+        ``setting`` is not a string or ``rho`` not a real number.
     InvalidArgumentError
-        An unknown ``setting``.
-    NonFiniteError
-        A parameter is NaN or infinite (the plant's validation names the matrix).
+        An unknown ``setting``, or ``rho`` is NaN or infinite.
+
+    Examples
+    --------
+    >>> import advrob
+    >>> advrob.examples.integrator("output_feedback", rho=0.5).kind
+    'output_feedback'
+    >>> try:
+    ...     advrob.examples.integrator(rho="0.5")
+    ... except advrob.ArgumentTypeError as err:
+    ...     print(err)
+    argument `rho` must be a real number (int or float), got str '0.5'
     """
-    if setting not in SETTINGS:
-        raise InvalidArgumentError(f"argument `setting` must be one of {SETTINGS}, got {setting!r}", {"argument": "setting"})
-    A = np.array([[1.0, float(rho)], [0.0, 1.0]])
+    choice("setting", setting, SETTINGS)
+    A = np.array([[1.0, finite("rho", rho)], [0.0, 1.0]])
     B2 = np.array([[0.0], [1.0]])
     if setting == "state_feedback":
         return Plant.state_feedback(A, np.eye(2), np.eye(2), B2, np.eye(2), np.eye(1))
@@ -75,6 +87,7 @@ def scalar(a: float, c: float) -> Plant:
     Parameters
     ----------
     a, c : float
+        Real numbers (not strings or bools), finite.
 
     Returns
     -------
@@ -83,8 +96,10 @@ def scalar(a: float, c: float) -> Plant:
 
     Raises
     ------
-    NonFiniteError
-        A parameter is NaN or infinite (the plant's validation names the matrix).
+    ArgumentTypeError
+        ``a`` or ``c`` is not a real number.
+    InvalidArgumentError
+        ``a`` or ``c`` is NaN or infinite.
 
     Examples
     --------
@@ -94,7 +109,7 @@ def scalar(a: float, c: float) -> Plant:
     -0.6242
     """
     state, meas = [[1.0, 0.0]], [[0.0, 1.0]]
-    return Plant.state_prediction([[float(a)]], state, state, [[float(c)]], meas, meas)
+    return Plant.state_prediction([[finite("a", a)]], state, state, [[finite("c", c)]], meas, meas)
 
 
 CARTPOLE_ADVERSARIES = ("input", "all")
@@ -124,7 +139,7 @@ def cartpole_matrices(
     Parameters
     ----------
     dt : float, default 0.04
-        Euler step.
+        Euler step. Every parameter is a finite real number (not a string or a bool).
     M, m : float, default 1, 0.1
         Cart and pole masses.
     l : float, default 1
@@ -141,14 +156,25 @@ def cartpole_matrices(
 
     Raises
     ------
-    ZeroDivisionError
-        ``M = 0`` or ``l = 0``.
+    ArgumentTypeError
+        A parameter is not a real number.
+    InvalidArgumentError
+        A parameter is NaN or infinite, or ``M = 0`` or ``l = 0`` (the model divides by them).
     """
+    dt, m, g, d_h, d_theta = (finite(n, v) for n, v in zip(("dt", "m", "g", "d_h", "d_theta"), (dt, m, g, d_h, d_theta)))
+    M, l = _nonzero("M", M), _nonzero("l", l)
     Ac = np.array(
         [[0.0, 1.0, 0.0, 0.0], [0.0, -d_h, -m * g / M, 0.0], [0.0, 0.0, 0.0, 1.0], [0.0, 0.0, (M + m) * g / (M * l), -d_theta]]
     )
     Bc = np.array([[0.0], [1.0 / M], [0.0], [-1.0 / (M * l)]])
     return np.eye(4) + dt * Ac, dt * Bc
+
+
+def _nonzero(name: str, value: float) -> float:
+    x = finite(name, value)
+    if x == 0:
+        raise InvalidArgumentError(f"argument `{name}` must not be 0: the model divides by it", {"argument": name})
+    return x
 
 
 def cartpole(l0: float, *, meas_noise_std: float = 0.1, adversary: str = "input", **params: float) -> Plant:
@@ -187,23 +213,23 @@ def cartpole(l0: float, *, meas_noise_std: float = 0.1, adversary: str = "input"
 
     Raises
     ------
+    ArgumentTypeError
+        ``adversary`` is not a string, or ``l0``, ``meas_noise_std`` or a parameter in
+        ``params`` not a real number.
     InvalidArgumentError
-        An unknown ``adversary``, or ``meas_noise_std <= 0``.
+        An unknown ``adversary``, ``meas_noise_std`` not finite and > 0, ``l0`` not finite,
+        or a parameter in ``params`` refused by :func:`cartpole_matrices`.
     TypeError
         A keyword in ``params`` that :func:`cartpole_matrices` does not take.
-    NonFiniteError
-        A parameter is NaN or infinite (the plant's validation names the matrix).
     """
-    if adversary not in CARTPOLE_ADVERSARIES:
-        raise InvalidArgumentError(
-            f"argument `adversary` must be one of {CARTPOLE_ADVERSARIES}, got {adversary!r}", {"argument": "adversary"}
-        )
-    if not meas_noise_std > 0:
-        raise InvalidArgumentError(f"argument `meas_noise_std` must be > 0, got {meas_noise_std}", {"argument": "meas_noise_std"})
+    choice("adversary", adversary, CARTPOLE_ADVERSARIES)
+    sigma = finite("meas_noise_std", meas_noise_std)
+    if not sigma > 0:
+        raise InvalidArgumentError(f"argument `meas_noise_std` must be > 0, got {sigma}", {"argument": "meas_noise_std"})
     A, B = cartpole_matrices(**params)
     B0 = np.hstack([B, np.zeros((4, 1))])
-    D20 = np.array([[0.0, float(meas_noise_std)]])
-    C2 = np.array([[1.0, 0.0, float(l0), 0.0]])
+    D20 = np.array([[0.0, sigma]])
+    C2 = np.array([[1.0, 0.0, finite("l0", l0), 0.0]])
     if adversary == "input":
         B1, D21 = B, np.zeros((1, 1))
     else:
