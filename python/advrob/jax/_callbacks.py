@@ -15,8 +15,8 @@ from typing import Any, Callable, List, Optional, Sequence, Tuple, TypeVar, cast
 import numpy as np
 
 from .. import _core
+from .._batching import _raise_first, _tag
 from ..batch import dare_batch
-from ..errors import AdvrobError
 from ..lyapunov import dlyap
 from ..riccati import dare
 
@@ -91,16 +91,15 @@ def dare_x_gain(
 @recording
 def stein(a: Any, w: Any) -> np.ndarray:
     """The verified ``X = A X A' + W`` for one problem or a batch along leading axes (one
-parallel core call; the first failed problem's error is raised with ``details["index"]``)."""
+parallel core call; the first failed problem's error is raised with its position in the
+flattened batch in ``details["batch_index"]``, as :func:`advrob.dare_batch` does)."""
     a, w = np.asarray(a, dtype=np.float64), np.asarray(w, dtype=np.float64)
     if a.ndim == 2:
         return dlyap(a, w)
     batch, (a, w) = broadcast_batch([a, w])
     x, errors = _core.dlyap_batch(np.ascontiguousarray(a), np.ascontiguousarray(w), False, None)
     for i, err in enumerate(errors):
-        if err is not None:
-            if isinstance(err, AdvrobError):
-                err.details["index"] = i
-            raise err
+        _tag([err], i)
+    _raise_first(errors)
     xs: np.ndarray = x.reshape(batch + w.shape[-2:])
     return xs
