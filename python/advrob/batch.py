@@ -9,7 +9,7 @@ interrupted with Ctrl-C: the calling thread watches for signals while the worker
 every problem in flight at its next iteration (about 50 ms), then raises ``KeyboardInterrupt``.
 
 Failures do not abort a batch. With ``errors="raise"`` (the default) the first failed problem's
-typed exception is raised after the batch ran, with ``details["index"]`` naming the problem;
+typed exception is raised after the batch ran, with ``details["batch_index"]`` naming the problem;
 with ``errors="return"`` the results carry the exceptions (:class:`DareBatch.errors`, or the
 exception object in place of a :class:`DesignPoint`), and nothing that failed is returned as a
 number: the failed entries of a :class:`DareBatch` are NaN and flagged ``ok = False``.
@@ -124,7 +124,7 @@ def dare_batch(
     residual_tol, method, maximizer_inputs
         As in :func:`advrob.dare`, for every problem.
     errors : {"raise", "return"}, default "raise"
-        ``"raise"``: raise the first failure (``details["index"]`` names the problem) after
+        ``"raise"``: raise the first failure (``details["batch_index"]`` names the problem) after
         the batch ran. ``"return"``: return the failures in :attr:`DareBatch.errors`.
     threads : int, optional
         Worker threads, ``1 <= threads <=`` :data:`MAX_THREADS`; default one per core.
@@ -244,7 +244,7 @@ def robust_design_batch(
         ``threads`` outside ``[1, MAX_THREADS]`` or ``errors`` not one of the two (at once);
         a job's ``eps`` or ``eps_eval`` that is negative or not finite, or an invalid
         ``rel_tol`` (as that job's failure: raised after the batch with
-        ``errors="raise"``, ``details["index"]`` naming the job).
+        ``errors="raise"``, ``details["batch_index"]`` naming the job).
     ShapeError
         The per-job arguments have different lengths.
 
@@ -519,7 +519,7 @@ def study_batch(
         Evaluation budgets shared by every job.
     rel_tol : float, default 1e-9
     errors : {"raise", "return"}, default "raise"
-        ``"raise"``: raise the first failed design after the batch ran (``details["index"]``
+        ``"raise"``: raise the first failed design after the batch ran (``details["batch_index"]``
         names the job). ``"return"``: the failed job's exception takes its place. Evaluation
         failures stay inside each :class:`StudyPoint` either way.
     threads : int, optional
