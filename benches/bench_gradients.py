@@ -10,6 +10,9 @@ Q = I, R = I), the medians of:
   with the n^2 x n^2 matrix ``I - Ac' (x) Ac'`` formed and solved in JAX (jit-compiled, the
   forward solution given), which costs O(n^6).
 
+Both jitted functions get JAX arrays made once, outside the timing (a numpy argument would time
+its host-to-device copy, about 50 us on a loaded 2-core machine).
+
     .venv/bin/python benches/bench_gradients.py [--sizes 2 4 8 16 32 64] [--repeat 15]
 
 Run with ``OPENBLAS_NUM_THREADS=1`` for one-thread comparisons; the ratios are measured in one
@@ -72,14 +75,15 @@ def main() -> None:
         grad = jax.jit(jax.grad(lambda a: jnp.sum(w * aj.dare(a, b, q, r))))
         sol = advrob.dare(a, b, q, r)
         x, k = jnp.asarray(sol.x), jnp.asarray(sol.gain)
-        ours = np.asarray(grad(jnp.asarray(a)))
-        kron = np.asarray(kronecker_grad_a(a, b, r, x, k, w))
+        ja, jb, jr, jw = map(jnp.asarray, (a, b, r, w))
+        ours = np.asarray(grad(ja))
+        kron = np.asarray(kronecker_grad_a(ja, jb, jr, x, k, jw))
         agree = np.linalg.norm(ours - kron) / np.linalg.norm(kron)
         t = {
             "forward": median_time(lambda: advrob.dare(a, b, q, r), args.repeat),
             "vjp": median_time(lambda: dare_vjp(a, b, q, r, x_bar=w), args.repeat),
-            "jax": median_time(lambda: grad(jnp.asarray(a)), args.repeat),
-            "kron": median_time(lambda: kronecker_grad_a(a, b, r, x, k, w), args.repeat),
+            "jax": median_time(lambda: grad(ja), args.repeat),
+            "kron": median_time(lambda: kronecker_grad_a(ja, jb, jr, x, k, jw), args.repeat),
         }
         print(f"{n:>4} {t['forward'] * 1e6:>9.1f}us {t['vjp'] * 1e6:>9.1f}us {t['jax'] * 1e6:>9.1f}us "
               f"{t['kron'] * 1e6:>9.1f}us {t['vjp'] / t['forward']:>8.2f} {t['kron'] / t['jax']:>9.2f}"

@@ -307,3 +307,36 @@ def test_robust_gamma_at_eps_zero_is_not_differentiable():
     plant = advrob.examples.integrator("state_feedback", rho=0.5)
     with pytest.raises(NotDifferentiableError, match="infinite"):
         aj.robust_gamma(plant, 0.0)
+
+
+# ---- the host callback ----------------------------------------------------------------------
+
+
+def test_the_host_call_primitive_gives_what_pure_callback_gives(monkeypatch):
+    from advrob.jax import _hostcall
+
+    if not _hostcall.USE_PRIMITIVE:
+        pytest.skip("this JAX lacks the lowering helper: host_call is jax.pure_callback")
+    a, b, q, r, s = map(jnp.asarray, problem(6))
+    stack = jnp.stack([a, 0.9 * a, 1.1 * a])
+
+    def results():
+        scalar = lambda a: jnp.sum(aj.dare(a, b, q, r, s) * q)  # noqa: E731
+        return [
+            jax.jit(jax.grad(scalar))(a), jax.jacfwd(aj.dare_gain)(a, b, q, r, s),
+            jax.vmap(jax.grad(scalar))(stack), jax.jit(jax.grad(lambda a: jnp.sum(aj.dlyap(a / 2, q))))(a),
+        ]
+
+    fast = results()
+    monkeypatch.setattr(_hostcall, "USE_PRIMITIVE", False)
+    for got, want in zip(fast, results()):
+        np.testing.assert_array_equal(np.asarray(got), np.asarray(want))
+
+
+def test_maximizer_inputs_is_checked_at_trace_time_naming_it():
+    from advrob.errors import InvalidArgumentError
+
+    a, b, q, r, _ = problem(7)
+    for run in (aj.dare, jax.jit(aj.dare, static_argnames="maximizer_inputs")):
+        with pytest.raises(InvalidArgumentError, match="maximizer_inputs"):
+            run(a, b, q, r, maximizer_inputs=3)

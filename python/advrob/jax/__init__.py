@@ -3,7 +3,8 @@ r"""advrob inside JAX: the verified DARE and Stein solves with exact, :math:`O(n
 ``advrob.jax.dare`` and ``advrob.jax.dlyap`` are JAX functions: ``jax.grad``, ``jax.jacfwd``,
 ``jax.jit`` and ``jax.vmap`` work through them. The forward solve runs in the Rust core (as
 :func:`advrob.dare`, verified: residual, stability certificate, admissibility for games) through
-``jax.pure_callback``. The derivative is the implicit one: differentiating the DARE at its
+a host callback (the XLA callback behind ``jax.pure_callback``, handed XLA's numpy buffers
+directly). The derivative is the implicit one: differentiating the DARE at its
 stabilizing solution gives a Stein equation on the closed loop :math:`A_c = A - BK`,
 
 .. math::

@@ -1,6 +1,6 @@
 """The verified solves as host callbacks: numpy in, numpy out, batched over leading axes.
 
-``jax.pure_callback`` with ``vmap_method="expand_dims"`` hands a vmapped call its arrays with the
+:func:`~advrob.jax._hostcall.host_call` (``vmap_method="expand_dims"``) hands a vmapped call its arrays with the
 batch axes in front (size 1 for an argument that is not batched); :func:`broadcast_batch`
 broadcasts them, and the batched forms go to the core's batch entry points, so a ``vmap`` of a
 DARE is one parallel call into Rust rather than a Python loop.
@@ -16,8 +16,6 @@ import numpy as np
 
 from .. import _core
 from ..batch import dare_batch
-from ..lyapunov import dlyap
-from ..riccati import dare
 
 #: The advrob exception a callback raised last on this thread: JAX wraps exceptions raised in
 #: callbacks into its own runtime error, and the eager wrappers re-raise the typed original.
@@ -70,13 +68,22 @@ def broadcast_batch(arrays: Sequence[np.ndarray], core_ndim: int = 2) -> Tuple[T
     return batch, flat
 
 
+#: :func:`advrob.dare`'s defaults, which the JAX functions solve with.
+RESIDUAL_TOL, METHOD = 1e-8, "auto"
+
+
 @recording
 def dare_x_gain(a, b, q, r, s, maximizer_inputs: Optional[int]):
-    """``(X, K)`` of the verified DARE, for one problem or a batch along leading axes."""
-    a, b, q, r, s = (np.asarray(m, dtype=np.float64) for m in (a, b, q, r, s))
+    """``(X, K)`` of the verified DARE, for one problem or a batch along leading axes.
+
+    One problem goes straight to the core: the arrays are XLA's float64 buffers of the shapes
+    checked at trace time, and ``maximizer_inputs`` was checked there too (``_solves._dare``);
+    the core checks shapes, finiteness and symmetry again and verifies the answer.
+    """
     if a.ndim == 2:
-        sol = dare(a, b, q, r, s, maximizer_inputs=maximizer_inputs)
+        sol = _core.dare(a, b, q, r, s, RESIDUAL_TOL, METHOD, maximizer_inputs)
         return sol.x, sol.gain
+    a, b, q, r, s = (np.asarray(m, dtype=np.float64) for m in (a, b, q, r, s))
     batch, (a, b, q, r, s) = broadcast_batch([a, b, q, r, s])
     out = dare_batch(a, b, q, r, s, maximizer_inputs=maximizer_inputs)
     n, m = a.shape[-1], b.shape[-1]
@@ -85,15 +92,15 @@ def dare_x_gain(a, b, q, r, s, maximizer_inputs: Optional[int]):
 
 @recording
 def stein(a, w):
-    """The verified ``X = A X A' + W`` for one problem or a batch along leading axes (one
+    """``(X,)``, the verified ``X = A X A' + W``, for one problem or a batch along leading axes (one
 parallel core call; the first failed problem's error is raised with ``details["index"]``)."""
+    if a.ndim == 2:  # float64 buffers of checked shapes, as in dare_x_gain
+        return (_core.dlyap(a, w, "covariance")[0],)
     a, w = np.asarray(a, dtype=np.float64), np.asarray(w, dtype=np.float64)
-    if a.ndim == 2:
-        return dlyap(a, w)
     batch, (a, w) = broadcast_batch([a, w])
     x, errors = _core.dlyap_batch(np.ascontiguousarray(a), np.ascontiguousarray(w), False, None)
     for i, err in enumerate(errors):
         if err is not None:
             err.details["index"] = i
             raise err
-    return x.reshape(batch + w.shape[-2:])
+    return (x.reshape(batch + w.shape[-2:]),)

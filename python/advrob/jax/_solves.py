@@ -12,7 +12,9 @@ except ImportError as err:  # pragma: no cover - depends on the environment
     raise ImportError("advrob.jax needs jax, which is not installed: pip install 'advrob[jax]'") from err
 
 from ..errors import ArgumentTypeError
+from ..riccati import _maximizer_count
 from . import _callbacks
+from ._hostcall import host_call
 
 
 def _sym(m):
@@ -31,13 +33,9 @@ def _float64(name: str, value: Any):
     return arr
 
 
-def _callback(fn, shapes, *args):
-    return jax.pure_callback(fn, shapes, *args, vmap_method="expand_dims")
-
-
 def _stein_solve(a, rhs):
     """``X = A X A' + rhs`` by the core's verified solver (a host callback)."""
-    return _callback(_callbacks.stein, jax.ShapeDtypeStruct(rhs.shape, rhs.dtype), a, rhs)
+    return host_call(_callbacks.stein, [jax.ShapeDtypeStruct(rhs.shape, rhs.dtype)], a, rhs)[0]
 
 
 def _stein(a, w):
@@ -89,10 +87,11 @@ def dlyap(A: Any, W: Any):
 @partial(jax.custom_jvp, nondiff_argnums=(5,))
 def _dare(a, b, q, r, s, maximizer_inputs: Optional[int]) -> Tuple[Any, Any]:
     n, m = a.shape[-1], b.shape[-1]
+    # checked here, at trace time, so that the callback can hand it to the core unchecked
+    maximizer_inputs = _maximizer_count(maximizer_inputs, m)
     batch = jnp.broadcast_shapes(a.shape[:-2], b.shape[:-2], q.shape[:-2], r.shape[:-2], s.shape[:-2])
     shapes = (jax.ShapeDtypeStruct(batch + (n, n), a.dtype), jax.ShapeDtypeStruct(batch + (m, n), a.dtype))
-    solve = partial(_callbacks.dare_x_gain, maximizer_inputs=maximizer_inputs)
-    return _callback(solve, shapes, a, b, q, r, s)
+    return tuple(host_call(_callbacks.dare_x_gain, shapes, a, b, q, r, s, maximizer_inputs=maximizer_inputs))
 
 
 @_dare.defjvp

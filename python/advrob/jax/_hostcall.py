@@ -1,0 +1,112 @@
+"""A host callback that hands the verified solves XLA's own numpy buffers.
+
+``jax.pure_callback`` first turns every argument into a ``jax.Array`` on the CPU device
+(``device_put``) and only then calls the function, which converts them back: on a 2-core machine
+that cost about 150 us a call, more than a 16 x 16 Stein solve. :func:`host_call` binds a
+primitive whose lowering emits the same XLA FFI host callback that ``pure_callback`` lowers to,
+but calls the function directly on the numpy arrays XLA passes, and whose batching rule is
+``pure_callback``'s ``vmap_method="expand_dims"`` (batch axes in front, size 1 where an argument
+is not batched). Called outside ``jit`` the function runs at once on numpy arrays, so its advrob
+exception propagates unwrapped.
+
+The lowering helper is JAX-internal; where it is missing (another JAX version),
+:func:`host_call` falls back to ``jax.pure_callback`` with the same semantics.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, NamedTuple, Sequence, Tuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+try:  # the lowering helper behind jax.pure_callback (JAX-internal)
+    from jax._src.callback import emit_python_callback
+    from jax.extend.core import Primitive
+    from jax.interpreters import batching, mlir
+except ImportError:  # pragma: no cover - depends on the JAX version
+    emit_python_callback = None
+
+#: Whether :func:`host_call` uses the primitive (True) or ``jax.pure_callback`` (False, also
+#: what the tests switch to when they compare the two).
+USE_PRIMITIVE = emit_python_callback is not None
+
+
+class _Call(NamedTuple):
+    """The callback as a hashable primitive parameter (equal calls share JAX's caches)."""
+
+    fn: Callable
+    kwargs: Tuple[Tuple[str, Any], ...]
+
+    def __call__(self, *arrays: Any) -> tuple:
+        # numpy already, except through jax.pure_callback (which passes jax.Array)
+        return tuple(self.fn(*(np.asarray(a) for a in arrays), **dict(self.kwargs)))
+
+
+def _abstract_eval(*avals, call: _Call, result_avals: tuple) -> tuple:
+    del avals, call
+    return result_avals
+
+
+def _impl(*args, call: _Call, result_avals: tuple) -> list:
+    outs = call(*args)
+    return [jnp.asarray(o, dtype=aval.dtype) for o, aval in zip(outs, result_avals)]
+
+
+def _lowering(ctx, *args, call: _Call, result_avals: tuple):
+    del result_avals
+    results, _, _ = emit_python_callback(
+        ctx, call, None, list(args), ctx.avals_in, ctx.avals_out, has_side_effect=False, returns_token=False
+    )
+    return results
+
+
+def _batching(args: Sequence[Any], dims: Sequence[Any], *, call: _Call, result_avals: tuple):
+    """``vmap_method="expand_dims"``: the batch axis moved to the front, or a new axis of size 1."""
+    size = next(a.shape[d] for a, d in zip(args, dims) if d is not None)
+    args = [jnp.expand_dims(a, 0) if d is None else jnp.moveaxis(a, d, 0) for a, d in zip(args, dims)]
+    avals = tuple(jax.core.ShapedArray((size,) + aval.shape, aval.dtype) for aval in result_avals)
+    return host_p.bind(*args, call=call, result_avals=avals), [0] * len(avals)
+
+
+if USE_PRIMITIVE:
+    host_p = Primitive("advrob_host_call")
+    host_p.multiple_results = True
+    host_p.def_impl(_impl)
+    host_p.def_abstract_eval(_abstract_eval)
+    mlir.register_lowering(host_p, _lowering, cacheable=False)
+    batching.primitive_batchers[host_p] = _batching
+
+
+def host_call(fn: Callable, shapes: Sequence[jax.ShapeDtypeStruct], *args: Any, **kwargs: Any) -> list:
+    """``fn(*args, **kwargs)`` on the host, as ``jax.pure_callback(..., vmap_method="expand_dims")``.
+
+    Parameters
+    ----------
+    fn : callable
+        Takes numpy arrays (with leading batch axes under ``vmap``) and the static ``kwargs``;
+        returns a sequence of arrays of exactly ``shapes``.
+    shapes : sequence of jax.ShapeDtypeStruct
+    *args : array_like
+    **kwargs
+        Static, hashable arguments of ``fn``.
+
+    Returns
+    -------
+    list of jax.Array
+
+    Examples
+    --------
+    >>> import jax, jax.numpy as jnp
+    >>> jax.config.update("jax_enable_x64", True)
+    >>> twice = lambda x, k: (k * x,)
+    >>> spec = jax.ShapeDtypeStruct((2,), jnp.float64)
+    >>> [float(v) for v in jax.jit(lambda x: host_call(twice, [spec], x, k=2.0)[0])(jnp.ones(2))]
+    [2.0, 2.0]
+    """
+    call = _Call(fn, tuple(sorted(kwargs.items())))
+    if not USE_PRIMITIVE:
+        return list(jax.pure_callback(call, tuple(shapes), *args, vmap_method="expand_dims"))
+    avals = tuple(jax.core.ShapedArray(s.shape, s.dtype) for s in shapes)
+    return host_p.bind(*(jnp.asarray(a) for a in args), call=call, result_avals=avals)
