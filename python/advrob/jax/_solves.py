@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from functools import partial
-from typing import Any, Callable, Optional, Tuple
+from typing import Any, Optional, Tuple
 
 try:
     import jax
@@ -12,7 +12,9 @@ except ImportError as err:  # pragma: no cover - depends on the environment
     raise ImportError("advrob.jax needs jax, which is not installed: pip install 'advrob[jax]'") from err
 
 from ..errors import ArgumentTypeError
+from ..riccati import _maximizer_count
 from . import _callbacks
+from ._hostcall import host_call
 
 
 def _sym(m: jax.Array) -> jax.Array:
@@ -31,14 +33,9 @@ def _float64(name: str, value: Any) -> jax.Array:
     return arr
 
 
-def _callback(fn: Callable[..., Any], shapes: Any, *args: jax.Array) -> Any:
-    # `shapes` and the result are a pytree of jax.ShapeDtypeStruct and of arrays of that structure.
-    return jax.pure_callback(fn, shapes, *args, vmap_method="expand_dims")
-
-
 def _stein_solve(a: jax.Array, rhs: jax.Array) -> jax.Array:
     """``X = A X A' + rhs`` by the core's verified solver (a host callback)."""
-    x: jax.Array = _callback(_callbacks.stein, jax.ShapeDtypeStruct(rhs.shape, rhs.dtype), a, rhs)
+    x: jax.Array = host_call(_callbacks.stein, [jax.ShapeDtypeStruct(rhs.shape, rhs.dtype)], a, rhs)[0]
     return x
 
 
@@ -94,11 +91,12 @@ def _dare(
     a: jax.Array, b: jax.Array, q: jax.Array, r: jax.Array, s: jax.Array, maximizer_inputs: Optional[int]
 ) -> Tuple[jax.Array, jax.Array]:
     n, m = a.shape[-1], b.shape[-1]
+    # checked here, at trace time, so that the callback can hand it to the core unchecked
+    maximizer_inputs = _maximizer_count(maximizer_inputs, m)
     batch = jnp.broadcast_shapes(a.shape[:-2], b.shape[:-2], q.shape[:-2], r.shape[:-2], s.shape[:-2])
     shapes = (jax.ShapeDtypeStruct(batch + (n, n), a.dtype), jax.ShapeDtypeStruct(batch + (m, n), a.dtype))
-    solve = partial(_callbacks.dare_x_gain, maximizer_inputs=maximizer_inputs)
-    x_gain: Tuple[jax.Array, jax.Array] = _callback(solve, shapes, a, b, q, r, s)
-    return x_gain
+    x, gain = host_call(_callbacks.dare_x_gain, shapes, a, b, q, r, s, maximizer_inputs=maximizer_inputs)
+    return x, gain
 
 
 @_dare.defjvp
