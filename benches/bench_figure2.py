@@ -24,8 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 import advrob  # noqa: E402
-from advrob.paper import experiments as ex  # noqa: E402
-from advrob.paper import figure2  # noqa: E402
+from advrob.paper import designs, figure2  # noqa: E402
 
 from reference import numpy_ref as ref  # noqa: E402
 
@@ -48,17 +47,17 @@ def figure2_seconds(repeat: int) -> float:
 def figure2_jobs():
     """Every (setting, rho, eps, eps_eval) design job of Figure 2, captured from the real run."""
     jobs = []
-    real = ex._study_jobs
+    real = designs._study_jobs
 
     def spy(plants, eps, eps_eval, **kw):
         jobs.extend((p.kind, float(p.A[0, 1]), e, v) for p, e, evals in zip(plants, eps, eps_eval) for v in evals)
         return real(plants, eps, eps_eval, **kw)
 
-    ex._study_jobs = spy
+    designs._study_jobs = spy  # where DesignCache looks it up
     try:
         figure2.figure2_data(progress=False)
     finally:
-        ex._study_jobs = real
+        designs._study_jobs = real
     return jobs
 
 

@@ -36,17 +36,6 @@ SKIPPED = {
     "advrob.paper.figures.reproduce",  # a whole figure on the quick grid, several seconds
     "advrob.jax._designs.robust_gamma",  # eager differentiation of the design's power, 5 to 15 s
 }
-# Functions whose Examples are still to be written: python/advrob/paper/experiments.py has no
-# room for eleven Examples sections under the 600-line limit of tests/test_layout.py, so they
-# come with that module's split. Strict: an
-# entry must go as soon as its function has its Examples.
-EXAMPLES_PENDING = {
-    f"advrob.paper.experiments.{name}"
-    for name in (
-        "grid_sizes", "grid_name", "grid_label", "on_grid", "require", "design_budgets", "tradeoff_widths",
-        "curves_monotone", "load_plant", "tradeoff_data", "tradeoff_claim",
-    )
-}
 
 
 def _public_modules():
@@ -99,20 +88,16 @@ def _doctest(fn) -> doctest.DocTest | None:
 def test_the_scan_finds_the_public_functions():
     assert len(FUNCTIONS) > 80
     assert {"advrob.sweep.engine.sweep", "advrob.paper.figure2.figure2_data", "advrob.riccati.dare"} <= set(FUNCTIONS)
-    assert SKIPPED | EXAMPLES_PENDING <= set(FUNCTIONS)
+    assert {"advrob.paper.grids.on_grid", "advrob.paper.tradeoff.tradeoff_data"} <= set(FUNCTIONS)  # the engine split
+    assert SKIPPED <= set(FUNCTIONS)
 
 
-def _names():
-    pending = pytest.mark.xfail(strict=True, reason="Examples not yet written (no room in experiments.py)")
-    return [pytest.param(n, marks=pending) if n in EXAMPLES_PENDING else n for n in sorted(FUNCTIONS)]
-
-
-@pytest.mark.parametrize("name", _names())
+@pytest.mark.parametrize("name", sorted(FUNCTIONS))
 def test_public_function_documents_parameters_returns_raises_and_examples(name):
     assert _missing(FUNCTIONS[name]) == []
 
 
-@pytest.mark.parametrize("name", _names())
+@pytest.mark.parametrize("name", sorted(FUNCTIONS))
 def test_public_function_examples_run_as_doctests(name):
     test = _doctest(FUNCTIONS[name])
     assert test is not None and test.examples, f"{name}: no doctest collected from its module"

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 import advrob
+import advrob.paper.designs as design_cache
 import advrob.paper.experiments as ex
 from advrob.cli import _with_default_command, main
 from advrob.examples import SETTINGS, cartpole, cartpole_matrices
@@ -176,13 +177,14 @@ def test_figure3_tradeoff_widens_as_fixation_point_decreases(fig3):
 def _designs_computed(monkeypatch):
     """The design budgets the figures hand to the study engine, recorded as they are handed."""
     calls = []
-    real = ex._study_jobs
+    real = design_cache._study_jobs
 
     def counting(plants, eps, eps_eval, **kw):
         calls.extend(eps)
         return real(plants, eps, eps_eval, **kw)
 
-    monkeypatch.setattr(ex, "_study_jobs", counting)
+    # Patched where DesignCache looks it up.
+    monkeypatch.setattr(design_cache, "_study_jobs", counting)
     return calls
 
 

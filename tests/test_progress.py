@@ -18,8 +18,7 @@ import pytest
 
 import advrob
 from advrob import _progress
-from advrob.paper import cartpole_sim
-from advrob.paper import experiments as ex
+from advrob.paper import cartpole_sim, extras
 
 PACKAGE = Path(advrob.__file__).resolve().parent
 tqdm = pytest.importorskip("tqdm")
@@ -53,8 +52,8 @@ def test_wanted_reads_stderr_when_called(monkeypatch):
 
 
 CALL_SITES = {
-    "figure loops": lambda: ex._progress([1, 2, 3], "test", True),
-    "design batches": lambda: ex._progress_bar(3, "test", True),
+    "figure loops": lambda: extras._progress([1, 2, 3], "test", True),
+    "design batches": lambda: extras._progress_bar(3, "test", True),
     "cart-pole steps": lambda: cartpole_sim._steps(3, True),
     "sweep": lambda: _progress.bar(True, "sweep", "advrob sweeps", total=3),
 }

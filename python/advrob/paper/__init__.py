@@ -11,8 +11,12 @@ package holds what is specific to the paper, one module per object:
 * :mod:`~advrob.paper.figure1` ... :mod:`~advrob.paper.figure4`: each figure's data, the
   paper's claim checked on it, and its picture; :mod:`~advrob.paper.figures` registers them
   (``advrob reproduce``) and :mod:`~advrob.paper.plotting` holds the shared plotting;
-* :mod:`~advrob.paper.experiments`: the engine the figures share (designs cached per plant and
-  budget, grid sizes, claims) and a user's tradeoff curves (``advrob tradeoff``);
+* :mod:`~advrob.paper.experiments`: the engine the figures share, all its public names in one
+  place, one module per concept under it: :mod:`~advrob.paper.grids` (grid sizes and the
+  verdicts on a grid), :mod:`~advrob.paper.designs` (designs cached per plant and budget),
+  :mod:`~advrob.paper.curves` (tradeoff curves and their criteria),
+  :mod:`~advrob.paper.tradeoff` (a user's tradeoff curves, ``advrob tradeoff``) and
+  :mod:`~advrob.paper.extras` (the figures' optional dependencies);
 * :mod:`~advrob.paper.cartpole_sim`: the nonlinear cart-pole of Figure 4;
 * :mod:`~advrob.paper.demo`: the ``advrob demo`` command.
 
@@ -28,15 +32,20 @@ from .._modules import lazy_submodules
 _SUBMODULES = (
     "bounds",
     "cartpole_sim",
+    "curves",
     "demo",
+    "designs",
     "examples",
     "experiments",
+    "extras",
     "figure1",
     "figure2",
     "figure3",
     "figure4",
     "figures",
+    "grids",
     "plotting",
+    "tradeoff",
 )
 
 __getattr__ = lazy_submodules(__name__, _SUBMODULES)

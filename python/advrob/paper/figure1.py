@@ -16,7 +16,9 @@ from typing import Any, Callable, Dict, List, Tuple
 import numpy as np
 
 from . import bounds
-from .experiments import FULL, Claim, GridSizes, Row, Table, _nonincreasing, _progress, _yes
+from .designs import Row, Table
+from .extras import _progress
+from .grids import FULL, Claim, GridSizes, _nonincreasing, _yes
 from .plotting import _column, _figure, _save, decimal_log_ticks, panel_titles, styled
 
 #: The paper's parameters (Section 6).

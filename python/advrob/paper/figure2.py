@@ -15,21 +15,11 @@ from typing import TYPE_CHECKING, Any, List, Tuple
 import numpy as np
 
 from ..plant import Plant
+from .curves import _curve_jobs, _curve_rows, _widening, curves_monotone
+from .designs import DesignCache, Table, _k
 from .examples import SETTINGS, integrator
-from .experiments import (
-    FULL,
-    Claim,
-    DesignCache,
-    GridSizes,
-    Table,
-    _curve_jobs,
-    _curve_rows,
-    _k,
-    _widening,
-    _yes,
-    curves_monotone,
-    require,
-)
+from .extras import require
+from .grids import FULL, Claim, GridSizes, _yes
 from .plotting import FONT, _arrows, _column, _curve_colors, _figure, _groups, _plot_curves, _save, panel_titles, styled
 
 if TYPE_CHECKING:

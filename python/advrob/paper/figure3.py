@@ -12,20 +12,10 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from .curves import _curve_jobs, _curve_rows, _widening, curves_monotone
+from .designs import DesignCache, Table, _k
 from .examples import cartpole
-from .experiments import (
-    FULL,
-    Claim,
-    DesignCache,
-    GridSizes,
-    Table,
-    _curve_jobs,
-    _curve_rows,
-    _k,
-    _widening,
-    _yes,
-    curves_monotone,
-)
+from .grids import FULL, Claim, GridSizes, _yes
 from .plotting import _figure, _plot_curves, _save, styled
 
 FIG3_EPS = 0.125

@@ -21,8 +21,10 @@ from ..errors import AdvrobError
 from ..evaluation import hinf_norm, nominal_cost
 from ..plant import Plant
 from ..synthesis import RobustDesign, lqg
+from .designs import Table, _k
 from .examples import cartpole, cartpole_matrices
-from .experiments import FULL, Claim, GridSizes, Table, _k, _progress, _yes, require
+from .extras import _progress, require
+from .grids import FULL, Claim, GridSizes, _yes
 from .plotting import FONT, _column, _figure, _save, panel_titles, styled
 
 if TYPE_CHECKING:

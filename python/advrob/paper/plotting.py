@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING, Any, Callable, Dict, Iterable, List, Sequence,
 import numpy as np
 
 from ..errors import InvalidArgumentError
-from .experiments import Table, require
+from .designs import Table
+from .extras import require
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
