@@ -228,13 +228,29 @@ def test_dare_whose_products_overflow_says_so_not_residual_zero():
     assert info.value.details["what"] == "B'XB + R"
 
 
-def test_dare_weights_beyond_the_range_of_float64_are_refused_naming_q():
-    # Q = 1e-100 beside R = 1e220 underflows in the solver's units: it came back X = 0.
-    with pytest.raises(NoSolutionError, match="Q's smallest") as info:
-        advrob.dare([[0.5]], [[1.0]], [[1e-100]], [[1e220]])
-    assert info.value.details["value"] > 2.0**1022
-    s = advrob.dare([[0.5]], [[1.0]], [[1e-100]], [[1e200]])
+def test_dare_weights_beyond_the_range_of_float64_are_solved_or_refused_naming_q():
+    # Q = 1e-100 beside R = 1e220 underflowed in the solver's units: it came back X = 0. The
+    # input's scaling keeps it (X ~ q / (1 - a^2): control that expensive is not used); where
+    # that scaling would underflow B itself, the data are refused naming Q.
+    s = advrob.dare([[0.5]], [[1.0]], [[1e-100]], [[1e220]])
     assert abs(s.x[0, 0] / (1e-100 / 0.75) - 1) < 1e-12
+    with pytest.raises(NoSolutionError, match="Q's largest") as info:
+        advrob.dare([[0.5]], [[1e-200]], [[1e-100]], [[1e220]])
+    assert info.value.details["value"] > 2.0**1022
+
+
+@pytest.mark.parametrize("gamma", [1e47, 1e100, 9e153])
+@pytest.mark.parametrize("kind", ["state_feedback", "output_feedback"])
+def test_design_at_a_huge_level_is_the_nominal_one(kind, gamma):
+    # R = blkdiag(-gamma^2 I, R_u) spans gamma^2: the games were refused from 7.7e46 up ("R is
+    # (nearly) singular"), and at the top of the range a continuation blamed R. At such a level
+    # the adversary's weight is nil: the design is the nominal one (LQR 7.0, LQG 21.75 in closed
+    # form on the integrator; advrob.lqr/lqg are another computation).
+    p = advrob.examples.integrator(kind, rho=0.5)
+    k = advrob.soft_robust_controller(p, gamma)
+    nominal = advrob.lqr(p) if kind == "state_feedback" else advrob.lqg(p)
+    assert advrob.nominal_cost(p, k) == pytest.approx(advrob.nominal_cost(p, nominal), rel=1e-12)
+    assert advrob.soft_cost(p, k, gamma).cost == pytest.approx(advrob.nominal_cost(p, nominal), rel=1e-12)
 
 
 @pytest.mark.parametrize("excess", [1e-14, 7e-13])

@@ -71,6 +71,11 @@ pub fn symmetrize(m: MatRef<'_, f64>) -> Mat<f64> {
     Mat::from_fn(m.nrows(), m.ncols(), |i, j| 0.5 * (m[(i, j)] + m[(j, i)]))
 }
 
+/// The largest level `gamma` the equations can carry, `sqrt(f64::MAX / 2) ~ 9.48e153`: they
+/// form `gamma^2` and sums of two such terms (`R + R'`), which stay finite up to here. The
+/// Python API refuses larger levels by name.
+pub const LEVEL_MAX: f64 = 9.480751908109176e153;
+
 /// Spectral radius `max |lambda_i(A)|` of the balanced matrix ([`crate::stability`]): an
 /// estimate for reporting. Decisions use [`crate::stability::certify`].
 pub fn spectral_radius(a: MatRef<'_, f64>) -> Result<f64> {

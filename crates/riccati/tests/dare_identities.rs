@@ -391,32 +391,89 @@ fn overflowing_products_are_refused_not_verified() {
     assert!(matches!(e, Error::Overflow { .. }), "{e}");
 }
 
-/// Weights whose ratio leaves the range of `f64` (`Q = 1e-100` beside `R = 1e220`) lose `Q`
-/// to underflow in the solver's units; they are refused naming `Q`, not solved as `Q = 0`.
+/// Weights whose ratio leaves the range of `f64` (`Q = 1e-100` beside `R = 1e220`): one unit
+/// for all weights loses `Q` to underflow (it came back `X = 0` with residual 0). Scaling the
+/// input (`B e, e^2 R`) keeps them in range and the equation is solved, `X ~ q / (1 - a^2)`
+/// (control that expensive is not used: `X = q + a^2 X - a^2 b^2 X^2 / (b^2 X + r)`). Where
+/// that scaling would itself underflow `B` (`B = 1e-200`), the data are refused naming `Q`.
 #[test]
-fn weights_beyond_the_range_of_f64_are_refused_by_name() {
-    let (a, b, q, r) = (mat![[0.5]], mat![[1.0]], mat![[1e-100]], mat![[1e220]]);
+fn weights_beyond_the_range_of_f64_are_solved_or_refused_by_name() {
+    let opts = DareOptions::default();
+    let (a, q) = (mat![[0.5]], mat![[1e-100]]);
+    for r in [1e200, 1e220, 1e300] {
+        let sol = dare(
+            a.as_ref(),
+            mat![[1.0]].as_ref(),
+            q.as_ref(),
+            mat![[r]].as_ref(),
+            None,
+            &opts,
+        )
+        .unwrap();
+        let closed_form = 1e-100 / (1.0 - 0.25);
+        assert!((sol.x[(0, 0)] / closed_form - 1.0).abs() < 1e-12, "{}", sol.x[(0, 0)]);
+    }
     let e = dare(
         a.as_ref(),
-        b.as_ref(),
+        mat![[1e-200]].as_ref(),
         q.as_ref(),
-        r.as_ref(),
+        mat![[1e220]].as_ref(),
         None,
-        &DareOptions::default(),
+        &opts,
     )
     .unwrap_err();
     assert!(matches!(e, Error::Overflow { what, .. } if what.contains("Q's")), "{e}");
-    // Within the range the same shape of problem is solved: X = q + a^2 X - ... ~ q / (1 - a^2).
-    let (q, r) = (mat![[1e-100]], mat![[1e200]]);
-    let sol = dare(
+}
+
+/// A game at a huge level: `R = blkdiag(-gamma^2 I, 1)` spans `gamma^2 = 1e94` (and up to the
+/// top of the level range). The level barely matters there: `X` tends to the LQR solution of
+/// the integrator `[[1, .5], [0, 1]]`, `B = I`'s second column, which is `[[4, 2], [2, 3]]` in
+/// closed form (the LQR solve of the same data without the adversary, checked here too).
+#[test]
+fn game_at_a_huge_level_is_solved() {
+    let a = mat![[1.0, 0.5], [0.0, 1.0]];
+    let b = mat![[1.0, 0.0, 0.0], [0.0, 1.0, 1.0]];
+    let lqr = dare(
         a.as_ref(),
-        b.as_ref(),
-        q.as_ref(),
-        r.as_ref(),
+        b.as_ref().subcols(2, 1),
+        Mat::<f64>::identity(2, 2).as_ref(),
+        mat![[1.0]].as_ref(),
         None,
         &DareOptions::default(),
     )
     .unwrap();
-    let closed_form = 1e-100 / (1.0 - 0.25);
-    assert!((sol.x[(0, 0)] / closed_form - 1.0).abs() < 1e-12, "{}", sol.x[(0, 0)]);
+    let closed_form = mat![[4.0, 2.0], [2.0, 3.0]];
+    assert!((&lqr.x - &closed_form).norm_max() < 1e-12);
+    for gamma in [1e47, 1e100, 9e153] {
+        let g2 = gamma * gamma;
+        let r = mat![[-g2, 0.0, 0.0], [0.0, -g2, 0.0], [0.0, 0.0, 1.0]];
+        let sol = dare(
+            a.as_ref(),
+            b.as_ref(),
+            Mat::<f64>::identity(2, 2).as_ref(),
+            r.as_ref(),
+            None,
+            &DareOptions::game(2),
+        )
+        .unwrap_or_else(|e| panic!("gamma {gamma:e}: {e}"));
+        assert!(
+            (&sol.x - &closed_form).norm_max() < 1e-12,
+            "gamma {gamma:e}: {:?}",
+            sol.x
+        );
+        // The gain is the data's: K = (B'XB + R)^-1 B'XA, its control row the LQR gain's.
+        assert!((sol.gain.as_ref().subrows(2, 1) - lqr.gain.as_ref()).norm_max() < 1e-12);
+        // Every row, the adversary's ~ 1/gamma^2 included, against the gain formed from X.
+        let h = b.transpose() * &sol.x * &b + &r;
+        let k = faer::linalg::solvers::Solve::solve(&h.partial_piv_lu(), b.transpose() * &sol.x * &a);
+        for i in 0..3 {
+            let (got, want) = (sol.gain.as_ref().row(i), k.as_ref().row(i));
+            assert!(
+                (got - want).norm_l2() <= 1e-12 * want.norm_l2(),
+                "gamma {gamma:e} row {i}: {got:?} vs {want:?}"
+            );
+        }
+        let acl = &a - &b * &sol.gain;
+        assert!(spectral_radius(&acl) < 1.0);
+    }
 }

@@ -293,7 +293,10 @@ fn feasible_start(
 ) -> Result<(f64, Mat<f64>)> {
     let mut g = 2.0 * gamma;
     let mut last = first_error.clone();
-    while g <= opts.max_ratio * gamma && *attempts < opts.max_attempts {
+    // Capped at the top of the level range: beyond it gamma^2 overflows, and the equations
+    // would report a non-finite R the caller never passed.
+    let top = (opts.max_ratio * gamma).min(check::LEVEL_MAX);
+    while g <= top && *attempts < opts.max_attempts {
         *attempts += 1;
         tried.push(g);
         match solve_from(g, None) {
