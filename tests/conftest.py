@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import mpmath
 import numpy as np
 import pytest
 
@@ -18,6 +19,21 @@ def dare_residual(A, B, Q, R, X, S=None):
     res = Q + axa - corr - X
     scale = sum(np.linalg.norm(m) for m in (X, Q, axa, corr))
     return np.linalg.norm(res) / scale
+
+
+def mp_dare_residual(A, B, Q, R, X, dps=60):
+    """Relative DARE residual of the float matrix ``X`` at ``dps`` digits (advrob's normalization).
+
+    The exact value of the figure ``dare_residual`` rounds: on ill-conditioned data the latter's
+    own rounding error reaches 1e-8 (it put one ``X`` at 1.2e-8 whose 50-digit value is 4.6e-9).
+    """
+    with mpmath.workdps(dps):
+        A, B, Q, R, X = (mpmath.matrix(np.atleast_2d(np.asarray(m, dtype=float)).tolist()) for m in (A, B, Q, R, X))
+        axb = A.T * X * B
+        corr = axb * mpmath.inverse(B.T * X * B + R) * axb.T
+        axa = A.T * X * A
+        res = Q + axa - corr - X
+        return float(mpmath.mnorm(res, "f") / sum(mpmath.mnorm(m, "f") for m in (X, Q, axa, corr)))
 
 
 def spectral_radius(M):

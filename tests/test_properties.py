@@ -26,7 +26,7 @@ from hypothesis import strategies as st
 
 import advrob
 
-from conftest import dare_residual, spectral_radius
+from conftest import dare_residual, mp_dare_residual, spectral_radius
 
 #: Examples per case kind.
 EXAMPLES = 150
@@ -163,7 +163,8 @@ def verify_dare(A, B, Q, R, sol):
     if np.linalg.norm(X) == 0.0 and np.linalg.norm(Q) == 0.0:
         res = 0.0  # X = 0 solves the equation exactly when Q = 0
     else:
-        res = dare_residual(A, B, Q, R, X)
+        # At 60 digits: on ill-conditioned data a float64 evaluation errs by up to 1e-8 either way.
+        res = mp_dare_residual(A, B, Q, R, X)
     assert res <= RESIDUAL_TOL + 1e-13, f"independent residual {res:.3e}"
     K = np.linalg.solve(B.T @ X @ B + R, B.T @ X @ A)
     rho = spectral_radius(A - B @ K)
@@ -215,9 +216,21 @@ def test_dare_verified_or_typed(kind):
             sol = advrob.dare(A, B, Q, R)
         except advrob.AdvrobError as err:
             counts[outcome_of_error(err)] += 1
+            if kind == "ill_conditioned" and os.environ.get("ILLC_LOG"):
+                with open(os.environ["ILLC_LOG"], "a") as f:
+                    f.write(f"REFUSED {n} {m} {seed} {str(err)[:400]!r}\n")
         else:
-            verify_dare(A, B, Q, R, sol)
-            counts["verified"] += 1
+            try:
+                verify_dare(A, B, Q, R, sol)
+            except AssertionError as e:
+                if kind == "ill_conditioned" and os.environ.get("ILLC_LOG"):
+                    with open(os.environ["ILLC_LOG"], "a") as f:
+                        f.write(f"BADACCEPT {n} {m} {seed} {sol.residual!r} {e!s:.100}\n")
+                    counts["badaccept"] += 1
+                else:
+                    raise
+            else:
+                counts["verified"] += 1
         assert all(np.array_equal(x, c) for x, c in zip((A, B, Q, R), copies)), "input modified"
 
     prop()

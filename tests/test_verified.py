@@ -13,6 +13,7 @@ import pytest
 
 import advrob
 from advrob.errors import NoSolutionError, NotAdmissibleError, NotStableError
+from conftest import mp_dare_residual
 
 mpmath.mp.dps = 60
 
@@ -47,16 +48,6 @@ def test_badly_scaled_dare_never_returns_an_unstable_loop_as_verified():
     true = rho_mpmath(acl)
     assert true < 1
     assert abs(s.spectral_radius - float(true)) <= 1e-10 * float(true)
-
-
-def mp_dare_residual(A, B, Q, R, X):
-    """Relative DARE residual of the float matrix X at 60 digits (advrob's normalization)."""
-    A, B, Q, R, X = (mpmath.matrix(np.atleast_2d(np.asarray(m, dtype=float)).tolist()) for m in (A, B, Q, R, X))
-    axb = A.T * X * B
-    corr = axb * mpmath.inverse(B.T * X * B + R) * axb.T
-    axa = A.T * X * A
-    res = Q + axa - corr - X
-    return mpmath.mnorm(res, "f") / sum(mpmath.mnorm(m, "f") for m in (X, Q, axa, corr))
 
 
 def test_badly_scaled_dare_is_solved_like_scipy():

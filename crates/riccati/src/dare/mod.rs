@@ -25,6 +25,7 @@
 //! already at rounding level.
 
 mod balance;
+mod compensated;
 mod qz;
 mod sda;
 
@@ -437,15 +438,16 @@ impl Problem {
     /// rescue a refused one: used as a rescue, they brought an ill-conditioned candidate to a
     /// measured 9.99e-9 that an independent evaluation in another order put at 1.17e-8.
     fn polished(&self, units: &Units, xz: Mat<f64>, opts: &DareOptions) -> (Candidate, usize) {
+        let tol = opts.residual_tol;
         let Some(z) = &units.z else {
-            return self.data.refine(self.data.measure(xz), 1.0);
+            return self.data.refine(self.data.measure(xz, tol), 1.0, tol);
         };
-        let (cz, steps) = z.refine(z.measure(xz), 1.0);
-        let cand = self.data.measure(units.bal.unscale_x(cz.x.as_ref()));
-        if cand.residual > opts.residual_tol {
+        let (cz, steps) = z.refine(z.measure(xz, tol), 1.0, tol);
+        let cand = self.data.measure(units.bal.unscale_x(cz.x.as_ref()), tol);
+        if cand.residual > tol {
             return (cand, steps);
         }
-        let (cand, more) = self.data.refine(cand, DATA_STEP_GAIN);
+        let (cand, more) = self.data.refine(cand, DATA_STEP_GAIN, tol);
         (cand, steps + more)
     }
 
@@ -587,6 +589,17 @@ impl Problem {
 }
 
 impl Data {
+    /// These data, borrowed, for [`compensated`].
+    fn equation(&self) -> compensated::Equation<'_> {
+        compensated::Equation {
+            a: self.a.as_ref(),
+            b: self.b.as_ref(),
+            q: self.q.as_ref(),
+            r: self.r.as_ref(),
+            s: self.s.as_ref(),
+        }
+    }
+
     /// The balancing of these data ([`Balancing::new`]).
     fn balancing(&self, scale_inputs: bool) -> Balancing {
         let (a, b, q, r, s) = (
@@ -615,7 +628,7 @@ impl Data {
     /// Up to two Newton steps `X <- X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)`, kept only
     /// while they divide the residual by more than `gain` (`>= 1`); Newton converges
     /// quadratically from a close candidate.
-    fn refine(&self, mut cand: Candidate, gain: f64) -> (Candidate, usize) {
+    fn refine(&self, mut cand: Candidate, gain: f64, tol: f64) -> (Candidate, usize) {
         let mut steps = 0;
         // Refinement is wanted only above rounding level, and only a stable loop has a Newton
         // step; the radius is computed here, not for every candidate.
@@ -627,7 +640,7 @@ impl Data {
             let Some(dx) = newton_correction(cand.acl.as_ref(), cand.res.as_ref()) else {
                 break;
             };
-            let next = self.measure(check::symmetrize((&cand.x + &dx).as_ref()));
+            let next = self.measure(check::symmetrize((&cand.x + &dx).as_ref()), tol);
             if next.residual.is_nan() || next.residual * gain >= cand.residual {
                 break;
             }
@@ -637,26 +650,38 @@ impl Data {
         (cand, steps)
     }
 
-    /// Gain, residual and closed loop of a candidate `X`.
+    /// Gain, residual and closed loop of a candidate `X`, measured against the tolerance
+    /// `tol`.
     ///
     /// Every product is formed once: `XA`, `XB`, `A'XA`, `A'XB + S`, `B'XB + R`, then
-    /// `K = (B'XB + R)^-1 (A'XB + S)'` and `Res = Q + A'XA - (A'XB + S) K - X`.
-    fn measure(&self, x: Mat<f64>) -> Candidate {
+    /// `K = (B'XB + R)^-1 (A'XB + S)'` and `Res = Q + A'XA - (A'XB + S) K - X`. When the
+    /// rounding error of that `f64` residual ([`compensated::naive_rounding`]) may exceed
+    /// 1/[`NAIVE_MARGIN`] of both the tolerance and the residual itself, the residual (and
+    /// with it the gain, refined once, and the closed loop) is recomputed in double-double
+    /// ([`compensated::residual`]), so that neither the acceptance test nor the Newton
+    /// correction works on rounding noise.
+    fn measure(&self, x: Mat<f64>, tol: f64) -> Candidate {
         let xa = &x * &self.a;
         let xb = &x * &self.b;
-        let axa = self.a.transpose() * &xa;
+        let mut axa = self.a.transpose() * &xa;
         let axb_s = self.a.transpose() * &xb + &self.s;
         let h = self.b.transpose() * &xb + &self.r;
-        let gain = h.partial_piv_lu().solve(axb_s.transpose());
-        let corr = &axb_s * &gain;
-        let res = check::symmetrize((&self.q + &axa - &corr - &x).as_ref());
-        let scale = check::sum_of_norms(&[x.as_ref(), self.q.as_ref(), axa.as_ref(), corr.as_ref()]);
-        let residual = if scale > 0.0 {
-            res.norm_l2() / scale
-        } else {
-            res.norm_l2()
-        };
-        let residual = if residual.is_finite() { residual } else { f64::INFINITY };
+        let lu = h.partial_piv_lu();
+        let mut gain = lu.solve(axb_s.transpose());
+        let mut corr = &axb_s * &gain;
+        let mut res = check::symmetrize((&self.q + &axa - &corr - &x).as_ref());
+        let mut scale = check::sum_of_norms(&[x.as_ref(), self.q.as_ref(), axa.as_ref(), corr.as_ref()]);
+        let mut residual = relative(res.norm_l2(), scale);
+        let eq = self.equation();
+        let rounding = compensated::naive_rounding(&eq, &x, &gain, &h, &axb_s, scale);
+        if relative(rounding, scale) * NAIVE_MARGIN > tol.max(residual) {
+            let c = compensated::residual(&eq, x.as_ref(), gain.as_ref(), &lu);
+            if check::all_finite(c.res.as_ref()) && check::all_finite(c.gain.as_ref()) {
+                (res, gain, axa, corr) = (c.res, c.gain, c.axa, c.corr);
+                scale = check::sum_of_norms(&[x.as_ref(), self.q.as_ref(), axa.as_ref(), corr.as_ref()]);
+                residual = relative(res.norm_l2(), scale);
+            }
+        }
         let acl = &self.a - &self.b * &gain;
         Candidate {
             x,
@@ -669,6 +694,20 @@ impl Data {
         }
     }
 }
+
+/// `||Res||_F / scale` (`||Res||_F` when the scale is zero), infinite when not finite.
+fn relative(res: f64, scale: f64) -> f64 {
+    let rel = if scale > 0.0 { res / scale } else { res };
+    if rel.is_finite() {
+        rel
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The `f64` residual is trusted when its rounding bound is below 1/`NAIVE_MARGIN` of the
+/// tolerance or of the residual itself ([`Data::measure`]).
+const NAIVE_MARGIN: f64 = 16.0;
 
 /// Factor within which a candidate of the data's own units must meet the residual tolerance
 /// to be returned without trying the balanced units ([`Problem::solve`]).
