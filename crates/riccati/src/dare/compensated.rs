@@ -41,7 +41,9 @@ impl Dd {
 
     /// The nearest `f64` matrix.
     fn rounded(&self) -> Mat<f64> {
-        Mat::from_fn(self.hi.nrows(), self.hi.ncols(), |i, j| self.hi[(i, j)] + self.lo[(i, j)])
+        Mat::from_fn(self.hi.nrows(), self.hi.ncols(), |i, j| {
+            self.hi[(i, j)] + self.lo[(i, j)]
+        })
     }
 
     fn transpose(&self) -> Self {
@@ -148,7 +150,12 @@ pub(super) struct Residual {
 
 /// `Res(X)` in double-double from the gain `gain` (any approximation of `H^-1 L'`) and the
 /// factorization `lu` of `H` rounded to `f64`, used for the gain's refinement step.
-pub(super) fn residual(eq: &Equation<'_>, x: MatRef<'_, f64>, gain: MatRef<'_, f64>, lu: &PartialPivLu<f64>) -> Residual {
+pub(super) fn residual(
+    eq: &Equation<'_>,
+    x: MatRef<'_, f64>,
+    gain: MatRef<'_, f64>,
+    lu: &PartialPivLu<f64>,
+) -> Residual {
     let (a, b, xd) = (Dd::exact(eq.a), Dd::exact(eq.b), Dd::exact(x));
     let (at, bt) = (a.transpose(), b.transpose());
     let xb = xd.mul(&b);
@@ -187,7 +194,14 @@ pub(super) fn residual(eq: &Equation<'_>, x: MatRef<'_, f64>, gain: MatRef<'_, f
 /// `L K` with the gain's first-order error `H^-1 (dL' - dH K)` (so `dcorr = dL K + K' dL' -
 /// K' dH K`, free of `cond(H)`), the LU solve's backward error taken with growth factor one,
 /// and the final sums, all doubled for safety.
-pub(super) fn naive_rounding(eq: &Equation<'_>, x: &Mat<f64>, gain: &Mat<f64>, h: &Mat<f64>, l: &Mat<f64>, terms: f64) -> f64 {
+pub(super) fn naive_rounding(
+    eq: &Equation<'_>,
+    x: &Mat<f64>,
+    gain: &Mat<f64>,
+    h: &Mat<f64>,
+    l: &Mat<f64>,
+    terms: f64,
+) -> f64 {
     let (n, m) = (eq.b.nrows() as f64, eq.b.ncols() as f64);
     let (na, nb, nx, nk) = (eq.a.norm_l2(), eq.b.norm_l2(), x.norm_l2(), gain.norm_l2());
     let dl = 2.0 * n * na * nx * nb + eq.s.norm_l2();
