@@ -187,17 +187,12 @@ MAX_REFUSED = {"well_conditioned": 0.0,
                "marginally_stable": 0.15,
                "badly_scaled": 0.01}
 
-#: Known solver faults, asserted strictly (an xfail that starts passing fails the suite): the
-#: ill-conditioned kind is refused at 0.073 (11/150; 0.093 before the solver ran in balanced
-#: units with an untoleranced Newton correction) against the cap 0.07, measured with
-#: ``pytest tests/test_properties.py -q -s``. scipy solves 2 of those 11 (residual 3.9e-9 and
-#: 7.3e-9, ours 2.4e-8 and 5.0e-8 on the same problems: our QZ candidate is less accurate and a
-#: Newton step from it is dominated by the residual's rounding). The Rust twin
-#: (``crates/riccati/tests/properties.rs::dare_ill_conditioned``) meets its cap (0.060).
-KNOWN_FAULT = pytest.mark.xfail(strict=True, reason="solver refuses ill-conditioned DAREs that scipy solves "
-                                "(refusal rate 0.073 > cap 0.07)")
-KINDS = ["well_conditioned", pytest.param("ill_conditioned", marks=KNOWN_FAULT), "nearly_unstabilizable",
-         "marginally_stable", "badly_scaled"]
+#: ill_conditioned was a strict xfail at 0.073 (11/150) against the cap 0.07: the float64
+#: residual's rounding reached the tolerance (one X measured 1.36e-7, 3.5e-9 at 50 digits), so
+#: good candidates were refused and Newton steps chased noise. With the residual measured in
+#: double-double where that rounding could matter, and up to 6 Newton steps, it is 0.047 (7/150),
+#: measured with ``pytest tests/test_properties.py -q -s``; scipy solves 3 of the 7.
+KINDS = ["well_conditioned", "ill_conditioned", "nearly_unstabilizable", "marginally_stable", "badly_scaled"]
 #: Fraction of examples that must come back verified for the kind to have been exercised.
 MIN_VERIFIED = {"well_conditioned": 1.0, "ill_conditioned": 0.25, "nearly_unstabilizable": 0.25,
                 "marginally_stable": 0.25, "badly_scaled": 0.25}
@@ -216,21 +211,9 @@ def test_dare_verified_or_typed(kind):
             sol = advrob.dare(A, B, Q, R)
         except advrob.AdvrobError as err:
             counts[outcome_of_error(err)] += 1
-            if kind == "ill_conditioned" and os.environ.get("ILLC_LOG"):
-                with open(os.environ["ILLC_LOG"], "a") as f:
-                    f.write(f"REFUSED {n} {m} {seed} {str(err)[:400]!r}\n")
         else:
-            try:
-                verify_dare(A, B, Q, R, sol)
-            except AssertionError as e:
-                if kind == "ill_conditioned" and os.environ.get("ILLC_LOG"):
-                    with open(os.environ["ILLC_LOG"], "a") as f:
-                        f.write(f"BADACCEPT {n} {m} {seed} {sol.residual!r} {e!s:.100}\n")
-                    counts["badaccept"] += 1
-                else:
-                    raise
-            else:
-                counts["verified"] += 1
+            verify_dare(A, B, Q, R, sol)
+            counts["verified"] += 1
         assert all(np.array_equal(x, c) for x, c in zip((A, B, Q, R), copies)), "input modified"
 
     prop()

@@ -13,7 +13,8 @@ import pytest
 
 import advrob
 from advrob.errors import InvalidArgumentError, NoSolutionError, NotAdmissibleError, NotStableError
-from conftest import mp_dare_residual
+from conftest import dare_residual, mp_dare_residual
+from test_properties import build_dare
 
 mpmath.mp.dps = 60
 
@@ -246,3 +247,29 @@ def test_inadmissible_game_raises_not_admissible_with_its_figures():
     assert d["residual"] < 1e-12
     assert d["spectral_radius"] < 1
     assert "maximizer" in d["failed"]
+
+
+#: Ill-conditioned property cases (``build_dare("ill_conditioned", 5, m, seed)``, ``m = 1 + seed % 3``)
+#: whose float64 residual is off by 24% to 18x: there advrob measures in double-double.
+ILL_CONDITIONED_SEEDS = [5, 9, 30, 31, 35]
+
+
+@pytest.mark.parametrize("seed", ILL_CONDITIONED_SEEDS)
+def test_reported_residual_of_ill_conditioned_dare_is_exact(seed):
+    """The residual advrob reports (and decided on) is the 50-digit residual of the returned X
+    to 10%, where a float64 evaluation is not: seed 35's X has residual 7.1e-9 and measures 1.3e-7
+    in float64, which would have refused it."""
+    A, B, Q, R = build_dare("ill_conditioned", 5, 1 + seed % 3, seed)
+    sol = advrob.dare(A, B, Q, R)
+    exact = mp_dare_residual(A, B, Q, R, sol.x, dps=50)
+    assert abs(sol.residual - exact) <= 0.1 * exact + 1e-16, f"reported {sol.residual:.4e}, 50 digits {exact:.4e}"
+
+
+def test_ill_conditioned_cases_defeat_float64():
+    """The cases above are ones where the comparison means something: float64 misses by > 10%."""
+    misses = []
+    for seed in ILL_CONDITIONED_SEEDS:
+        A, B, Q, R = build_dare("ill_conditioned", 5, 1 + seed % 3, seed)
+        X = advrob.dare(A, B, Q, R).x
+        misses.append(abs(dare_residual(A, B, Q, R, X) / mp_dare_residual(A, B, Q, R, X, dps=50) - 1.0))
+    assert min(misses) > 0.1, misses

@@ -211,8 +211,12 @@ pub(super) fn naive_rounding(
 }
 
 #[cfg(test)]
+// Index loops over the exact `i128` matrices read like the formulas they check.
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
 
     #[test]
     fn error_free_transformations_are_exact() {
@@ -232,5 +236,234 @@ mod tests {
         let b = Dd::exact(faer::mat![[1e8], [1.0], [1e8]].as_ref());
         let c = a.mul(&b);
         assert_eq!(c.rounded()[(0, 0)], 1.0);
+    }
+
+    #[test]
+    fn compensated_sum_keeps_the_low_parts() {
+        // (2^60 + 1) - 2^60 = 1: the 1 lives in the low part of the first operand.
+        let big = 2f64.powi(60);
+        let a = Dd::exact(faer::mat![[big]].as_ref()).add(&Dd::exact(faer::mat![[1.0]].as_ref()), 1.0);
+        let c = a.add(&Dd::exact(faer::mat![[big]].as_ref()), -1.0);
+        assert_eq!(c.rounded()[(0, 0)], 1.0);
+    }
+
+    /// An exact integer matrix, by rows.
+    type IMat = Vec<Vec<i128>>;
+
+    /// Integer data whose DARE residual at `X` is `O(1)` while its terms are near `2^35`: `Q`
+    /// is chosen as `X - A'XA + round(L adj(H) L' / det H) + E`, `E` small.
+    struct IntCase {
+        a: Vec<Vec<i128>>,
+        b: Vec<Vec<i128>>,
+        q: Vec<Vec<i128>>,
+        r: Vec<Vec<i128>>,
+        x: Vec<Vec<i128>>,
+    }
+
+    fn imul(p: &[Vec<i128>], q: &[Vec<i128>]) -> Vec<Vec<i128>> {
+        let inner = q.len();
+        (0..p.len())
+            .map(|i| {
+                (0..q[0].len())
+                    .map(|j| (0..inner).map(|k| p[i][k] * q[k][j]).sum())
+                    .collect()
+            })
+            .collect()
+    }
+
+    fn itr(p: &[Vec<i128>]) -> Vec<Vec<i128>> {
+        (0..p[0].len())
+            .map(|j| (0..p.len()).map(|i| p[i][j]).collect())
+            .collect()
+    }
+
+    fn to_mat(p: &[Vec<i128>]) -> Mat<f64> {
+        // Every entry is below 2^53, so the conversion is exact.
+        Mat::from_fn(p.len(), p[0].len(), |i, j| {
+            assert!(p[i][j].unsigned_abs() < 1u128 << 53);
+            p[i][j] as f64
+        })
+    }
+
+    /// `(det H, adj H)` for `m <= 2`.
+    fn det_adj(h: &[Vec<i128>]) -> (i128, Vec<Vec<i128>>) {
+        match h.len() {
+            1 => (h[0][0], vec![vec![1]]),
+            2 => (
+                h[0][0] * h[1][1] - h[0][1] * h[1][0],
+                vec![vec![h[1][1], -h[0][1]], vec![-h[1][0], h[0][0]]],
+            ),
+            _ => unreachable!("m <= 2"),
+        }
+    }
+
+    /// `L = A'XB`, `H = B'XB + R`, and `det(H) (Q + A'XA - X) - L adj(H) L'`, all exact.
+    fn exact_parts(c: &IntCase) -> (IMat, IMat, i128, IMat) {
+        let xb = imul(&c.x, &c.b);
+        let l = imul(&itr(&c.a), &xb);
+        let btxb = imul(&itr(&c.b), &xb);
+        let h: Vec<Vec<i128>> = (0..c.r.len())
+            .map(|i| (0..c.r.len()).map(|j| btxb[i][j] + c.r[i][j]).collect())
+            .collect();
+        let (det, adj) = det_adj(&h);
+        let axa = imul(&itr(&c.a), &imul(&c.x, &c.a));
+        let lal = imul(&imul(&l, &adj), &itr(&l));
+        let n = c.a.len();
+        let num = (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| det * (c.q[i][j] + axa[i][j] - c.x[i][j]) - lal[i][j])
+                    .collect()
+            })
+            .collect();
+        (l, h, det, num)
+    }
+
+    fn int_case(seed: u64, n: usize, m: usize) -> IntCase {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut int = |lim: i128| rng.gen_range(-lim..=lim);
+        let a: Vec<Vec<i128>> = (0..n).map(|_| (0..n).map(|_| int(255)).collect()).collect();
+        let b: Vec<Vec<i128>> = (0..n).map(|_| (0..m).map(|_| int(255)).collect()).collect();
+        // X and R diagonally dominant, so H = B'XB + R is positive definite.
+        let mut x: Vec<Vec<i128>> = vec![vec![0; n]; n];
+        for i in 0..n {
+            for j in 0..i {
+                x[i][j] = int(1 << 12);
+                x[j][i] = x[i][j];
+            }
+            x[i][i] = (1 << 16) + int(1 << 12);
+        }
+        let r: Vec<Vec<i128>> = (0..m)
+            .map(|i| (0..m).map(|j| if i == j { 3 } else { 0 }).collect())
+            .collect();
+        let mut c = IntCase {
+            a,
+            b,
+            q: vec![vec![0; n]; n],
+            r,
+            x,
+        };
+        // With Q = 0 the numerator is det (A'XA - X) - L adj(H) L'.
+        let (_, _, det, num) = exact_parts(&c);
+        for i in 0..n {
+            for j in 0..=i {
+                // Q_ij = round(-num_ij / det) + e_ij leaves a residual within e_ij +- 1/2.
+                let e = int(3);
+                let qij = (-num[i][j] * 2 + det).div_euclid(2 * det) + e;
+                c.q[i][j] = qij;
+                c.q[j][i] = qij;
+            }
+        }
+        c
+    }
+
+    fn equation<'a>(
+        a: &'a Mat<f64>,
+        b: &'a Mat<f64>,
+        q: &'a Mat<f64>,
+        r: &'a Mat<f64>,
+        s: &'a Mat<f64>,
+    ) -> Equation<'a> {
+        Equation {
+            a: a.as_ref(),
+            b: b.as_ref(),
+            q: q.as_ref(),
+            r: r.as_ref(),
+            s: s.as_ref(),
+        }
+    }
+
+    /// The compensated residual and gain on integer data against the exact rational values
+    /// (`i128`), and the plain `f64` residual's error against [`naive_rounding`]: the terms are
+    /// near `2^35`, the residual `O(1)`, so `f64` loses about a third of its 53 bits.
+    #[test]
+    fn residual_matches_exact_rational_arithmetic() {
+        let mut naive_errors = Vec::new();
+        for seed in 0..20 {
+            let (n, m) = (2 + (seed as usize) % 3, 1 + (seed as usize / 3) % 2);
+            let c = int_case(seed, n, m);
+            let (l, h, det, num) = exact_parts(&c);
+            let (a, b, q, r, x) = (to_mat(&c.a), to_mat(&c.b), to_mat(&c.q), to_mat(&c.r), to_mat(&c.x));
+            let s = Mat::<f64>::zeros(n, m);
+            let (lf, hf) = (to_mat(&l), to_mat(&h));
+            let exact_res = Mat::from_fn(n, n, |i, j| num[i][j] as f64 / det as f64);
+            assert!(exact_res.norm_max() < 64.0, "the case should have an O(1) residual");
+            let lu = hf.partial_piv_lu();
+            let gain = lu.solve(lf.transpose());
+            let eq = equation(&a, &b, &q, &r, &s);
+            let out = residual(&eq, x.as_ref(), gain.as_ref(), &lu);
+            for i in 0..n {
+                for j in 0..n {
+                    let err = (out.res[(i, j)] - exact_res[(i, j)]).abs();
+                    // Rounded once, averaged once: a few units in the last place.
+                    assert!(
+                        err <= 4.0 * f64::EPSILON * exact_res[(i, j)].abs().max(1.0),
+                        "seed {seed}: res[{i},{j}] {:e} vs exact {:e}",
+                        out.res[(i, j)],
+                        exact_res[(i, j)]
+                    );
+                }
+            }
+            // The refined gain against K = adj(H) L' / det H.
+            let (_, adj) = det_adj(&h);
+            let kt = imul(&adj, &itr(&l));
+            for i in 0..m {
+                for j in 0..n {
+                    let exact = kt[i][j] as f64 / det as f64;
+                    assert!(
+                        (out.gain[(i, j)] - exact).abs() <= 4.0 * f64::EPSILON * exact.abs(),
+                        "seed {seed}: gain[{i},{j}]"
+                    );
+                }
+            }
+            // The plain f64 residual, formed as `Data::measure` forms it, within the bound.
+            let axa = a.transpose() * (&x * &a);
+            let corr = &lf * &gain;
+            let naive = super::super::check::symmetrize((&q + &axa - &corr - &x).as_ref());
+            let err = (&naive - &exact_res).norm_l2();
+            let terms = super::super::check::sum_of_norms(&[x.as_ref(), q.as_ref(), axa.as_ref(), corr.as_ref()]);
+            let bound = naive_rounding(&eq, &x, &gain, &hf, &lf, terms);
+            assert!(err <= bound, "seed {seed}: f64 error {err:e} above the bound {bound:e}");
+            naive_errors.push(err / exact_res.norm_l2());
+        }
+        // The test can fail: f64 alone is far from the exact residual on these data.
+        let worst = naive_errors.iter().cloned().fold(0.0, f64::max);
+        assert!(
+            worst > 1e-9,
+            "f64 residual error only {worst:e}: the cases do not cancel"
+        );
+    }
+
+    /// On well-conditioned data the plain `f64` residual is trusted at the default tolerance
+    /// at the solution, so [`residual`] never runs there ([`super::super::naive_is_trusted`]).
+    #[test]
+    fn well_conditioned_solutions_do_not_need_compensation() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for &(n, m) in &[(4usize, 2usize), (50, 10)] {
+            let mut gauss = |r: usize, c: usize| Mat::from_fn(r, c, |_, _| rng.gen_range(-1.0..1.0));
+            let a = gauss(n, n) * faer::Scale(1.2 / (n as f64).sqrt());
+            let b = gauss(n, m);
+            let (cq, cr) = (gauss(n, n), gauss(m, m));
+            let q = cq.transpose() * &cq + Mat::<f64>::identity(n, n) * faer::Scale(1e-2);
+            let r = cr.transpose() * &cr + Mat::<f64>::identity(m, m) * faer::Scale(1e-2);
+            let s = Mat::<f64>::zeros(n, m);
+            let opts = crate::DareOptions::default();
+            let sol = crate::dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts).unwrap();
+            let xb = &sol.x * &b;
+            let axa = a.transpose() * (&sol.x * &a);
+            let l = a.transpose() * &xb;
+            let h = b.transpose() * &xb + &r;
+            let corr = &l * &sol.gain;
+            let terms = super::super::check::sum_of_norms(&[sol.x.as_ref(), q.as_ref(), axa.as_ref(), corr.as_ref()]);
+            let bound = naive_rounding(&equation(&a, &b, &q, &r, &s), &sol.x, &sol.gain, &h, &l, terms) / terms;
+            assert!(
+                super::super::naive_is_trusted(bound, sol.residual, opts.residual_tol),
+                "n = {n}: bound {bound:e}"
+            );
+            assert!(
+                bound * 1e3 < opts.residual_tol,
+                "n = {n}: bound {bound:e} not far from the tolerance"
+            );
+        }
     }
 }

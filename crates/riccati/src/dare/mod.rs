@@ -641,7 +641,7 @@ impl Data {
         Self { a, b, q, r, s }
     }
 
-    /// Up to two Newton steps `X <- X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)`, kept only
+    /// Up to [`MAX_NEWTON`] Newton steps `X <- X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)`, kept only
     /// while they divide the residual by more than `gain` (`>= 1`); Newton converges
     /// quadratically from a close candidate.
     fn refine(&self, mut cand: Candidate, gain: f64, tol: f64) -> (Candidate, usize) {
@@ -652,7 +652,7 @@ impl Data {
         if !(wanted && check::spectral_radius(cand.acl.as_ref()).is_ok_and(|rho| rho < 1.0)) {
             return (cand, 0);
         }
-        while steps < 2 && cand.residual > 16.0 * f64::EPSILON {
+        while steps < MAX_NEWTON && cand.residual > 16.0 * f64::EPSILON {
             let Some(dx) = newton_correction(cand.acl.as_ref(), cand.res.as_ref()) else {
                 break;
             };
@@ -697,7 +697,7 @@ impl Data {
         let mut residual = relative(res.norm_l2(), scale);
         let eq = self.equation();
         let rounding = compensated::naive_rounding(&eq, &x, &gain, &h, &axb_s, scale);
-        if overflowed.is_none() && relative(rounding, scale) * NAIVE_MARGIN > tol.max(residual) {
+        if overflowed.is_none() && !naive_is_trusted(relative(rounding, scale), residual, tol) {
             let c = compensated::residual(&eq, x.as_ref(), gain.as_ref(), &lu);
             if check::all_finite(c.res.as_ref()) && check::all_finite(c.gain.as_ref()) {
                 (res, gain, axa, corr) = (c.res, c.gain, c.axa, c.corr);
@@ -730,8 +730,15 @@ fn relative(res: f64, scale: f64) -> f64 {
     }
 }
 
-/// The `f64` residual is trusted when its rounding bound is below 1/`NAIVE_MARGIN` of the
-/// tolerance or of the residual itself ([`Data::measure`]).
+/// Whether the `f64` relative residual `residual`, whose rounding error is at most `rounding`
+/// (relative too, [`compensated::naive_rounding`]), can decide against the tolerance `tol` and
+/// drive a Newton step: its rounding bound is below 1/[`NAIVE_MARGIN`] of the tolerance or of
+/// the residual itself. Otherwise [`Data::measure`] recomputes the residual in double-double.
+fn naive_is_trusted(rounding: f64, residual: f64, tol: f64) -> bool {
+    rounding * NAIVE_MARGIN <= tol.max(residual)
+}
+
+/// The margin of [`naive_is_trusted`].
 const NAIVE_MARGIN: f64 = 16.0;
 
 /// The weights are divided by `unit`, a power of two near their largest entry, so that no
@@ -761,6 +768,15 @@ fn weights_survive_unit(weights: [(&'static str, MatRef<'_, f64>); 3], unit: f64
 /// Factor within which a candidate of the data's own units must meet the residual tolerance
 /// to be returned without trying the balanced units ([`Problem::solve`]).
 const DATA_MARGIN: f64 = 8.0;
+
+/// Most Newton steps per refinement ([`Data::refine`]). On ill-conditioned data the Stein
+/// equation of the correction is solved inaccurately and Newton converges linearly: on two
+/// ill-conditioned property cases the steps divided the residual by 3.7 to 230 each, one
+/// reaching the tolerance only at its third step. With the residual measured accurately
+/// ([`Data::measure`]) a kept step is a genuine improvement. Measured with `pytest
+/// tests/test_properties.py -s`: at most 2 steps refused 8/150 ill-conditioned and 49/150
+/// nearly unstabilizable cases, at most 6 steps 7 and 44.
+const MAX_NEWTON: usize = 6;
 
 /// Factor by which a Newton step on the data must lower the residual to be kept
 /// ([`Problem::polished`]); genuine steps from a close candidate lower it by orders of magnitude.
