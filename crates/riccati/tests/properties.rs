@@ -238,13 +238,14 @@ fn build_dare(kind: DareKind, n: usize, m: usize, seed: u64) -> Dare {
     }
 }
 
-/// [`dare_residual`], taking `0 / 0` (e.g. `Q = 0`, `X = 0`) as a zero residual.
+/// [`dare_residual_dd`] (in double-double: the `f64` residual's own rounding reaches the
+/// tolerance on ill-conditioned data), taking `0 / 0` (e.g. `Q = 0`, `X = 0`) as a zero residual.
 fn residual(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, s: &Mat<f64>, x: &Mat<f64>) -> f64 {
     if x.norm_l2() == 0.0 && q.norm_l2() == 0.0 {
         // X = 0 solves the equation exactly when Q = 0 (the gain is then -R^-1 S').
         return (b.transpose() * x * a + s.transpose()).norm_l2() * s.norm_l2();
     }
-    dare_residual(a, b, q, r, s, x)
+    dare_residual_dd(a, b, q, r, s, x)
 }
 
 /// Independent check of a returned DARE solution, with the solver's own tolerance.
@@ -253,7 +254,7 @@ fn verify_dare(p: &Dare, sol: &riccati::DareSolution, opts: &DareOptions) -> Res
     prop_assert!(x.nrows() == p.a.nrows() && x.ncols() == p.a.nrows());
     prop_assert!(x.col_iter().all(|c| c.iter().all(|v| v.is_finite())), "non-finite X");
     prop_assert!(asymmetry(x) <= 1e-14, "X not symmetric");
-    // The residual is recomputed from X alone; rounding of the measurement is ~1e-15.
+    // The residual is recomputed from X alone, in double-double (f64 rounding reaches 1e-8).
     let res = residual(&p.a, &p.b, &p.q, &p.r, &p.s, x);
     prop_assert!(
         res <= opts.residual_tol + 1e-13,

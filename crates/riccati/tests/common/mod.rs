@@ -85,6 +85,87 @@ pub fn dare_residual(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, s: 
     res.norm_l2() / (x.norm_l2() + q.norm_l2() + axa.norm_l2() + corr.norm_l2())
 }
 
+/// A matrix of unevaluated sums `hi + lo` (double-double), for [`dare_residual_dd`].
+type Dd = Vec<Vec<(f64, f64)>>;
+
+/// `x + y` in double-double (Knuth's TwoSum of the high parts, then renormalized).
+fn dd_add(x: (f64, f64), y: (f64, f64)) -> (f64, f64) {
+    let s = x.0 + y.0;
+    let v = s - x.0;
+    let e = (x.0 - (s - v)) + (y.0 - v) + x.1 + y.1;
+    let h = s + e;
+    (h, e - (h - s))
+}
+
+/// `x y` in double-double, the exact product of the high parts by fused multiply-add.
+fn dd_mul(x: (f64, f64), y: (f64, f64)) -> (f64, f64) {
+    let p = x.0 * y.0;
+    let e = x.0.mul_add(y.0, -p) + (x.0 * y.1 + x.1 * y.0);
+    let h = p + e;
+    (h, e - (h - p))
+}
+
+fn dd_of(m: &Mat<f64>) -> Dd {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| (m[(i, j)], 0.0)).collect())
+        .collect()
+}
+
+fn dd_matmul(p: &Dd, q: &Dd) -> Dd {
+    (0..p.len())
+        .map(|i| {
+            (0..q[0].len())
+                .map(|j| (0..q.len()).fold((0.0, 0.0), |acc, k| dd_add(acc, dd_mul(p[i][k], q[k][j]))))
+                .collect()
+        })
+        .collect()
+}
+
+fn dd_lin(p: &Dd, q: &Dd, sign: f64) -> Dd {
+    p.iter()
+        .zip(q)
+        .map(|(rp, rq)| {
+            rp.iter()
+                .zip(rq)
+                .map(|(&u, &v)| dd_add(u, (sign * v.0, sign * v.1)))
+                .collect()
+        })
+        .collect()
+}
+
+fn dd_t(p: &Dd) -> Dd {
+    (0..p[0].len())
+        .map(|j| (0..p.len()).map(|i| p[i][j]).collect())
+        .collect()
+}
+
+fn dd_hi(p: &Dd) -> Mat<f64> {
+    Mat::from_fn(p.len(), p[0].len(), |i, j| p[i][j].0 + p[i][j].1)
+}
+
+/// The relative DARE residual of `X` in double-double arithmetic, independently of the solver:
+/// `Res = Q + A'XA - X - L K` with `L = A'XB + S`, and `K` the solution of `(B'XB + R) K = L'`
+/// refined three times with residuals in double-double (the solver instead uses a form
+/// stationary in `K`, Dekker's splitting and one refinement). On ill-conditioned data the plain
+/// [`dare_residual`] errs by more than the tolerance (1.3e-8 measured for an `X` at 8e-9).
+pub fn dare_residual_dd(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, s: &Mat<f64>, x: &Mat<f64>) -> f64 {
+    let (da, db, dx) = (dd_of(a), dd_of(b), dd_of(x));
+    let xb = dd_matmul(&dx, &db);
+    let axa = dd_matmul(&dd_t(&da), &dd_matmul(&dx, &da));
+    let l = dd_lin(&dd_matmul(&dd_t(&da), &xb), &dd_of(s), 1.0);
+    let h = dd_lin(&dd_matmul(&dd_t(&db), &xb), &dd_of(r), 1.0);
+    let (lt, lu) = (dd_t(&l), dd_hi(&h).full_piv_lu());
+    let mut k = dd_of(&lu.solve(dd_hi(&lt)));
+    for _ in 0..3 {
+        let step = lu.solve(dd_hi(&dd_lin(&lt, &dd_matmul(&h, &k), -1.0)));
+        k = dd_lin(&k, &dd_of(&step), 1.0);
+    }
+    let corr = dd_matmul(&l, &k);
+    let res = dd_lin(&dd_lin(&dd_lin(&dd_of(q), &axa, 1.0), &dx, -1.0), &corr, -1.0);
+    let scale = x.norm_l2() + q.norm_l2() + dd_hi(&axa).norm_l2() + dd_hi(&corr).norm_l2();
+    dd_hi(&res).norm_l2() / scale
+}
+
 pub fn asymmetry(x: &Mat<f64>) -> f64 {
     (x - x.transpose()).norm_l2() / x.norm_l2().max(f64::MIN_POSITIVE)
 }
