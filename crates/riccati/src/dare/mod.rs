@@ -25,6 +25,7 @@
 //! already at rounding level.
 
 mod balance;
+mod compensated;
 mod qz;
 mod sda;
 
@@ -458,15 +459,16 @@ impl Problem {
     /// rescue a refused one: used as a rescue, they brought an ill-conditioned candidate to a
     /// measured 9.99e-9 that an independent evaluation in another order put at 1.17e-8.
     fn polished(&self, units: &Units, xz: Mat<f64>, opts: &DareOptions) -> (Candidate, usize) {
+        let tol = opts.residual_tol;
         let Some(z) = &units.z else {
-            return self.data.refine(self.data.measure(xz), 1.0);
+            return self.data.refine(self.data.measure(xz, tol), 1.0, tol);
         };
-        let (cz, steps) = z.refine(z.measure(xz), 1.0);
-        let cand = self.data.measure(units.bal.unscale_x(cz.x.as_ref()));
-        if cand.residual > opts.residual_tol {
+        let (cz, steps) = z.refine(z.measure(xz, tol), 1.0, tol);
+        let cand = self.data.measure(units.bal.unscale_x(cz.x.as_ref()), tol);
+        if cand.residual > tol {
             return (cand, steps);
         }
-        let (cand, more) = self.data.refine(cand, DATA_STEP_GAIN);
+        let (cand, more) = self.data.refine(cand, DATA_STEP_GAIN, tol);
         (cand, steps + more)
     }
 
@@ -614,6 +616,17 @@ impl Problem {
 }
 
 impl Data {
+    /// These data, borrowed, for [`compensated`].
+    fn equation(&self) -> compensated::Equation<'_> {
+        compensated::Equation {
+            a: self.a.as_ref(),
+            b: self.b.as_ref(),
+            q: self.q.as_ref(),
+            r: self.r.as_ref(),
+            s: self.s.as_ref(),
+        }
+    }
+
     /// The balancing of these data ([`Balancing::new`]).
     fn balancing(&self, scale_inputs: bool) -> Balancing {
         let (a, b, q, r, s) = (
@@ -639,10 +652,10 @@ impl Data {
         Self { a, b, q, r, s }
     }
 
-    /// Up to two Newton steps `X <- X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)`, kept only
+    /// Up to [`MAX_NEWTON`] Newton steps `X <- X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)`, kept only
     /// while they divide the residual by more than `gain` (`>= 1`); Newton converges
     /// quadratically from a close candidate.
-    fn refine(&self, mut cand: Candidate, gain: f64) -> (Candidate, usize) {
+    fn refine(&self, mut cand: Candidate, gain: f64, tol: f64) -> (Candidate, usize) {
         let mut steps = 0;
         // Refinement is wanted only above rounding level, and only a stable loop has a Newton
         // step; the radius is computed here, not for every candidate.
@@ -650,11 +663,11 @@ impl Data {
         if !(wanted && check::spectral_radius(cand.acl.as_ref()).is_ok_and(|rho| rho < 1.0)) {
             return (cand, 0);
         }
-        while steps < 2 && cand.residual > 16.0 * f64::EPSILON {
+        while steps < MAX_NEWTON && cand.residual > 16.0 * f64::EPSILON {
             let Some(dx) = newton_correction(cand.acl.as_ref(), cand.res.as_ref()) else {
                 break;
             };
-            let next = self.measure(check::symmetrize((&cand.x + &dx).as_ref()));
+            let next = self.measure(check::symmetrize((&cand.x + &dx).as_ref()), tol);
             if next.residual.is_nan() || next.residual * gain >= cand.residual {
                 break;
             }
@@ -664,26 +677,22 @@ impl Data {
         (cand, steps)
     }
 
-    /// Gain, residual and closed loop of a candidate `X`.
+    /// Gain, residual and closed loop of a candidate `X`, measured against the tolerance
+    /// `tol`.
     ///
     /// Every product is formed once: `XA`, `XB`, `A'XA`, `A'XB + S`, `B'XB + R`, then
-    /// `K = (B'XB + R)^-1 (A'XB + S)'` and `Res = Q + A'XA - (A'XB + S) K - X`.
-    fn measure(&self, x: Mat<f64>) -> Candidate {
+    /// `K = (B'XB + R)^-1 (A'XB + S)'` and `Res = Q + A'XA - (A'XB + S) K - X`. When the
+    /// rounding error of that `f64` residual ([`compensated::naive_rounding`]) may exceed
+    /// 1/[`NAIVE_MARGIN`] of both the tolerance and the residual itself, the residual (and
+    /// with it the gain, refined once, and the closed loop) is recomputed in double-double
+    /// ([`compensated::residual`]), so that neither the acceptance test nor the Newton
+    /// correction works on rounding noise.
+    fn measure(&self, x: Mat<f64>, tol: f64) -> Candidate {
         let xa = &x * &self.a;
         let xb = &x * &self.b;
-        let axa = self.a.transpose() * &xa;
+        let mut axa = self.a.transpose() * &xa;
         let axb_s = self.a.transpose() * &xb + &self.s;
         let h = self.b.transpose() * &xb + &self.r;
-        let gain = h.partial_piv_lu().solve(axb_s.transpose());
-        let corr = &axb_s * &gain;
-        let res = check::symmetrize((&self.q + &axa - &corr - &x).as_ref());
-        let scale = check::sum_of_norms(&[x.as_ref(), self.q.as_ref(), axa.as_ref(), corr.as_ref()]);
-        let residual = if scale > 0.0 {
-            res.norm_l2() / scale
-        } else {
-            res.norm_l2()
-        };
-        let residual = if residual.is_finite() { residual } else { f64::INFINITY };
         // A product that overflowed makes the residual meaningless rather than large: with
         // B'XB + R = inf the gain rounds to 0 and the residual of the open loop's Lyapunov
         // solution comes out exactly 0 (B near 1e199, X = 1).
@@ -691,6 +700,22 @@ impl Data {
             .into_iter()
             .find(|(_, m)| !check::all_finite(m.as_ref()))
             .map(|(what, _)| what);
+        let lu = h.partial_piv_lu();
+        let mut gain = lu.solve(axb_s.transpose());
+        let mut corr = &axb_s * &gain;
+        let mut res = check::symmetrize((&self.q + &axa - &corr - &x).as_ref());
+        let mut scale = check::sum_of_norms(&[x.as_ref(), self.q.as_ref(), axa.as_ref(), corr.as_ref()]);
+        let mut residual = relative(res.norm_l2(), scale);
+        let eq = self.equation();
+        let rounding = compensated::naive_rounding(&eq, &x, &gain, &h, &axb_s, scale);
+        if overflowed.is_none() && !naive_is_trusted(relative(rounding, scale), residual, tol) {
+            let c = compensated::residual(&eq, x.as_ref(), gain.as_ref(), &lu);
+            if check::all_finite(c.res.as_ref()) && check::all_finite(c.gain.as_ref()) {
+                (res, gain, axa, corr) = (c.res, c.gain, c.axa, c.corr);
+                scale = check::sum_of_norms(&[x.as_ref(), self.q.as_ref(), axa.as_ref(), corr.as_ref()]);
+                residual = relative(res.norm_l2(), scale);
+            }
+        }
         let residual = if overflowed.is_some() { f64::INFINITY } else { residual };
         let acl = &self.a - &self.b * &gain;
         Candidate {
@@ -782,6 +807,27 @@ fn input_factor(r: f64) -> f64 {
     2f64.powi(((-0.5 * r.abs().log2()).round() as i32).clamp(-1000, 1000))
 }
 
+/// `||Res||_F / scale` (`||Res||_F` when the scale is zero), infinite when not finite.
+fn relative(res: f64, scale: f64) -> f64 {
+    let rel = if scale > 0.0 { res / scale } else { res };
+    if rel.is_finite() {
+        rel
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Whether the `f64` relative residual `residual`, whose rounding error is at most `rounding`
+/// (relative too, [`compensated::naive_rounding`]), can decide against the tolerance `tol` and
+/// drive a Newton step: its rounding bound is below 1/[`NAIVE_MARGIN`] of the tolerance or of
+/// the residual itself. Otherwise [`Data::measure`] recomputes the residual in double-double.
+fn naive_is_trusted(rounding: f64, residual: f64, tol: f64) -> bool {
+    rounding * NAIVE_MARGIN <= tol.max(residual)
+}
+
+/// The margin of [`naive_is_trusted`].
+const NAIVE_MARGIN: f64 = 16.0;
+
 /// The weights are divided by `unit`, a power of two near their largest entry, so that no
 /// product overflows. A weight matrix whose largest entry this division pushes below the
 /// normal range (`f64::MIN_POSITIVE`) is lost as a whole, and the equation solved and verified
@@ -815,6 +861,15 @@ fn ratio_name(name: &'static str) -> &'static str {
 /// Factor within which a candidate of the data's own units must meet the residual tolerance
 /// to be returned without trying the balanced units ([`Problem::solve`]).
 const DATA_MARGIN: f64 = 8.0;
+
+/// Most Newton steps per refinement ([`Data::refine`]). On ill-conditioned data the Stein
+/// equation of the correction is solved inaccurately and Newton converges linearly: on two
+/// ill-conditioned property cases the steps divided the residual by 3.7 to 230 each, one
+/// reaching the tolerance only at its third step. With the residual measured accurately
+/// ([`Data::measure`]) a kept step is a genuine improvement. Measured with `pytest
+/// tests/test_properties.py -s`: at most 2 steps refused 8/150 ill-conditioned and 49/150
+/// nearly unstabilizable cases, at most 6 steps 7 and 44.
+const MAX_NEWTON: usize = 6;
 
 /// Factor by which a Newton step on the data must lower the residual to be kept
 /// ([`Problem::polished`]); genuine steps from a close candidate lower it by orders of magnitude.
