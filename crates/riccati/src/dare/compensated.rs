@@ -457,7 +457,7 @@ mod tests {
             let terms = super::super::check::sum_of_norms(&[sol.x.as_ref(), q.as_ref(), axa.as_ref(), corr.as_ref()]);
             let bound = naive_rounding(&equation(&a, &b, &q, &r, &s), &sol.x, &sol.gain, &h, &l, terms) / terms;
             assert!(
-                super::super::naive_is_trusted(bound, sol.residual, opts.residual_tol),
+                super::super::measure::naive_is_trusted(bound, sol.residual, opts.residual_tol),
                 "n = {n}: bound {bound:e}"
             );
             assert!(

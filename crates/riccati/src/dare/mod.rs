@@ -26,16 +26,19 @@
 
 mod balance;
 mod compensated;
+mod measure;
 mod qz;
 mod sda;
+mod units;
 
 use crate::check;
 use crate::error::{Error, Result};
-use crate::lyap;
 use crate::stability::{self, Certificate};
 use balance::Balancing;
 use faer::prelude::*;
 use faer::{Mat, MatRef};
+use measure::DATA_STEP_GAIN;
+use units::{weights_survive_unit, InputScale};
 
 /// Which algorithm to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -615,277 +618,9 @@ impl Problem {
     }
 }
 
-impl Data {
-    /// These data, borrowed, for [`compensated`].
-    fn equation(&self) -> compensated::Equation<'_> {
-        compensated::Equation {
-            a: self.a.as_ref(),
-            b: self.b.as_ref(),
-            q: self.q.as_ref(),
-            r: self.r.as_ref(),
-            s: self.s.as_ref(),
-        }
-    }
-
-    /// The balancing of these data ([`Balancing::new`]).
-    fn balancing(&self, scale_inputs: bool) -> Balancing {
-        let (a, b, q, r, s) = (
-            self.a.as_ref(),
-            self.b.as_ref(),
-            self.q.as_ref(),
-            self.r.as_ref(),
-            self.s.as_ref(),
-        );
-        Balancing::new(a, b, q, r, s, scale_inputs)
-    }
-
-    /// The same problem in the units of `bal`.
-    fn scaled(&self, bal: &Balancing) -> Self {
-        let (a, b, q, r, s) = (
-            self.a.as_ref(),
-            self.b.as_ref(),
-            self.q.as_ref(),
-            self.r.as_ref(),
-            self.s.as_ref(),
-        );
-        let [a, b, q, r, s] = bal.scale(a, b, q, r, s);
-        Self { a, b, q, r, s }
-    }
-
-    /// Up to [`MAX_NEWTON`] Newton steps `X <- X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)`, kept only
-    /// while they divide the residual by more than `gain` (`>= 1`); Newton converges
-    /// quadratically from a close candidate.
-    fn refine(&self, mut cand: Candidate, gain: f64, tol: f64) -> (Candidate, usize) {
-        let mut steps = 0;
-        // Refinement is wanted only above rounding level, and only a stable loop has a Newton
-        // step; the radius is computed here, not for every candidate.
-        let wanted = cand.residual > 16.0 * f64::EPSILON;
-        if !(wanted && check::spectral_radius(cand.acl.as_ref()).is_ok_and(|rho| rho < 1.0)) {
-            return (cand, 0);
-        }
-        while steps < MAX_NEWTON && cand.residual > 16.0 * f64::EPSILON {
-            let Some(dx) = newton_correction(cand.acl.as_ref(), cand.res.as_ref()) else {
-                break;
-            };
-            let next = self.measure(check::symmetrize((&cand.x + &dx).as_ref()), tol);
-            if next.residual.is_nan() || next.residual * gain >= cand.residual {
-                break;
-            }
-            cand = next;
-            steps += 1;
-        }
-        (cand, steps)
-    }
-
-    /// Gain, residual and closed loop of a candidate `X`, measured against the tolerance
-    /// `tol`.
-    ///
-    /// Every product is formed once: `XA`, `XB`, `A'XA`, `A'XB + S`, `B'XB + R`, then
-    /// `K = (B'XB + R)^-1 (A'XB + S)'` and `Res = Q + A'XA - (A'XB + S) K - X`. When the
-    /// rounding error of that `f64` residual ([`compensated::naive_rounding`]) may exceed
-    /// 1/[`NAIVE_MARGIN`] of both the tolerance and the residual itself, the residual (and
-    /// with it the gain, refined once, and the closed loop) is recomputed in double-double
-    /// ([`compensated::residual`]), so that neither the acceptance test nor the Newton
-    /// correction works on rounding noise.
-    fn measure(&self, x: Mat<f64>, tol: f64) -> Candidate {
-        let xa = &x * &self.a;
-        let xb = &x * &self.b;
-        let mut axa = self.a.transpose() * &xa;
-        let axb_s = self.a.transpose() * &xb + &self.s;
-        let h = self.b.transpose() * &xb + &self.r;
-        // A product that overflowed makes the residual meaningless rather than large: with
-        // B'XB + R = inf the gain rounds to 0 and the residual of the open loop's Lyapunov
-        // solution comes out exactly 0 (B near 1e199, X = 1).
-        let overflowed = [("A'XA", &axa), ("A'XB + S", &axb_s), ("B'XB + R", &h)]
-            .into_iter()
-            .find(|(_, m)| !check::all_finite(m.as_ref()))
-            .map(|(what, _)| what);
-        let lu = h.partial_piv_lu();
-        let mut gain = lu.solve(axb_s.transpose());
-        let mut corr = &axb_s * &gain;
-        let mut res = check::symmetrize((&self.q + &axa - &corr - &x).as_ref());
-        let mut scale = check::sum_of_norms(&[x.as_ref(), self.q.as_ref(), axa.as_ref(), corr.as_ref()]);
-        let mut residual = relative(res.norm_l2(), scale);
-        let eq = self.equation();
-        let rounding = compensated::naive_rounding(&eq, &x, &gain, &h, &axb_s, scale);
-        if overflowed.is_none() && !naive_is_trusted(relative(rounding, scale), residual, tol) {
-            let c = compensated::residual(&eq, x.as_ref(), gain.as_ref(), &lu);
-            if check::all_finite(c.res.as_ref()) && check::all_finite(c.gain.as_ref()) {
-                (res, gain, axa, corr) = (c.res, c.gain, c.axa, c.corr);
-                scale = check::sum_of_norms(&[x.as_ref(), self.q.as_ref(), axa.as_ref(), corr.as_ref()]);
-                residual = relative(res.norm_l2(), scale);
-            }
-        }
-        let residual = if overflowed.is_some() { f64::INFINITY } else { residual };
-        let acl = &self.a - &self.b * &gain;
-        Candidate {
-            x,
-            gain,
-            acl,
-            res,
-            h,
-            axb_s,
-            residual,
-            overflowed,
-        }
-    }
-}
-
-/// Powers of two `E = diag(e_k)` on the inputs, `(B, R, S) -> (B E, E R E, S E)`, which leave
-/// `X` unchanged and scale the gain to `E^-1 K`.
-///
-/// Used only when the input weights `|R_kk|` span more than `2^52`, or when one unit for all
-/// weights would lose a weight matrix to underflow ([`weights_survive_unit`]), as a game's
-/// `R = blkdiag(-gamma^2 I, R_u)` does at a large level: divided by one `unit` near the largest,
-/// the small weights and `Q` then fall below the precision of the large ones and the solvers
-/// see a singular `R` (`gamma = 1e47` on the integrator was refused as having no stabilizing
-/// solution). `e_k` is the power of two nearest `|R_kk|^-1/2`, so every scaled weight is
-/// within a factor two of one; data that this scaling would push out of the normal range of
-/// `f64` are left as they are.
-#[derive(Debug, Clone)]
-struct InputScale(Option<Vec<f64>>);
-
-/// Spread of the input weights beyond which [`InputScale`] applies: `f64`'s precision.
-const INPUT_SPREAD: f64 = 4503599627370496.0; // 2^52
-
-impl InputScale {
-    fn for_weights(b: MatRef<'_, f64>, q: MatRef<'_, f64>, r: MatRef<'_, f64>, s: MatRef<'_, f64>) -> Self {
-        let diag: Vec<f64> = (0..r.nrows()).map(|k| r[(k, k)].abs()).filter(|&v| v > 0.0).collect();
-        let (lo, hi) = diag
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-        let unit = check::power_of_two_near(q.norm_max().max(r.norm_max()).max(s.norm_max()));
-        let weights_lost = weights_survive_unit([("Q", q), ("R", r), ("S", s)], unit).is_err();
-        if diag.is_empty() || (hi <= INPUT_SPREAD * lo && !weights_lost) {
-            return Self(None);
-        }
-        let e: Vec<f64> = (0..r.nrows()).map(|k| input_factor(r[(k, k)])).collect();
-        let scaled = Self(Some(e));
-        let (bz, rz, sz) = scaled.apply(b, r, s);
-        let keeps = |orig: MatRef<'_, f64>, z: MatRef<'_, f64>| {
-            (0..orig.ncols()).all(|j| {
-                (0..orig.nrows())
-                    .all(|i| orig[(i, j)] == 0.0 || (z[(i, j)].is_finite() && z[(i, j)].abs() >= f64::MIN_POSITIVE))
-            })
-        };
-        if keeps(b, bz.as_ref()) && keeps(r, rz.as_ref()) && keeps(s, sz.as_ref()) {
-            scaled
-        } else {
-            Self(None)
-        }
-    }
-
-    /// `(B E, E R E, S E)` (copies of the data when `E = I`).
-    fn apply(&self, b: MatRef<'_, f64>, r: MatRef<'_, f64>, s: MatRef<'_, f64>) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
-        let Some(e) = &self.0 else {
-            return (b.to_owned(), r.to_owned(), s.to_owned());
-        };
-        (
-            Mat::from_fn(b.nrows(), b.ncols(), |i, k| b[(i, k)] * e[k]),
-            Mat::from_fn(r.nrows(), r.ncols(), |k, l| r[(k, l)] * e[k] * e[l]),
-            Mat::from_fn(s.nrows(), s.ncols(), |i, k| s[(i, k)] * e[k]),
-        )
-    }
-
-    /// The data's gain `K = E K_z` from the scaled problem's `K_z`.
-    fn unscale_gain(&self, gain: &mut Mat<f64>) {
-        if let Some(e) = &self.0 {
-            for (k, &ek) in e.iter().enumerate() {
-                for j in 0..gain.ncols() {
-                    gain[(k, j)] *= ek;
-                }
-            }
-        }
-    }
-}
-
-/// The power of two nearest `|r|^-1/2` (`1` for `r = 0`), within the normal range.
-fn input_factor(r: f64) -> f64 {
-    if r == 0.0 {
-        return 1.0;
-    }
-    2f64.powi(((-0.5 * r.abs().log2()).round() as i32).clamp(-1000, 1000))
-}
-
-/// `||Res||_F / scale` (`||Res||_F` when the scale is zero), infinite when not finite.
-fn relative(res: f64, scale: f64) -> f64 {
-    let rel = if scale > 0.0 { res / scale } else { res };
-    if rel.is_finite() {
-        rel
-    } else {
-        f64::INFINITY
-    }
-}
-
-/// Whether the `f64` relative residual `residual`, whose rounding error is at most `rounding`
-/// (relative too, [`compensated::naive_rounding`]), can decide against the tolerance `tol` and
-/// drive a Newton step: its rounding bound is below 1/[`NAIVE_MARGIN`] of the tolerance or of
-/// the residual itself. Otherwise [`Data::measure`] recomputes the residual in double-double.
-fn naive_is_trusted(rounding: f64, residual: f64, tol: f64) -> bool {
-    rounding * NAIVE_MARGIN <= tol.max(residual)
-}
-
-/// The margin of [`naive_is_trusted`].
-const NAIVE_MARGIN: f64 = 16.0;
-
-/// The weights are divided by `unit`, a power of two near their largest entry, so that no
-/// product overflows. A weight matrix whose largest entry this division pushes below the
-/// normal range (`f64::MIN_POSITIVE`) is lost as a whole, and the equation solved and verified
-/// would be another one (`Q = 1e-100`, `R = 1e220` came back as `X = 0` with residual 0). Such
-/// data are refused as [`Error::Overflow`] of the weights' ratio, naming the matrix: a
-/// numerical limit, not an input error, since games build their `R` from a level the caller
-/// gave. (Single entries far below their matrix's largest are below its rounding anyway, as
-/// they are in any normwise residual, and are not refused.)
-fn weights_survive_unit(weights: [(&'static str, MatRef<'_, f64>); 3], unit: f64) -> Result<()> {
-    for (name, w) in weights {
-        let largest = w.norm_max();
-        if largest > 0.0 && largest / unit < f64::MIN_POSITIVE {
-            return Err(Error::Overflow {
-                what: ratio_name(name),
-                value: unit / largest,
-            });
-        }
-    }
-    Ok(())
-}
-
-/// What overflowed in [`weights_survive_unit`], per matrix.
-fn ratio_name(name: &'static str) -> &'static str {
-    match name {
-        "Q" => "ratio of the largest weight entry to Q's largest entry",
-        "R" => "ratio of the largest weight entry to R's largest entry",
-        _ => "ratio of the largest weight entry to S's largest entry",
-    }
-}
-
 /// Factor within which a candidate of the data's own units must meet the residual tolerance
 /// to be returned without trying the balanced units ([`Problem::solve`]).
 const DATA_MARGIN: f64 = 8.0;
-
-/// Most Newton steps per refinement ([`Data::refine`]). On ill-conditioned data the Stein
-/// equation of the correction is solved inaccurately and Newton converges linearly: on two
-/// ill-conditioned property cases the steps divided the residual by 3.7 to 230 each, one
-/// reaching the tolerance only at its third step. With the residual measured accurately
-/// ([`Data::measure`]) a kept step is a genuine improvement. Measured with `pytest
-/// tests/test_properties.py -s`: at most 2 steps refused 8/150 ill-conditioned and 49/150
-/// nearly unstabilizable cases, at most 6 steps 7 and 44.
-const MAX_NEWTON: usize = 6;
-
-/// Factor by which a Newton step on the data must lower the residual to be kept
-/// ([`Problem::polished`]); genuine steps from a close candidate lower it by orders of magnitude.
-const DATA_STEP_GAIN: f64 = 4.0;
-
-/// The Newton correction `dX = (A - BK)' dX (A - BK) + Res(X)`, or `None` if it is not finite.
-///
-/// Solved without the Stein solver's own residual tolerance: on ill-conditioned problems that
-/// tolerance refused corrections that still lowered the DARE residual (a step is kept only if
-/// it does): the ill-conditioned property kind was refused at 0.115 with it, 0.060 without.
-/// `Res` is divided by a power of two near its largest entry first, as `dlyap` does.
-fn newton_correction(acl: MatRef<'_, f64>, res: MatRef<'_, f64>) -> Option<Mat<f64>> {
-    let unit = check::power_of_two_near(res.norm_max());
-    let dx = lyap::series(acl.transpose(), (res * Scale(1.0 / unit)).as_ref()).ok()? * Scale(unit);
-    check::all_finite(dx.as_ref()).then_some(dx)
-}
 
 /// Smallest accepted `1 - rho` of a game's closed loop: `1e-7`, the band in which the QZ path
 /// treats a pencil eigenvalue as on the circle.

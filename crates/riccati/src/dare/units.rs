@@ -1,0 +1,118 @@
+//! The units a DARE is solved in: powers of two that bring the weights to order one without
+//! losing any of them, `(B, R, S) -> (B E, E R E, S E)` on the inputs ([`InputScale`]) and one
+//! `unit` dividing `Q, R, S` ([`weights_survive_unit`] refuses data that no such unit keeps).
+
+use crate::check;
+use crate::error::{Error, Result};
+use faer::{Mat, MatRef};
+
+/// Powers of two `E = diag(e_k)` on the inputs, `(B, R, S) -> (B E, E R E, S E)`, which leave
+/// `X` unchanged and scale the gain to `E^-1 K`.
+///
+/// Used only when the input weights `|R_kk|` span more than `2^52`, or when one unit for all
+/// weights would lose a weight matrix to underflow ([`weights_survive_unit`]), as a game's
+/// `R = blkdiag(-gamma^2 I, R_u)` does at a large level: divided by one `unit` near the largest,
+/// the small weights and `Q` then fall below the precision of the large ones and the solvers
+/// see a singular `R` (`gamma = 1e47` on the integrator was refused as having no stabilizing
+/// solution). `e_k` is the power of two nearest `|R_kk|^-1/2`, so every scaled weight is
+/// within a factor two of one; data that this scaling would push out of the normal range of
+/// `f64` are left as they are.
+#[derive(Debug, Clone)]
+pub(super) struct InputScale(Option<Vec<f64>>);
+
+/// Spread of the input weights beyond which [`InputScale`] applies: `f64`'s precision.
+const INPUT_SPREAD: f64 = 4503599627370496.0; // 2^52
+
+impl InputScale {
+    pub(super) fn for_weights(b: MatRef<'_, f64>, q: MatRef<'_, f64>, r: MatRef<'_, f64>, s: MatRef<'_, f64>) -> Self {
+        let diag: Vec<f64> = (0..r.nrows()).map(|k| r[(k, k)].abs()).filter(|&v| v > 0.0).collect();
+        let (lo, hi) = diag
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        let unit = check::power_of_two_near(q.norm_max().max(r.norm_max()).max(s.norm_max()));
+        let weights_lost = weights_survive_unit([("Q", q), ("R", r), ("S", s)], unit).is_err();
+        if diag.is_empty() || (hi <= INPUT_SPREAD * lo && !weights_lost) {
+            return Self(None);
+        }
+        let e: Vec<f64> = (0..r.nrows()).map(|k| input_factor(r[(k, k)])).collect();
+        let scaled = Self(Some(e));
+        let (bz, rz, sz) = scaled.apply(b, r, s);
+        let keeps = |orig: MatRef<'_, f64>, z: MatRef<'_, f64>| {
+            (0..orig.ncols()).all(|j| {
+                (0..orig.nrows())
+                    .all(|i| orig[(i, j)] == 0.0 || (z[(i, j)].is_finite() && z[(i, j)].abs() >= f64::MIN_POSITIVE))
+            })
+        };
+        if keeps(b, bz.as_ref()) && keeps(r, rz.as_ref()) && keeps(s, sz.as_ref()) {
+            scaled
+        } else {
+            Self(None)
+        }
+    }
+
+    /// `(B E, E R E, S E)` (copies of the data when `E = I`).
+    pub(super) fn apply(
+        &self,
+        b: MatRef<'_, f64>,
+        r: MatRef<'_, f64>,
+        s: MatRef<'_, f64>,
+    ) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+        let Some(e) = &self.0 else {
+            return (b.to_owned(), r.to_owned(), s.to_owned());
+        };
+        (
+            Mat::from_fn(b.nrows(), b.ncols(), |i, k| b[(i, k)] * e[k]),
+            Mat::from_fn(r.nrows(), r.ncols(), |k, l| r[(k, l)] * e[k] * e[l]),
+            Mat::from_fn(s.nrows(), s.ncols(), |i, k| s[(i, k)] * e[k]),
+        )
+    }
+
+    /// The data's gain `K = E K_z` from the scaled problem's `K_z`.
+    pub(super) fn unscale_gain(&self, gain: &mut Mat<f64>) {
+        if let Some(e) = &self.0 {
+            for (k, &ek) in e.iter().enumerate() {
+                for j in 0..gain.ncols() {
+                    gain[(k, j)] *= ek;
+                }
+            }
+        }
+    }
+}
+
+/// The power of two nearest `|r|^-1/2` (`1` for `r = 0`), within the normal range.
+fn input_factor(r: f64) -> f64 {
+    if r == 0.0 {
+        return 1.0;
+    }
+    2f64.powi(((-0.5 * r.abs().log2()).round() as i32).clamp(-1000, 1000))
+}
+
+/// The weights are divided by `unit`, a power of two near their largest entry, so that no
+/// product overflows. A weight matrix whose largest entry this division pushes below the
+/// normal range (`f64::MIN_POSITIVE`) is lost as a whole, and the equation solved and verified
+/// would be another one (`Q = 1e-100`, `R = 1e220` came back as `X = 0` with residual 0). Such
+/// data are refused as [`Error::Overflow`] of the weights' ratio, naming the matrix: a
+/// numerical limit, not an input error, since games build their `R` from a level the caller
+/// gave. (Single entries far below their matrix's largest are below its rounding anyway, as
+/// they are in any normwise residual, and are not refused.)
+pub(super) fn weights_survive_unit(weights: [(&'static str, MatRef<'_, f64>); 3], unit: f64) -> Result<()> {
+    for (name, w) in weights {
+        let largest = w.norm_max();
+        if largest > 0.0 && largest / unit < f64::MIN_POSITIVE {
+            return Err(Error::Overflow {
+                what: ratio_name(name),
+                value: unit / largest,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// What overflowed in [`weights_survive_unit`], per matrix.
+fn ratio_name(name: &'static str) -> &'static str {
+    match name {
+        "Q" => "ratio of the largest weight entry to Q's largest entry",
+        "R" => "ratio of the largest weight entry to R's largest entry",
+        _ => "ratio of the largest weight entry to S's largest entry",
+    }
+}
