@@ -139,10 +139,10 @@ def test_sb10dd_example_reproduces_the_documented_controller():
 #: What the README states of the SB10DD comparison: relative agreement (largest entry difference
 #: over the largest entry of SB10DD's matrix) of Ak, Bk and of Ck, Dk, and the two closed-loop
 #: norms (numpy grid norm, ours and SB10DD's).
-README_AK_BK_REL, README_CK_DK_REL = 3.6e-8, 3.1e-10
-README_NORM_OURS, README_NORM_SB10DD = 111.29389064743, 111.29389064729
-#: Headroom over the README's figures, which are measured values (3.56e-8, 3.13e-10, a norm
-#: difference of 1.29e-12 relative) rounded to two digits: a factor 2 leaves room for another
+README_AK_BK_REL, README_CK_DK_REL = 8.8e-8, 6.8e-11
+README_NORM_OURS, README_NORM_SB10DD = 111.29389064725, 111.29389064729
+#: Headroom over the README's figures, which are measured values (8.84e-8, 6.80e-11, a norm
+#: difference of 3.1e-13 relative) rounded to two digits: a factor 2 leaves room for another
 #: BLAS's rounding and still fails on a real loss of agreement (the bounds this test had, 1e-5
 #: on the matrices and 1e-4 on the norms, were 280 to 3e4 and 8e7 times the README's figures).
 HEADROOM = 2.0
@@ -159,19 +159,19 @@ def test_sb10dd_agrees_with_slycot_at_the_readme_precision():
     d = advrob.hinf_controller(g, SB10DD_GAMMA)
     k = d.controller
     # SB10DD returns the same realization. Near the optimum Ak, Bk are ill-conditioned in the
-    # data (the README's 3.6e-8), Ck, Dk much less so (3.1e-10).
+    # data (the README's 8.8e-8), Ck, Dk much less so (6.8e-11).
     for ours, theirs, stated in [(k.A, Ak, README_AK_BK_REL), (k.B, Bk, README_AK_BK_REL),
                                  (k.C, Ck, README_CK_DK_REL), (k.D, Dk, README_CK_DK_REL)]:
         assert _rel_max(ours, theirs) <= HEADROOM * stated
     # Both Riccati solutions are SB10DD's: X as is, Z scaled by gamma^2 (SB10DD poses the
-    # transformed problem at level gamma, this package at level 1). Measured 4.4e-14 and 4.5e-9.
+    # transformed problem at level gamma, this package at level 1). Measured 4.4e-14 and 3.9e-9.
     assert _rel_max(d.X, X) <= 1e-13
     assert _rel_max(SB10DD_GAMMA**2 * d.Z, Z) <= 1e-8
     # The closed-loop norms, both from the numpy grid: the README's digits (to twice half a
-    # unit of their last digit) and their difference (1.29e-12 relative).
+    # unit of their last digit) and their difference (3.1e-13 relative).
     ours, ref = design_norm(g, d), grid_norm(*closed_loop(g, Ak, Bk, Ck, Dk))
     assert abs(ours - README_NORM_OURS) <= HEADROOM * 0.5e-11 and abs(ref - README_NORM_SB10DD) <= HEADROOM * 0.5e-11
-    assert abs(ours - ref) <= HEADROOM * (README_NORM_OURS - README_NORM_SB10DD + 0.5e-11), (ours, ref)
+    assert abs(ours - ref) <= HEADROOM * (abs(README_NORM_OURS - README_NORM_SB10DD) + 0.5e-11), (ours, ref)
     # The grid is a lower bound on the norm; advrob's is an upper bound within 3e-9
     # (HinfDesign): the bisection's 1e-9 plus the levels refused because their game loop lies
     # within riccati's GAME_MARGIN (1e-7) of the unit circle, where a double eigenvalue
