@@ -12,8 +12,22 @@ use crate::error::{Error, Result};
 pub const DEFAULT_REL_TOL: f64 = 1e-9;
 /// Default bound on bisection steps (each halves `log` width; 200 is far beyond any need).
 pub const DEFAULT_MAX_ITER: usize = 200;
-/// Bound on the doublings used to find a first feasible (or low-enough) upper end.
-const MAX_EXPANSIONS: usize = 80;
+/// Smallest level a search visits, `2^-511 ~ 1.5e-154`: the bottom of the level range the
+/// Python API documents (`gamma^2` stays a normal `f64`).
+pub const LEVEL_MIN: f64 = 1.4916681462400413e-154;
+/// Largest level a search visits, `2^511 ~ 6.7e153`: the top of that range.
+pub const LEVEL_MAX: f64 = 6.703903964971299e153;
+/// Bound on the expansions of a bracket. Step `k` multiplies (or divides) the level by
+/// `2^(2^k)`, so 10 steps cross the whole range `[LEVEL_MIN, LEVEL_MAX]` from any start.
+const MAX_EXPANSIONS: usize = 10;
+
+/// The level after `k` expansion steps from `level`, `level * 2^(sign 2^k)`, clamped to
+/// `[LEVEL_MIN, LEVEL_MAX]`.
+fn expand(level: f64, k: usize, up: bool) -> f64 {
+    let factor = 2f64.powi(1 << k.min(9));
+    let next = if up { level * factor } else { level / factor };
+    next.clamp(LEVEL_MIN, LEVEL_MAX)
+}
 
 /// One bisection step: the bracket after evaluating at `gamma`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,11 +53,14 @@ pub struct Bracket {
 
 /// Smallest gamma in `(lo, inf)` with `feasible(gamma)`, assuming feasibility is monotone.
 ///
-/// `lo` must be infeasible (or a known lower bound, e.g. `0`); the upper end is found by
-/// doubling from `start`. Returns the bracket whose `hi` is feasible, of relative width
-/// `rel_tol`; when `lo = 0` and every level is feasible, `[0, hi]` with `hi <= rel_tol` times
-/// the first feasible level. Fails with [`Error::SearchNotConverged`] (carrying the levels
-/// tried) after `max_iter` bisection steps or 80 doublings.
+/// `lo` must be infeasible (or a known lower bound, e.g. `0`). The bracket is grown
+/// geometrically from `start`, by factors `2, 4, 16, 256, ...` (`2^(2^k)`): upward until a
+/// level is feasible, and, when `lo = 0` and `start` is already feasible, downward until one
+/// is not, so a level anywhere in `[LEVEL_MIN, LEVEL_MAX]` is bracketed within 10 steps. The
+/// bracket is then bisected in `log(gamma)` to relative width `rel_tol`; its `hi` is feasible.
+/// When every level down to [`LEVEL_MIN`] is feasible (no path from the disturbance), the
+/// result is `[0, LEVEL_MIN]`. Fails with [`Error::SearchNotConverged`] (carrying the levels
+/// tried) after `max_iter` bisection steps, or when no level up to [`LEVEL_MAX`] is feasible.
 pub fn smallest_feasible(
     lo: f64,
     start: f64,
@@ -65,8 +82,8 @@ pub fn smallest_feasible_try(
 ) -> Result<Bracket> {
     let mut history = Vec::new();
     let mut lo = lo.max(0.0);
-    let mut hi = start.max(lo * 2.0).max(f64::MIN_POSITIVE);
-    let mut expansions = 0;
+    let mut hi = start.max(lo * 2.0).clamp(LEVEL_MIN, LEVEL_MAX);
+    let mut k = 0;
     while !feasible(hi)? {
         crate::interrupt::check()?;
         history.push(BracketStep {
@@ -74,20 +91,58 @@ pub fn smallest_feasible_try(
             hi: f64::INFINITY,
             gamma: hi,
         });
-        lo = hi;
-        hi *= 2.0;
-        expansions += 1;
-        if expansions > MAX_EXPANSIONS {
+        if hi >= LEVEL_MAX || k >= MAX_EXPANSIONS {
             return Err(Error::SearchNotConverged {
                 what: "search for a feasible gamma",
-                iterations: expansions,
+                iterations: k + 1,
                 last_change: hi,
                 history: levels(&history),
             });
         }
+        lo = hi;
+        hi = expand(hi, k, true);
+        k += 1;
     }
     history.push(BracketStep { lo, hi, gamma: hi });
+    if lo == 0.0 {
+        lo = infeasible_below(&mut hi, &mut feasible, &mut history)?;
+        if lo == 0.0 {
+            return Ok(Bracket { lo, hi, history });
+        }
+    }
     bisect(lo, hi, &mut feasible, rel_tol, max_iter, history)
+}
+
+/// From a feasible `hi`, step down by `2^(2^k)` until a level is infeasible; returns it (and
+/// leaves `hi` at the last feasible level), or `0` when [`LEVEL_MIN`] is feasible.
+fn infeasible_below(
+    hi: &mut f64,
+    feasible: &mut dyn FnMut(f64) -> Result<bool>,
+    history: &mut Vec<BracketStep>,
+) -> Result<f64> {
+    for k in 0..=MAX_EXPANSIONS {
+        crate::interrupt::check()?;
+        if *hi <= LEVEL_MIN {
+            return Ok(0.0);
+        }
+        let next = expand(*hi, k, false);
+        if feasible(next)? {
+            *hi = next;
+            history.push(BracketStep {
+                lo: 0.0,
+                hi: next,
+                gamma: next,
+            });
+        } else {
+            history.push(BracketStep {
+                lo: next,
+                hi: *hi,
+                gamma: next,
+            });
+            return Ok(next);
+        }
+    }
+    Ok(0.0)
 }
 
 /// The gamma in `[lo, hi]` where a decreasing `f` crosses `target`; `hi` has `f <= target`.
@@ -101,21 +156,28 @@ pub fn crossing(
     bisect(lo, hi, &mut |g| Ok(below_target(g)), rel_tol, max_iter, Vec::new())
 }
 
-/// Find an upper end `hi >= start` with `below_target(hi)`, doubling.
-pub fn expand_until(start: f64, mut below_target: impl FnMut(f64) -> bool) -> Result<f64> {
-    let mut hi = start.max(f64::MIN_POSITIVE);
-    let mut tried = Vec::with_capacity(MAX_EXPANSIONS);
-    for _ in 0..MAX_EXPANSIONS {
+/// Find an upper end `hi >= start` with `below_target(hi)`, growing the level by `2^(2^k)`
+/// at step `k` up to [`LEVEL_MAX`]; returns `(lo, hi)` with `lo` the last level tried that
+/// failed (`start` itself when it already succeeds).
+pub fn expand_until(start: f64, mut below_target: impl FnMut(f64) -> bool) -> Result<(f64, f64)> {
+    let mut hi = start.clamp(LEVEL_MIN, LEVEL_MAX);
+    let mut lo = hi;
+    let mut tried = Vec::with_capacity(MAX_EXPANSIONS + 1);
+    for k in 0..=MAX_EXPANSIONS {
         crate::interrupt::check()?;
         if below_target(hi) {
-            return Ok(hi);
+            return Ok((lo, hi));
         }
         tried.push(hi);
-        hi *= 2.0;
+        if hi >= LEVEL_MAX {
+            break;
+        }
+        lo = hi;
+        hi = expand(hi, k, true);
     }
     Err(Error::SearchNotConverged {
         what: "search for an upper gamma",
-        iterations: MAX_EXPANSIONS,
+        iterations: tried.len(),
         last_change: hi,
         history: tried,
     })
@@ -192,14 +254,38 @@ mod tests {
             panic!("unexpected {err:?}")
         };
         assert_eq!(iterations, 50);
-        // Two doublings (1, 2 infeasible), the first feasible level 4, then 50 bisection steps.
+        // Two expansions (1, 2 infeasible; factors 2 then 4), the first feasible level 8, then
+        // 50 bisection steps.
         assert_eq!(history.len(), 2 + 1 + 50);
-        assert_eq!(&history[..3], &[1.0, 2.0, 4.0]);
+        assert_eq!(&history[..3], &[1.0, 2.0, 8.0]);
     }
 
     #[test]
-    fn never_feasible_stops_after_the_doublings() {
+    fn never_feasible_stops_at_the_top_of_the_range() {
+        // From 1 the expansions reach 2^511 = LEVEL_MAX after 9 steps: 10 levels tried.
         let err = smallest_feasible(0.0, 1.0, |_| false, 1e-9, DEFAULT_MAX_ITER).unwrap_err();
-        assert!(matches!(err, Error::SearchNotConverged { ref history, .. } if history.len() == MAX_EXPANSIONS + 1));
+        let Error::SearchNotConverged { history, .. } = err else {
+            panic!("unexpected {err:?}")
+        };
+        assert_eq!(history.len(), 10);
+        assert_eq!(*history.last().unwrap(), LEVEL_MAX);
+        assert!(history.windows(2).all(|w| w[1] > w[0]));
+    }
+
+    #[test]
+    fn thresholds_across_the_whole_level_range_are_bracketed() {
+        // The floors 2^-30 and the cap 2^80 of the old expansions could not reach these.
+        for t in [1e-150, 1e-100, 1e-40, 1e40, 1e100, 1e150] {
+            let b = smallest_feasible(0.0, 1.0, |g| g >= t, 1e-12, DEFAULT_MAX_ITER).unwrap();
+            assert!(b.lo < t && b.hi >= t && b.hi - b.lo <= 1e-12 * b.hi, "{t}: {b:?}");
+            let (lo, hi) = expand_until(1.0, |g| g >= t).unwrap();
+            assert!(hi >= t && (lo < t || lo == 1.0), "{t}: {lo} {hi}");
+        }
+    }
+
+    #[test]
+    fn every_level_feasible_ends_at_the_bottom_of_the_range() {
+        let b = smallest_feasible(0.0, 1.0, |_| true, 1e-9, DEFAULT_MAX_ITER).unwrap();
+        assert_eq!((b.lo, b.hi), (0.0, LEVEL_MIN));
     }
 }

@@ -18,7 +18,7 @@
 //! loop's H-infinity norm. `J` is convex in `gamma^2` with `dJ/d(gamma^2) = -power`, so
 //! `AC_eps = min_gamma J(gamma) + gamma^2 eps` sits where `power(gamma) = eps`.
 
-use crate::bisection::{self, Bracket};
+use crate::bisection::{self, Bracket, BracketStep};
 use crate::check;
 use crate::controller::ClosedLoop;
 use crate::dare::{dare, DareOptions};
@@ -131,31 +131,182 @@ pub fn soft_cost(cl: &ClosedLoop, gamma: f64) -> Result<SoftCost> {
     })
 }
 
-/// The H-infinity norm of the closed loop from `d` to `z`, with the bisection bracket.
+/// The H-infinity norm of the closed loop from `d` to `z`: an attained lower bound, a
+/// certified upper bound, and which of them is returned.
 #[derive(Debug, Clone)]
 #[non_exhaustive]
 pub struct HinfNorm {
-    /// The smallest admissible level found (upper end of the bracket): `||G_dz||_inf <= norm`.
+    /// The norm: `upper` when `certified`, else the attained `lower` (see [`hinf_norm`]).
     pub norm: f64,
-    /// The bracket and its history; `lo` is inadmissible.
+    /// `max(sigma_max(D1cl), sigma_max(G(e^{j frequency})))`: a gain the loop attains, so
+    /// `lower <= ||G_dz||_inf` (to the rounding of one frequency-response evaluation).
+    pub lower: f64,
+    /// The smallest level found at which the game Riccati equation of [`soft_cost`] has a
+    /// verified admissible stabilizing solution (bounded real lemma): `||G_dz||_inf < upper`;
+    /// `inf` when no level up to [`bisection::LEVEL_MAX`] verifies.
+    pub upper: f64,
+    /// `upper - lower <= rel_tol upper`: the returned `norm` is a certified upper bound within
+    /// `rel_tol` of the norm. `false` when no level that close to the peak can be certified
+    /// (the game loop there is within [`crate::dare::GAME_MARGIN`] of the unit circle):
+    /// `norm` is then the attained `lower` of the converged level-set iteration.
+    pub certified: bool,
+    /// The frequency `theta` in `[0, pi]` of the attained peak.
+    pub frequency: f64,
+    /// `lo = lower`, `hi = upper`, and every level tried (level-set steps, then certificates).
     pub bracket: Bracket,
 }
 
-/// `||G_dz||_inf`: the smallest gamma at which the game Riccati equation of [`soft_cost`] has
-/// an admissible stabilizing solution (bounded real lemma), by bisection to relative `rel_tol`.
+/// Bound on the level-set steps of [`hinf_norm`] (each converges quadratically on the peak).
+const MAX_LEVEL_SET_STEPS: usize = 60;
+
+/// Where in `(lower, lower / (1 - rel_tol))` the first certificate is tried: as high as the
+/// tolerance allows, since the game loop's margin grows like the square root of the excess.
+const CERTIFICATE_FRACTION: f64 = 0.9;
+
+/// `||G_dz||_inf = sup_theta sigma_max(G(e^{j theta}))`, `G(z) = Ccl (zI - Acl)^-1 B1cl + D1cl`,
+/// bracketed from both sides.
 ///
-/// No frequency grid is involved: feasibility at each level is the verified DARE.
+/// The lower bound is attained: the response at `0`, `pi` and the poles' angles, then the
+/// discrete Boyd-Balakrishnan-Bruinsma-Steinbuch level-set iteration ([`crate::peak`]): at the
+/// level `lower (1 + rel_tol / 2)` the unit-circle eigenvalues of the level-set pencil give the
+/// crossing frequencies, the best response at them and at the midpoints of the intervals they
+/// bound becomes the new `lower` (quadratic convergence), until no frequency above the level is
+/// found. The upper bound is certified by the bounded real lemma: the game DARE of
+/// [`soft_cost`] has a verified admissible stabilizing solution at `gamma = upper`, tried first
+/// at `lower (1 + 0.9 rel_tol)`, else the smallest such level by bisection
+/// ([`bisection::smallest_feasible`]).
+///
+/// When `upper - lower <= rel_tol upper` the result is `certified` and `norm = upper`.
+/// Otherwise the norm is the converged attained `lower` (within `rel_tol` of the peak unless
+/// the level-set pencil misses a crossing, which the iteration cannot exclude): on a loop with
+/// damping `1 - rho`, the game loop at `(1 + delta) ||G||` lies about `(1 - rho) sqrt(2 delta)`
+/// inside the circle, below the game margin `1e-7` ([`crate::dare::GAME_MARGIN`]) for
+/// `delta < (1e-7 / (1 - rho))^2 / 2`; and for `1 - rho < 1e-7` no level at all is certified
+/// (`upper = inf`). A loop whose response is zero at every frequency tried falls back to
+/// bisection from `0` on the certificate alone.
 pub fn hinf_norm(cl: &ClosedLoop, rel_tol: f64) -> Result<HinfNorm> {
     check::positive("rel_tol", rel_tol)?;
     stability::certify("closed loop", cl.a.as_ref())?;
-    // The feedthrough alone bounds the norm from below: ||G||_inf >= sigma_max(D1cl).
-    let lo = sigma_max(&cl.d1);
-    let start = (lo * 2.0).max(1.0);
-    let bracket = bisection::smallest_feasible(lo, start, |g| admissible(cl, g), rel_tol, bisection::DEFAULT_MAX_ITER)?;
+    let feed = sigma_max(&cl.d1);
+    let initial = crate::peak::initial(cl);
+    if initial.value.max(feed) == 0.0 {
+        return zero_response_norm(cl, rel_tol);
+    }
+    let (peak, mut history) = converged_peak(cl, initial, feed, rel_tol)?;
+    let lower = peak.value.max(feed);
+    let first = lower * (1.0 + CERTIFICATE_FRACTION * rel_tol);
+    if admissible(cl, first) {
+        history.push(BracketStep {
+            lo: lower,
+            hi: first,
+            gamma: first,
+        });
+        return Ok(norm_result(lower, first, peak.theta, history, rel_tol));
+    }
+    history.push(BracketStep {
+        lo: lower,
+        hi: f64::INFINITY,
+        gamma: first,
+    });
+    let upper = match bisection::smallest_feasible(
+        first,
+        first * 2.0,
+        |g| admissible(cl, g),
+        rel_tol,
+        bisection::DEFAULT_MAX_ITER,
+    ) {
+        Ok(cert) => {
+            history.extend(cert.history);
+            cert.hi
+        }
+        // No level up to LEVEL_MAX verifies (a loop within the game margin of the circle).
+        Err(Error::SearchNotConverged {
+            what: "search for a feasible gamma",
+            history: tried,
+            ..
+        }) => {
+            history.extend(tried.into_iter().map(|g| BracketStep {
+                lo: lower,
+                hi: f64::INFINITY,
+                gamma: g,
+            }));
+            f64::INFINITY
+        }
+        Err(e) => return Err(e),
+    };
+    Ok(norm_result(lower, upper, peak.theta, history, rel_tol))
+}
+
+/// The level-set iteration of [`hinf_norm`] from `peak`: returns the attained peak once no
+/// frequency above `lower (1 + rel_tol / 2)` is found, with the levels tried.
+fn converged_peak(
+    cl: &ClosedLoop,
+    mut peak: crate::peak::Peak,
+    feed: f64,
+    rel_tol: f64,
+) -> Result<(crate::peak::Peak, Vec<BracketStep>)> {
+    let mut history = Vec::new();
+    for _ in 0..MAX_LEVEL_SET_STEPS {
+        crate::interrupt::check()?;
+        let lower = peak.value.max(feed);
+        let level = lower * (1.0 + 0.5 * rel_tol);
+        let next = crate::peak::level_set_step(cl, level);
+        history.push(BracketStep {
+            lo: next.map_or(lower, |n| n.value.max(lower)),
+            hi: f64::INFINITY,
+            gamma: level,
+        });
+        match next {
+            // Crossings bound an interval above the level: iterate from its best point.
+            Some(n) if n.value > level => peak = n,
+            // Nearly double crossings (within the pencil's tolerance) at a flat peak: keep
+            // any gain, but no point above the level exists to iterate from.
+            Some(n) => {
+                if n.value > peak.value {
+                    peak = n;
+                }
+                return Ok((peak, history));
+            }
+            None => return Ok((peak, history)),
+        }
+    }
+    Err(Error::SearchNotConverged {
+        what: "level-set iteration on the H-infinity peak",
+        iterations: MAX_LEVEL_SET_STEPS,
+        last_change: peak.value,
+        history: bisection::levels(&history),
+    })
+}
+
+/// [`hinf_norm`] of a loop with zero response at every frequency tried: bisection from `0` on
+/// the certificate alone.
+fn zero_response_norm(cl: &ClosedLoop, rel_tol: f64) -> Result<HinfNorm> {
+    let bracket = bisection::smallest_feasible(0.0, 1.0, |g| admissible(cl, g), rel_tol, bisection::DEFAULT_MAX_ITER)?;
     Ok(HinfNorm {
         norm: bracket.hi,
+        lower: 0.0,
+        upper: bracket.hi,
+        certified: true,
+        frequency: 0.0,
         bracket,
     })
+}
+
+/// The result from the two bounds: `certified` when they are within `rel_tol`.
+fn norm_result(lower: f64, upper: f64, frequency: f64, history: Vec<BracketStep>, rel_tol: f64) -> HinfNorm {
+    let certified = upper.is_finite() && upper - lower <= rel_tol * upper;
+    HinfNorm {
+        norm: if certified { upper } else { lower },
+        lower,
+        upper,
+        certified,
+        frequency,
+        bracket: Bracket {
+            lo: lower,
+            hi: upper,
+            history,
+        },
+    }
 }
 
 /// Whether the soft-cost game at `gamma` has an admissible solution.
@@ -209,7 +360,16 @@ pub fn adversarial_cost(cl: &ClosedLoop, eps: f64, rel_tol: f64) -> Result<Adver
         });
     }
     let hinf = hinf_norm(cl, rel_tol)?;
-    let g_min = hinf.norm;
+    // The smallest *certified* level: soft costs are evaluated only where the game DARE verifies.
+    let g_min = hinf.upper;
+    if !g_min.is_finite() {
+        return Err(Error::SearchNotConverged {
+            what: "search for a certified gamma (the loop is within the game margin of the unit circle)",
+            iterations: hinf.bracket.history.len(),
+            last_change: hinf.lower,
+            history: bisection::levels(&hinf.bracket.history),
+        });
+    }
     let at_min = soft_cost(cl, g_min)?;
     if at_min.power <= eps {
         let cost = finite_figure("adversarial cost", at_min.cost + g_min * g_min * eps)?;
@@ -222,8 +382,10 @@ pub fn adversarial_cost(cl: &ClosedLoop, eps: f64, rel_tol: f64) -> Result<Adver
         });
     }
     let below = |g: f64| soft_cost(cl, g).map(|s| s.power <= eps).unwrap_or(false);
-    let hi = bisection::expand_until(g_min * 2.0, below)?;
-    let bracket = bisection::crossing(g_min, hi, below, rel_tol, bisection::DEFAULT_MAX_ITER)?;
+    let (lo, hi) = bisection::expand_until(g_min * 2.0, below)?;
+    // `lo` failed the target (or is `g_min` when `2 g_min` already met it).
+    let lo = if lo < hi { lo } else { g_min };
+    let bracket = bisection::crossing(lo, hi, below, rel_tol, bisection::DEFAULT_MAX_ITER)?;
     let at = soft_cost(cl, bracket.hi)?;
     let cost = finite_figure("adversarial cost", at.cost + bracket.hi * bracket.hi * eps)?;
     Ok(AdversarialCost {

@@ -94,6 +94,7 @@ pub mod lyap;
 #[cfg(feature = "nalgebra")]
 pub mod nalgebra_interop;
 pub mod output_feedback;
+pub mod peak;
 pub mod plant;
 pub mod predictor;
 pub mod sensitivity;
