@@ -220,6 +220,23 @@ def test_dare_with_huge_q_checks_its_residual():
     assert np.isfinite(s.residual) and s.residual <= 1e-14
 
 
+def test_dare_whose_products_overflow_says_so_not_residual_zero():
+    # B'XB overflows: the gain rounded to 0 and the open loop's Lyapunov solution 1/(1 - a^2)
+    # came back "verified" with residual 0, where the closed form is X = 1 + a^2 r / b^2 ~ 1.
+    with pytest.raises(NoSolutionError, match="overflowed") as info:
+        advrob.dare([[0.5]], [[1.5e199]], [[1.0]], [[1.0]])
+    assert info.value.details["what"] == "B'XB + R"
+
+
+def test_dare_weights_beyond_the_range_of_float64_are_refused_naming_q():
+    # Q = 1e-100 beside R = 1e220 underflows in the solver's units: it came back X = 0.
+    with pytest.raises(NoSolutionError, match="Q's smallest") as info:
+        advrob.dare([[0.5]], [[1.0]], [[1e-100]], [[1e220]])
+    assert info.value.details["value"] > 2.0**1022
+    s = advrob.dare([[0.5]], [[1.0]], [[1e-100]], [[1e200]])
+    assert abs(s.x[0, 0] / (1e-100 / 0.75) - 1) < 1e-12
+
+
 @pytest.mark.parametrize("excess", [1e-14, 7e-13])
 def test_dlyap_refuses_non_normal_a_just_outside_the_circle(excess):
     rho = 1 + excess
