@@ -363,7 +363,8 @@ pub fn hinf_controller(plant: &GeneralizedPlant, gamma: f64) -> Result<HinfContr
 /// The gamma-iteration: bisection on the admissibility of [`hinf_controller`] to relative
 /// width `rel_tol`, returning the controller at the smallest admissible level found.
 ///
-/// The bracket starts at `(0, 1]`, doubling the upper end until it is admissible.
+/// The bracket is grown from `1` by factors `2^(2^k)` ([`bisection::smallest_feasible`]), up
+/// until a level is admissible, or down until one is not.
 pub fn hinf_synthesis(plant: &GeneralizedPlant, rel_tol: f64) -> Result<HinfSynthesis> {
     check::positive("rel_tol", rel_tol)?;
     let bracket = bisection::smallest_feasible(

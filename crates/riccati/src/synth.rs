@@ -27,12 +27,13 @@
 //!
 //! When `gamma_inf = 0` (a predictor that cancels the adversary, `B1 + L D21 = 0`) the power
 //! stays below any budget as gamma goes to `0`: the budget never binds. The search returns the
-//! design at the floor's smallest accepted level (at most `rel_tol / 4` times the first level
-//! accepted), `at_boundary` with `gamma_lo = 0`; where the floor cannot be computed (the
-//! transposed game of such a predictor is singular), the downward walk, whose steps grow
-//! (`hi / 2, hi / 4, hi / 16, ...`), stops at `rel_tol / 4` times its first level the same way. That design, not the limit gamma -> 0, because
-//! it is one that was computed and verified; the limit (the cancelling H-infinity-optimal
-//! predictor) is approached as closely as the tolerance asks.
+//! design at the floor's smallest accepted level (the bottom of the level range,
+//! [`crate::bisection::LEVEL_MIN`]), `at_boundary` with `gamma_lo = 0`; where the floor cannot
+//! be computed (the transposed game of such a predictor is singular), the downward walk, whose
+//! steps grow (`hi / 2, hi / 4, hi / 16, ...`), stops at `rel_tol / 4` times its first level the
+//! same way. That design, not the limit gamma -> 0, because it is one that was computed and
+//! verified; the limit (the cancelling H-infinity-optimal predictor) is approached as closely
+//! as the tolerance asks.
 
 use crate::bisection::{Bracket, BracketStep};
 use crate::check;
@@ -491,8 +492,8 @@ fn numerical(r: Result<()>) -> Result<bool> {
 /// ([`crate::bisection::smallest_feasible_try`]) to relative `rel_tol`: `lo` refused, `hi`
 /// accepted. A few Riccati equations per level and no design, so it costs milliseconds where
 /// a bisection on designs costs a failed design per step below the boundary. When every level is
-/// accepted (an adversary the predictor cancels: `gamma_inf = 0`) it is `[0, hi]` with `hi` at
-/// most `rel_tol` times the first accepted level.
+/// accepted (an adversary the predictor cancels: `gamma_inf = 0`) it is
+/// `[0, LEVEL_MIN]` ([`crate::bisection::LEVEL_MIN`], reached by the downward expansion).
 pub fn feasibility_floor(plant: &Plant, rel_tol: f64) -> Result<Bracket> {
     check::positive("rel_tol", rel_tol)?;
     crate::bisection::smallest_feasible_try(
@@ -622,8 +623,8 @@ pub struct GammaInf {
 /// probe of the bisection. A probe whose design fails moves the lower end up; one that failed
 /// only to converge is recorded in [`GammaInf::unconverged`]. Contract violations end the
 /// search. When every level is feasible (an adversary the design cancels) the bracket closes
-/// at `[0, hi]` with `hi <= rel_tol * hi0`, `hi0` the first feasible level, and that tiny
-/// upper bound is returned.
+/// at `[0, LEVEL_MIN]` ([`crate::bisection::LEVEL_MIN`], after about ten designs stepping
+/// down by `2^(2^k)`), and that tiny verified upper bound is returned.
 pub fn gamma_inf(plant: &Plant, rel_tol: f64) -> Result<GammaInf> {
     check::positive("rel_tol", rel_tol)?;
     if plant.kind == PlantKind::StateFeedback {
