@@ -284,7 +284,7 @@ def require_zero(sys: Any, D: np.ndarray, rows: Sequence[int], cols: Sequence[in
     if block.size == 0 or not np.any(block != 0):
         return
     r, c = np.unravel_index(int(np.argmax(np.where(np.isnan(block), np.inf, np.abs(block)))), block.shape)
-    i, j = rows[r], cols[c]
+    i, j = rows[int(r)], cols[int(c)]
     source, target = sys.input_labels[j], sys.output_labels[i]
     raise InvalidArgumentError(
         f"argument `sys` has a direct feedthrough from input {source!r} to output {target!r} "

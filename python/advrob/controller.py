@@ -152,7 +152,7 @@ class Controller:
     @property
     def order(self) -> int:
         """Number of controller states (0 for a static gain)."""
-        return self.A.shape[0]
+        return int(self.A.shape[0])
 
     def to_statespace(self, dt: Any = True) -> Any:
         r"""The controller as a python-control ``StateSpace`` from :math:`y` to :math:`u`.

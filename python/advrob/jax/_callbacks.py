@@ -1,6 +1,6 @@
 """The verified solves as host callbacks: numpy in, numpy out, batched over leading axes.
 
-``jax.pure_callback`` with ``vmap_method="expand_dims"`` hands a vmapped call its arrays with the
+:func:`~advrob.jax._hostcall.host_call` (``vmap_method="expand_dims"``) hands a vmapped call its arrays with the
 batch axes in front (size 1 for an argument that is not batched); :func:`broadcast_batch`
 broadcasts them, and the batched forms go to the core's batch entry points, so a ``vmap`` of a
 DARE is one parallel call into Rust rather than a Python loop.
@@ -10,35 +10,36 @@ from __future__ import annotations
 
 import functools
 import threading
-from typing import Callable, Optional, Sequence, Tuple
+from typing import Any, Callable, List, Optional, Sequence, Tuple, TypeVar, cast
 
 import numpy as np
 
 from .. import _core
+from .._batching import _raise_first, _tag
 from ..batch import dare_batch
-from ..lyapunov import dlyap
-from ..riccati import dare
 
 #: The advrob exception a callback raised last on this thread: JAX wraps exceptions raised in
 #: callbacks into its own runtime error, and the eager wrappers re-raise the typed original.
 _failure = threading.local()
 
+F = TypeVar("F", bound=Callable[..., Any])
 
-def recording(fn: Callable) -> Callable:
+
+def recording(fn: F) -> F:
     """``fn`` that records the exception it raises (see :func:`reraise_typed`)."""
 
     @functools.wraps(fn)
-    def call(*args, **kwargs):
+    def call(*args: Any, **kwargs: Any) -> Any:
         try:
             return fn(*args, **kwargs)
         except Exception as err:
             _failure.error = err
             raise
 
-    return call
+    return cast(F, call)
 
 
-def reraise_typed(fn: Callable) -> Callable:
+def reraise_typed(fn: F) -> F:
     """``fn`` raising the advrob exception behind a JAX runtime error from one of our callbacks.
 
     Under ``jax.jit`` the error surfaces where the compiled call runs, outside this wrapper, and
@@ -46,7 +47,7 @@ def reraise_typed(fn: Callable) -> Callable:
     """
 
     @functools.wraps(fn)
-    def call(*args, **kwargs):
+    def call(*args: Any, **kwargs: Any) -> Any:
         _failure.error = None
         try:
             return fn(*args, **kwargs)
@@ -59,10 +60,10 @@ def reraise_typed(fn: Callable) -> Callable:
             _failure.error = None
             raise original from err
 
-    return call
+    return cast(F, call)
 
 
-def broadcast_batch(arrays: Sequence[np.ndarray], core_ndim: int = 2) -> Tuple[Tuple[int, ...], list]:
+def broadcast_batch(arrays: Sequence[np.ndarray], core_ndim: int = 2) -> Tuple[Tuple[int, ...], List[np.ndarray]]:
     """The common batch shape of ``arrays`` (all but their last ``core_ndim`` axes) and the
     arrays broadcast to it and flattened to one batch axis."""
     batch = np.broadcast_shapes(*(a.shape[:-core_ndim] for a in arrays))
@@ -70,13 +71,24 @@ def broadcast_batch(arrays: Sequence[np.ndarray], core_ndim: int = 2) -> Tuple[T
     return batch, flat
 
 
+#: :func:`advrob.dare`'s defaults, which the JAX functions solve with.
+RESIDUAL_TOL, METHOD = 1e-8, "auto"
+
+
 @recording
-def dare_x_gain(a, b, q, r, s, maximizer_inputs: Optional[int]):
-    """``(X, K)`` of the verified DARE, for one problem or a batch along leading axes."""
-    a, b, q, r, s = (np.asarray(m, dtype=np.float64) for m in (a, b, q, r, s))
+def dare_x_gain(
+    a: Any, b: Any, q: Any, r: Any, s: Any, maximizer_inputs: Optional[int]
+) -> Tuple[np.ndarray, np.ndarray]:
+    """``(X, K)`` of the verified DARE, for one problem or a batch along leading axes.
+
+    One problem goes straight to the core: the arrays are XLA's float64 buffers of the shapes
+    checked at trace time, and ``maximizer_inputs`` was checked there too (``_solves._dare``);
+    the core checks shapes, finiteness and symmetry again and verifies the answer.
+    """
     if a.ndim == 2:
-        sol = dare(a, b, q, r, s, maximizer_inputs=maximizer_inputs)
+        sol = _core.dare(a, b, q, r, s, RESIDUAL_TOL, METHOD, maximizer_inputs)
         return sol.x, sol.gain
+    a, b, q, r, s = (np.asarray(m, dtype=np.float64) for m in (a, b, q, r, s))
     batch, (a, b, q, r, s) = broadcast_batch([a, b, q, r, s])
     out = dare_batch(a, b, q, r, s, maximizer_inputs=maximizer_inputs)
     n, m = a.shape[-1], b.shape[-1]
@@ -84,16 +96,16 @@ def dare_x_gain(a, b, q, r, s, maximizer_inputs: Optional[int]):
 
 
 @recording
-def stein(a, w):
-    """The verified ``X = A X A' + W`` for one problem or a batch along leading axes (one
-parallel core call; the first failed problem's error is raised with ``details["index"]``)."""
+def stein(a: Any, w: Any) -> Tuple[np.ndarray]:
+    """``(X,)``, the verified ``X = A X A' + W``, for one problem or a batch along leading axes
+    (one parallel core call; the first failed problem's error is raised with its position in
+    the flattened batch in ``details["batch_index"]``, as :func:`advrob.dare_batch` does)."""
+    if a.ndim == 2:  # float64 buffers of checked shapes, as in dare_x_gain
+        return (_core.dlyap(a, w, "covariance")[0],)
     a, w = np.asarray(a, dtype=np.float64), np.asarray(w, dtype=np.float64)
-    if a.ndim == 2:
-        return dlyap(a, w)
     batch, (a, w) = broadcast_batch([a, w])
     x, errors = _core.dlyap_batch(np.ascontiguousarray(a), np.ascontiguousarray(w), False, None)
     for i, err in enumerate(errors):
-        if err is not None:
-            err.details["index"] = i
-            raise err
-    return x.reshape(batch + w.shape[-2:])
+        _tag([err], i)
+    _raise_first(errors)
+    return (x.reshape(batch + w.shape[-2:]),)

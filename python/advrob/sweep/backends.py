@@ -17,12 +17,15 @@ import queue
 import threading
 import time
 from dataclasses import dataclass
-from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Any, Callable, Dict, Generator, Iterator, List, Optional, Sequence, Tuple, Union
 
 from ..batch import study
 from ..errors import AdvrobError
 from ..plant import Plant
 from .grid import _BOOLEAN, _INTEGER, RESULT_COLUMNS, Factory, Grid, Params, Point, Row, _bad, _factory, require
+
+if TYPE_CHECKING:
+    import distributed
 
 #: Seconds a stopped local sweep (Ctrl-C, an error) waits for the points its threads are
 #: computing; those finished by then are kept, the others abandoned.
@@ -134,6 +137,15 @@ def run_chunk(chunk: Chunk) -> List[Tuple[int, List[Row]]]:
     ------
     InvalidArgumentError
         The chunk names an unknown example.
+
+    Examples
+    --------
+    >>> from advrob.sweep.backends import Chunk, run_chunk
+    >>> from advrob.sweep.grid import make_grid
+    >>> grid = make_grid("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], eps_eval=[0.1])
+    >>> chunk = Chunk(grid.factory, tuple(grid.points()), grid.eps_eval, grid.rel_tol)
+    >>> [(index, [r["status"] for r in rows]) for index, rows in run_chunk(chunk)]
+    [(0, ['ok']), (1, ['ok'])]
     """
     return list(iter_chunk(chunk))
 
@@ -157,9 +169,23 @@ def iter_chunk(chunk: Chunk, halt: Optional[threading.Event] = None) -> Iterator
     ------
     InvalidArgumentError
         The chunk names an unknown example.
+
+    Examples
+    --------
+    >>> import threading
+    >>> from advrob.sweep.backends import Chunk, iter_chunk
+    >>> from advrob.sweep.grid import make_grid
+    >>> grid = make_grid("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], eps_eval=[0.1])
+    >>> chunk = Chunk(grid.factory, tuple(grid.points()), grid.eps_eval, grid.rel_tol)
+    >>> [index for index, _rows in iter_chunk(chunk)]
+    [0, 1]
+    >>> halt = threading.Event()
+    >>> halt.set()                                  # stopped: no point is started
+    >>> list(iter_chunk(chunk, halt))
+    []
     """
     factory = _factory(chunk.factory)
-    plants: Dict[Tuple, Union[Plant, Exception]] = {}
+    plants: Dict[Tuple[Tuple[str, Any], ...], Union[Plant, Exception]] = {}
     for point in chunk.points:
         if halt is not None and halt.is_set():
             return
@@ -195,10 +221,11 @@ class LocalRun:
     """
 
     def __init__(self, chunks: Sequence[Chunk], workers: int) -> None:
-        self._todo: queue.SimpleQueue = queue.SimpleQueue()
+        self._todo: queue.SimpleQueue[Chunk] = queue.SimpleQueue()
         for chunk in chunks:
             self._todo.put(chunk)
-        self._results: queue.SimpleQueue = queue.SimpleQueue()
+        # Finished points, _Raised errors and _FINISHED, from the threads.
+        self._results: queue.SimpleQueue[Any] = queue.SimpleQueue()
         self._halt = threading.Event()
         self._error: Optional[BaseException] = None
         self._running = min(workers, len(chunks))
@@ -288,11 +315,21 @@ def run_local(chunks: Sequence[Chunk], workers: int) -> LocalRun:
     ------
     None
         An exception in a thread is raised when iterating, in the calling thread.
+
+    Examples
+    --------
+    >>> from advrob.sweep.backends import Chunk, run_local
+    >>> from advrob.sweep.grid import make_grid
+    >>> grid = make_grid("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], eps_eval=[0.1])
+    >>> chunk = Chunk(grid.factory, tuple(grid.points()), grid.eps_eval, grid.rel_tol)
+    >>> run = run_local([chunk], workers=1)
+    >>> sorted(index for batch in run for index, _rows in batch)
+    [0, 1]
     """
     return LocalRun(chunks, workers)
 
 
-def run_dask(chunks: Sequence[Chunk], client) -> Iterator[List[Tuple[int, List[Row]]]]:
+def run_dask(chunks: Sequence[Chunk], client: distributed.Client) -> Generator[List[Tuple[int, List[Row]]], None, None]:
     """Run chunks as tasks on a ``dask.distributed.Client``, yielding each as it finishes;
     closing the generator cancels the tasks still pending.
 
@@ -310,6 +347,20 @@ def run_dask(chunks: Sequence[Chunk], client) -> Iterator[List[Tuple[int, List[R
     ------
     ImportError
         dask's ``distributed`` is not installed (the ``distributed`` extra).
+
+    Examples
+    --------
+    An in-process client (threads); a cluster's ``Client("tcp://...")`` is used the same way.
+
+    >>> import distributed
+    >>> from advrob.sweep.backends import Chunk, run_dask
+    >>> from advrob.sweep.grid import make_grid
+    >>> grid = make_grid("integrator", {"rho": [0.5]}, eps_design=[0.0, 0.05], eps_eval=[0.1])
+    >>> chunk = Chunk(grid.factory, tuple(grid.points()), grid.eps_eval, grid.rel_tol)
+    >>> with distributed.Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as client:
+    ...     done = [index for result in run_dask([chunk], client) for index, _rows in result]
+    >>> sorted(done)
+    [0, 1]
     """
     distributed = require("distributed", "distributed")
     futures = client.map(run_chunk, list(chunks), pure=False)
@@ -320,7 +371,13 @@ def run_dask(chunks: Sequence[Chunk], client) -> Iterator[List[Tuple[int, List[R
         client.cancel(futures)
 
 
-def _backend(client, workers: Optional[int], chunk_size: Optional[int]):
+#: What a backend returns: finished points as they come, closed to cancel the rest.
+Results = Union[LocalRun, Generator[List[Tuple[int, List[Row]]], None, None]]
+
+
+def _backend(
+    client: Optional[distributed.Client], workers: Optional[int], chunk_size: Optional[int]
+) -> Callable[[Grid, Sequence[Point]], Results]:
     if chunk_size is not None and not (isinstance(chunk_size, numbers.Integral) and chunk_size >= 1):
         raise _bad("chunk_size", f"argument `chunk_size` must be an integer >= 1, got {chunk_size!r}")
     if client is not None:
