@@ -249,3 +249,66 @@ def test_bad_input_is_named():
         advrob.hinf_controller("not a plant", 1.0)
     with pytest.raises(InvalidArgumentError, match="disturbance"):
         advrob.GeneralizedPlant.from_plant(advrob.examples.integrator("output_feedback"), "both")
+
+
+# -- lightly damped loops (damping margin 1 - rho down to 1e-8) and tiny/huge norms ----------
+
+MARGINS = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8]
+
+
+def open_loop(A, B1, Q):
+    """The plant x+ = A x + B1 d under u = 0, so that the loop is (A, B1, Q^(1/2))."""
+    n = A.shape[0]
+    plant = advrob.Plant.state_feedback(A, np.eye(n)[:, :1], B1, np.ones((n, 1)), Q, np.eye(1))
+    return plant, advrob.Controller.static(np.zeros((1, n)))
+
+
+def resonant_peak_mpmath(p: float, q: float, m: float) -> float:
+    """max |e1'(zI - A)^-1 e1| on the circle, A = [[p, -q], [q, p]] (exact float entries), i.e.
+    |(z - p) / ((z - p)^2 + q^2)|: numpy sweep near the pole angle, then a 60-digit golden
+    section on the peak (unimodal on a width-m window)."""
+    mpmath = pytest.importorskip("mpmath")
+    mpmath.mp.dps = 60
+    P, Q = mpmath.mpf(p), mpmath.mpf(q)
+
+    def gain(t):
+        z = mpmath.expj(t)
+        return abs((z - P) / ((z - P) ** 2 + Q**2))
+
+    w = float(mpmath.atan2(Q, P))
+    ts = w + m * np.linspace(-20, 20, 4001)
+    t0 = ts[int(np.argmax([float(gain(mpmath.mpf(t))) for t in ts]))]
+    lo, hi = mpmath.mpf(t0) - m / 50, mpmath.mpf(t0) + m / 50
+    phi = (mpmath.sqrt(5) - 1) / 2
+    for _ in range(200):
+        a, b = hi - phi * (hi - lo), lo + phi * (hi - lo)
+        lo, hi = (lo, b) if gain(a) > gain(b) else (a, hi)
+    return float(gain((lo + hi) / 2))
+
+
+@pytest.mark.parametrize("m", MARGINS)
+def test_lightly_damped_resonance_norm_matches_mpmath(m):
+    r = 1.0 - m
+    p, q = r * np.cos(0.7), r * np.sin(0.7)
+    A = np.array([[p, -q], [q, p]])
+    plant, k = open_loop(A, np.array([[1.0], [0.0]]), np.diag([1.0, 0.0]))
+    ref = resonant_peak_mpmath(p, q, m)
+    # The peak is off the pole angle: the level-set iteration has to move to it.
+    for tol in (1e-9, 1e-6):
+        got = advrob.hinf_norm(plant, k, rel_tol=tol)
+        # Evaluating the response at the peak cancels to 1 - r: rounding ~ n eps / (1 - r).
+        assert abs(got / ref - 1) <= tol + 4 * np.finfo(float).eps / m, (m, tol, got / ref - 1)
+
+
+@pytest.mark.parametrize("m", MARGINS)
+def test_lightly_damped_scalar_norm_is_the_closed_form(m):
+    a = 1.0 - m
+    plant, k = open_loop(np.array([[a]]), np.array([[1.0]]), np.eye(1))
+    for tol in (1e-9, 1e-6):
+        assert abs(advrob.hinf_norm(plant, k, rel_tol=tol) * (1.0 - a) - 1) <= tol
+
+
+@pytest.mark.parametrize("b", [1e-120, 1e-40, 1e40, 1e120])
+def test_tiny_and_huge_norms_are_the_closed_form(b):
+    plant, k = open_loop(np.array([[0.5]]), np.array([[b]]), np.eye(1))
+    assert abs(advrob.hinf_norm(plant, k, rel_tol=1e-9) / (2 * b) - 1) <= 1e-9

@@ -369,18 +369,25 @@ def adversarial_cost(plant: Plant, controller: Controller, eps: float, rel_tol: 
 def hinf_norm(plant: Plant, controller: Controller, rel_tol: float = DEFAULT_REL_TOL) -> float:
     r"""H-infinity norm of the closed loop from :math:`\delta` to :math:`z`.
 
-    Computed as the smallest :math:`\gamma` at which the game Riccati equation above has an
-    admissible stabilizing solution (bounded real lemma), by bisection on verified DAREs; no
-    frequency grid is involved. The returned value is an upper bound within ``rel_tol``:
+    The norm is the smallest :math:`\gamma` at which the game Riccati equation above has an
+    admissible stabilizing solution (bounded real lemma); no frequency grid is involved:
 
     .. math::
 
         \|G_{\delta z}\|_\infty = \inf\{\gamma > 0 : P = \mathrm{dare}(A_{cl}, B_{1,cl},
         C_{cl}^\top C_{cl}, D_{1,cl}^\top D_{1,cl} - \gamma^2 I, C_{cl}^\top D_{1,cl})
-        \text{ exists with } P \succeq 0,\ \Phi \succ 0\},
+        \text{ exists with } P \succeq 0,\ \Phi \succ 0\}.
 
-    bracketed from below by :math:`\sigma_{\max}(D_{1,cl})`. Below it no :func:`soft_cost`
-    exists; :func:`adversarial_cost` minimizes over the levels above it.
+    It is bracketed from both sides: from below by the discrete level-set iteration
+    (Boyd-Balakrishnan, Bruinsma-Steinbuch), whose value is a gain the loop attains at a
+    frequency (at least :math:`\sigma_{\max}(D_{1,cl})`), and from above by the smallest level
+    at which that game Riccati equation has a verified solution. When the two are within
+    ``rel_tol`` the upper (certified) bound is returned; otherwise, on a lightly damped loop
+    whose game Riccati equation cannot be verified that close to the norm (its loop would lie
+    within ``1e-7`` of the unit circle), the converged attained peak is returned, accurate to
+    ``rel_tol`` up to the rounding of one frequency-response evaluation, about
+    ``n eps / (1 - rho)`` relative. Below the norm no :func:`soft_cost` exists;
+    :func:`adversarial_cost` minimizes over the levels above it.
 
     Parameters
     ----------
@@ -388,12 +395,13 @@ def hinf_norm(plant: Plant, controller: Controller, rel_tol: float = DEFAULT_REL
     controller : Controller
         Must stabilize ``plant``.
     rel_tol : float, default 1e-9
-        Relative width of the final bisection bracket.
+        Relative gap allowed between the attained and the certified bound.
 
     Returns
     -------
     float
-        The upper (admissible) end of the final bracket, :math:`\ge \|G_{\delta z}\|_\infty`.
+        The certified upper bound, :math:`\ge \|G_{\delta z}\|_\infty` and within ``rel_tol`` of
+        the attained gain; or, where no level that close can be certified, the attained gain.
 
     Raises
     ------

@@ -15,10 +15,12 @@ pub const DEFAULT_MAX_ITER: usize = 200;
 /// Smallest level a search visits, `2^-511 ~ 1.5e-154`: the bottom of the level range the
 /// Python API documents (`gamma^2` stays a normal `f64`).
 pub const LEVEL_MIN: f64 = 1.4916681462400413e-154;
-/// Largest level a search visits, `2^511 ~ 6.7e153`: the top of that range.
-pub const LEVEL_MAX: f64 = 6.703903964971299e153;
+/// Largest level a search visits: the top of that range, [`crate::check::LEVEL_MAX`]
+/// (`sqrt(f64::MAX / 2) ~ 9.48e153`), so a level the API accepts can also be searched for.
+pub const LEVEL_MAX: f64 = crate::check::LEVEL_MAX;
 /// Bound on the expansions of a bracket. Step `k` multiplies (or divides) the level by
-/// `2^(2^k)`, so 10 steps cross the whole range `[LEVEL_MIN, LEVEL_MAX]` from any start.
+/// `2^(2^k)`, so 10 steps (a factor `2^1023`) cross the whole range `[LEVEL_MIN, LEVEL_MAX]`
+/// (a factor `2^1022.5`) from any start.
 const MAX_EXPANSIONS: usize = 10;
 
 /// The level after `k` expansion steps from `level`, `level * 2^(sign 2^k)`, clamped to
@@ -262,20 +264,23 @@ mod tests {
 
     #[test]
     fn never_feasible_stops_at_the_top_of_the_range() {
-        // From 1 the expansions reach 2^511 = LEVEL_MAX after 9 steps: 10 levels tried.
+        // From 1 the expansions reach 2^511 after 9 steps and LEVEL_MAX (2^511.5) after 10:
+        // 11 levels tried.
         let err = smallest_feasible(0.0, 1.0, |_| false, 1e-9, DEFAULT_MAX_ITER).unwrap_err();
         let Error::SearchNotConverged { history, .. } = err else {
             panic!("unexpected {err:?}")
         };
-        assert_eq!(history.len(), 10);
+        assert_eq!(history.len(), 11);
+        assert_eq!(history[9], 2f64.powi(511));
         assert_eq!(*history.last().unwrap(), LEVEL_MAX);
         assert!(history.windows(2).all(|w| w[1] > w[0]));
     }
 
     #[test]
     fn thresholds_across_the_whole_level_range_are_bracketed() {
-        // The floors 2^-30 and the cap 2^80 of the old expansions could not reach these.
-        for t in [1e-150, 1e-100, 1e-40, 1e40, 1e100, 1e150] {
+        // The floors 2^-30 and the cap 2^80 of the old expansions could not reach these; 9e153
+        // lies above 2^511 but below check::LEVEL_MAX, the top of the API's level range.
+        for t in [1e-150, 1e-100, 1e-40, 1e40, 1e100, 1e150, 9e153] {
             let b = smallest_feasible(0.0, 1.0, |g| g >= t, 1e-12, DEFAULT_MAX_ITER).unwrap();
             assert!(b.lo < t && b.hi >= t && b.hi - b.lo <= 1e-12 * b.hi, "{t}: {b:?}");
             let (lo, hi) = expand_until(1.0, |g| g >= t).unwrap();
