@@ -28,6 +28,7 @@ mod balance;
 mod compensated;
 mod measure;
 mod qz;
+mod reorder;
 mod sda;
 mod units;
 
