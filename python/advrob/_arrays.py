@@ -17,6 +17,8 @@ import numpy as np
 from .errors import ArgumentTypeError, InvalidArgumentError, ShapeError
 
 _F64 = np.finfo(np.float64)
+#: numpy's native float64 descriptor: the arrays that :func:`as_matrix` passes on unchanged.
+_FLOAT64 = np.dtype(np.float64)
 #: The levels gamma the core can represent: it forms gamma**2 (R = -gamma**2 I) and adds that
 #: to itself when it symmetrizes R as (R + R')/2, so 2 gamma**2 must be finite; below the lower
 #: end gamma**2 is subnormal or zero and R singular.
@@ -98,6 +100,10 @@ def as_matrix(name: str, value: Any) -> np.ndarray:
     ShapeError
         Not 0-d or 2-D, or ragged.
     """
+    # A plain float64 matrix is what the slow path below would return unchanged; checking for
+    # it first saves a small solve a microsecond per argument.
+    if type(value) is np.ndarray and value.ndim == 2 and value.dtype is _FLOAT64:
+        return value
     if value is None:
         raise ArgumentTypeError(f"argument `{name}` is required, got None", {"argument": name})
     arr = real_array(name, value)
@@ -127,6 +133,8 @@ def real_scalar(name: str, value: Any) -> float:
     InvalidArgumentError
         A finite number beyond the float64 range (``10**400``).
     """
+    if type(value) is float:  # what the checks below would return it as
+        return value
     refuse_masked(name, value)
     x = _unwrap_0d(value)
     if _is_bool(x) or not isinstance(x, numbers.Real):

@@ -70,7 +70,7 @@ pub fn dare_batch<'py>(
             s: s.as_ref().map(|s| s[i].as_ref()),
         })
         .collect();
-    let results = detached_parallel(py, || batch::dare_batch(&problems, &opts, threads))?;
+    let results = detached_parallel(py, || batch::dare_batch_fast(&problems, &opts, threads))?;
     let (n, m) = (a.first().map_or(0, |m| m.nrows()), b.first().map_or(0, |m| m.ncols()));
     let mut x = Array3::from_elem((k, n, n), f64::NAN);
     let mut gain = Array3::from_elem((k, m, n), f64::NAN);

@@ -59,8 +59,10 @@ fn dare<'py>(
     opts.residual_tol = residual_tol;
     opts.method = parse_method(method)?;
     opts.maximizer_inputs = maximizer_inputs;
+    // Small sizes try the fixed-size solver first; its answer passes `riccati::dare`'s
+    // acceptance or `riccati::dare` runs (riccati::dare::dare_fast).
     let sol = solve::detached(py, || {
-        riccati::dare(
+        riccati::dare::dare_fast(
             a.as_ref(),
             b.as_ref(),
             q.as_ref(),

@@ -94,6 +94,33 @@ pub fn dare_batch(
     )
 }
 
+/// [`crate::dare::dare_fast`] on every problem: the fixed-size fast path where it serves and
+/// its answer passes, otherwise [`crate::dare()`] in a per-worker [`DareWorkspace`] as in
+/// [`dare_batch`].
+#[cfg(feature = "nalgebra")]
+pub fn dare_batch_fast(
+    problems: &[DareProblem<'_>],
+    opts: &DareOptions,
+    threads: Option<usize>,
+) -> Result<Vec<Result<DareSolution>>> {
+    par_map_init(
+        problems,
+        threads,
+        || None::<DareWorkspace>,
+        |ws, p| {
+            if let Some(sol) = crate::dare::dare_fixed_attempt(p.a, p.b, p.q, p.r, p.s, opts) {
+                return Ok(sol);
+            }
+            let n = p.a.nrows();
+            let ws = match ws {
+                Some(w) if w.dim() == n => w,
+                _ => ws.insert(DareWorkspace::new(n)),
+            };
+            ws.solve(p.a, p.b, p.q, p.r, p.s, opts)
+        },
+    )
+}
+
 /// [`crate::dlyap`] (`X = A X A' + W`), or [`crate::dlyap_obs`] (`X = A' X A + W`) when
 /// `observability`, on every pair `(A, W)`.
 pub fn dlyap_batch(

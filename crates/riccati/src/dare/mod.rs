@@ -25,8 +25,13 @@
 //! already at rounding level.
 
 mod balance;
+#[cfg(feature = "nalgebra")]
+mod fast;
 mod qz;
 mod sda;
+
+#[cfg(feature = "nalgebra")]
+pub use fast::{dare_fast, dare_fixed_attempt, fast_path_serves};
 
 use crate::check;
 use crate::error::{Error, Result};
@@ -545,45 +550,61 @@ impl Problem {
         }
     }
 
-    /// The saddle-point conditions of a game split, when one is given: `X >= 0` and the
-    /// maximizer's block of `R + B'XB` negative definite. Figures are in the data's units.
+    /// The saddle-point conditions of a game split, when one is given ([`saddle_point`]).
     fn admissible(&self, c: &Candidate, spectral_radius: f64, opts: &DareOptions) -> Result<()> {
         let Some(k) = opts.maximizer_inputs else { return Ok(()) };
-        let (min_eig_x, max_x) = check::eig_range(c.x.as_ref())?;
-        let h = check::symmetrize(c.h.as_ref());
-        let (_, max_eig_maximizer) = check::eig_range(h.as_ref().submatrix(0, 0, k, k))?;
-        let psd_slack = 1e3 * f64::EPSILON * max_x.abs().max(1.0);
-        let max_eig_maximizer = if k == 0 { f64::NEG_INFINITY } else { max_eig_maximizer };
-        let failed = if min_eig_x < -psd_slack {
-            "X has a negative eigenvalue"
-        } else if max_eig_maximizer >= -self.maximizer_rounding(c, k) {
-            "the maximizer's block of R + B'XB is not negative definite beyond its rounding error"
-        } else {
-            return Ok(());
-        };
-        Err(Error::NotAdmissible {
-            failed: failed.into(),
-            min_eig_x: min_eig_x * self.unit,
-            max_eig_maximizer: max_eig_maximizer * self.unit,
-            residual: c.residual,
-            spectral_radius,
-        })
+        let data = (self.data.b.as_ref(), self.data.r.as_ref(), self.unit);
+        saddle_point(data, c.x.as_ref(), c.h.as_ref(), (c.residual, spectral_radius), k)
     }
+}
 
-    /// A bound on the rounding error of the maximizer's `k x k` block of `R + B'XB` and of
-    /// its largest eigenvalue: `4 (n + m) eps (|| |B_1|' |X| |B_1| ||_F + ||R_11||_F)`, `B_1`
-    /// the maximizer's columns. At the smallest admissible level that eigenvalue is zero; a
-    /// computed value below zero by less than this bound is not a proof of definiteness (an
-    /// independent evaluation in another order found `+1.7e-13` where this one found a
-    /// negative value).
-    fn maximizer_rounding(&self, c: &Candidate, k: usize) -> f64 {
-        let (n, m) = (self.data.b.nrows(), self.data.b.ncols());
-        let b1 = Mat::from_fn(n, k, |i, j| self.data.b[(i, j)].abs());
-        let x = Mat::from_fn(n, n, |i, j| c.x[(i, j)].abs());
-        let bxb = b1.transpose() * &x * &b1;
-        let r11 = self.data.r.as_ref().submatrix(0, 0, k, k);
-        4.0 * (n + m) as f64 * f64::EPSILON * (bxb.norm_l2() + r11.norm_l2())
-    }
+/// The saddle-point conditions of a game whose first `k` inputs maximize: `X >= 0` and the
+/// maximizer's block of `R + B'XB` negative definite beyond its rounding error
+/// ([`maximizer_rounding`]). `data` is `(B, R, unit)` with `R` (and `X`, `H = R + B'XB`) in the
+/// scaled units, `unit` the power of two the data were divided by (the error's figures are
+/// in the data's units); `figures` is `(residual, spectral_radius)` for the error report.
+pub(super) fn saddle_point(
+    data: (MatRef<'_, f64>, MatRef<'_, f64>, f64),
+    x: MatRef<'_, f64>,
+    h: MatRef<'_, f64>,
+    figures: (f64, f64),
+    k: usize,
+) -> Result<()> {
+    let (b, r, unit) = data;
+    let (min_eig_x, max_x) = check::eig_range(x)?;
+    let h = check::symmetrize(h);
+    let (_, max_eig_maximizer) = check::eig_range(h.as_ref().submatrix(0, 0, k, k))?;
+    let psd_slack = 1e3 * f64::EPSILON * max_x.abs().max(1.0);
+    let max_eig_maximizer = if k == 0 { f64::NEG_INFINITY } else { max_eig_maximizer };
+    let failed = if min_eig_x < -psd_slack {
+        "X has a negative eigenvalue"
+    } else if max_eig_maximizer >= -maximizer_rounding(b, r, x, k) {
+        "the maximizer's block of R + B'XB is not negative definite beyond its rounding error"
+    } else {
+        return Ok(());
+    };
+    Err(Error::NotAdmissible {
+        failed: failed.into(),
+        min_eig_x: min_eig_x * unit,
+        max_eig_maximizer: max_eig_maximizer * unit,
+        residual: figures.0,
+        spectral_radius: figures.1,
+    })
+}
+
+/// A bound on the rounding error of the maximizer's `k x k` block of `R + B'XB` and of
+/// its largest eigenvalue: `4 (n + m) eps (|| |B_1|' |X| |B_1| ||_F + ||R_11||_F)`, `B_1`
+/// the maximizer's columns. At the smallest admissible level that eigenvalue is zero; a
+/// computed value below zero by less than this bound is not a proof of definiteness (an
+/// independent evaluation in another order found `+1.7e-13` where this one found a
+/// negative value).
+fn maximizer_rounding(b: MatRef<'_, f64>, r: MatRef<'_, f64>, x: MatRef<'_, f64>, k: usize) -> f64 {
+    let (n, m) = (b.nrows(), b.ncols());
+    let b1 = Mat::from_fn(n, k, |i, j| b[(i, j)].abs());
+    let x = Mat::from_fn(n, n, |i, j| x[(i, j)].abs());
+    let bxb = b1.transpose() * &x * &b1;
+    let r11 = r.submatrix(0, 0, k, k);
+    4.0 * (n + m) as f64 * f64::EPSILON * (bxb.norm_l2() + r11.norm_l2())
 }
 
 impl Data {
@@ -672,7 +693,7 @@ impl Data {
 
 /// Factor within which a candidate of the data's own units must meet the residual tolerance
 /// to be returned without trying the balanced units ([`Problem::solve`]).
-const DATA_MARGIN: f64 = 8.0;
+pub(crate) const DATA_MARGIN: f64 = 8.0;
 
 /// Factor by which a Newton step on the data must lower the residual to be kept
 /// ([`Problem::polished`]); genuine steps from a close candidate lower it by orders of magnitude.

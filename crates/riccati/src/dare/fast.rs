@@ -1,0 +1,238 @@
+//! A fixed-size fast path for small DAREs (feature `nalgebra`): [`dare_fast`] is [`dare`]
+//! with `riccati_fixed`'s allocation-free doubling tried first for the sizes it is compiled for.
+//!
+//! The fixed candidate is returned only when it passes every test [`dare`]'s own acceptance
+//! makes, each at least as strictly:
+//!
+//! * relative residual `||Res(X)||_F / (||X||_F + ||Q||_F + ||A'XA||_F + ||(A'XB + S) K||_F)`
+//!   (the same definition, on the data divided by the power of two nearest their largest
+//!   entry) at most `residual_tol / DATA_MARGIN`, the margin [`dare`] asks of an answer found
+//!   in the data's own units;
+//! * a Lyapunov certificate of `A - BK` (`riccati_fixed::certify`: `P - M'PM >= I/2` with
+//!   rounding bounds, `M` the power-of-two balanced loop), and `rho(A - BK) < 1` as computed
+//!   for the report;
+//! * the gain determined by `X`: recomputed with complete pivoting, its loop certified too;
+//! * for games, the loop [`super::GAME_MARGIN`] inside the circle and the saddle-point
+//!   conditions by [`dare`]'s own test ([`super::saddle_point`]), after `riccati_fixed`'s.
+//!
+//! Anything else (a size not compiled, `Method::OrderedQz`, a refusal or an error of the fixed
+//! solver, a failed test) runs [`dare`] itself, so a refusal of the fast path is never the
+//! answer and every error is [`dare`]'s. The fast path does not polish: its answers report
+//! `refinement_steps = 0`.
+
+use super::{dare, saddle_point, DareOptions, DareSolution, Method, SolvedBy, DATA_MARGIN, GAME_MARGIN};
+use crate::check;
+use crate::error::Result;
+use faer::{Mat, MatRef};
+use nalgebra::SMatrix;
+
+/// Whether [`dare_fast`] has a fixed-size solver for `n` states and `m` inputs: `1 <= n <= 8`,
+/// `1 <= m <= 4`.
+pub fn fast_path_serves(n: usize, m: usize) -> bool {
+    (1..=MAX_N).contains(&n) && (1..=MAX_M).contains(&m)
+}
+
+const MAX_N: usize = 8;
+const MAX_M: usize = 4;
+
+/// [`dare`] with the fixed-size fast path first: solves
+/// `X = Q + A'XA - (A'XB + S)(B'XB + R)^-1 (B'XA + S')` for the stabilizing `X`, with the same
+/// arguments, acceptance and errors as [`dare`] (module docs).
+///
+/// ```
+/// use faer::mat;
+/// let one = mat![[1.0]];
+/// let opts = riccati::DareOptions::default();
+/// let sol = riccati::dare::dare_fast(one.as_ref(), one.as_ref(), one.as_ref(), one.as_ref(), None, &opts)
+///     .unwrap();
+/// assert!((sol.x[(0, 0)] - (1.0 + 5f64.sqrt()) / 2.0).abs() < 1e-14);
+/// assert_eq!(sol.refinement_steps, 0);
+/// ```
+pub fn dare_fast(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &DareOptions,
+) -> Result<DareSolution> {
+    match dare_fixed_attempt(a, b, q, r, s, opts) {
+        Some(sol) => Ok(sol),
+        None => dare(a, b, q, r, s, opts),
+    }
+}
+
+/// The fast path alone: `Some` verified solution of the fixed-size solver (module docs), or
+/// `None` when it does not serve these sizes or options or its candidate was refused. For
+/// tests and diagnostics; [`dare_fast`] is the entry point.
+pub fn dare_fixed_attempt(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &DareOptions,
+) -> Option<DareSolution> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let shapes_fit = a.ncols() == n
+        && b.nrows() == n
+        && (q.nrows(), q.ncols()) == (n, n)
+        && (r.nrows(), r.ncols()) == (m, m)
+        && s.is_none_or(|s| (s.nrows(), s.ncols()) == (n, m));
+    if !(shapes_fit && fast_path_serves(n, m) && opts.method != Method::OrderedQz) {
+        return None;
+    }
+    macro_rules! dispatch {
+        ($($n:literal => [$($m:literal)*])*) => {
+            match (n, m) {
+                $($(($n, $m) => attempt::<$n, $m>(a, b, q, r, s, opts),)*)*
+                _ => None,
+            }
+        };
+    }
+    dispatch! {
+        1 => [1 2 3 4] 2 => [1 2 3 4] 3 => [1 2 3 4] 4 => [1 2 3 4]
+        5 => [1 2 3 4] 6 => [1 2 3 4] 7 => [1 2 3 4] 8 => [1 2 3 4]
+    }
+}
+
+fn fixed<const R: usize, const C: usize>(m: MatRef<'_, f64>) -> SMatrix<f64, R, C> {
+    SMatrix::from_fn(|i, j| m[(i, j)])
+}
+
+fn dynamic<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Mat<f64> {
+    Mat::from_fn(R, C, |i, j| m[(i, j)])
+}
+
+/// The fixed solve at `N x M` and the tests it must pass beyond `riccati_fixed`'s own.
+fn attempt<const N: usize, const M: usize>(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &DareOptions,
+) -> Option<DareSolution> {
+    let (a, b, q, r) = (fixed::<N, N>(a), fixed::<N, M>(b), fixed::<N, N>(q), fixed::<M, M>(r));
+    let s = s.map(fixed::<N, M>);
+    let mut fo = riccati_fixed::DareOptions::<f64>::default();
+    fo.residual_tol = opts.residual_tol / DATA_MARGIN;
+    fo.symmetry_tol = opts.symmetry_tol;
+    fo.max_iter = opts.max_iter;
+    fo.maximizer_inputs = opts.maximizer_inputs;
+    fo.residual_robustness = opts.residual_robustness;
+    // `dare`'s option checks; the fixed solver's own are the same or stricter.
+    if !(opts.residual_tol.is_finite() && opts.residual_tol > 0.0) {
+        return None;
+    }
+    let sol = riccati_fixed::dare(&a, &b, &q, &r, s.as_ref(), &fo).ok()?;
+    let (x, gain) = (sol.x, sol.gain);
+    let acl = a - b * gain;
+    // The gain recomputed by a second elimination (complete pivoting) must give a certified
+    // loop too, as in `dare`: otherwise `R + B'XB` is too ill-conditioned for X to determine K.
+    let xb = x * b;
+    let h = b.transpose() * xb + r;
+    let axb_s = a.transpose() * xb + s.unwrap_or_else(SMatrix::zeros);
+    let other = full_pivot_solve(&h, &axb_s.transpose())?;
+    riccati_fixed::certify("closed loop", &(a - b * other)).ok()?;
+    let rho = radius(&acl)?;
+    if !(rho < 1.0) {
+        return None;
+    }
+    let spectral_radius = rho.min((1.0 - 0.5 / sol.lyapunov_norm).max(0.0).sqrt());
+    if let Some(k) = opts.maximizer_inputs {
+        if opts.residual_robustness && !(1.0 - spectral_radius >= GAME_MARGIN) {
+            return None;
+        }
+        let unit = check::power_of_two_near(max_abs(&q).max(max_abs(&r)).max(s.map_or(0.0, |s| max_abs(&s))));
+        let down = 1.0 / unit;
+        let [bz, rz] = [dynamic(&b), dynamic(&(r * down))];
+        let [xz, hz] = [dynamic(&(x * down)), dynamic(&(h * down))];
+        let data = (bz.as_ref(), rz.as_ref(), unit);
+        saddle_point(data, xz.as_ref(), hz.as_ref(), (sol.residual, spectral_radius), k).ok()?;
+    }
+    Some(DareSolution {
+        x: dynamic(&x),
+        gain: dynamic(&gain),
+        spectral_radius,
+        residual: sol.residual,
+        method: SolvedBy::Doubling,
+        iterations: sol.iterations,
+        refinement_steps: 0,
+    })
+}
+
+fn max_abs<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> f64 {
+    m.iter().fold(0.0, |acc, v| acc.max(v.abs()))
+}
+
+/// `rho(M)` as [`dare`] reports it: the largest eigenvalue modulus, from the balanced matrix
+/// ([`crate::stability::spectral_radius`]) for `n >= 3`; for `n <= 2` in closed form, which
+/// depends only on the diagonal and the product of the off-diagonal entries, both unchanged
+/// by the diagonal balancing.
+fn radius<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<f64> {
+    match N {
+        1 => Some(m[(0, 0)].abs()),
+        2 => {
+            let (a, b, c, d) = (m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]);
+            let (mid, half) = (0.5 * (a + d), 0.5 * (a - d));
+            let disc = half * half + b * c;
+            let rho = if disc >= 0.0 {
+                mid.abs() + disc.sqrt()
+            } else {
+                (mid * mid - disc).sqrt()
+            };
+            rho.is_finite().then_some(rho)
+        }
+        _ => crate::stability::spectral_radius(dynamic(m).as_ref()).ok(),
+    }
+}
+
+/// `H^-1 Y` by Gaussian elimination with complete pivoting, `None` when a pivot is zero or the
+/// solution not finite.
+fn full_pivot_solve<const M: usize, const C: usize>(
+    h: &SMatrix<f64, M, M>,
+    y: &SMatrix<f64, M, C>,
+) -> Option<SMatrix<f64, M, C>> {
+    let (mut h, mut y) = (*h, *y);
+    let mut cols: [usize; M] = core::array::from_fn(|i| i);
+    for k in 0..M {
+        let (mut pi, mut pj, mut best) = (k, k, 0.0);
+        for j in k..M {
+            for i in k..M {
+                if h[(i, j)].abs() > best {
+                    (pi, pj, best) = (i, j, h[(i, j)].abs());
+                }
+            }
+        }
+        if !(best > 0.0) {
+            return None;
+        }
+        h.swap_rows(k, pi);
+        y.swap_rows(k, pi);
+        h.swap_columns(k, pj);
+        cols.swap(k, pj);
+        for i in k + 1..M {
+            let l = h[(i, k)] / h[(k, k)];
+            for j in k + 1..M {
+                h[(i, j)] -= l * h[(k, j)];
+            }
+            for j in 0..C {
+                y[(i, j)] -= l * y[(k, j)];
+            }
+        }
+    }
+    for k in (0..M).rev() {
+        for j in 0..C {
+            let tail: f64 = (k + 1..M).map(|c| h[(k, c)] * y[(c, j)]).sum();
+            y[(k, j)] = (y[(k, j)] - tail) / h[(k, k)];
+        }
+    }
+    let mut out = SMatrix::<f64, M, C>::zeros();
+    for (k, &col) in cols.iter().enumerate() {
+        for j in 0..C {
+            out[(col, j)] = y[(k, j)];
+        }
+    }
+    out.iter().all(|v| v.is_finite()).then_some(out)
+}
