@@ -11,17 +11,26 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, Dict, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Dict, List, Sequence, Tuple, Union
 
 import numpy as np
 
-from ..batch import robust_design_batch
+from ..batch import DesignPoint, robust_design_batch
+from ..controller import Controller
+from ..errors import AdvrobError
 from ..evaluation import hinf_norm, nominal_cost
 from ..plant import Plant
-from ..synthesis import lqg
+from ..synthesis import RobustDesign, lqg
+from .designs import Table, _k
 from .examples import cartpole, cartpole_matrices
-from .experiments import FULL, Claim, GridSizes, Table, _k, _progress, _yes, require
+from .extras import _progress, require
+from .grids import FULL, Claim, GridSizes, _yes
 from .plotting import FONT, _column, _figure, _save, panel_titles, styled
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+    from ..baselines.mixed import MixedDesign
 
 FIG4_EPS = 0.015
 #: The paper's H-infinity bound for its (continuous-time) mixed design; raised to the nearest
@@ -44,7 +53,9 @@ def _figure4_plant(l0: float, meas_noise_std: float) -> Plant:
     return cartpole(l0, meas_noise_std=meas_noise_std, adversary="all")
 
 
-def _figure4_designs(l0: float, meas_noise_std: float, adv, mixed) -> Tuple[Dict[str, Any], Table]:
+def _figure4_designs(
+    l0: float, meas_noise_std: float, adv: RobustDesign, mixed: MixedDesign
+) -> Tuple[Dict[str, Any], Table]:
     """The three controllers for one fixation point and their design rows (independent evaluation)."""
     plant = _figure4_plant(l0, meas_noise_std)
     controllers = {"nom": lqg(plant), "adv": adv.controller, "mixed": mixed.controller}
@@ -78,12 +89,19 @@ def _zoh_cartpole(dt: float = 0.04) -> Tuple[np.ndarray, np.ndarray]:
     return E[:n, :n], E[:n, n:]
 
 
-def _loop_radius(A: np.ndarray, B: np.ndarray, C: np.ndarray, K) -> float:
+def _loop_radius(A: np.ndarray, B: np.ndarray, C: np.ndarray, K: Controller) -> float:
     Acl = np.block([[A + B @ K.D @ C, B @ K.C], [K.B @ C, K.A]])
     return float(max(abs(np.linalg.eigvals(Acl))))
 
 
-def _run_designs(l0s: Sequence[float], meas_noise_std: float, progress: bool):
+def _design(point: Union[DesignPoint, AdvrobError]) -> RobustDesign:
+    """A batch job's design (robust_design_batch raises the first failure with errors="raise")."""
+    if isinstance(point, AdvrobError):
+        raise point
+    return point.design
+
+
+def _run_designs(l0s: Sequence[float], meas_noise_std: float, progress: bool) -> List[Tuple[Dict[str, Any], Table]]:
     # Algorithm 2 runs on every core (the batch API releases the GIL) in a helper thread while
     # this thread solves the mixed LMIs one after another (cvxpy is not made to run concurrently).
     from concurrent.futures import ThreadPoolExecutor
@@ -94,7 +112,7 @@ def _run_designs(l0s: Sequence[float], meas_noise_std: float, progress: bool):
     with ThreadPoolExecutor(max_workers=1) as pool:
         advs = pool.submit(robust_design_batch, plants, FIG4_EPS)
         mixed = [mixed_h2_hinf(plant, FIG4_HINF_BOUND) for plant in _progress(plants, "Figure 4 mixed designs", progress, unit="l0")]
-        designs = [point.design for point in advs.result()]
+        designs = [_design(point) for point in advs.result()]
     return [_figure4_designs(l0, meas_noise_std, a, m) for l0, a, m in zip(l0s, designs, mixed)]
 
 
@@ -141,6 +159,18 @@ def figure4_data(sizes: GridSizes = FULL, progress: bool = True, meas_noise_std:
         The robust or the mixed design does not exist for a fixation point.
     InvalidArgumentError
         A simulation argument is out of range (:func:`advrob.paper.cartpole_sim.simulate`).
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure4 import figure4_data
+    >>> rows = figure4_data(replace(QUICK, sim_seeds=1, sim_seconds=0.4), progress=False)  # doctest: +SKIP
+    >>> sorted({r["panel"] for r in rows})  # doctest: +SKIP
+    ['design', 'final', 'running_average']
+
+    Skipped in the doctest run: the mixed H2/H-infinity design (cvxpy, a bisection on its
+    bound) and the robust design of the cart-pole take about 10 s.
     """
     from .cartpole_sim import simulate
 
@@ -206,6 +236,22 @@ def figure4_claim(rows: Table) -> Claim:
     ------
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    On hand-made final costs for one fixation point, two seeds each (:func:`figure4_data`
+    computes the real ones):
+
+    >>> from advrob.paper.figure4 import figure4_claim
+    >>> mixed = {"panel": "design", "l0": 0.9, "controller": "mixed", "hinf_bound": 20.0, "hinf_bound_requested": 20.0}
+    >>> finals = [{"panel": "final", "l0": 0.9, "controller": name, "seed": seed, "final_running_average": cost}
+    ...           for name, costs in {"nom": (2.0, 2.2), "adv": (1.0, 1.1), "mixed": (1.02, 1.08)}.items()
+    ...           for seed, cost in enumerate(costs)]
+    >>> claim = figure4_claim([mixed] + finals)
+    >>> claim.holds          # (i) and (ii) hold; (iii) needs two fixation points
+    False
+    >>> claim.text.split("; ")[-3:]
+    ['adv beats nom at every l0: yes', 'adv performs like mixed (adv/mixed within 10%) at every l0: yes', 'gap nom - adv grows as l0 decreases: not checked (1 fixation point), so no']
     """
     l0s = sorted({r["l0"] for r in rows if r["panel"] == "final"})
     stats = [_figure4_stats(rows, l0) for l0 in l0s]
@@ -290,6 +336,20 @@ def plot_figure4(rows: Table, path: Path) -> Path:
         matplotlib is not installed (the ``figures`` extra).
     KeyError
         ``rows`` lacks a column the data function writes.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from dataclasses import replace
+    >>> from pathlib import Path
+    >>> from advrob.paper.experiments import QUICK
+    >>> from advrob.paper.figure4 import figure4_data, plot_figure4
+    >>> rows = figure4_data(replace(QUICK, sim_seeds=1, sim_seconds=0.4), progress=False)  # doctest: +SKIP
+    >>> with tempfile.TemporaryDirectory() as tmp:  # doctest: +SKIP
+    ...     print(plot_figure4(rows, Path(tmp) / "figure4.png").name)
+    figure4.png
+
+    Skipped in the doctest run: its data take about 10 s (:func:`figure4_data`).
     """
     series = [r for r in rows if r["panel"] == "running_average"]
     designs = {(r["l0"], r["controller"]): r for r in rows if r["panel"] == "design"}
@@ -319,7 +379,7 @@ def plot_figure4(rows: Table, path: Path) -> Path:
 FIG4_FLOOR = 1 / 30
 
 
-def _plot_run(ax, g: Table, floor: float, color: str, style: str, label: str) -> None:
+def _plot_run(ax: Axes, g: Table, floor: float, color: str, style: str, label: str) -> None:
     # Values below the axis are masked (mean) or clipped to it (band), not left to matplotlib's
     # clipping, so what is drawn is what the axis shows.
     t, mean = _column(g, "time"), _column(g, "mean")

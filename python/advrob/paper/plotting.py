@@ -10,15 +10,21 @@ from __future__ import annotations
 import csv
 import functools
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Sequence, Tuple
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, Callable, Dict, Iterable, List, Sequence, Tuple
 
 import numpy as np
 
 from ..errors import InvalidArgumentError
-from .experiments import Table, require
+from .designs import Table
+from .extras import require
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 
-def _pyplot():
+def _pyplot() -> ModuleType:
     # Lazy: the plotting stack is the optional `figures` extra; Agg renders without a display.
     matplotlib = require("matplotlib")
     matplotlib.use("Agg")
@@ -46,6 +52,16 @@ def write_csv(rows: Table, path: Path) -> Path:
     ------
     OSError
         ``path`` cannot be written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from advrob.paper.plotting import write_csv
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = write_csv([{"c": 0.5, "gap": 1.25}, {"c": 2.0, "gap": 0.5, "status": "ok"}], Path(tmp) / "t.csv")
+    ...     print(path.read_text().splitlines())
+    ['c,gap,status', '0.5,1.25,', '2.0,0.5,ok']
     """
     path = Path(path)
     columns = list(dict.fromkeys(k for r in rows for k in r))
@@ -108,13 +124,14 @@ def styled(plot: Callable[..., Path]) -> Callable[..., Path]:
     return drawn
 
 
-def _figure(nrows: int = 1, ncols: int = 1, figsize: Tuple[float, float] = (7.5, 5.5)):
+def _figure(nrows: int = 1, ncols: int = 1, figsize: Tuple[float, float] = (7.5, 5.5)) -> Tuple[Figure, np.ndarray]:
     """A figure and its axes (a 2-D array) with constrained layout, which makes room for titles,
     outside legends and the suptitle."""
-    return _pyplot().subplots(nrows, ncols, figsize=figsize, squeeze=False, layout="constrained")
+    fig, axes = _pyplot().subplots(nrows, ncols, figsize=figsize, squeeze=False, layout="constrained")
+    return fig, axes
 
 
-def _save(fig, path: Path) -> Path:
+def _save(fig: Figure, path: Path) -> Path:
     if fig.get_layout_engine() is None:
         fig.tight_layout(rect=(0, 0, 1, 0.97))  # room for the suptitle
     fig.savefig(path, dpi=130)
@@ -122,7 +139,7 @@ def _save(fig, path: Path) -> Path:
     return Path(path)
 
 
-def panel_titles(axes: Sequence[Any], titles: Sequence[str]) -> None:
+def panel_titles(axes: Iterable[Axes], titles: Sequence[str]) -> None:
     """Title the panels of one figure ``"(a) ..."``, ``"(b) ..."``, ... in reading order.
 
     Each panel gets its letter once, so a figure's letters are unique; a figure of one panel
@@ -155,12 +172,12 @@ def panel_titles(axes: Sequence[Any], titles: Sequence[str]) -> None:
     ['(a) Lower bound', '(b) Upper bound']
     >>> plt.close(fig)
     """
-    axes, titles = list(axes), list(titles)
-    if len(axes) != len(titles) or len(axes) > 26:
-        raise InvalidArgumentError(f"argument `titles` must give one title to each of at most 26 panels, got {len(titles)} "
-                                   f"titles for {len(axes)} panels", {"argument": "titles"})
-    for i, (ax, title) in enumerate(zip(axes, titles)):
-        ax.set_title(title if len(axes) == 1 else f"({chr(ord('a') + i)}) {title}")
+    panels, names = list(axes), list(titles)
+    if len(panels) != len(names) or len(panels) > 26:
+        raise InvalidArgumentError(f"argument `titles` must give one title to each of at most 26 panels, got {len(names)} "
+                                   f"titles for {len(panels)} panels", {"argument": "titles"})
+    for i, (ax, title) in enumerate(zip(panels, names)):
+        ax.set_title(title if len(panels) == 1 else f"({chr(ord('a') + i)}) {title}")
 
 
 def decimal_log_ticks(axis: Any, ticks: Sequence[float]) -> None:
@@ -215,10 +232,11 @@ def _groups(rows: Table, key: str) -> List[Tuple[Any, Table]]:
 
 
 def _curve_colors(n: int) -> np.ndarray:
-    return _pyplot().get_cmap("viridis")(np.linspace(0.0, 0.9, n))
+    colors: np.ndarray = _pyplot().get_cmap("viridis")(np.linspace(0.0, 0.9, n))
+    return colors
 
 
-def _plot_curves(ax, rows: Table, by: str, label: Callable[[Any], str], eps_label: str, relative: bool = False,
+def _plot_curves(ax: Axes, rows: Table, by: str, label: Callable[[Any], str], eps_label: str, relative: bool = False,
                  legend: bool = True) -> None:
     r"""One tradeoff curve per value of ``by``, from the nominal design (circle) to the most
     robust design (square); the legend gives each curve's width
@@ -247,7 +265,7 @@ def _plot_curves(ax, rows: Table, by: str, label: Callable[[Any], str], eps_labe
         ax.legend(loc="best", title="\u25cb $\\varepsilon$ = 0 (nominal),  \u25a0 $\\varepsilon$ = max")
 
 
-def _arrows(ax, x: np.ndarray, y: np.ndarray, color: str) -> None:
+def _arrows(ax: Axes, x: np.ndarray, y: np.ndarray, color: str) -> None:
     # A few arrowheads along the line, pointing toward increasing rho (the paper's convention).
     for i in range(0, len(x) - 1, max(1, (len(x) - 1) // 4)):
         ax.annotate("", xy=(x[i + 1], y[i + 1]), xytext=(x[i], y[i]), arrowprops=dict(arrowstyle="->", color=color, lw=1.5))
@@ -274,6 +292,19 @@ def plot_tradeoff(rows: Table, path: Path) -> Path:
         matplotlib is not installed (the ``figures`` extra).
     KeyError
         ``rows`` lacks a column of the tradeoff table.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import advrob
+    >>> from advrob.paper.experiments import tradeoff_data
+    >>> from advrob.paper.plotting import plot_tradeoff
+    >>> rows = tradeoff_data(advrob.examples.integrator("state_feedback"), designs=2, progress=False)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     png = plot_tradeoff(rows, Path(tmp) / "tradeoff.png")
+    ...     print(png.name, png.stat().st_size > 0)
+    tradeoff.png True
     """
     fig, axes = _figure()
     ax = axes[0, 0]

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import Optional, Tuple, Union
+from typing import List, Optional, Tuple, Union
 
 import numpy as np
 
@@ -76,7 +76,7 @@ def _scalar(a: float, c: float, gamma: float) -> _Scalar:
     )
 
 
-def _remainder(sc: _Scalar) -> Tuple[float, list]:
+def _remainder(sc: _Scalar) -> Tuple[float, List[Condition]]:
     r"""Lemma 4's bound on :math:`|\xi|` at :math:`\gamma` and its condition on :math:`\gamma`."""
     a, c, S, Y, g2 = sc.a, sc.c, sc.Sigma, sc.Y, sc.gamma**2
     need = max(2 * S * Y * (a**2 - c**2), 32 * S**2 * Y * a**2 * c**2, Y / 2)
@@ -84,7 +84,7 @@ def _remainder(sc: _Scalar) -> Tuple[float, list]:
     return bound, [Condition("gamma^2 >= max(2 S Y (a^2-c^2), 32 S^2 Y a^2 c^2, Y/2) (Lemma 4)", g2, need)]
 
 
-def _xi(sc: _Scalar, xi: XiMode) -> Tuple[float, list]:
+def _xi(sc: _Scalar, xi: XiMode) -> Tuple[float, List[Condition]]:
     if xi == "true":
         return abs(sc.xi), []
     if xi == "lemma":
@@ -117,6 +117,13 @@ def filter_gain_remainder(a: float, c: float, gamma: float) -> Bound:
     ------
     None
         A level without a robust design gives a :class:`Bound` whose condition fails.
+
+    Examples
+    --------
+    >>> import advrob.paper.bounds as b
+    >>> bd = b.filter_gain_remainder(0.9, 0.5, 20.0)
+    >>> bd.holds_condition, bool(bd.actual <= bd.value), round(bd.actual, 6)
+    (True, True, 0.003343)
     """
     try:
         sc = _scalar(a, c, gamma)
@@ -168,6 +175,13 @@ def scalar_upper_bound(a: float, c: float, gamma: float, *, xi: XiMode = "true",
     the printed :math:`16\bar x\tilde\Sigma_\gamma` absorbs :math:`|c|` only for :math:`|c| \le 4`,
     hence :math:`\max(1, |c|/4)` (equal to the printed form on that range). The proof takes
     :math:`\rho = 1` and :math:`\tau(a, 1) = 1`, which needs :math:`|a| < 1`: checked.
+
+    Examples
+    --------
+    >>> import advrob.paper.bounds as b
+    >>> bd = b.scalar_upper_bound(0.9, 0.5, 20.0)
+    >>> bd.holds_condition, bool(bd.value >= bd.actual)
+    (True, True)
     """
     try:
         sc = _scalar(a, c, gamma)
@@ -224,6 +238,13 @@ def scalar_lower_bound(a: float, c: float, gamma: float, *, xi: XiMode = "true")
     With the true :math:`\xi` no condition on :math:`\gamma` is needed (Lemma 4's condition
     only serves its bound on :math:`|\xi|`). :math:`\mathrm{dlyap}(a + L_\gamma c, 1) =
     1/(1 - (a + L_\gamma c)^2)`.
+
+    Examples
+    --------
+    >>> import advrob.paper.bounds as b
+    >>> bd = b.scalar_lower_bound(0.9, 0.5, 20.0)
+    >>> bd.holds_condition, bool(0 < bd.value <= bd.actual)
+    (True, True)
     """
     try:
         sc = _scalar(a, c, gamma)
