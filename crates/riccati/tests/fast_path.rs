@@ -42,7 +42,11 @@ fn agrees_with_dare_on_random_systems_of_every_served_size() {
                 let fixed = dare_fixed_attempt(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s_ref, &opts);
                 served += usize::from(fixed.is_some());
                 let ctx = format!("n = {n}, m = {m}, seed {seed}");
-                assert!(rel_diff(&got.x, &want.x) <= 1e-12, "X: {:e} ({ctx})", rel_diff(&got.x, &want.x));
+                assert!(
+                    rel_diff(&got.x, &want.x) <= 1e-12,
+                    "X: {:e} ({ctx})",
+                    rel_diff(&got.x, &want.x)
+                );
                 assert!(rel_diff(&got.gain, &want.gain) <= 1e-10, "K ({ctx})");
                 let drho = (got.spectral_radius - want.spectral_radius).abs() / want.spectral_radius;
                 assert!(drho <= 1e-10, "spectral radius {drho:e} ({ctx})");
@@ -106,7 +110,16 @@ fn options_are_honoured() {
     let mut bad = DareOptions::default();
     bad.residual_tol = -1.0;
     let err = dare_fast(args.0, args.1, args.2, args.3, None, &bad).unwrap_err();
-    assert!(matches!(err, Error::InvalidArgument { name: "residual_tol", .. }), "{err}");
+    assert!(
+        matches!(
+            err,
+            Error::InvalidArgument {
+                name: "residual_tol",
+                ..
+            }
+        ),
+        "{err}"
+    );
 }
 
 #[test]
@@ -134,4 +147,75 @@ fn games_agree_and_inadmissible_levels_are_refused_alike() {
             (got, want) => panic!("gamma {gamma}: fast {got:?}, dare {want:?}"),
         }
     }
+}
+
+/// `dare_fast` and `dare` on the same data: the same `X` (bitwise: `dare` answers both) or
+/// the same error, after checking that the fixed path did not answer.
+fn left_to_dare(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, opts: &DareOptions, ctx: &str) {
+    let args = (a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
+    let fixed = dare_fixed_attempt(args.0, args.1, args.2, args.3, None, opts);
+    assert!(
+        fixed.is_none(),
+        "{ctx}: the fixed path answered X = {:?}",
+        fixed.map(|s| s.x)
+    );
+    let want = dare(args.0, args.1, args.2, args.3, None, opts);
+    let got = dare_fast(args.0, args.1, args.2, args.3, None, opts);
+    match (got, want) {
+        (Ok(got), Ok(want)) => assert_eq!(got.x, want.x, "{ctx}"),
+        (Err(got), Err(want)) => assert_eq!(got.to_string(), want.to_string(), "{ctx}"),
+        (got, want) => panic!("{ctx}: fast {got:?}, dare {want:?}"),
+    }
+}
+
+#[test]
+fn data_that_dare_rescales_or_refuses_are_left_to_dare() {
+    let opts = DareOptions::default();
+    let one = mat![[1.0]];
+    // `B'XB` overflows: `dare` reports Overflow, never the open loop's Lyapunov solution.
+    left_to_dare(&mat![[0.5]], &mat![[1.5e199]], &one, &one, &opts, "|B| = 1.5e199");
+    // Q = 1e-100 beside R = 1e220: one unit for all weights loses Q (X = 0 with residual 0);
+    // `dare` scales the input first and solves it, X = q / (1 - a^2).
+    left_to_dare(
+        &mat![[0.5]],
+        &one,
+        &mat![[1e-100]],
+        &mat![[1e220]],
+        &opts,
+        "Q = 1e-100, R = 1e220",
+    );
+    let x = dare_fast(
+        mat![[0.5]].as_ref(),
+        one.as_ref(),
+        mat![[1e-100]].as_ref(),
+        mat![[1e220]].as_ref(),
+        None,
+        &opts,
+    )
+    .unwrap()
+    .x;
+    assert!((x[(0, 0)] / (1e-100 / 0.75) - 1.0).abs() < 1e-12, "{x:?}");
+    // ... and where that scaling would underflow B, `dare` refuses naming Q.
+    left_to_dare(
+        &mat![[0.5]],
+        &mat![[1e-200]],
+        &mat![[1e-100]],
+        &mat![[1e220]],
+        &opts,
+        "B = 1e-200",
+    );
+    // A game at the level 1e47: input weights spanning 1e94 are scaled by `dare`.
+    let (a, b) = (mat![[1.0, 0.5], [0.0, 1.0]], mat![[1.0, 0.0], [0.0, 1.0]]);
+    let r = mat![[-1e94, 0.0], [0.0, 1.0]];
+    left_to_dare(&a, &b, &Mat::identity(2, 2), &r, &DareOptions::game(1), "gamma = 1e47");
+    // Input errors are `dare`'s, by name.
+    left_to_dare(
+        &a,
+        &b,
+        &mat![[1.0, 0.5], [0.0, 1.0]],
+        &Mat::identity(2, 2),
+        &opts,
+        "asymmetric Q",
+    );
+    left_to_dare(&mat![[f64::NAN]], &one, &one, &one, &opts, "NaN in A");
 }

@@ -1,16 +1,21 @@
 //! A fixed-size fast path for small DAREs (feature `nalgebra`): [`dare_fast`] is [`dare`]
 //! with `riccati_fixed`'s allocation-free doubling tried first for the sizes it is compiled for.
 //!
-//! The fixed candidate is returned only when it passes every test [`dare`]'s own acceptance
-//! makes, each at least as strictly:
+//! The fixed solver runs on the data exactly as [`dare`] prepares them (`Q, R, S`
+//! symmetrized and divided by the power of two nearest their largest entry); data that
+//! [`dare`] would refuse, or whose input weights it would rescale first (`InputScale`), are
+//! left to [`dare`]. Its candidate is measured again by [`dare`]'s definitions on those data and
+//! returned only when it passes every test [`dare`]'s acceptance makes, each at least as
+//! strictly:
 //!
-//! * relative residual `||Res(X)||_F / (||X||_F + ||Q||_F + ||A'XA||_F + ||(A'XB + S) K||_F)`
-//!   (the same definition, on the data divided by the power of two nearest their largest
-//!   entry) at most `residual_tol / DATA_MARGIN`, the margin [`dare`] asks of an answer found
-//!   in the data's own units;
+//! * no overflow in `A'XA`, `A'XB + S`, `B'XB + R`, and the relative residual
+//!   `||Res(X)||_F / (||X||_F + ||Q||_F + ||A'XA||_F + ||(A'XB + S) K||_F)` at most
+//!   `residual_tol / DATA_MARGIN`, the margin [`dare`] asks of an answer found in the data's
+//!   own units;
 //! * a Lyapunov certificate of `A - BK` (`riccati_fixed::certify`: `P - M'PM >= I/2` with
-//!   rounding bounds, `M` the power-of-two balanced loop), and `rho(A - BK) < 1` as computed
-//!   for the report;
+//!   rounding bounds, `M` the power-of-two balanced loop; it has no eigenvalue-bound fallback,
+//!   so it refuses more than [`crate::stability::certify`], never less), and `rho(A - BK) < 1`
+//!   as computed for the report;
 //! * the gain determined by `X`: recomputed with complete pivoting, its loop certified too;
 //! * for games, the loop [`super::GAME_MARGIN`] inside the circle and the saddle-point
 //!   conditions by [`dare`]'s own test ([`super::saddle_point`]), after `riccati_fixed`'s.
@@ -20,8 +25,9 @@
 //! answer and every error is [`dare`]'s. The fast path does not polish: its answers report
 //! `refinement_steps = 0`.
 
-use super::{dare, saddle_point, DareOptions, DareSolution, Method, SolvedBy, DATA_MARGIN, GAME_MARGIN};
-use crate::check;
+use super::{
+    dare, plain_scaled_weights, saddle_point, DareOptions, DareSolution, Method, SolvedBy, DATA_MARGIN, GAME_MARGIN,
+};
 use crate::error::Result;
 use faer::{Mat, MatRef};
 use nalgebra::SMatrix;
@@ -104,7 +110,7 @@ fn dynamic<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Mat<f64> {
     Mat::from_fn(R, C, |i, j| m[(i, j)])
 }
 
-/// The fixed solve at `N x M` and the tests it must pass beyond `riccati_fixed`'s own.
+/// The fixed solve at `N x M` on `dare`'s own scaled data, then `dare`'s tests on them.
 fn attempt<const N: usize, const M: usize>(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -113,57 +119,125 @@ fn attempt<const N: usize, const M: usize>(
     s: Option<MatRef<'_, f64>>,
     opts: &DareOptions,
 ) -> Option<DareSolution> {
-    let (a, b, q, r) = (fixed::<N, N>(a), fixed::<N, M>(b), fixed::<N, N>(q), fixed::<M, M>(r));
-    let s = s.map(fixed::<N, M>);
+    // Data that `dare` would refuse, or give an input scaling, are `dare`'s to handle.
+    let ([qz, rz, sz], unit) = plain_scaled_weights(b, q, r, s, opts)?;
+    let (a, b) = (fixed::<N, N>(a), fixed::<N, M>(b));
+    let (q, r, s) = (
+        fixed::<N, N>(qz.as_ref()),
+        fixed::<M, M>(rz.as_ref()),
+        fixed::<N, M>(sz.as_ref()),
+    );
     let mut fo = riccati_fixed::DareOptions::<f64>::default();
     fo.residual_tol = opts.residual_tol / DATA_MARGIN;
     fo.symmetry_tol = opts.symmetry_tol;
     fo.max_iter = opts.max_iter;
     fo.maximizer_inputs = opts.maximizer_inputs;
     fo.residual_robustness = opts.residual_robustness;
-    // `dare`'s option checks; the fixed solver's own are the same or stricter.
-    if !(opts.residual_tol.is_finite() && opts.residual_tol > 0.0) {
+    // `sol.x` solves the equation of the data handed over (the fixed solver's own power-of-two
+    // unit is undone exactly); it is measured again below by `dare`'s definitions.
+    let sol = riccati_fixed::dare(&a, &b, &q, &r, Some(&s), &fo).ok()?;
+    let data = Fixed { a, b, q, r, s };
+    let c = data.measure(sol.x)?;
+    // The margin `dare` asks of an answer found in the data's own units.
+    if !(c.residual * DATA_MARGIN <= opts.residual_tol) {
         return None;
     }
-    let sol = riccati_fixed::dare(&a, &b, &q, &r, s.as_ref(), &fo).ok()?;
-    let (x, gain) = (sol.x, sol.gain);
-    let acl = a - b * gain;
-    // The gain recomputed by a second elimination (complete pivoting) must give a certified
-    // loop too, as in `dare`: otherwise `R + B'XB` is too ill-conditioned for X to determine K.
-    let xb = x * b;
-    let h = b.transpose() * xb + r;
-    let axb_s = a.transpose() * xb + s.unwrap_or_else(SMatrix::zeros);
-    let other = full_pivot_solve(&h, &axb_s.transpose())?;
-    riccati_fixed::certify("closed loop", &(a - b * other)).ok()?;
-    let rho = radius(&acl)?;
-    if !(rho < 1.0) {
-        return None;
-    }
-    let spectral_radius = rho.min((1.0 - 0.5 / sol.lyapunov_norm).max(0.0).sqrt());
+    let spectral_radius = data.certified_radius(&c)?;
     if let Some(k) = opts.maximizer_inputs {
         if opts.residual_robustness && !(1.0 - spectral_radius >= GAME_MARGIN) {
             return None;
         }
-        let unit = check::power_of_two_near(max_abs(&q).max(max_abs(&r)).max(s.map_or(0.0, |s| max_abs(&s))));
-        let down = 1.0 / unit;
-        let [bz, rz] = [dynamic(&b), dynamic(&(r * down))];
-        let [xz, hz] = [dynamic(&(x * down)), dynamic(&(h * down))];
-        let data = (bz.as_ref(), rz.as_ref(), unit);
-        saddle_point(data, xz.as_ref(), hz.as_ref(), (sol.residual, spectral_radius), k).ok()?;
+        let [bz, xz, hz] = [dynamic(&b), dynamic(&c.x), dynamic(&c.h)];
+        let figures = (c.residual, spectral_radius);
+        saddle_point((bz.as_ref(), rz.as_ref(), unit), xz.as_ref(), hz.as_ref(), figures, k).ok()?;
     }
-    Some(DareSolution {
+    let x = c.x * unit;
+    x.iter().all(|v| v.is_finite()).then(|| DareSolution {
         x: dynamic(&x),
-        gain: dynamic(&gain),
+        gain: dynamic(&c.gain),
         spectral_radius,
-        residual: sol.residual,
+        residual: c.residual,
         method: SolvedBy::Doubling,
         iterations: sol.iterations,
         refinement_steps: 0,
     })
 }
 
-fn max_abs<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> f64 {
-    m.iter().fold(0.0, |acc, v| acc.max(v.abs()))
+/// The data `(A, B, Q, R, S)` with `Q, R, S` divided by `dare`'s unit.
+struct Fixed<const N: usize, const M: usize> {
+    a: SMatrix<f64, N, N>,
+    b: SMatrix<f64, N, M>,
+    q: SMatrix<f64, N, N>,
+    r: SMatrix<f64, M, M>,
+    s: SMatrix<f64, N, M>,
+}
+
+/// A candidate measured as `dare` measures one (`Data::measure`).
+struct Measured<const N: usize, const M: usize> {
+    x: SMatrix<f64, N, N>,
+    gain: SMatrix<f64, M, N>,
+    acl: SMatrix<f64, N, N>,
+    /// `B'XB + R` and `A'XB + S`, the gain's two factors.
+    h: SMatrix<f64, M, M>,
+    axb_s: SMatrix<f64, N, M>,
+    residual: f64,
+}
+
+impl<const N: usize, const M: usize> Fixed<N, M> {
+    /// `K = (B'XB + R)^-1 (A'XB + S)'` (partial pivoting), the closed loop `A - BK` and the
+    /// relative residual `||Res||_F / (||X||_F + ||Q||_F + ||A'XA||_F + ||(A'XB + S) K||_F)`,
+    /// `Res = sym(Q + A'XA - (A'XB + S) K - X)`, as `dare` defines them; `None` where `dare`
+    /// refuses: a product that overflowed (with `B'XB + R = inf` the gain rounds to zero and
+    /// the residual can come out exactly zero) or a singular `B'XB + R`.
+    fn measure(&self, x: SMatrix<f64, N, N>) -> Option<Measured<N, M>> {
+        let (a, b) = (&self.a, &self.b);
+        let xb = x * b;
+        let axa = a.transpose() * (x * a);
+        let axb_s = a.transpose() * xb + self.s;
+        let h = b.transpose() * xb + self.r;
+        if !(all_finite(&axa) && all_finite(&axb_s) && all_finite(&h)) {
+            return None;
+        }
+        let gain = pivoted_solve(&h, &axb_s.transpose(), false)?;
+        let corr = axb_s * gain;
+        let res = self.q + axa - corr - x;
+        let res = SMatrix::<f64, N, N>::from_fn(|i, j| 0.5 * (res[(i, j)] + res[(j, i)]));
+        let norms = [x.norm(), self.q.norm(), axa.norm(), corr.norm()];
+        // `check::sum_of_norms`: the sum scaled by its largest term, so it overflows last.
+        let top = norms.iter().copied().fold(0.0, f64::max);
+        let scale = if top.is_finite() && top > 0.0 {
+            top * norms.iter().map(|v| v / top).sum::<f64>()
+        } else {
+            top
+        };
+        let residual = if scale > 0.0 { res.norm() / scale } else { res.norm() };
+        let residual = if residual.is_finite() { residual } else { f64::INFINITY };
+        Some(Measured {
+            x,
+            gain,
+            acl: a - b * gain,
+            h,
+            axb_s,
+            residual,
+        })
+    }
+
+    /// `dare`'s stability tests (`Problem::verdict`, `Problem::gain_is_determined`): a
+    /// certificate of the closed loop, and of the loop of the gain recomputed with complete
+    /// pivoting (otherwise `R + B'XB` is too ill-conditioned for `X` to determine `K`); the
+    /// spectral radius as `dare` reports it, `rho` capped by the Lyapunov bound.
+    fn certified_radius(&self, c: &Measured<N, M>) -> Option<f64> {
+        let cert = riccati_fixed::certify("closed loop", &c.acl).ok()?;
+        let other = pivoted_solve(&c.h, &c.axb_s.transpose(), true)?;
+        riccati_fixed::certify("closed loop", &(self.a - self.b * other)).ok()?;
+        let rho = radius(&c.acl)?;
+        let bound = (1.0 - 0.5 / cert.lyapunov_norm).max(0.0).sqrt();
+        (rho < 1.0).then_some(rho.min(bound))
+    }
+}
+
+fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
+    m.iter().all(|v| v.is_finite())
 }
 
 /// `rho(M)` as [`dare`] reports it: the largest eigenvalue modulus, from the balanced matrix
@@ -188,17 +262,19 @@ fn radius<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<f64> {
     }
 }
 
-/// `H^-1 Y` by Gaussian elimination with complete pivoting, `None` when a pivot is zero or the
-/// solution not finite.
-fn full_pivot_solve<const M: usize, const C: usize>(
+/// `H^-1 Y` by Gaussian elimination with partial (row) pivoting, as `dare`'s gain, or with
+/// complete pivoting, as its second gain; `None` when a pivot is zero or the solution not
+/// finite.
+fn pivoted_solve<const M: usize, const C: usize>(
     h: &SMatrix<f64, M, M>,
     y: &SMatrix<f64, M, C>,
+    complete: bool,
 ) -> Option<SMatrix<f64, M, C>> {
     let (mut h, mut y) = (*h, *y);
     let mut cols: [usize; M] = core::array::from_fn(|i| i);
     for k in 0..M {
         let (mut pi, mut pj, mut best) = (k, k, 0.0);
-        for j in k..M {
+        for j in k..if complete { M } else { k + 1 } {
             for i in k..M {
                 if h[(i, j)].abs() > best {
                     (pi, pj, best) = (i, j, h[(i, j)].abs());

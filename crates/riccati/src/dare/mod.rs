@@ -824,6 +824,38 @@ fn weights_survive_unit(weights: [(&'static str, MatRef<'_, f64>); 3], unit: f64
     Ok(())
 }
 
+/// `Q, R, S` (`S = 0` when absent) as [`Problem::validate`] hands them to the solvers, symmetrized
+/// and divided by its `unit`, with that unit: `Some` only when validation passes and changes
+/// nothing else (no [`InputScale`]), so that a candidate verified on them is verified on the
+/// very data [`dare`] verifies. The fast path ([`fast`]) solves and measures on these and leaves
+/// every other case to [`dare`].
+#[cfg(feature = "nalgebra")]
+pub(super) fn plain_scaled_weights(
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &DareOptions,
+) -> Option<([Mat<f64>; 3], f64)> {
+    check_options(opts).ok()?;
+    let q = check::symmetric("Q", q, opts.symmetry_tol).ok()?;
+    let r = check::symmetric("R", r, opts.symmetry_tol).ok()?;
+    let s = match s {
+        Some(s) => check::all_finite(s).then(|| s.to_owned())?,
+        None => Mat::zeros(b.nrows(), b.ncols()),
+    };
+    if InputScale::for_weights(b, q.as_ref(), r.as_ref(), s.as_ref())
+        .0
+        .is_some()
+    {
+        return None;
+    }
+    let unit = check::power_of_two_near(q.norm_max().max(r.norm_max()).max(s.norm_max()));
+    weights_survive_unit([("Q", q.as_ref()), ("R", r.as_ref()), ("S", s.as_ref())], unit).ok()?;
+    let down = Scale(1.0 / unit);
+    Some(([&q * down, &r * down, &s * down], unit))
+}
+
 /// What overflowed in [`weights_survive_unit`], per matrix.
 fn ratio_name(name: &'static str) -> &'static str {
     match name {
