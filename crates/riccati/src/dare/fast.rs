@@ -22,8 +22,8 @@
 //!
 //! Anything else (a size not compiled, `Method::OrderedQz`, a refusal or an error of the fixed
 //! solver, a failed test) runs [`dare`] itself, so a refusal of the fast path is never the
-//! answer and every error is [`dare`]'s. The fast path does not polish: its answers report
-//! `refinement_steps = 0`.
+//! answer and every error is [`dare`]'s. Before the tests, a candidate above rounding level gets
+//! the Newton steps [`dare`] gives one in the data's units (`Fixed::refine`).
 
 use super::{
     dare, plain_scaled_weights, saddle_point, DareOptions, DareSolution, Method, SolvedBy, DATA_MARGIN, GAME_MARGIN,
@@ -137,7 +137,7 @@ fn attempt<const N: usize, const M: usize>(
     // unit is undone exactly); it is measured again below by `dare`'s definitions.
     let sol = riccati_fixed::dare(&a, &b, &q, &r, Some(&s), &fo).ok()?;
     let data = Fixed { a, b, q, r, s };
-    let c = data.measure(sol.x)?;
+    let (c, refinement_steps) = data.refine(data.measure(sol.x)?);
     // The margin `dare` asks of an answer found in the data's own units.
     if !(c.residual * DATA_MARGIN <= opts.residual_tol) {
         return None;
@@ -159,7 +159,7 @@ fn attempt<const N: usize, const M: usize>(
         residual: c.residual,
         method: SolvedBy::Doubling,
         iterations: sol.iterations,
-        refinement_steps: 0,
+        refinement_steps,
     })
 }
 
@@ -180,6 +180,8 @@ struct Measured<const N: usize, const M: usize> {
     /// `B'XB + R` and `A'XB + S`, the gain's two factors.
     h: SMatrix<f64, M, M>,
     axb_s: SMatrix<f64, N, M>,
+    /// `Res(X)`, symmetrized.
+    res: SMatrix<f64, N, N>,
     residual: f64,
 }
 
@@ -218,8 +220,36 @@ impl<const N: usize, const M: usize> Fixed<N, M> {
             acl: a - b * gain,
             h,
             axb_s,
+            res,
             residual,
         })
+    }
+
+    /// `Data::refine` as `dare` applies it in the data's units, before its tests: above
+    /// rounding level (`16 eps`) and with a stable loop, up to two Newton steps `X + dX`,
+    /// `dX = (A - BK)' dX (A - BK) + Res(X)` (`riccati_fixed::stein`), each kept only if it
+    /// lowers the residual. Returns the candidate and the steps kept.
+    fn refine(&self, mut c: Measured<N, M>) -> (Measured<N, M>, usize) {
+        let above_rounding = |c: &Measured<N, M>| c.residual > 16.0 * f64::EPSILON;
+        if !(above_rounding(&c) && radius(&c.acl).is_some_and(|rho| rho < 1.0)) {
+            return (c, 0);
+        }
+        let mut steps = 0;
+        while steps < 2 && above_rounding(&c) {
+            let Ok(dx) = riccati_fixed::stein(&c.acl.transpose(), &c.res) else {
+                break;
+            };
+            let x = c.x + dx.x;
+            let Some(next) = self.measure(SMatrix::from_fn(|i, j| 0.5 * (x[(i, j)] + x[(j, i)]))) else {
+                break;
+            };
+            if next.residual.is_nan() || next.residual >= c.residual {
+                break;
+            }
+            c = next;
+            steps += 1;
+        }
+        (c, steps)
     }
 
     /// `dare`'s stability tests (`Problem::verdict`, `Problem::gain_is_determined`): a
