@@ -25,9 +25,10 @@
 //! answer and every error is [`dare`]'s. Before the tests, a candidate above rounding level gets
 //! the Newton steps [`dare`] gives one in the data's units (`Fixed::refine`).
 
-use super::{
-    dare, plain_scaled_weights, saddle_point, DareOptions, DareSolution, Method, SolvedBy, DATA_MARGIN, GAME_MARGIN,
-};
+use super::compensated::naive_rounding_of_norms;
+use super::measure::{naive_is_trusted, relative, MAX_NEWTON};
+use super::units::plain_scaled_weights;
+use super::{dare, saddle_point, DareOptions, DareSolution, Method, SolvedBy, DATA_MARGIN, GAME_MARGIN};
 use crate::error::Result;
 use faer::{Mat, MatRef};
 use nalgebra::SMatrix;
@@ -137,7 +138,8 @@ fn attempt<const N: usize, const M: usize>(
     // unit is undone exactly); it is measured again below by `dare`'s definitions.
     let sol = riccati_fixed::dare(&a, &b, &q, &r, Some(&s), &fo).ok()?;
     let data = Fixed { a, b, q, r, s };
-    let (c, refinement_steps) = data.refine(data.measure(sol.x)?);
+    let tol = opts.residual_tol;
+    let (c, refinement_steps) = data.refine(data.measure(sol.x, tol)?, tol)?;
     // The margin `dare` asks of an answer found in the data's own units.
     if !(c.residual * DATA_MARGIN <= opts.residual_tol) {
         return None;
@@ -190,8 +192,10 @@ impl<const N: usize, const M: usize> Fixed<N, M> {
     /// relative residual `||Res||_F / (||X||_F + ||Q||_F + ||A'XA||_F + ||(A'XB + S) K||_F)`,
     /// `Res = sym(Q + A'XA - (A'XB + S) K - X)`, as `dare` defines them; `None` where `dare`
     /// refuses: a product that overflowed (with `B'XB + R = inf` the gain rounds to zero and
-    /// the residual can come out exactly zero) or a singular `B'XB + R`.
-    fn measure(&self, x: SMatrix<f64, N, N>) -> Option<Measured<N, M>> {
+    /// the residual can come out exactly zero) or a singular `B'XB + R`; and `None` where `dare`
+    /// would measure it in double-double instead, the `f64` residual's rounding bound not
+    /// below 1/16 of `tol` or of the residual (`measure::naive_is_trusted`).
+    fn measure(&self, x: SMatrix<f64, N, N>, tol: f64) -> Option<Measured<N, M>> {
         let (a, b) = (&self.a, &self.b);
         let xb = x * b;
         let axa = a.transpose() * (x * a);
@@ -212,8 +216,12 @@ impl<const N: usize, const M: usize> Fixed<N, M> {
         } else {
             top
         };
-        let residual = if scale > 0.0 { res.norm() / scale } else { res.norm() };
-        let residual = if residual.is_finite() { residual } else { f64::INFINITY };
+        let residual = relative(res.norm(), scale);
+        let data = [a.norm(), b.norm(), self.r.norm(), self.s.norm()];
+        let rounding = naive_rounding_of_norms((N, M), data, [x.norm(), gain.norm(), h.norm(), axb_s.norm()], scale);
+        if !naive_is_trusted(relative(rounding, scale), residual, tol) {
+            return None;
+        }
         Some(Measured {
             x,
             gain,
@@ -226,30 +234,29 @@ impl<const N: usize, const M: usize> Fixed<N, M> {
     }
 
     /// `Data::refine` as `dare` applies it in the data's units, before its tests: above
-    /// rounding level (`16 eps`) and with a stable loop, up to two Newton steps `X + dX`,
-    /// `dX = (A - BK)' dX (A - BK) + Res(X)` (`riccati_fixed::stein`), each kept only if it
-    /// lowers the residual. Returns the candidate and the steps kept.
-    fn refine(&self, mut c: Measured<N, M>) -> (Measured<N, M>, usize) {
+    /// rounding level (`16 eps`) and with a stable loop, up to `MAX_NEWTON` Newton steps
+    /// `X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)` (`riccati_fixed::stein`), each kept only
+    /// if it lowers the residual. Returns the candidate and the steps kept; `None` when a step
+    /// would be measured in double-double by `dare` ([`Fixed::measure`]).
+    fn refine(&self, mut c: Measured<N, M>, tol: f64) -> Option<(Measured<N, M>, usize)> {
         let above_rounding = |c: &Measured<N, M>| c.residual > 16.0 * f64::EPSILON;
         if !(above_rounding(&c) && radius(&c.acl).is_some_and(|rho| rho < 1.0)) {
-            return (c, 0);
+            return Some((c, 0));
         }
         let mut steps = 0;
-        while steps < 2 && above_rounding(&c) {
+        while steps < MAX_NEWTON && above_rounding(&c) {
             let Ok(dx) = riccati_fixed::stein(&c.acl.transpose(), &c.res) else {
                 break;
             };
             let x = c.x + dx.x;
-            let Some(next) = self.measure(SMatrix::from_fn(|i, j| 0.5 * (x[(i, j)] + x[(j, i)]))) else {
-                break;
-            };
+            let next = self.measure(SMatrix::from_fn(|i, j| 0.5 * (x[(i, j)] + x[(j, i)])), tol)?;
             if next.residual.is_nan() || next.residual >= c.residual {
                 break;
             }
             c = next;
             steps += 1;
         }
-        (c, steps)
+        Some((c, steps))
     }
 
     /// `dare`'s stability tests (`Problem::verdict`, `Problem::gain_is_determined`): a
