@@ -141,12 +141,12 @@ fn attempt<const N: usize, const M: usize>(
     let tol = opts.residual_tol;
     let (c, refinement_steps) = data.refine(data.measure(sol.x, tol)?, tol)?;
     // The margin `dare` asks of an answer found in the data's own units.
-    if !(c.residual * DATA_MARGIN <= opts.residual_tol) {
+    if c.residual.is_nan() || c.residual * DATA_MARGIN > opts.residual_tol {
         return None;
     }
     let spectral_radius = data.certified_radius(&c)?;
     if let Some(k) = opts.maximizer_inputs {
-        if opts.residual_robustness && !(1.0 - spectral_radius >= GAME_MARGIN) {
+        if opts.residual_robustness && (spectral_radius.is_nan() || 1.0 - spectral_radius < GAME_MARGIN) {
             return None;
         }
         let [bz, xz, hz] = [dynamic(&b), dynamic(&c.x), dynamic(&c.h)];
@@ -318,7 +318,8 @@ fn pivoted_solve<const M: usize, const C: usize>(
                 }
             }
         }
-        if !(best > 0.0) {
+        // `best` only grows from 0 through comparisons that a NaN fails.
+        if best == 0.0 {
             return None;
         }
         h.swap_rows(k, pi);
