@@ -202,11 +202,26 @@ pub(super) fn naive_rounding(
     l: &Mat<f64>,
     terms: f64,
 ) -> f64 {
-    let (n, m) = (eq.b.nrows() as f64, eq.b.ncols() as f64);
-    let (na, nb, nx, nk) = (eq.a.norm_l2(), eq.b.norm_l2(), x.norm_l2(), gain.norm_l2());
-    let dl = 2.0 * n * na * nx * nb + eq.s.norm_l2();
-    let dh = 2.0 * n * nb * nb * nx + eq.r.norm_l2() + 3.0 * m * h.norm_l2();
-    let err = 2.0 * n * na * na * nx + 2.0 * dl * nk + nk * nk * dh + m * l.norm_l2() * nk + 3.0 * terms;
+    let (n, m) = (eq.b.nrows(), eq.b.ncols());
+    let data = [eq.a.norm_l2(), eq.b.norm_l2(), eq.r.norm_l2(), eq.s.norm_l2()];
+    naive_rounding_of_norms(
+        (n, m),
+        data,
+        [x.norm_l2(), gain.norm_l2(), h.norm_l2(), l.norm_l2()],
+        terms,
+    )
+}
+
+/// [`naive_rounding`] from the Frobenius norms alone: `dims = (n, m)`, `data` the norms of
+/// `(A, B, R, S)`, `cand` those of `(X, K, H, L)` with `H = B'XB + R`, `L = A'XB + S`, and
+/// `terms = |Q| + |A'XA| + |LK| + |X|`. The fixed-size fast path shares it.
+pub(super) fn naive_rounding_of_norms(dims: (usize, usize), data: [f64; 4], cand: [f64; 4], terms: f64) -> f64 {
+    let (n, m) = (dims.0 as f64, dims.1 as f64);
+    let [na, nb, nr, ns] = data;
+    let [nx, nk, nh, nl] = cand;
+    let dl = 2.0 * n * na * nx * nb + ns;
+    let dh = 2.0 * n * nb * nb * nx + nr + 3.0 * m * nh;
+    let err = 2.0 * n * na * na * nx + 2.0 * dl * nk + nk * nk * dh + m * nl * nk + 3.0 * terms;
     2.0 * (f64::EPSILON / 2.0) * err
 }
 

@@ -124,7 +124,7 @@ impl Data {
 }
 
 /// `||Res||_F / scale` (`||Res||_F` when the scale is zero), infinite when not finite.
-fn relative(res: f64, scale: f64) -> f64 {
+pub(super) fn relative(res: f64, scale: f64) -> f64 {
     let rel = if scale > 0.0 { res / scale } else { res };
     if rel.is_finite() {
         rel
@@ -151,7 +151,7 @@ const NAIVE_MARGIN: f64 = 16.0;
 /// ([`Data::measure`]) a kept step is a genuine improvement. Measured with `pytest
 /// tests/test_properties.py -s`: at most 2 steps refused 8/150 ill-conditioned and 49/150
 /// nearly unstabilizable cases, at most 6 steps 7 and 44.
-const MAX_NEWTON: usize = 6;
+pub(super) const MAX_NEWTON: usize = 6;
 
 /// Factor by which a Newton step on the data must lower the residual to be kept
 /// ([`Problem::polished`]); genuine steps from a close candidate lower it by orders of magnitude.

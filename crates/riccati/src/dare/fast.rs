@@ -1,0 +1,352 @@
+//! A fixed-size fast path for small DAREs (feature `nalgebra`): [`dare_fast`] is [`dare`]
+//! with `riccati_fixed`'s allocation-free doubling tried first for the sizes it is compiled for.
+//!
+//! The fixed solver runs on the data exactly as [`dare`] prepares them (`Q, R, S`
+//! symmetrized and divided by the power of two nearest their largest entry); data that
+//! [`dare`] would refuse, or whose input weights it would rescale first (`InputScale`), are
+//! left to [`dare`]. Its candidate is measured again by [`dare`]'s definitions on those data and
+//! returned only when it passes every test [`dare`]'s acceptance makes, each at least as
+//! strictly:
+//!
+//! * no overflow in `A'XA`, `A'XB + S`, `B'XB + R`, and the relative residual
+//!   `||Res(X)||_F / (||X||_F + ||Q||_F + ||A'XA||_F + ||(A'XB + S) K||_F)` at most
+//!   `residual_tol / DATA_MARGIN`, the margin [`dare`] asks of an answer found in the data's
+//!   own units;
+//! * a Lyapunov certificate of `A - BK` (`riccati_fixed::certify`: `P - M'PM >= I/2` with
+//!   rounding bounds, `M` the power-of-two balanced loop; it has no eigenvalue-bound fallback,
+//!   so it refuses more than [`crate::stability::certify`], never less), and `rho(A - BK) < 1`
+//!   as computed for the report;
+//! * the gain determined by `X`: recomputed with complete pivoting, its loop certified too;
+//! * for games, the loop [`super::GAME_MARGIN`] inside the circle and the saddle-point
+//!   conditions by [`dare`]'s own test ([`super::saddle_point`]), after `riccati_fixed`'s.
+//!
+//! Anything else (a size not compiled, `Method::OrderedQz`, a refusal or an error of the fixed
+//! solver, a failed test) runs [`dare`] itself, so a refusal of the fast path is never the
+//! answer and every error is [`dare`]'s. Before the tests, a candidate above rounding level gets
+//! the Newton steps [`dare`] gives one in the data's units (`Fixed::refine`).
+
+use super::compensated::naive_rounding_of_norms;
+use super::measure::{naive_is_trusted, relative, MAX_NEWTON};
+use super::units::plain_scaled_weights;
+use super::{dare, saddle_point, DareOptions, DareSolution, Method, SolvedBy, DATA_MARGIN, GAME_MARGIN};
+use crate::error::Result;
+use faer::{Mat, MatRef};
+use nalgebra::SMatrix;
+
+/// Whether [`dare_fast`] has a fixed-size solver for `n` states and `m` inputs: `1 <= n <= 8`,
+/// `1 <= m <= 4`.
+pub fn fast_path_serves(n: usize, m: usize) -> bool {
+    (1..=MAX_N).contains(&n) && (1..=MAX_M).contains(&m)
+}
+
+const MAX_N: usize = 8;
+const MAX_M: usize = 4;
+
+/// [`dare`] with the fixed-size fast path first: solves
+/// `X = Q + A'XA - (A'XB + S)(B'XB + R)^-1 (B'XA + S')` for the stabilizing `X`, with the same
+/// arguments, acceptance and errors as [`dare`] (module docs).
+///
+/// ```
+/// use faer::mat;
+/// let one = mat![[1.0]];
+/// let opts = riccati::DareOptions::default();
+/// let sol = riccati::dare::dare_fast(one.as_ref(), one.as_ref(), one.as_ref(), one.as_ref(), None, &opts)
+///     .unwrap();
+/// assert!((sol.x[(0, 0)] - (1.0 + 5f64.sqrt()) / 2.0).abs() < 1e-14);
+/// assert_eq!(sol.refinement_steps, 0);
+/// ```
+pub fn dare_fast(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &DareOptions,
+) -> Result<DareSolution> {
+    match dare_fixed_attempt(a, b, q, r, s, opts) {
+        Some(sol) => Ok(sol),
+        None => dare(a, b, q, r, s, opts),
+    }
+}
+
+/// The fast path alone: `Some` verified solution of the fixed-size solver (module docs), or
+/// `None` when it does not serve these sizes or options or its candidate was refused. For
+/// tests and diagnostics; [`dare_fast`] is the entry point.
+pub fn dare_fixed_attempt(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &DareOptions,
+) -> Option<DareSolution> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let shapes_fit = a.ncols() == n
+        && b.nrows() == n
+        && (q.nrows(), q.ncols()) == (n, n)
+        && (r.nrows(), r.ncols()) == (m, m)
+        && s.is_none_or(|s| (s.nrows(), s.ncols()) == (n, m));
+    if !(shapes_fit && fast_path_serves(n, m) && opts.method != Method::OrderedQz) {
+        return None;
+    }
+    macro_rules! dispatch {
+        ($($n:literal => [$($m:literal)*])*) => {
+            match (n, m) {
+                $($(($n, $m) => attempt::<$n, $m>(a, b, q, r, s, opts),)*)*
+                _ => None,
+            }
+        };
+    }
+    dispatch! {
+        1 => [1 2 3 4] 2 => [1 2 3 4] 3 => [1 2 3 4] 4 => [1 2 3 4]
+        5 => [1 2 3 4] 6 => [1 2 3 4] 7 => [1 2 3 4] 8 => [1 2 3 4]
+    }
+}
+
+fn fixed<const R: usize, const C: usize>(m: MatRef<'_, f64>) -> SMatrix<f64, R, C> {
+    SMatrix::from_fn(|i, j| m[(i, j)])
+}
+
+fn dynamic<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Mat<f64> {
+    Mat::from_fn(R, C, |i, j| m[(i, j)])
+}
+
+/// The fixed solve at `N x M` on `dare`'s own scaled data, then `dare`'s tests on them.
+fn attempt<const N: usize, const M: usize>(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &DareOptions,
+) -> Option<DareSolution> {
+    // Data that `dare` would refuse, or give an input scaling, are `dare`'s to handle.
+    let ([qz, rz, sz], unit) = plain_scaled_weights(b, q, r, s, opts)?;
+    let (a, b) = (fixed::<N, N>(a), fixed::<N, M>(b));
+    let (q, r, s) = (
+        fixed::<N, N>(qz.as_ref()),
+        fixed::<M, M>(rz.as_ref()),
+        fixed::<N, M>(sz.as_ref()),
+    );
+    let mut fo = riccati_fixed::DareOptions::<f64>::default();
+    fo.residual_tol = opts.residual_tol / DATA_MARGIN;
+    fo.symmetry_tol = opts.symmetry_tol;
+    fo.max_iter = opts.max_iter;
+    fo.maximizer_inputs = opts.maximizer_inputs;
+    fo.residual_robustness = opts.residual_robustness;
+    // `sol.x` solves the equation of the data handed over (the fixed solver's own power-of-two
+    // unit is undone exactly); it is measured again below by `dare`'s definitions.
+    let sol = riccati_fixed::dare(&a, &b, &q, &r, Some(&s), &fo).ok()?;
+    let data = Fixed { a, b, q, r, s };
+    let tol = opts.residual_tol;
+    let (c, refinement_steps) = data.refine(data.measure(sol.x, tol)?, tol)?;
+    // The margin `dare` asks of an answer found in the data's own units.
+    if c.residual.is_nan() || c.residual * DATA_MARGIN > opts.residual_tol {
+        return None;
+    }
+    let spectral_radius = data.certified_radius(&c)?;
+    if let Some(k) = opts.maximizer_inputs {
+        if opts.residual_robustness && (spectral_radius.is_nan() || 1.0 - spectral_radius < GAME_MARGIN) {
+            return None;
+        }
+        let [bz, xz, hz] = [dynamic(&b), dynamic(&c.x), dynamic(&c.h)];
+        let figures = (c.residual, spectral_radius);
+        saddle_point((bz.as_ref(), rz.as_ref(), unit), xz.as_ref(), hz.as_ref(), figures, k).ok()?;
+    }
+    let x = c.x * unit;
+    x.iter().all(|v| v.is_finite()).then(|| DareSolution {
+        x: dynamic(&x),
+        gain: dynamic(&c.gain),
+        spectral_radius,
+        residual: c.residual,
+        method: SolvedBy::Doubling,
+        iterations: sol.iterations,
+        refinement_steps,
+    })
+}
+
+/// The data `(A, B, Q, R, S)` with `Q, R, S` divided by `dare`'s unit.
+struct Fixed<const N: usize, const M: usize> {
+    a: SMatrix<f64, N, N>,
+    b: SMatrix<f64, N, M>,
+    q: SMatrix<f64, N, N>,
+    r: SMatrix<f64, M, M>,
+    s: SMatrix<f64, N, M>,
+}
+
+/// A candidate measured as `dare` measures one (`Data::measure`).
+struct Measured<const N: usize, const M: usize> {
+    x: SMatrix<f64, N, N>,
+    gain: SMatrix<f64, M, N>,
+    acl: SMatrix<f64, N, N>,
+    /// `B'XB + R` and `A'XB + S`, the gain's two factors.
+    h: SMatrix<f64, M, M>,
+    axb_s: SMatrix<f64, N, M>,
+    /// `Res(X)`, symmetrized.
+    res: SMatrix<f64, N, N>,
+    residual: f64,
+}
+
+impl<const N: usize, const M: usize> Fixed<N, M> {
+    /// `K = (B'XB + R)^-1 (A'XB + S)'` (partial pivoting), the closed loop `A - BK` and the
+    /// relative residual `||Res||_F / (||X||_F + ||Q||_F + ||A'XA||_F + ||(A'XB + S) K||_F)`,
+    /// `Res = sym(Q + A'XA - (A'XB + S) K - X)`, as `dare` defines them; `None` where `dare`
+    /// refuses: a product that overflowed (with `B'XB + R = inf` the gain rounds to zero and
+    /// the residual can come out exactly zero) or a singular `B'XB + R`; and `None` where `dare`
+    /// would measure it in double-double instead, the `f64` residual's rounding bound not
+    /// below 1/16 of `tol` or of the residual (`measure::naive_is_trusted`).
+    fn measure(&self, x: SMatrix<f64, N, N>, tol: f64) -> Option<Measured<N, M>> {
+        let (a, b) = (&self.a, &self.b);
+        let xb = x * b;
+        let axa = a.transpose() * (x * a);
+        let axb_s = a.transpose() * xb + self.s;
+        let h = b.transpose() * xb + self.r;
+        if !(all_finite(&axa) && all_finite(&axb_s) && all_finite(&h)) {
+            return None;
+        }
+        let gain = pivoted_solve(&h, &axb_s.transpose(), false)?;
+        let corr = axb_s * gain;
+        let res = self.q + axa - corr - x;
+        let res = SMatrix::<f64, N, N>::from_fn(|i, j| 0.5 * (res[(i, j)] + res[(j, i)]));
+        let norms = [x.norm(), self.q.norm(), axa.norm(), corr.norm()];
+        // `check::sum_of_norms`: the sum scaled by its largest term, so it overflows last.
+        let top = norms.iter().copied().fold(0.0, f64::max);
+        let scale = if top.is_finite() && top > 0.0 {
+            top * norms.iter().map(|v| v / top).sum::<f64>()
+        } else {
+            top
+        };
+        let residual = relative(res.norm(), scale);
+        let data = [a.norm(), b.norm(), self.r.norm(), self.s.norm()];
+        let rounding = naive_rounding_of_norms((N, M), data, [x.norm(), gain.norm(), h.norm(), axb_s.norm()], scale);
+        if !naive_is_trusted(relative(rounding, scale), residual, tol) {
+            return None;
+        }
+        Some(Measured {
+            x,
+            gain,
+            acl: a - b * gain,
+            h,
+            axb_s,
+            res,
+            residual,
+        })
+    }
+
+    /// `Data::refine` as `dare` applies it in the data's units, before its tests: above
+    /// rounding level (`16 eps`) and with a stable loop, up to `MAX_NEWTON` Newton steps
+    /// `X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)` (`riccati_fixed::stein`), each kept only
+    /// if it lowers the residual. Returns the candidate and the steps kept; `None` when a step
+    /// would be measured in double-double by `dare` ([`Fixed::measure`]).
+    fn refine(&self, mut c: Measured<N, M>, tol: f64) -> Option<(Measured<N, M>, usize)> {
+        let above_rounding = |c: &Measured<N, M>| c.residual > 16.0 * f64::EPSILON;
+        if !(above_rounding(&c) && radius(&c.acl).is_some_and(|rho| rho < 1.0)) {
+            return Some((c, 0));
+        }
+        let mut steps = 0;
+        while steps < MAX_NEWTON && above_rounding(&c) {
+            let Ok(dx) = riccati_fixed::stein(&c.acl.transpose(), &c.res) else {
+                break;
+            };
+            let x = c.x + dx.x;
+            let next = self.measure(SMatrix::from_fn(|i, j| 0.5 * (x[(i, j)] + x[(j, i)])), tol)?;
+            if next.residual.is_nan() || next.residual >= c.residual {
+                break;
+            }
+            c = next;
+            steps += 1;
+        }
+        Some((c, steps))
+    }
+
+    /// `dare`'s stability tests (`Problem::verdict`, `Problem::gain_is_determined`): a
+    /// certificate of the closed loop, and of the loop of the gain recomputed with complete
+    /// pivoting (otherwise `R + B'XB` is too ill-conditioned for `X` to determine `K`); the
+    /// spectral radius as `dare` reports it, `rho` capped by the Lyapunov bound.
+    fn certified_radius(&self, c: &Measured<N, M>) -> Option<f64> {
+        let cert = riccati_fixed::certify("closed loop", &c.acl).ok()?;
+        let other = pivoted_solve(&c.h, &c.axb_s.transpose(), true)?;
+        riccati_fixed::certify("closed loop", &(self.a - self.b * other)).ok()?;
+        let rho = radius(&c.acl)?;
+        let bound = (1.0 - 0.5 / cert.lyapunov_norm).max(0.0).sqrt();
+        (rho < 1.0).then_some(rho.min(bound))
+    }
+}
+
+fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
+    m.iter().all(|v| v.is_finite())
+}
+
+/// `rho(M)` as [`dare`] reports it: the largest eigenvalue modulus, from the balanced matrix
+/// ([`crate::stability::spectral_radius`]) for `n >= 3`; for `n <= 2` in closed form, which
+/// depends only on the diagonal and the product of the off-diagonal entries, both unchanged
+/// by the diagonal balancing.
+fn radius<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<f64> {
+    match N {
+        1 => Some(m[(0, 0)].abs()),
+        2 => {
+            let (a, b, c, d) = (m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]);
+            let (mid, half) = (0.5 * (a + d), 0.5 * (a - d));
+            let disc = half * half + b * c;
+            let rho = if disc >= 0.0 {
+                mid.abs() + disc.sqrt()
+            } else {
+                (mid * mid - disc).sqrt()
+            };
+            rho.is_finite().then_some(rho)
+        }
+        _ => crate::stability::spectral_radius(dynamic(m).as_ref()).ok(),
+    }
+}
+
+/// `H^-1 Y` by Gaussian elimination with partial (row) pivoting, as `dare`'s gain, or with
+/// complete pivoting, as its second gain; `None` when a pivot is zero or the solution not
+/// finite.
+fn pivoted_solve<const M: usize, const C: usize>(
+    h: &SMatrix<f64, M, M>,
+    y: &SMatrix<f64, M, C>,
+    complete: bool,
+) -> Option<SMatrix<f64, M, C>> {
+    let (mut h, mut y) = (*h, *y);
+    let mut cols: [usize; M] = core::array::from_fn(|i| i);
+    for k in 0..M {
+        let (mut pi, mut pj, mut best) = (k, k, 0.0);
+        for j in k..if complete { M } else { k + 1 } {
+            for i in k..M {
+                if h[(i, j)].abs() > best {
+                    (pi, pj, best) = (i, j, h[(i, j)].abs());
+                }
+            }
+        }
+        // `best` only grows from 0 through comparisons that a NaN fails.
+        if best == 0.0 {
+            return None;
+        }
+        h.swap_rows(k, pi);
+        y.swap_rows(k, pi);
+        h.swap_columns(k, pj);
+        cols.swap(k, pj);
+        for i in k + 1..M {
+            let l = h[(i, k)] / h[(k, k)];
+            for j in k + 1..M {
+                h[(i, j)] -= l * h[(k, j)];
+            }
+            for j in 0..C {
+                y[(i, j)] -= l * y[(k, j)];
+            }
+        }
+    }
+    for k in (0..M).rev() {
+        for j in 0..C {
+            let tail: f64 = (k + 1..M).map(|c| h[(k, c)] * y[(c, j)]).sum();
+            y[(k, j)] = (y[(k, j)] - tail) / h[(k, k)];
+        }
+    }
+    let mut out = SMatrix::<f64, M, C>::zeros();
+    for (k, &col) in cols.iter().enumerate() {
+        for j in 0..C {
+            out[(col, j)] = y[(k, j)];
+        }
+    }
+    out.iter().all(|v| v.is_finite()).then_some(out)
+}
