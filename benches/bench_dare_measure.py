@@ -19,10 +19,11 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from test_properties import build_dare  # noqa: E402
+
 import advrob  # noqa: E402
 
 from conftest import random_system  # noqa: E402
-from test_properties import build_dare  # noqa: E402
 
 
 def cases():

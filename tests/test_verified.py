@@ -10,11 +10,12 @@ test to check itself.
 import mpmath
 import numpy as np
 import pytest
+from test_properties import build_dare
 
 import advrob
 from advrob.errors import NoSolutionError, NotAdmissibleError, NotStableError
+
 from conftest import dare_residual, mp_dare_residual
-from test_properties import build_dare
 
 mpmath.mp.dps = 60
 
