@@ -83,15 +83,18 @@ pub fn dare_batch(
         problems,
         threads,
         || None::<DareWorkspace>,
-        |ws, p| {
-            let n = p.a.nrows();
-            let ws = match ws {
-                Some(w) if w.dim() == n => w,
-                _ => ws.insert(DareWorkspace::new(n)),
-            };
-            ws.solve(p.a, p.b, p.q, p.r, p.s, opts)
-        },
+        |ws, p| solve_in(ws, p, opts),
     )
+}
+
+/// `p` solved in the worker's workspace, made anew when the state dimension changes.
+fn solve_in(ws: &mut Option<DareWorkspace>, p: &DareProblem<'_>, opts: &DareOptions) -> Result<DareSolution> {
+    let n = p.a.nrows();
+    let ws = match ws {
+        Some(w) if w.dim() == n => w,
+        _ => ws.insert(DareWorkspace::new(n)),
+    };
+    ws.solve(p.a, p.b, p.q, p.r, p.s, opts)
 }
 
 /// [`crate::dare::dare_fast`] on every problem: the fixed-size fast path where it serves and
@@ -111,12 +114,7 @@ pub fn dare_batch_fast(
             if let Some(sol) = crate::dare::dare_fixed_attempt(p.a, p.b, p.q, p.r, p.s, opts) {
                 return Ok(sol);
             }
-            let n = p.a.nrows();
-            let ws = match ws {
-                Some(w) if w.dim() == n => w,
-                _ => ws.insert(DareWorkspace::new(n)),
-            };
-            ws.solve(p.a, p.b, p.q, p.r, p.s, opts)
+            solve_in(ws, p, opts)
         },
     )
 }
