@@ -120,3 +120,18 @@ def test_core_package_does_not_import_cvxpy():
     code = "import sys, advrob, advrob.baselines.mixed, advrob.paper.experiments, advrob.paper.figure4; print('cvxpy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False"]
+
+
+def test_hinf_optimum_recovers_a_controller_where_the_solver_fails_at_the_first_margin():
+    """Figure 4's cart-pole at l0 = 0.9: the controller at the LMI optimum is unstable (a
+    boundary point), and Clarabel failed on the strictly feasible problem at 1e-3 above it on
+    this project's AMD EPYC machine, which ended `./run.sh` in a traceback; a wider level is
+    tried instead. The norm is advrob.hinf_norm's, an independent evaluation of the loop."""
+    from advrob.baselines.mixed import BOUND_SLACK, RECOVERY_WIDENING, hinf_optimum
+    from advrob.paper.figure4 import _figure4_plant
+
+    plant = _figure4_plant(0.9, 0.1)
+    opt = hinf_optimum(plant)
+    assert 1090 < opt.gamma < 1100  # measured 1095.587
+    assert opt.gamma * (1 - 1e-6) <= opt.hinf_norm <= opt.gamma * (1 + max(RECOVERY_WIDENING) * 1e-3) * BOUND_SLACK
+    assert opt.hinf_norm == advrob.hinf_norm(plant, opt.controller)

@@ -295,7 +295,9 @@ def hinf_optimum(plant: Plant, margin: float = 1e-3) -> HinfOptimum:
     ----------
     plant : Plant
     margin : float, default 1e-3
-        Relative margin above :math:`\gamma_\star` at which the returned controller is recovered.
+        Relative margin above :math:`\gamma_\star` at which the returned controller is recovered
+        (at 3 or 10 times it where the LMI solver fails at that level:
+        :data:`RECOVERY_WIDENING`).
 
     Returns
     -------
@@ -305,8 +307,9 @@ def hinf_optimum(plant: Plant, margin: float = 1e-3) -> HinfOptimum:
     Raises
     ------
     NoSolutionError
-        The solver failed, or the controller recovered at :math:`\gamma_\star(1 + \text{margin})`
-        does not meet that level on independent evaluation.
+        The solver failed on the optimum's LMI, or no controller recovered at
+        :math:`\gamma_\star(1 + k\,\text{margin})`, :math:`k \in \{1, 3, 10\}`, meets its level on
+        independent evaluation.
 
     Examples
     --------
@@ -325,18 +328,36 @@ def hinf_optimum(plant: Plant, margin: float = 1e-3) -> HinfOptimum:
     _solve(cp, problem, "H-infinity LMI", math.nan)
     optimum, level = float(gamma.value), float(gamma.value) * (1 + margin)
     found = _verified(plant, *_recovered(lmis, optimum)[:1], level)
-    if found is None:
-        # The optimum is a boundary point; recover from a strictly feasible one instead (the
-        # trace objective keeps the solver's iterates bounded).
-        inner = _Lmis(cp, plant)
-        check = cp.Problem(cp.Minimize(cp.trace(inner.X) + cp.trace(inner.Y)), [_strict(cp, inner.hinf(level), LMI_MARGIN * level)])
-        _solve(cp, check, f"H-infinity LMI at gamma = {level:.6g}", level)
-        found = _verified(plant, _recovered(inner, level)[0], level)
+    for widen in RECOVERY_WIDENING:
+        if found is not None:
+            break
+        level = optimum * (1 + widen * margin)
+        found = _recovered_inside(cp, plant, level)
     if found is None:
         raise NoSolutionError(f"H-infinity LMI: no controller recovered near gamma = {optimum:.6g} meets {level:.6g}",
                               {"gamma": level, "status": "bound_not_met"})
     controller, norm = found
     return HinfOptimum(optimum, controller, norm, problem.status)
+
+
+#: Multiples of ``margin`` at which :func:`hinf_optimum` recovers a controller from a strictly
+#: feasible point. Clarabel can fail on that problem just above the optimum (measured on Figure
+#: 4's cart-pole at l0 = 0.9: solver error at 1e-3, solved at 3e-3 with norm 1097.54 against the
+#: optimum 1095.59), so two wider levels are tried before giving up.
+RECOVERY_WIDENING = (1.0, 3.0, 10.0)
+
+
+def _recovered_inside(cp: ModuleType, plant: Plant, level: float) -> Optional[Tuple[Controller, float]]:
+    """A verified controller recovered from a strictly feasible point of the H-infinity LMI at
+    ``level`` (the optimum itself is a boundary point; the trace objective keeps the solver's
+    iterates bounded), or None when the solver fails there or the controller misses ``level``."""
+    inner = _Lmis(cp, plant)
+    check = cp.Problem(cp.Minimize(cp.trace(inner.X) + cp.trace(inner.Y)), [_strict(cp, inner.hinf(level), LMI_MARGIN * level)])
+    try:
+        _solve(cp, check, f"H-infinity LMI at gamma = {level:.6g}", level)
+    except NoSolutionError:
+        return None
+    return _verified(plant, _recovered(inner, level)[0], level)
 
 
 @dataclass(frozen=True)
