@@ -44,7 +44,7 @@ use balance::Balancing;
 use faer::prelude::*;
 use faer::{Mat, MatRef};
 use measure::DATA_STEP_GAIN;
-use units::{weights_survive_unit, InputScale};
+use units::InputScale;
 
 /// Which algorithm to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -322,17 +322,18 @@ impl Problem {
                 });
             }
         }
-        let inputs = InputScale::for_weights(b, q.as_ref(), r.as_ref(), s.as_ref());
-        let (b, r, s) = inputs.apply(b, r.as_ref(), s.as_ref());
-        let unit = check::power_of_two_near(q.norm_max().max(r.norm_max()).max(s.norm_max()));
-        weights_survive_unit([("Q", q.as_ref()), ("R", r.as_ref()), ("S", s.as_ref())], unit)?;
-        let down = Scale(1.0 / unit);
+        let units::InUnits {
+            inputs,
+            b,
+            weights: [q, r, s],
+            unit,
+        } = units::in_units(b, q, r, s)?;
         let data = Data {
             a: a.to_owned(),
             b,
-            q: &q * down,
-            r: &r * down,
-            s: &s * down,
+            q,
+            r,
+            s,
         };
         let mut units: Vec<Units> = Vec::with_capacity(2);
         for scale_inputs in [false, true] {

@@ -117,10 +117,39 @@ fn ratio_name(name: &'static str) -> &'static str {
     }
 }
 
-/// `Q, R, S` (`S = 0` when absent) as `Problem::validate` hands them to the solvers, symmetrized
-/// and divided by its `unit`, with that unit: `Some` only when validation passes and changes
-/// nothing else (no [`InputScale`]), so that a candidate verified on them is verified on the
-/// very data [`super::dare`] verifies. The fast path (`fast`) solves and measures on these and leaves
+/// The data in the solvers' units ([`in_units`]).
+pub(super) struct InUnits {
+    /// The inputs' scaling `E`.
+    pub(super) inputs: InputScale,
+    /// `B E`.
+    pub(super) b: Mat<f64>,
+    /// `[Q, E R E, S E] / unit`.
+    pub(super) weights: [Mat<f64>; 3],
+    /// The power of two the weights were divided by.
+    pub(super) unit: f64,
+}
+
+/// The data in the solvers' units: the inputs scaled by [`InputScale`], then `Q, R, S` divided
+/// by `unit`, the power of two nearest their largest entry (refused by [`weights_survive_unit`]
+/// when that loses a weight matrix). `Q, R` come symmetrized and checked.
+pub(super) fn in_units(b: MatRef<'_, f64>, q: Mat<f64>, r: Mat<f64>, s: Mat<f64>) -> Result<InUnits> {
+    let inputs = InputScale::for_weights(b, q.as_ref(), r.as_ref(), s.as_ref());
+    let (b, r, s) = inputs.apply(b, r.as_ref(), s.as_ref());
+    let unit = check::power_of_two_near(q.norm_max().max(r.norm_max()).max(s.norm_max()));
+    weights_survive_unit([("Q", q.as_ref()), ("R", r.as_ref()), ("S", s.as_ref())], unit)?;
+    let down = faer::Scale(1.0 / unit);
+    Ok(InUnits {
+        inputs,
+        b,
+        weights: [&q * down, &r * down, &s * down],
+        unit,
+    })
+}
+
+/// `Q, R, S` (`S = 0` when absent) as `Problem::validate` hands them to the solvers ([`in_units`]),
+/// with their unit: `Some` only when validation passes and changes nothing else (no
+/// [`InputScale`]), so that a candidate verified on them is verified on the very data
+/// [`super::dare`] verifies. The fast path (`fast`) solves and measures on these and leaves
 /// every other case to [`super::dare`].
 #[cfg(feature = "nalgebra")]
 pub(in crate::dare) fn plain_scaled_weights(
@@ -137,14 +166,6 @@ pub(in crate::dare) fn plain_scaled_weights(
         Some(s) => check::all_finite(s).then(|| s.to_owned())?,
         None => Mat::zeros(b.nrows(), b.ncols()),
     };
-    if InputScale::for_weights(b, q.as_ref(), r.as_ref(), s.as_ref())
-        .0
-        .is_some()
-    {
-        return None;
-    }
-    let unit = check::power_of_two_near(q.norm_max().max(r.norm_max()).max(s.norm_max()));
-    weights_survive_unit([("Q", q.as_ref()), ("R", r.as_ref()), ("S", s.as_ref())], unit).ok()?;
-    let down = faer::Scale(1.0 / unit);
-    Some(([&q * down, &r * down, &s * down], unit))
+    let scaled = in_units(b, q, r, s).ok()?;
+    scaled.inputs.0.is_none().then_some((scaled.weights, scaled.unit))
 }
