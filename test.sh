@@ -5,10 +5,14 @@
 # Each step prints its name and, when done, its wall time; the timeline closes the run.
 #
 # Builds, and what they share (the rest of the time is running tests):
-#   release       the extension (scripts/bootstrap.sh, maturin; skipped when nothing changed)
+#   ci            the extension pytest loads (scripts/bootstrap.sh with ADVROB_PROFILE=ci,
+#                 maturin; skipped when nothing changed), cargo test and the examples: one build
+#                 of the dependencies and of riccati (Cargo.toml's [profile.ci]: optimized, debug
+#                 assertions and overflow checks in our crates, so pytest runs them too)
 #   dev, check    clippy and rustdoc: one feature set for both (every feature of the workspace),
 #                 so the dependencies are checked once
-#   ci            cargo test and the examples: one build (Cargo.toml's [profile.ci])
+# ./run.sh's release build is kept beside the ci one in .venv, so neither is rebuilt when the
+# other runs.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$root"
@@ -30,8 +34,8 @@ finish_step() {
 }
 trap 'finish_step; [ ${#timeline[@]} -gt 0 ] && printf "test.sh: timeline (wall time per step)\n" >&2 && printf "  %s\n" "${timeline[@]}" >&2 && printf "  %5ds  total\n" "$SECONDS" >&2' EXIT
 
-step "bootstrap (.venv and the release extension)"
-"$root/scripts/bootstrap.sh"
+step "bootstrap (.venv and the extension, profile ci)"
+ADVROB_PROFILE=ci "$root/scripts/bootstrap.sh"
 
 # The Rust core as a product: formatted, lint-free, documented, footprint without rayon/pyo3.
 features=(--features riccati/nalgebra,riccati/parallel)
@@ -46,18 +50,21 @@ if cargo tree -p riccati -e normal | grep -qE "rayon|pyo3"; then
     echo "riccati must not depend on rayon or pyo3" >&2
     exit 1
 fi
-# One build (profile ci: optimized, debug assertions and overflow checks on) for the tests and
-# the examples, which `cargo test` builds too.
-step "cargo test --profile ci (riccati, all features)"
-cargo test --profile ci -p riccati --features nalgebra,parallel
+# The tests and examples of both crates in one invocation with the extension's package selected
+# (its library is not tested: test = false): cargo then resolves every dependency's features as
+# for the extension, and reuses the extension's build of the dependencies and of riccati.
+ci_build=(--profile ci -p riccati -p riccati-fixed -p advrob-py --features riccati/nalgebra,riccati/parallel)
+step "cargo test --profile ci (riccati, riccati-fixed)"
+cargo test "${ci_build[@]}"
 step "riccati's examples (profile ci)"
+cargo build "${ci_build[@]}" --examples --quiet
+examples_dir="$(cargo metadata --format-version 1 --no-deps | "$root/.venv/bin/python" -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')/ci/examples"
 for ex in lqr_cartpole robust_design robust_predictor; do
-    cargo run --profile ci --quiet -p riccati --features nalgebra,parallel --example "$ex" > /dev/null
+    "$examples_dir/$ex" > /dev/null
 done
-# The fixed-size, allocation-free path: its tests, and a build without std (for an embedded
-# target when one is installed, else the host build without the std feature).
-step "cargo test --profile ci (riccati-fixed) and its no_std build"
-cargo test --profile ci -p riccati-fixed
+# The fixed-size, allocation-free path without std: for an embedded target when one is
+# installed, else the host build with nalgebra's std off.
+step "riccati-fixed's no_std build"
 if rustup target list --installed 2>/dev/null | grep -qx thumbv7em-none-eabihf; then
     cargo build -p riccati-fixed --target thumbv7em-none-eabihf
 else

@@ -6,7 +6,10 @@
 # costs a few hundredths of a second.
 #
 # Environment: PYTHON (the interpreter for .venv, default python3; 3.11 or newer, which the
-# pinned tools need).
+# pinned tools need); ADVROB_PROFILE (the Cargo profile of the extension: release, the default,
+# for ./run.sh; ./test.sh asks for ci, whose dependencies its Rust tests share). The last build of
+# each profile is kept in .venv, so going back and forth between ./run.sh and ./test.sh copies a
+# library instead of rebuilding it.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -15,20 +18,41 @@ python="${PYTHON:-python3}"
 say() { printf 'bootstrap: %s\n' "$*" >&2; }
 
 # What the extension is built from: Rust sources, Cargo files, pyproject.toml (maturin's config).
+# riccati-fixed is in it: riccati's nalgebra feature (on in the extension) uses it.
+profile="${ADVROB_PROFILE:-release}"
+case "$profile" in
+    release | ci) ;;
+    *) say "error: ADVROB_PROFILE must be release or ci, got '$profile'"; exit 1 ;;
+esac
 source_hash() {
     {
-        find crates/riccati/src crates/advrob-py/src -type f -name '*.rs' | LC_ALL=C sort | xargs sha256sum
-        sha256sum Cargo.toml Cargo.lock crates/riccati/Cargo.toml crates/advrob-py/Cargo.toml pyproject.toml
+        find crates/riccati/src crates/riccati-fixed/src crates/advrob-py/src -type f -name '*.rs' \
+            | LC_ALL=C sort | xargs sha256sum
+        sha256sum Cargo.toml Cargo.lock crates/riccati/Cargo.toml crates/riccati-fixed/Cargo.toml \
+            crates/advrob-py/Cargo.toml pyproject.toml
+        echo "profile $profile"
     } | sha256sum | cut -d' ' -f1
 }
 req_stamp="$venv/.requirements-dev.sha"
 ext_stamp="$venv/.extension.sha"
+ext_lib="$root/python/advrob/_core.abi3.so"
+# The last build of this profile, kept beside its hash.
+kept_lib="$venv/.extension-$profile.so"
+kept_stamp="$venv/.extension-$profile.sha"
 req_want="$(sha256sum requirements-dev.txt | cut -d' ' -f1)"
 ext_want="$(source_hash)"
-have_ext() { compgen -G "$root/python/advrob/_core*.so" >/dev/null; }
-if [ -x "$venv/bin/python" ] && [ "$(cat "$req_stamp" 2>/dev/null)" = "$req_want" ] \
-    && [ "$(cat "$ext_stamp" 2>/dev/null)" = "$ext_want" ] && have_ext; then
-    exit 0  # nothing changed since the last build
+have_ext() { [ -f "$ext_lib" ]; }
+if [ -x "$venv/bin/python" ] && [ "$(cat "$req_stamp" 2>/dev/null)" = "$req_want" ]; then
+    if [ "$(cat "$ext_stamp" 2>/dev/null)" = "$ext_want" ] && have_ext; then
+        exit 0  # nothing changed since the last build
+    fi
+    if [ "$(cat "$kept_stamp" 2>/dev/null)" = "$ext_want" ] && [ -f "$kept_lib" ] && have_ext; then
+        # The package is installed (editable) already; only the library differs.
+        cp "$kept_lib" "$ext_lib"
+        echo "$ext_want" > "$ext_stamp"
+        say "advrob._core: the kept $profile build of these sources"
+        exit 0
+    fi
 fi
 
 # 1. The tools: Rust first, since the build needs it and the Python step takes a minute.
@@ -84,12 +108,14 @@ else
     say "[2/3] .venv: the pinned tools are installed"
 fi
 
-# 3. The extension: maturin develop builds the release library and installs advrob (editable).
+# 3. The extension: maturin develop builds the library and installs advrob (editable).
 if [ "$(cat "$ext_stamp" 2>/dev/null)" != "$ext_want" ] || ! have_ext; then
-    say "[3/3] building the Rust extension advrob._core (release; the first build takes minutes, 10m52s measured on 2 busy cores; a small change seconds)"
+    say "[3/3] building the Rust extension advrob._core (profile $profile; the first build takes minutes, 10m52s measured on 2 busy cores; a small change seconds)"
     # pip's "Ignoring X: markers ... don't match" lines (the optional extras) say nothing.
-    VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" "$venv/bin/maturin" develop --release --color never 2>&1 < /dev/null \
+    VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" "$venv/bin/maturin" develop --profile "$profile" --color never 2>&1 < /dev/null \
         | { grep --line-buffered -v -E '^Ignoring .*: markers' || true; } >&2
     echo "$ext_want" > "$ext_stamp"
+    cp "$ext_lib" "$kept_lib"
+    echo "$ext_want" > "$kept_stamp"
     say "[3/3] done: advrob is installed in .venv (.venv/bin/advrob, .venv/bin/python)"
 fi
