@@ -265,3 +265,32 @@ def test_gamma_inf_is_about_zero_when_the_adversary_is_cancelled():
     assert 0.0 < g <= 1e-5
     L = advrob.soft_robust_controller(_cancelling_predictor(), g).D
     assert np.linalg.norm(_cancelling_predictor().B1 + L @ _cancelling_predictor().D21) < g
+
+
+def _exact_measurement_predictor():
+    """A 2-state predictor that measures the state exactly (C2 invertible, D20 = D21 = 0).
+
+    Its optimal predictor is the one-step one, L = -A C2^-1 (error e+ = B0 w + B1 d), so
+    gamma_inf = sigma_max(B1) and the soft cost at gamma has the closed form
+    tr(B0' (I - B1 B1' / gamma^2)^-1 B0) (the adversary's best response to each w).
+    """
+    A = np.array([[-0.5856577998413593, -0.47258767675848407], [0.5863372815313004, -0.663535198304047]])
+    B0 = np.array([[-1.6051493968851136, 0.7293494040178566], [0.8061393585150219, -0.476376747401162]])
+    B1 = np.array([[0.16333994554129863, -1.2926461227593415], [-0.4718131547409021, 1.377950952722521]])
+    C2 = np.array([[0.13573073406713437, 2.310363486795888], [-0.7871927421571577, 0.5802844167243075]])
+    return advrob.Plant.state_prediction(A, B0, B1, C2, np.zeros((2, 2)), np.zeros((2, 2)))
+
+
+@pytest.mark.parametrize("margin", [1e-4, 3e-4, 1e-3, 2e-3, 3e-3, 1e-2])
+def test_predictor_design_just_above_gamma_inf_matches_the_closed_form(margin):
+    # Before, Algorithm 1's alternation cycled at its map's rounding floor (gain residual
+    # 1e-9..1e-8, above its 1e-10 tolerance) and the levels 1e-4..1e-3 above gamma_inf were
+    # refused after a 41-level continuation (NotConvergedError).
+    p = _exact_measurement_predictor()
+    gamma = np.linalg.svd(p.B1, compute_uv=False)[0] * (1.0 + margin)
+    design = advrob.soft_robust_design(p, gamma)
+    closed_form = np.trace(p.B0.T @ np.linalg.solve(np.eye(2) - p.B1 @ p.B1.T / gamma**2, p.B0))
+    assert design.soft_cost == pytest.approx(closed_form, rel=1e-10)
+    # The one-step predictor, whatever the conditioning of Y near the boundary.
+    assert np.allclose(design.controller.D @ p.C2, -p.A, atol=1e-6)
+    assert design.final_change <= 1e-6

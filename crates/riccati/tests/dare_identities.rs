@@ -1,7 +1,7 @@
 //! The DARE's defining identities on seeded random systems: residual, stability, symmetry,
 //! and the game's saddle-point conditions on both sides of the optimal level.
 
-mod common;
+use crate::common;
 
 use common::*;
 use faer::{mat, Mat};

@@ -3,7 +3,7 @@
 //! and the dynamic answer where the fixed path refuses.
 #![cfg(feature = "nalgebra")]
 
-mod common;
+use crate::common;
 
 use common::*;
 use faer::{mat, Mat};

@@ -2,7 +2,7 @@
 //! norms checked on a frequency grid computed here, refusal below the optimal level, and the
 //! gamma-iteration's bracket.
 
-mod common;
+use crate::common;
 
 use common::{randn, rng, with_radius};
 use faer::prelude::Solve;

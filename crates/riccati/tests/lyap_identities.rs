@@ -1,6 +1,6 @@
 //! The Stein equation's defining identity, near-marginal stability, and refusal at rho >= 1.
 
-mod common;
+use crate::common;
 
 use common::*;
 use faer::{mat, Mat};

@@ -1,11 +1,13 @@
 //! Issue 14, item 6(b): the plain (cold) soft design just above `gamma_inf` on seeded random
 //! 3-state output-feedback plants with `D21 != 0`, and Algorithm 2 with huge budgets (item 8).
 
+use faer::linalg::solvers::Solve;
+use riccati::full_control::AlternationOptions;
 use riccati::synth::feasibility_floor;
 use riccati::*;
 use std::time::Instant;
 
-mod common;
+use crate::common;
 use common::{cancelling_sp, random_of3};
 
 /// Independent check of a design at `gamma`: the closed loop is stable (eigenvalues from the
@@ -160,5 +162,74 @@ fn budget_that_never_binds_returns_the_design_at_the_floor() {
         // Levels 1, 1/2, 1/8, 1/128, 1/32768, then the floor rel_tol / 4 = 2.5e-7: six designs
         // (before: 200, then SearchNotConverged at gamma 1e-60).
         assert!(d.evaluations <= 6, "{} designs", d.evaluations);
+    }
+}
+
+/// A 2-state predictor measuring the state exactly (`C2` invertible, `D20 = D21 = 0`): the
+/// one-step predictor `L = -A C2^-1` is optimal, `gamma_inf = sigma_max(B1)`, and Algorithm 1's
+/// value at `gamma` is `tr(B0' (I - B1 B1' / gamma^2)^-1 B0)` (each `w` met by the adversary's
+/// best response).
+fn exact_measurement_sp() -> Plant {
+    let m = |v: [f64; 4]| faer::Mat::from_fn(2, 2, |i, j| v[2 * i + j]);
+    let a = m([
+        -0.5856577998413593,
+        -0.47258767675848407,
+        0.5863372815313004,
+        -0.663535198304047,
+    ]);
+    let b0 = m([
+        -1.6051493968851136,
+        0.7293494040178566,
+        0.8061393585150219,
+        -0.476376747401162,
+    ]);
+    let b1 = m([
+        0.16333994554129863,
+        -1.2926461227593415,
+        -0.4718131547409021,
+        1.377950952722521,
+    ]);
+    let c2 = m([
+        0.13573073406713437,
+        2.310363486795888,
+        -0.7871927421571577,
+        0.5802844167243075,
+    ]);
+    let z = faer::Mat::<f64>::zeros(2, 2);
+    Plant::state_prediction(
+        a.as_ref(),
+        b0.as_ref(),
+        b1.as_ref(),
+        c2.as_ref(),
+        z.as_ref(),
+        z.as_ref(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn alternation_stops_at_its_rounding_floor_just_above_gamma_inf() {
+    // Before, the alternation from the Kalman (one-step) gain cycled with gain residuals of
+    // 1e-9 (period 2 at 1.003 gamma_inf, period 6 at 1.002) and hit its 500-iteration bound.
+    let p = exact_measurement_sp();
+    let (_, kalman) = kalman_predictor_gain(&p).unwrap();
+    let b1 = &p.b1;
+    let sigma_max = b1.singular_values().unwrap()[0];
+    for margin in [3e-4, 1e-3, 2e-3, 3e-3, 1e-2] {
+        let gamma = sigma_max * (1.0 + margin);
+        let problem = predictor_problem(&p, gamma).unwrap();
+        let run = problem
+            .alternate(kalman.as_ref(), &AlternationOptions::default())
+            .unwrap();
+        assert!(run.iterations < 100 && run.last_change <= 1e-6, "{margin}: {run:?}");
+        let (b0, g2) = (&p.b0, gamma * gamma);
+        let shrink = faer::Mat::<f64>::identity(2, 2) - b1 * b1.transpose() * faer::Scale(1.0 / g2);
+        let m = b0.transpose() * shrink.partial_piv_lu().solve(b0);
+        let closed_form = m[(0, 0)] + m[(1, 1)];
+        assert!(
+            (run.value - closed_form).abs() <= 1e-10 * closed_form,
+            "{margin}: {} vs {closed_form}",
+            run.value
+        );
     }
 }

@@ -6,10 +6,11 @@
 //! Case kinds: well-conditioned, ill-conditioned, nearly unstabilizable, marginally stable
 //! (eigenvalues on or within 1e-12..1e-3 of the unit circle), badly scaled (entries spanning
 //! 1e-8..1e8), and gamma within 1e-9 of the smallest admissible level. Each test prints its
-//! tally (`cargo test --release --test properties -- --nocapture`) and asserts that enough cases
+//! tally (`cargo test --release -p riccati --features nalgebra --test integration properties::
+//! -- --nocapture`) and asserts that enough cases
 //! were verified answers for the property to mean something.
 
-mod common;
+use crate::common;
 
 use common::*;
 use faer::linalg::solvers::DenseSolveCore;
@@ -313,7 +314,7 @@ fn dare_property(kind: DareKind, max_refusal_rate: f64) {
 
 // Refusal caps: measured with
 // `CARGO_TARGET_DIR=target cargo test --release -p riccati --features nalgebra,parallel
-//  --test properties -- --nocapture` (500 cases per kind, fixed seed), rates in the comments.
+//  --test integration properties:: -- --nocapture` (500 cases per kind, fixed seed), rates in the comments.
 
 /// A stabilizing solution exists (random `B`, `Q, R > 0`) and is well conditioned: no refusal.
 /// Measured: 0/500 refused (0.000).

@@ -1,6 +1,6 @@
 //! The theory page's (docs/theory.rst) reference values on the paper's integrator, and the evaluation identities.
 
-mod common;
+use crate::common;
 use common::{integrator_sf, integrator_sp, rel};
 
 use riccati::*;

@@ -2,7 +2,7 @@
 //! finite differences of the forward solves (a method that shares nothing with the adjoint
 //! formulas), and reverse mode against forward mode through the Frobenius pairing.
 
-mod common;
+use crate::common;
 
 use common::{randn, rng, spd, with_radius};
 use faer::linalg::solvers::DenseSolveCore;

@@ -5,7 +5,7 @@
 use faer::{mat, Mat, Scale};
 use riccati::*;
 
-mod common;
+use crate::common;
 use common::{cancelling_sp, integrator_of, integrator_sp, rel};
 
 /// The theory page's scalar predictor: a = 0.9, c = 0.3, B0 = B1 = [1, 0], D20 = D21 = [0, 1].

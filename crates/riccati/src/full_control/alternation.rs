@@ -132,6 +132,7 @@ impl FullControl {
         let mut value = self.value(k.as_ref(), y.as_ref())?;
         let (mut last_change, mut newton_iterations) = (f64::INFINITY, 0);
         let mut memory = Anderson::new(opts.anderson_depth.min(self.rows() * self.ny()));
+        let mut floor = RoundingFloor::default();
         for it in 1..=opts.max_iter {
             crate::interrupt::check()?;
             let sigma = self.covariance(k.as_ref(), y.as_ref())?;
@@ -140,7 +141,15 @@ impl FullControl {
             newton_iterations += steps;
             let dir = &target - &k;
             let residual = dir.norm_l2() / k.norm_l2().max(1.0);
-            if it > 1 && residual <= opts.tol && last_change <= opts.tol {
+            floor.push(residual, value);
+            let at_floor = floor.reached(opts.tol);
+            if it > 1 && ((residual <= opts.tol && last_change <= opts.tol) || at_floor) {
+                // At the floor the map's own rounding is the residual: report it as the change.
+                let last_change = if at_floor {
+                    last_change.max(residual)
+                } else {
+                    last_change
+                };
                 let gradient_norm = grad.norm_l2();
                 return Ok(Alternation {
                     k,
@@ -173,6 +182,57 @@ impl FullControl {
             iterations: opts.max_iter,
             last_change,
         })
+    }
+}
+
+/// Alternations over which a rounding floor is judged ([`RoundingFloor`]).
+const FLOOR_WINDOW: usize = 12;
+/// Largest relative gain residual taken as a rounding floor: above it a stalled iteration is
+/// a failure to converge, whatever its pattern.
+const FLOOR_MAX: f64 = 1e-6;
+
+/// Whether the alternation has reached the rounding floor of its own map.
+///
+/// Near the smallest feasible level `Y(K)` is ill-conditioned and the map `K -> argmin f` is
+/// evaluated with a relative error far above `tol` (measured: `3e-9` at `1.0006 gamma_inf` on a
+/// 2-state predictor, where the iterates cycle with period 6 and the value agrees to `5e-14`).
+/// The residual then stops falling and cycles or jumps up and down (measured: period 2 with a
+/// constant residual `1.5e-9` at `1.003 gamma_inf` on the same plant) instead of decreasing at
+/// every step as a slow contraction does. Taken as converged, at the residual reached, when
+/// over the last [`FLOOR_WINDOW`] alternations the smallest residual is not half that of the
+/// window before, the residual failed to fall at least twice (a contraction falls at every
+/// step; Anderson's extrapolations jump back up every 4 to 10 steps there), the value moved by at most `tol`
+/// (relative) and every residual in it is below [`FLOOR_MAX`].
+#[derive(Debug, Default)]
+struct RoundingFloor {
+    residuals: Vec<f64>,
+    values: Vec<f64>,
+}
+
+impl RoundingFloor {
+    fn push(&mut self, residual: f64, value: f64) {
+        self.residuals.push(residual);
+        self.values.push(value);
+        if self.residuals.len() > 2 * FLOOR_WINDOW {
+            self.residuals.remove(0);
+            self.values.remove(0);
+        }
+    }
+
+    fn reached(&self, tol: f64) -> bool {
+        if self.residuals.len() < 2 * FLOOR_WINDOW {
+            return false;
+        }
+        let (before, last) = self.residuals.split_at(FLOOR_WINDOW);
+        let min = |r: &[f64]| r.iter().copied().fold(f64::INFINITY, f64::min);
+        let rises = last.windows(2).filter(|w| w[1] >= w[0]).count();
+        let recent = &self.values[FLOOR_WINDOW..];
+        let (lo, hi) = recent
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+        let value_still = (hi - lo) <= tol * hi.abs().max(1.0);
+        let max = last.iter().copied().fold(0.0, f64::max);
+        min(last) > 0.5 * min(before) && rises >= 2 && value_still && max <= FLOOR_MAX
     }
 }
 
