@@ -179,3 +179,103 @@ def test_the_compiled_objective_is_advrob_jax_adversarial_cost_and_its_gradient(
     assert value == pytest.approx(advrob.adversarial_cost(of, s.controller(theta), EPS), rel=1e-10)
     assert value == pytest.approx(float(eager_value), rel=1e-12)
     np.testing.assert_allclose(grad, np.asarray(eager_grad), rtol=1e-9)
+
+
+def numpy_closed_loop(plant, k):
+    """The loop x+ = A x + B2 u, y = C2 x, x^k+ = Ak x^k + Bk y, u = Ck x^k + Dk y, formed here."""
+    a, b2, c2 = plant.A, plant.B2, plant.C2
+    return np.block([[a + b2 @ k.D @ c2, b2 @ k.C], [k.B @ c2, k.A]])
+
+
+def lapack_lqr_gain(plant):
+    q, r, s = plant.C1.T @ plant.C1, plant.D12.T @ plant.D12, plant.C1.T @ plant.D12
+    p = sla.solve_discrete_are(plant.A, plant.B2, q, r, s=s)
+    return -np.linalg.solve(r + plant.B2.T @ p @ plant.B2, plant.B2.T @ p @ plant.A + s.T)
+
+
+@pytest.mark.parametrize("name", ["cartpole", "integrator"])
+@pytest.mark.parametrize("weight", [1.0, 0.1])
+def test_the_reduced_order_observer_start_is_stabilizing_and_built_on_the_lqr_gain(name, weight):
+    plant = advrob.examples.cartpole(l0=0.7) if name == "cartpole" else advrob.examples.integrator("output_feedback", 0.5)
+    k = advrob.tuning.reduced_observer(plant, weight)
+    assert k.order == plant.nx - plant.ny
+    eig = np.linalg.eigvals(numpy_closed_loop(plant, k))
+    assert max(abs(eig)) < 1
+    # Separation: the loop's spectrum contains that of A + B2 F, F from LAPACK's DARE.
+    for lam in np.linalg.eigvals(plant.A + plant.B2 @ lapack_lqr_gain(plant)):
+        assert min(abs(eig - lam)) <= 1e-6 * max(1.0, abs(lam)), (lam, eig)
+
+
+def test_cartpole_below_full_order_tunes_from_the_observer_start():
+    plant = advrob.examples.cartpole(l0=0.7)
+    start = advrob.tuning.reduced_observer(plant, 0.1)
+    res = advrob.tune(plant, EPS, order=3, start=start, maxiter=30)
+    k = res.controller
+    assert k.order == 3 and max(abs(np.linalg.eigvals(numpy_closed_loop(plant, k)))) < 1
+    ac = advrob.adversarial_cost(plant, k, EPS)
+    assert np.isfinite(ac) and ac == pytest.approx(res.adversarial_cost, rel=1e-12)
+    assert ac <= advrob.adversarial_cost(plant, start, EPS)
+
+
+def test_cartpole_order_one_is_refused_saying_what_was_tried():
+    with pytest.raises(NoSolutionError, match="no stabilizing order 1 controller found") as err:
+        advrob.tune(advrob.examples.cartpole(l0=0.7), EPS, order=1, n_random=0)
+    tried = err.value.details["tried"]
+    assert any(t.startswith("reduced-order observer") and "stabilization search reached spectral radius" in t
+               for t in tried), tried
+    assert "Nelder-Mead" in str(err.value)
+
+
+def test_the_stabilization_search_moves_a_random_draw_into_the_stabilizing_set(of):
+    from advrob.tuning import stabilize
+
+    s = fixed_order(1, 1, 1)
+    theta = np.array([1.5, 1.0, 1.0, 1.0])
+    assert max(abs(np.linalg.eigvals(numpy_closed_loop(of, s.controller(theta))))) > 1
+    found = stabilize.stabilize(of, s, theta)
+    radius = max(abs(np.linalg.eigvals(numpy_closed_loop(of, s.controller(found.theta)))))
+    assert found.stable and radius == pytest.approx(found.radius, rel=1e-12) and radius <= stabilize.TARGET_RADIUS
+    a = np.random.default_rng(1).standard_normal((5, 5))
+    rho = max(abs(np.linalg.eigvals(a)))
+    bounds = [np.exp(stabilize.log_power_norm(a, m)) for m in stabilize.POWERS]
+    assert all(b >= rho * (1 - 1e-12) for b in bounds) and bounds[-1] <= rho * 1.01
+
+
+def lead(xp):
+    """k (z - z0) / (z - p) with the pole p = -exp(theta[0]) < 0, as (A, B, C, D) in module ``xp``."""
+    def fn(t):
+        p = -xp.exp(t[0])
+        return {"A": xp.reshape(p, (1, 1)), "B": xp.ones((1, 1)), "C": xp.reshape(t[2] * (p - t[1]), (1, 1)),
+                "D": xp.reshape(t[2], (1, 1))}
+    return fn
+
+
+def lead_jacobian(t):
+    p = -np.exp(t[0])  # dp/dt0 = p
+    return np.array([[p, 0.0, 0.0], [0.0, 0.0, 0.0], [t[2] * p, -t[2], p - t[1]], [0.0, 0.0, 1.0]])
+
+
+def test_a_parametrization_with_its_own_jacobian_matches_the_jax_one(of):
+    import jax.numpy as jnp
+
+    bt = balanced_truncation(advrob.robust_controller(of, EPS).controller, 1)
+    a, b, c, d = (float(m[0, 0]) for m in (bt.A, bt.B, bt.C, bt.D))
+    theta0 = np.array([np.log(-a), a - c * b / d, d])  # the same transfer function as bt
+    mine = advrob.tune(of, EPS, structure=advrob.tuning.Parametrization(lead(np), lead_jacobian, 3), start=theta0)
+    pair = advrob.tune(of, EPS, structure=(lead(np), lead_jacobian), size=3, start=theta0)
+    ref = advrob.tune(of, EPS, structure=lead(jnp), size=3, start=theta0)
+    assert mine.start_value == pytest.approx(advrob.adversarial_cost(of, bt, EPS), rel=1e-9)
+    for res in (mine, pair):
+        assert res.adversarial_cost == pytest.approx(ref.adversarial_cost, rel=1e-8)
+        np.testing.assert_allclose(res.theta, ref.theta, rtol=1e-8, atol=1e-8)
+    assert mine.adversarial_cost < mine.start_value
+
+
+@pytest.mark.parametrize("jacobian, fn", [
+    (lambda t: np.zeros((3, 3)), lead(np)), (lambda t: np.zeros((4,)), lead(np)),
+    (lead_jacobian, lambda t: (np.zeros((1, 1)), np.zeros((1, 2)), np.zeros((1, 1)), np.zeros((1, 1)))),
+])
+def test_wrong_jacobian_or_matrix_shapes_name_the_structure(of, jacobian, fn):
+    with pytest.raises(InvalidArgumentError, match="argument `structure`") as err:
+        advrob.tune(of, EPS, structure=advrob.tuning.Parametrization(fn, jacobian, 3), start=[-2.0, 0.5, -1.0])
+    assert err.value.details["argument"] == "structure"

@@ -12,7 +12,7 @@ import numpy as np
 from .._arrays import real_scalar
 from ..errors import ArgumentTypeError, InvalidArgumentError, NoSolutionError
 from ..plant import Plant
-from . import objectives, starts, structures
+from . import objectives, stabilize, starts, structures
 from .optimize import REJECTED, Trace, bfgs
 from .result import Run, TuneResult
 
@@ -43,6 +43,13 @@ def _structure(
                 raise InvalidArgumentError(f"argument `structure` must be 'pid' or a callable, got {structure!r}",
                                            {"argument": "structure"})
             return structures.pid(plant.nu, plant.ny), None
+        if isinstance(structure, tuple) and len(structure) == 2:  # (fn, jacobian): a Parametrization
+            structure = structures.Parametrization(structure[0], structure[1], size)  # type: ignore[arg-type]
+        if isinstance(structure, structures.Parametrization):
+            if size is not None and size != structure.size:
+                raise InvalidArgumentError(f"argument `size` = {size} disagrees with the Parametrization's size "
+                                           f"{structure.size}", {"argument": "size"})
+            return structures.with_jacobian(structure), None
         return structures.custom(structure, size), None
     if order is None:
         # Algorithm 2's design is static on a state-feedback plant, dynamic of order nx otherwise.
@@ -141,11 +148,18 @@ def tune(plant: Plant, eps: float, *, order: Optional[int] = None, structure: An
         (:func:`advrob.tuning.fixed_order`); ``0`` is a static gain (state feedback on a
         state-feedback plant). Default: the full structure of Algorithm 2's design (0 on
         state feedback, :math:`n_x` otherwise).
-    structure : "pid" or callable, optional
+    structure : "pid", callable, Parametrization or (callable, callable), optional
         ``"pid"``: the discrete PID of :func:`advrob.tuning.pid_matrices` (SISO). A callable
         ``theta -> {"A", "B", "C", "D"}`` (or a 4-tuple) in ``jax.numpy``, with ``size``.
+        A :class:`advrob.tuning.Parametrization` ``(fn, jacobian, size)``, or the pair
+        ``(fn, jacobian)`` with ``size``: ``fn`` in numpy and ``jacobian(theta)`` its
+        derivative :math:`\partial\,\mathrm{vec}(A, B, C, D) / \partial\theta`, shape
+        ``(k^2 + k(n_u + n_y) + n_u n_y, size)``, rows in the row-major order of ``A``, ``B``,
+        ``C``, ``D`` in turn (:func:`advrob.tuning.structures.vec`); the gradient is
+        :math:`J^\top` times the gradient in the controller matrices. A wrong shape of the
+        matrices or of the Jacobian raises InvalidArgumentError naming ``structure``.
     size : int, optional
-        Length of ``theta`` for a callable ``structure``.
+        Length of ``theta`` for a callable ``structure`` or an ``(fn, jacobian)`` pair.
     objective : {"adversarial", "nominal"}
     ac_bound, hinf_bound : float, optional
         The constraint of ``objective="nominal"`` (at most one).
@@ -226,14 +240,19 @@ def _admissible_start(
     plant: Plant, obj: objectives.Objective, struct: structures.Structure, label: str, theta0: np.ndarray, user: bool,
     tried: List[str],
 ) -> Optional[Tuple[str, np.ndarray, float]]:
-    """``(label, theta, value)`` of a start that evaluates (random draws stabilized first), or ``None``."""
+    """``(label, theta, value)`` of a start that evaluates (other than a user's, stabilized first), or ``None``."""
     start_value, why = _try_start(obj, struct, label, theta0, user)
-    if why is not None and label.startswith("random"):
-        moved = starts.stabilized(plant, struct, theta0)
-        if moved is not None:
+    if why is not None and not user:
+        search = starts.stabilized(plant, struct, theta0)
+        if not search.radius < 1:
+            tried.append(f"{why}; stabilization search reached spectral radius {search.radius:.6g}")
+            return None
+        if np.array_equal(search.theta, theta0):  # stable already: infeasible, or at a boundary
             tried.append(why)
-            label, theta0 = label + " stabilized", moved
-            start_value, why = _try_start(obj, struct, label, theta0, user)
+            return None
+        tried.append(why)
+        label, theta0 = label + " stabilized", search.theta
+        start_value, why = _try_start(obj, struct, label, theta0, user)
     if why is not None:
         tried.append(why)
         return None
@@ -279,7 +298,8 @@ def _best(
     if not improved:
         stabilized = any(" -> " in t for t in tried)
         what = "no run improved on its start" if stabilized else f"no stabilizing {struct.name} controller found"
-        raise NoSolutionError(f"tune ({struct.name}, {obj.name}): {what}; tried {len(tried)} starts: " + "; ".join(tried),
+        raise NoSolutionError(f"tune ({struct.name}, {obj.name}): {what}; tried {len(tried)} starts (stabilization "
+                              f"search: {stabilize.METHOD}): " + "; ".join(tried),
                               {"tried": tried, "structure": struct.name})
     run, theta, history, check = min(improved, key=lambda r: r[0].value)
     return TuneResult(

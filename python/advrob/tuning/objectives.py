@@ -34,13 +34,15 @@ from ..controller import Controller
 from ..errors import InvalidArgumentError, NoSolutionError, NotDifferentiableError, NotStableError
 from ..evaluation import adversarial_cost, adversarial_cost_details, closed_loop, hinf_norm, nominal_cost, soft_cost
 from ..plant import Plant
-from .structures import Array, Structure
+from .structures import FIELDS, Array, Structure, fixed_order
 
 if TYPE_CHECKING:
     import jax
 
 #: ``(value, gradient)`` of a smooth piece at ``theta``, in numpy.
 ValueGrad = Tuple[float, np.ndarray]
+#: ``theta -> (value, gradient)`` of AC, NC and (with a level) J_gamma (see :func:`_pieces`).
+Pieces = Tuple[Callable[[Array], ValueGrad], Callable[[Array], ValueGrad], Callable[[Array, float], ValueGrad]]
 #: A compiled ``(value, gradient in theta)`` of one smooth piece (see :func:`_kernels`).
 Kernel = Callable[..., Tuple["jax.Array", "jax.Array"]]
 
@@ -105,9 +107,7 @@ def _kernels() -> Dict[str, Kernel]:
     return {"soft_plus": compile_(soft_plus), "soft": compile_(soft), "nominal": compile_(nominal)}
 
 
-def _pieces(
-    plant: Plant, eps: float, structure: Structure, max_radius: float
-) -> Tuple[Callable[[Array], ValueGrad], Callable[[Array], ValueGrad], Callable[[Array, float], ValueGrad]]:
+def _pieces(plant: Plant, eps: float, structure: Structure, max_radius: float) -> Pieces:
     r"""``theta -> (value, gradient)`` of :math:`AC_\varepsilon`, :math:`NC` and :math:`J_\gamma`.
 
     Each first runs the core's evaluation of the controller (:func:`advrob.nominal_cost`,
@@ -126,6 +126,8 @@ def _pieces(
 
     from ..jax._costs import AC_REL_TOL, PLANT_FIELDS
 
+    if structure.jacobian is not None:
+        return _chained(plant, eps, structure, max_radius)
     kernels = _kernels()
     fields = {f: jnp.asarray(getattr(plant, f)) for f in PLANT_FIELDS}
 
@@ -159,6 +161,60 @@ def _pieces(
         return out(kernels["soft"](jnp.asarray(theta), gamma, fields, structure=structure))
 
     return ac, nc, soft
+
+
+def _checked(plant: Plant, structure: Structure, theta: np.ndarray) -> Tuple[Structure, np.ndarray, np.ndarray]:
+    """The fixed-order structure of the user's matrices at ``theta``, their vec and the Jacobian.
+
+    Raises
+    ------
+    InvalidArgumentError
+        The matrices do not fit the plant, or the Jacobian's shape is not ``(p, size)``
+        (argument ``structure``).
+    NoSolutionError
+        An entry of the matrices or of the Jacobian is not finite (a rejected trial point).
+    """
+    m = structure.build(theta)
+    shapes = {f: np.shape(m[f]) if f in m else None for f in FIELDS}
+    k = shapes["A"][0] if shapes["A"] and len(shapes["A"]) == 2 else -1
+    want = {"A": (k, k), "B": (k, plant.ny), "C": (plant.nu, k), "D": (plant.nu, plant.ny)}
+    if k < 0 or shapes != want:
+        raise InvalidArgumentError(f"argument `structure`: the parametrization's matrices have shapes {shapes}, "
+                                   f"the plant (nu = {plant.nu}, ny = {plant.ny}) needs {want}", {"argument": "structure"})
+    inner = fixed_order(k, plant.nu, plant.ny)
+    jac = np.asarray(structure.jacobian(theta) if structure.jacobian is not None else None, dtype=np.float64)
+    if jac.shape != (inner.size, structure.size):
+        raise InvalidArgumentError(
+            f"argument `structure`: jacobian(theta) must have shape (len(vec(A, B, C, D)), size) = "
+            f"{(inner.size, structure.size)}, got {jac.shape}", {"argument": "structure", "shape": jac.shape})
+    entries = np.concatenate([np.asarray(m[f], dtype=np.float64).ravel() for f in FIELDS])
+    if not (np.all(np.isfinite(entries)) and np.all(np.isfinite(jac))):
+        # Far out (an exp() overflowing on a long trial step): a point where the objective does not exist.
+        raise NoSolutionError("the parametrization's matrices or Jacobian are not finite at this theta",
+                              {"argument": "structure"})
+    return inner, entries, jac
+
+
+def _chained(plant: Plant, eps: float, structure: Structure, max_radius: float) -> Pieces:
+    r"""The pieces of a :class:`~advrob.tuning.structures.Parametrization`: chain rule
+    :math:`\nabla_\theta = J^\top \nabla_{\mathrm{vec}(A,B,C,D)}`, the inner gradient that of
+    :func:`advrob.tuning.fixed_order`'s pieces at :math:`\mathrm{vec}(A, B, C, D)`."""
+    inner_pieces: Dict[Structure, Pieces] = {}
+
+    def at(theta: Array) -> Tuple[Pieces, np.ndarray, np.ndarray]:
+        inner, v, jac = _checked(plant, structure, np.asarray(theta, dtype=np.float64))
+        if inner not in inner_pieces:
+            inner_pieces[inner] = _pieces(plant, eps, inner, max_radius)
+        return inner_pieces[inner], v, jac
+
+    def piece(index: int) -> Callable[..., ValueGrad]:
+        def chained(theta: Array, *args: float) -> ValueGrad:
+            pieces, v, jac = at(theta)
+            value, grad = pieces[index](v, *args)
+            return value, jac.T @ grad
+        return chained
+
+    return piece(0), piece(1), piece(2)
 
 
 def make(plant: Plant, eps: float, structure: Structure, objective: str, ac_bound: Optional[float],

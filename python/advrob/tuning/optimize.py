@@ -9,7 +9,8 @@ H-infinity boundary). A trial step that raises is halved, like one failing Armij
 
 .. math:: f(\theta + t d) \le f(\theta) + c_1 t \nabla f(\theta)^\top d,
 
-so every accepted iterate is stabilizing. The inverse-Hessian estimate :math:`H` gets the BFGS
+so every accepted iterate is stabilizing. A direction longer than :math:`\max(1, \|\theta\|)` is
+shortened to that length first. The inverse-Hessian estimate :math:`H` gets the BFGS
 update when the curvature :math:`s^\top y > 0` and is reset to the identity when a direction
 is not a descent direction.
 """
@@ -67,6 +68,17 @@ def _line_search(
     return None
 
 
+def _capped(direction: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """``direction`` shortened to at most ``max(1, |theta|)``.
+
+    A steepest-descent step of a badly scaled start (the cart-pole's reduced-order observer has
+    a gradient of norm 3e7 at a cost of 1.5e3) would otherwise need more than ``MAX_HALVINGS``
+    halvings to get back into the stabilizing set.
+    """
+    length, cap = float(np.linalg.norm(direction)), max(1.0, float(np.linalg.norm(theta)))
+    return direction * (cap / length) if length > cap else direction
+
+
 def bfgs(fg: ValueAndGrad, theta0: np.ndarray, *, maxiter: int = 200, gtol: float = 1e-9, ftol: float = 1e-13,
          callback: Optional[Callable[[int, float, float], None]] = None) -> Trace:
     r"""Minimize ``fg``'s value from the admissible ``theta0``.
@@ -100,6 +112,7 @@ def bfgs(fg: ValueAndGrad, theta0: np.ndarray, *, maxiter: int = 200, gtol: floa
         direction = -h @ trace.grad
         if trace.grad @ direction >= 0:
             h, direction = np.eye(theta0.size), -trace.grad
+        direction = _capped(direction, trace.theta)
         step = _line_search(fg, trace.theta, trace.value, trace.grad, direction, trace)
         if step is None:
             trace.stop = "line search"

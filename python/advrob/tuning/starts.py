@@ -3,19 +3,27 @@ r"""Starting points of :func:`advrob.tune`: reduced full-order designs, seeded r
 * Designs: Algorithm 2 (:func:`advrob.robust_controller`) and the nominal design (LQR on a
   state-feedback plant, LQG otherwise), reduced to the order by :func:`balanced_truncation`
   (static structure: the gain :math:`D` and the DC gain :math:`D + C(I - A)^{-1}B`).
+* LQR/LQG projections (output feedback, :math:`n_y < n_x`): the observer-based compensator of
+  order :math:`n_x - n_y` (:func:`advrob.tuning.observer.reduced_observer`, LQR gain on a
+  reduced-order observer, for each weight of :data:`OBSERVER_WEIGHTS`), stabilizing whenever
+  :math:`(A, B_2)` is stabilizable and :math:`(C_2, A)` detectable; padded with decoupled
+  zero states up to order :math:`n_x`, balanced-truncated below :math:`n_x - n_y`.
 * Random: seeded perturbations :math:`\theta(1 + \sigma\xi)` of the design starts and seeded
   draws :math:`\sigma\xi`, :math:`\xi \sim N(0, I)`, for :math:`\sigma \in \{0.1, 0.5\}`.
-  A random draw that does not stabilize is moved into the stabilizing set by
-  :func:`stabilized` (minimizing the spectral radius) before it is given up.
+
+A design or random start that does not stabilize is moved into the stabilizing set by
+:func:`stabilized` (:mod:`advrob.tuning.stabilize`: a smooth bound on the spectral radius by
+BFGS, then Nelder-Mead) before it is given up.
 * User: a :class:`~advrob.Controller`, a design result with ``.controller``, or a parameter
   vector. A user start that is not stabilizing raises instead of being replaced.
 
-Only the designs and random draws that evaluate (stabilizing, feasible) are kept; the others
-are listed in the failure's diagnostics.
+Only the starts that evaluate (stabilizing, feasible) are kept; the others are listed in the
+failure's diagnostics, with the smallest spectral radius the search reached.
 """
 
 from __future__ import annotations
 
+import functools
 from typing import Any, Callable, List, Optional, Tuple
 
 import numpy as np
@@ -23,9 +31,13 @@ import numpy as np
 from ..controller import Controller
 from ..errors import ArgumentTypeError, InvalidArgumentError
 from ..plant import Plant
+from .observer import reduced_observer
+from .stabilize import Search, stabilize
 from .structures import Structure
 
 RANDOM_SCALES = (0.1, 0.5)
+#: ``measurement_weight`` of the reduced-order observer starts (:func:`reduced_observer`).
+OBSERVER_WEIGHTS = (1.0, 0.1)
 
 
 def _split_unstable(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray, int]:
@@ -101,8 +113,12 @@ def _reduced(controller: Controller, order: int) -> List[Tuple[str, Controller]]
     if order == 0:
         if controller.order == 0:
             return [("", controller)]
-        dc = controller.D + controller.C @ np.linalg.solve(np.eye(controller.order) - controller.A, controller.B)
-        return [(" (D)", Controller.static(controller.D)), (" (DC gain)", Controller.static(dc))]
+        out = [(" (D)", Controller.static(controller.D))]
+        try:
+            dc = controller.D + controller.C @ np.linalg.solve(np.eye(controller.order) - controller.A, controller.B)
+        except np.linalg.LinAlgError:  # a mode at 1: no DC gain
+            return out
+        return out + [(" (DC gain)", Controller.static(dc))]
     if controller.order < order:
         pad = order - controller.order
         nu, ny = controller.D.shape
@@ -115,8 +131,15 @@ def _reduced(controller: Controller, order: int) -> List[Tuple[str, Controller]]
         return []
 
 
+def _observer(plant: Plant, weight: float) -> Controller:
+    return reduced_observer(plant, weight)
+
+
 def design_starts(plant: Plant, eps: float, structure: Structure, order: Optional[int]) -> List[Tuple[str, np.ndarray]]:
-    """The full-order designs projected on ``structure`` (empty for PID and custom structures)."""
+    """The full-order designs and the reduced-order observers projected on ``structure``.
+
+    Empty for PID and custom structures (``order`` is ``None``).
+    """
     import advrob
 
     if order is None:
@@ -124,6 +147,9 @@ def design_starts(plant: Plant, eps: float, structure: Structure, order: Optiona
     nominal = ("LQR", advrob.lqr) if plant.kind == "state_feedback" else ("LQG", advrob.lqg)
     designs: List[Tuple[str, Callable[[Plant], Controller]]] = [
         ("Algorithm 2", lambda p: advrob.robust_controller(p, eps).controller), nominal]
+    if plant.ny < plant.nx:
+        designs += [(f"reduced-order observer (weight {w:g})", functools.partial(_observer, weight=w))
+                    for w in OBSERVER_WEIGHTS]
     out = []
     for label, design in designs:
         try:
@@ -148,31 +174,9 @@ def random_starts(structure: Structure, around: List[Tuple[str, np.ndarray]], co
     return out
 
 
-#: The spectral radius a stabilizing search aims below (a margin, so the loop is robustly stable).
-TARGET_RADIUS = 0.98
-
-
-def stabilized(plant: Plant, structure: Structure, theta: np.ndarray, maxiter: int = 2000) -> Optional[np.ndarray]:
-    r"""``theta`` moved into the stabilizing set by minimizing the closed loop's spectral radius.
-
-    The spectral radius :math:`\rho(A_{cl}(\theta))` is not smooth, so Nelder-Mead minimizes
-    :math:`\max(\rho, 0.98)` (a plateau once stable, like HIFOO's first phase); ``None`` if it
-    stays at or above 0.98. The caller still verifies the result with the core.
-    """
-    import scipy.optimize as so
-
-    from ..evaluation import closed_loop
-
-    def radius(th: np.ndarray) -> float:
-        try:
-            return max(float(np.max(np.abs(np.linalg.eigvals(closed_loop(plant, structure.controller(th)).A)))),
-                       TARGET_RADIUS)
-        except (ValueError, np.linalg.LinAlgError):  # non-finite entries far out
-            return np.inf
-
-    res = so.minimize(radius, theta, method="Nelder-Mead",
-                      options={"maxiter": maxiter, "xatol": 1e-10, "fatol": 0.0})
-    return res.x if res.fun <= TARGET_RADIUS else None
+def stabilized(plant: Plant, structure: Structure, theta: np.ndarray) -> Search:
+    """The stabilization search of :mod:`advrob.tuning.stabilize` from ``theta``."""
+    return stabilize(plant, structure, theta)
 
 
 def user_start(structure: Structure, start: Any) -> Tuple[str, np.ndarray]:

@@ -16,7 +16,13 @@ structure cannot represent it).
   order-``k`` controller. Quasi-Newton steps are unaffected by flat directions (the gradient
   has no component along them).
 * :func:`pid`: the discrete PID of a SISO loop (backward-Euler integral, backward difference).
-* :func:`custom`: a user function ``theta -> dict`` or ``theta -> (A, B, C, D)``.
+* :func:`custom`: a user function ``theta -> dict`` or ``theta -> (A, B, C, D)`` in JAX.
+* :class:`Parametrization`: a user function in numpy with its own Jacobian (no JAX tracing of
+  the user's code), :func:`with_jacobian`.
+
+The layout :math:`\mathrm{vec}(A, B, C, D)` is the concatenation of ``A.ravel()``,
+``B.ravel()``, ``C.ravel()`` and ``D.ravel()`` (row-major), the parameter vector of
+:func:`fixed_order`; :func:`vec` forms it.
 """
 
 from __future__ import annotations
@@ -52,12 +58,18 @@ class Structure:
         ``theta -> dict`` of ``A, B, C, D`` as JAX arrays.
     fit : callable or None
         ``Controller -> theta`` (least squares in the structure), ``None`` if not available.
+    jacobian : callable or None
+        For a user parametrization with its own Jacobian (:class:`Parametrization`):
+        ``theta -> d vec(A, B, C, D) / d theta`` in numpy, and ``build`` is numpy too (the
+        objective then differentiates in the controller matrices and applies the chain rule);
+        ``None`` when ``build`` is differentiable in JAX.
     """
 
     name: str
     size: int
     build: Callable[[Array], Matrices]
     fit: Optional[Callable[[Controller], np.ndarray]] = None
+    jacobian: Optional[Callable[[np.ndarray], np.ndarray]] = None
 
     def matrices(self, theta: Array) -> Matrices:
         """The controller matrices at ``theta`` (JAX arrays, differentiable)."""
@@ -240,3 +252,104 @@ def _jnp() -> Any:  # the jax.numpy module, imported on first use
     import jax.numpy as jnp
 
     return jnp
+
+
+def vec(controller: Controller) -> np.ndarray:
+    r""":math:`\mathrm{vec}(A, B, C, D)`: the row-major entries of ``A``, ``B``, ``C``, ``D`` in turn.
+
+    Parameters
+    ----------
+    controller : Controller
+
+    Returns
+    -------
+    ndarray, shape (k^2 + k(nu + ny) + nu ny,)
+
+    Examples
+    --------
+    >>> import advrob
+    >>> vec(advrob.Controller([[0.5]], [[1.0]], [[2.0]], [[3.0]])).tolist()
+    [0.5, 1.0, 2.0, 3.0]
+    """
+    return np.concatenate([np.asarray(getattr(controller, f), dtype=np.float64).ravel() for f in FIELDS])
+
+
+@dataclass(frozen=True)
+class Parametrization:
+    r"""A user controller family with its own Jacobian, for ``advrob.tune(structure=...)``.
+
+    Attributes
+    ----------
+    fn : callable
+        ``theta -> dict`` of ``A, B, C, D`` or a 4-tuple, in numpy (the :class:`~advrob.Controller`
+        convention :math:`x^k_+ = A x^k + B y`, :math:`u = C x^k + D y`).
+    jacobian : callable
+        ``theta -> J``, :math:`J_{ij} = \partial\, \mathrm{vec}(A, B, C, D)_i / \partial\theta_j`,
+        shape ``(k^2 + k(nu + ny) + nu ny, size)``, rows in the layout of :func:`vec`.
+    size : int
+        Length of ``theta``.
+
+    The objective's gradient in ``theta`` is :math:`J^\top g`, with :math:`g` the gradient in
+    :math:`\mathrm{vec}(A, B, C, D)` (:mod:`advrob.jax`, through :func:`fixed_order`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> gain = Parametrization(lambda t: (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[t[0]]]),
+    ...                        lambda t: np.ones((1, 1)), 1)
+    >>> with_jacobian(gain).controller(np.array([2.0])).D.tolist()
+    [[2.0]]
+    """
+
+    fn: Callable[[np.ndarray], Any]
+    jacobian: Callable[[np.ndarray], Any]
+    size: int
+
+
+def _matrices(out: Any) -> Matrices:
+    if isinstance(out, dict):
+        return dict(out)
+    if isinstance(out, (tuple, list)) and len(out) == 4:
+        return dict(zip(FIELDS, out))
+    raise InvalidArgumentError(f"argument `structure`: the parametrization must return a dict of A, B, C, D or a "
+                               f"4-tuple, got {type(out).__name__}", {"argument": "structure"})
+
+
+@functools.lru_cache(maxsize=16)
+def with_jacobian(param: Parametrization) -> Structure:
+    """The :class:`Structure` of a :class:`Parametrization` (numpy ``build``, its ``jacobian``).
+
+    Parameters
+    ----------
+    param : Parametrization
+
+    Returns
+    -------
+    Structure
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``fn`` or ``jacobian`` is not callable, or ``size`` not a positive int (argument
+        ``structure``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> p = Parametrization(lambda t: {"A": np.zeros((0, 0)), "B": np.zeros((0, 1)), "C": np.zeros((1, 0)),
+    ...                                "D": [[2 * t[0]]]}, lambda t: np.array([[2.0]]), 1)
+    >>> with_jacobian(p).size
+    1
+    """
+    fn, jac, size = param.fn, param.jacobian, param.size
+    if not (callable(fn) and callable(jac)):
+        raise ArgumentTypeError("argument `structure`: a Parametrization needs callable `fn` and `jacobian`",
+                                {"argument": "structure"})
+    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size <= 0:
+        raise ArgumentTypeError(f"argument `structure`: a Parametrization needs a positive int `size`, got {size!r}",
+                                {"argument": "structure"})
+
+    def build(theta: Array) -> Matrices:
+        return _matrices(fn(np.asarray(theta, dtype=np.float64)))
+
+    return Structure(getattr(fn, "__name__", "parametrization"), int(size), build, jacobian=jac)
