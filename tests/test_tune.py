@@ -279,3 +279,14 @@ def test_wrong_jacobian_or_matrix_shapes_name_the_structure(of, jacobian, fn):
     with pytest.raises(InvalidArgumentError, match="argument `structure`") as err:
         advrob.tune(of, EPS, structure=advrob.tuning.Parametrization(fn, jacobian, 3), start=[-2.0, 0.5, -1.0])
     assert err.value.details["argument"] == "structure"
+
+
+def test_a_stationary_start_is_kept_not_dropped():
+    # On the cart-pole (D21 = 0) Algorithm 2's design is stationary at full order: its run ends
+    # at its own cost up to rounding, and tune returns it instead of refusing it.
+    plant = advrob.examples.cartpole(l0=0.7)
+    alg2 = advrob.robust_controller(plant, EPS).controller
+    res = advrob.tune(plant, EPS, order=4, start=alg2, maxiter=5)
+    ac_alg2 = advrob.adversarial_cost(plant, alg2, EPS)
+    assert advrob.adversarial_cost(plant, res.controller, EPS) <= ac_alg2
+    assert res.value <= res.start_value == pytest.approx(ac_alg2, rel=1e-12)

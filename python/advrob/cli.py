@@ -1,8 +1,9 @@
 """Command-line entry point: ``advrob [reproduce | tradeoff | sweep | demo]``.
 
 ``advrob`` with no subcommand (or with only options, e.g. ``advrob --quick``) runs
-``advrob reproduce``: every figure of the paper into ``figures/``. ``python -m advrob`` is the
-same command; ``advrob --version`` prints the version.
+``advrob reproduce``: every figure of the paper into ``figures/`` (``--extra NAME`` adds a
+figure that is not the paper's, ``--list`` lists them all). ``python -m advrob`` is the same
+command; ``advrob --version`` prints the version.
 
 Exit status: 0 on success; 2 for a user mistake (a missing or malformed file, a bad option
 value, an output that cannot be written), told in one line on stderr, never a traceback; 1
@@ -73,6 +74,10 @@ def _parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("reproduce", help="regenerate the paper's figures (default command)")
     rep.add_argument("--figure", type=int, action="append", metavar="N", help="figure number (repeatable; default: all)")
     rep.add_argument("--out", default="figures", help="output directory (default: figures)")
+    rep.add_argument("--extra", action="append", metavar="NAME", choices=sorted(_extra_names()),
+                     help="also make this extra figure, NOT A FIGURE OF THE PAPER (repeatable; alone, only the "
+                          f"extras are made): {', '.join(sorted(_extra_names()))}; see --list")
+    rep.add_argument("--list", action="store_true", help="list the paper's figures and the extras, then exit")
     rep.add_argument("--quick", action="store_true", help="small grids, for a fast check")
     rep.add_argument("--no-progress", action="store_true", help="no progress bars")
     tra = sub.add_parser("tradeoff", help="tradeoff curves of your own plant (.npz of matrices)")
@@ -137,20 +142,35 @@ def _say(command: str, kind: str, message: object) -> None:
     print(f"advrob {command}: {kind}: {' '.join(str(message).split())}", file=sys.stderr)
 
 
+def _extra_names() -> List[str]:
+    # The registry's keys, without importing the figures (matplotlib) for `advrob --help`.
+    return ["tune-orders"]
+
+
 def _reproduce(args: argparse.Namespace) -> int:
-    from .paper.figures import FIGURES, reproduce, tally
+    from .paper.figures import EXTRA_FIGURES, FIGURES, listing, reproduce, tally
     from .sweep import removing_new_directories, writable_directory
 
+    assert sorted(EXTRA_FIGURES) == sorted(_extra_names()), "cli._extra_names must list advrob.paper.figures.EXTRA_FIGURES"
+    if args.list:
+        print("\n".join(listing()))
+        return 0
     unknown = sorted(set(args.figure or ()) - set(FIGURES))
     if unknown:
         raise _mistake(f"argument --figure: no figure {unknown}; the figures are {sorted(FIGURES)}")
     out = writable_directory(args.out, "--out")
     start = time.perf_counter()
     with removing_new_directories(out):
-        results = reproduce(args.figure, out, quick=args.quick, progress=not args.no_progress)
+        results = reproduce(args.figure, out, quick=args.quick, progress=not args.no_progress, extras=args.extra or ())
     # The count is worded for the grid it was computed on: a quick grid's checks are no verdict.
-    # Short lines for a terminal; the numbers behind each verdict are in summary.txt.
-    print(tally(results))
+    # Short lines for a terminal; the numbers behind each verdict are in summary.txt. Extras
+    # are not the paper's: they are not counted with its figures.
+    paper = [r for r in results if not r.name]
+    if paper:
+        print(tally(paper))
+    extras = [r for r in results if r.name]
+    if extras:
+        print(f"{sum(r.claim.holds for r in extras)}/{len(extras)} checks of extra figures hold (not figures of the paper)")
     print(f"files and details (summary.txt) in {out}/ ({time.perf_counter() - start:.1f} s)")
     return 0
 

@@ -18,6 +18,8 @@ package holds what is specific to the paper, one module per object:
   :mod:`~advrob.paper.tradeoff` (a user's tradeoff curves, ``advrob tradeoff``) and
   :mod:`~advrob.paper.extras` (the figures' optional dependencies);
 * :mod:`~advrob.paper.cartpole_sim`: the nonlinear cart-pole of Figure 4;
+* :mod:`~advrob.paper.tuning_orders`: the extra figure ``tune-orders`` (not a figure of the
+  paper: :func:`advrob.tune` by controller order; ``advrob reproduce --extra tune-orders``);
 * :mod:`~advrob.paper.demo`: the ``advrob demo`` command.
 
 Submodules are imported on first use (``advrob.paper.figure2`` works after ``import advrob``).
@@ -46,6 +48,7 @@ _SUBMODULES = (
     "grids",
     "plotting",
     "tradeoff",
+    "tuning_orders",
 )
 
 __getattr__ = lazy_submodules(__name__, _SUBMODULES)

@@ -13,7 +13,10 @@ so ``import advrob`` works without them; without them this module raises an Impo
 names the ``figures`` extra.
 
 Figures are registered in :data:`FIGURES`; a new figure is one more module with its data,
-claim and plot functions and one more :class:`FigureSpec`.
+claim and plot functions and one more :class:`FigureSpec`. Figures that are not the paper's
+are registered by name in :data:`EXTRA_FIGURES` and made only when named (``reproduce(...,
+extras=[name])``, ``advrob reproduce --extra NAME``); their titles, verdict lines and the
+listing (:func:`listing`, ``advrob reproduce --list``) say "not a figure of the paper".
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tupl
 
 from ..errors import InvalidArgumentError
 from . import experiments as ex
-from . import figure1, figure2, figure3, figure4
+from . import figure1, figure2, figure3, figure4, tuning_orders
 from .experiments import Claim, GridSizes, Table
 from .plotting import plot_tradeoff, write_csv
 
@@ -45,6 +48,10 @@ class FigureSpec:
         ``(Table, path) -> path``.
     claim : callable
         ``Table -> Claim``.
+    name : str, optional
+        An extra's name (:data:`EXTRA_FIGURES`; its ``number`` is 0); empty for the paper's figures.
+    description : str, optional
+        What an extra shows, for the command line's listing.
     """
 
     number: int
@@ -52,6 +59,8 @@ class FigureSpec:
     compute: Callable[[GridSizes, bool], Table]
     plot: Callable[[Table, Path], Path]
     claim: Callable[[Table], Claim]
+    name: str = ""
+    description: str = ""
 
 
 #: The figures `advrob reproduce` makes. Figure 4 needs scipy (the simulation) and cvxpy with
@@ -64,15 +73,50 @@ FIGURES: Dict[int, FigureSpec] = {
 }
 
 
+#: Figures that are not the paper's, made only when named (``advrob reproduce --extra NAME``):
+#: each says "not a figure of the paper" in its title, its verdict line and the listing.
+EXTRA_FIGURES: Dict[str, FigureSpec] = {
+    "tune-orders": FigureSpec(0, "extra_tune_orders", tuning_orders.tuning_orders_data, tuning_orders.plot_tuning_orders,
+                              tuning_orders.tuning_orders_claim, name="tune-orders",
+                              description="AC and NC of advrob.tune by controller order on the integrator and the "
+                                          "cart-pole, Algorithm 2 and LQG as references (minutes; needs advrob[jax])"),
+}
+
+
 @dataclass(frozen=True)
 class FigureResult:
-    """What :func:`reproduce` made for one figure."""
+    """What :func:`reproduce` made for one figure (``name``: an extra's, empty for the paper's)."""
 
     number: int
     claim: Claim
     png: Path
     csv: Path
     seconds: float
+    name: str = ""
+
+
+def listing() -> List[str]:
+    """The lines of ``advrob reproduce --list``: the paper's figures, then the extras, marked.
+
+    Returns
+    -------
+    list of str
+
+    Raises
+    ------
+    None
+        It only formats the registries.
+
+    Examples
+    --------
+    >>> lines = listing()
+    >>> lines[0]
+    'figure 1: figure1_scalar_bounds (the paper)'
+    >>> lines[-1].startswith("--extra tune-orders: NOT A FIGURE OF THE PAPER")
+    True
+    """
+    lines = [f"figure {n}: {spec.stem} (the paper)" for n, spec in sorted(FIGURES.items())]
+    return lines + [f"--extra {name}: NOT A FIGURE OF THE PAPER: {spec.description}" for name, spec in EXTRA_FIGURES.items()]
 
 
 def make_figure(spec: FigureSpec, out: Path, sizes: GridSizes, progress: bool = True) -> FigureResult:
@@ -125,7 +169,7 @@ def make_figure(spec: FigureSpec, out: Path, sizes: GridSizes, progress: bool = 
     csv_path = write_csv(rows, out / f"{spec.stem}.csv")
     png = spec.plot(rows, out / f"{spec.stem}.png")
     claim = ex.on_grid(spec.claim(rows), sizes)
-    return FigureResult(spec.number, claim, png, csv_path, time.perf_counter() - start)
+    return FigureResult(spec.number, claim, png, csv_path, time.perf_counter() - start, spec.name)
 
 
 def tally(results: Sequence[FigureResult]) -> str:
@@ -174,13 +218,14 @@ def reproduce(
     quick: bool = False,
     progress: bool = True,
     echo: Callable[[str], None] = print,
+    extras: Sequence[str] = (),
 ) -> List[FigureResult]:
     """Regenerate the paper's figures: PNG, CSV and a verdict line each, plus ``summary.txt``.
 
     Parameters
     ----------
     figures : sequence of int, optional
-        Figure numbers (keys of :data:`FIGURES`); default all.
+        Figure numbers (keys of :data:`FIGURES`); default all, or none when ``extras`` are given.
     out : path-like, default "figures"
         Output directory (created).
     quick : bool, default False
@@ -191,6 +236,8 @@ def reproduce(
     echo : callable, default print
         Receives each figure's short line (:func:`headline`) as it is done; the detailed
         line, with the numbers behind the verdict, goes to ``summary.txt``.
+    extras : sequence of str, default ()
+        Names in :data:`EXTRA_FIGURES` (not figures of the paper), made after the figures.
 
     Returns
     -------
@@ -199,7 +246,7 @@ def reproduce(
     Raises
     ------
     InvalidArgumentError
-        An unknown figure number.
+        An unknown figure number or extra name.
     ImportError
         A figure's optional dependency is missing (the ``figures`` extra; Figure 4 also
         ``baselines``).
@@ -219,13 +266,17 @@ def reproduce(
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    numbers = list(figures) if figures else sorted(FIGURES)
+    numbers = list(figures) if figures else ([] if extras else sorted(FIGURES))
     unknown = [n for n in numbers if n not in FIGURES]
     if unknown:
         raise InvalidArgumentError(f"unknown figure(s) {unknown}; available: {sorted(FIGURES)}", {"argument": "figures"})
+    unknown_extras = [name for name in extras if name not in EXTRA_FIGURES]
+    if unknown_extras:
+        raise InvalidArgumentError(f"unknown extra figure(s) {unknown_extras}; available: {sorted(EXTRA_FIGURES)}",
+                                   {"argument": "extras"})
     results = []
-    for n in numbers:
-        result = make_figure(FIGURES[n], out, ex.grid_sizes(quick), progress)
+    for spec in [FIGURES[n] for n in numbers] + [EXTRA_FIGURES[name] for name in extras]:
+        result = make_figure(spec, out, ex.grid_sizes(quick), progress)
         echo(headline(result))
         results.append(result)
     (out / "summary.txt").write_text("".join(details(r) + "\n" for r in results))
@@ -262,14 +313,17 @@ def headline(result: FigureResult) -> str:
     'Figure 3 [quick grid]: check holds; fig3.png and .csv (2.0 s)'
     >>> headline(FigureResult(3, Claim(False, "Figure 3: ...", grid="full"), Path("a.png"), Path("b.csv"), 9.0))
     'Figure 3: claim does not hold; a.png, b.csv (9.0 s)'
+    >>> headline(FigureResult(0, Claim(True, "...", grid="full"), Path("t.png"), Path("t.csv"), 1.0, "tune-orders"))
+    'Extra tune-orders (not a figure of the paper): check holds; t.png and .csv (1.0 s)'
     """
     claim = result.claim
-    tag = "" if claim.is_paper_verdict or not claim.grid else f" [{claim.grid} grid]"
-    noun = "claim" if claim.is_paper_verdict else "check"
+    tag = "" if claim.grid in (None, "full") else f" [{claim.grid} grid]"
+    noun = "claim" if claim.is_paper_verdict and not result.name else "check"
     verdict = "holds" if claim.holds else "does not hold"
     same_stem = result.csv == result.png.with_suffix(".csv")
     files = f"{result.png.name} and .csv" if same_stem else f"{result.png.name}, {result.csv.name}"
-    return f"Figure {result.number}{tag}: {noun} {verdict}; {files} ({result.seconds:.1f} s)"
+    what = f"Extra {result.name} (not a figure of the paper)" if result.name else f"Figure {result.number}"
+    return f"{what}{tag}: {noun} {verdict}; {files} ({result.seconds:.1f} s)"
 
 
 def details(result: FigureResult) -> str:
@@ -351,6 +405,8 @@ def tradeoff(
 
 __all__ = [
     "FIGURES",
+    "EXTRA_FIGURES",
+    "listing",
     "FigureSpec",
     "FigureResult",
     "reproduce",

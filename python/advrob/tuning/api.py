@@ -132,9 +132,11 @@ def tune(plant: Plant, eps: float, *, order: Optional[int] = None, structure: An
 
     by BFGS with the exact gradients of :mod:`advrob.jax` (:mod:`advrob.tuning.objectives` for
     the barriers, :mod:`advrob.tuning.optimize` for the line search that rejects destabilizing
-    steps) from every stabilizing start, and returns the best run that improves on its start
-    as verified by the independent evaluation (:func:`advrob.adversarial_cost`,
-    :func:`advrob.nominal_cost`, :func:`advrob.hinf_norm`).
+    steps) from every stabilizing start, and returns the best end point as verified by the
+    independent evaluation (:func:`advrob.adversarial_cost`, :func:`advrob.nominal_cost`,
+    :func:`advrob.hinf_norm`). A run whose verified end is not below its start (a start that
+    is already stationary, up to rounding) contributes its start instead (``Run.stop`` then
+    ends in ``"start kept"``), so the result is never worse than a start that evaluates.
 
     ``tune`` switches on ``jax_enable_x64`` (process-wide): :mod:`advrob.jax` refuses float32.
 
@@ -190,8 +192,8 @@ def tune(plant: Plant, eps: float, *, order: Optional[int] = None, structure: An
         An argument has the wrong type or value (named in the message).
     NotStableError, NoSolutionError
         The user ``start`` is not stabilizing or not feasible (the error names it); or no start
-        of the structure stabilizes, or no run improved on its start (``details["tried"]`` lists
-        every start and what happened).
+        of the structure stabilizes, or no run ended at a point the independent evaluation
+        verifies (``details["tried"]`` lists every start and what happened).
 
     Examples
     --------
@@ -275,33 +277,38 @@ def _best(
     plant: Plant, eps: float, obj: objectives.Objective, struct: structures.Structure, candidates: List[Candidate],
     user: bool, maxiter: int, gtol: float, report: Optional[Reporter],
 ) -> TuneResult:
-    """Run from every evaluating candidate; the best verified improvement, or a typed failure."""
+    """Run from every evaluating candidate; the best verified end (or kept start), or a typed failure."""
     tried: List[str] = []
     runs: List[Run] = []
-    improved: List[Tuple[Run, np.ndarray, List[float], Dict[str, Any]]] = []
+    verified: List[Tuple[Run, np.ndarray, List[float], Dict[str, Any]]] = []
     for candidate in candidates:
         admissible = _admissible_start(plant, obj, struct, *candidate, user, tried)
         if admissible is None:
             continue
         label, theta0, start_value = admissible
         theta, history, iterations, rejected, trace = _run(obj, struct, label, theta0, maxiter, gtol, report)
+        stop = trace.stop
         try:
             check = _verify(plant, eps, obj, struct, theta)
+            if not (check["feasible"] and check["value"] <= start_value):
+                # A start that is already stationary (Algorithm 2 at full order when D21 = 0) ends
+                # where it began, up to rounding: the start itself is the run's verified result.
+                theta, check, stop = theta0, _verify(plant, eps, obj, struct, theta0), stop + ", start kept"
         except REJECTED as err:  # the independent evaluation disagrees: the run is not reported
             tried.append(f"{label}: end point failed verification: {type(err).__name__}: {err}")
             continue
-        run = Run(label, start_value, check["value"], iterations, rejected, float(np.linalg.norm(trace.grad)), trace.stop)
-        tried.append(f"{label}: {obj.name} {start_value:.10g} -> {run.value:.10g} ({trace.stop}, {iterations} steps)")
+        run = Run(label, start_value, check["value"], iterations, rejected, float(np.linalg.norm(trace.grad)), stop)
+        tried.append(f"{label}: {obj.name} {start_value:.10g} -> {run.value:.10g} ({stop}, {iterations} steps)")
         runs.append(run)
-        if check["feasible"] and run.value < start_value:
-            improved.append((run, theta, history, check))
-    if not improved:
+        if check["feasible"]:
+            verified.append((run, theta, history, check))
+    if not verified:
         stabilized = any(" -> " in t for t in tried)
-        what = "no run improved on its start" if stabilized else f"no stabilizing {struct.name} controller found"
+        what = "no run ended at a verified feasible point" if stabilized else f"no stabilizing {struct.name} controller found"
         raise NoSolutionError(f"tune ({struct.name}, {obj.name}): {what}; tried {len(tried)} starts (stabilization "
                               f"search: {stabilize.METHOD}): " + "; ".join(tried),
                               {"tried": tried, "structure": struct.name})
-    run, theta, history, check = min(improved, key=lambda r: r[0].value)
+    run, theta, history, check = min(verified, key=lambda r: r[0].value)
     return TuneResult(
         controller=check["controller"], theta=theta, structure=struct.name, objective=obj.name, value=run.value,
         adversarial_cost=check["adversarial_cost"], nominal_cost=check["nominal_cost"], hinf_norm=check["hinf_norm"],

@@ -26,7 +26,9 @@ class Run:
     grad_norm : float
         Euclidean norm of the surrogate's gradient at the end.
     stop : str
-        Why the last stage stopped (``"gradient"``, ``"function"``, ``"line search"``, ``"maxiter"``).
+        Why the last stage stopped (``"gradient"``, ``"function"``, ``"line search"``, ``"maxiter"``),
+        followed by ``", start kept"`` when the end was not below the start (``value`` is then
+        the start's).
     """
 
     start: str
@@ -64,7 +66,7 @@ class TuneResult:
     start : str
         The winning start.
     start_value : float
-        The objective at the winning start (``value`` is lower).
+        The objective at the winning start (``value`` is not higher).
     runs : list of Run
         Every run, the winner among them.
     rejected_starts : list of str
