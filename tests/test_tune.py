@@ -290,3 +290,14 @@ def test_a_stationary_start_is_kept_not_dropped():
     ac_alg2 = advrob.adversarial_cost(plant, alg2, EPS)
     assert advrob.adversarial_cost(plant, res.controller, EPS) <= ac_alg2
     assert res.value <= res.start_value == pytest.approx(ac_alg2, rel=1e-12)
+
+
+def test_no_static_gain_stabilizes_the_cartpole_on_a_fine_scan():
+    # What tune's NoSolutionError at order 0 on the cart-pole says, checked without advrob:
+    # A + B2 k C2 over |k| from 1e-4 to 1e6, both signs (the minimum is 1.0945 near k = 3.66).
+    p = advrob.examples.cartpole(l0=0.7)
+    gains = np.concatenate([-np.logspace(-4, 6, 4000), np.logspace(-4, 6, 4000)])
+    radii = [max(abs(np.linalg.eigvals(p.A + k * p.B2 @ p.C2))) for k in gains]
+    assert min(radii) > 1.09
+    with pytest.raises(NoSolutionError, match="no stabilizing static controller"):
+        advrob.tune(p, EPS, order=0, n_random=0)

@@ -10,12 +10,12 @@ r"""Starting points of :func:`advrob.tune`: reduced full-order designs, seeded r
   zero states up to order :math:`n_x`, balanced-truncated below :math:`n_x - n_y`.
 * Random: seeded perturbations :math:`\theta(1 + \sigma\xi)` of the design starts and seeded
   draws :math:`\sigma\xi`, :math:`\xi \sim N(0, I)`, for :math:`\sigma \in \{0.1, 0.5\}`.
+* User: a :class:`~advrob.Controller`, a design result with ``.controller``, or a parameter
+  vector. A user start that is not stabilizing raises instead of being replaced.
 
 A design or random start that does not stabilize is moved into the stabilizing set by
 :func:`stabilized` (:mod:`advrob.tuning.stabilize`: a smooth bound on the spectral radius by
 BFGS, then Nelder-Mead) before it is given up.
-* User: a :class:`~advrob.Controller`, a design result with ``.controller``, or a parameter
-  vector. A user start that is not stabilizing raises instead of being replaced.
 
 Only the starts that evaluate (stabilizing, feasible) are kept; the others are listed in the
 failure's diagnostics, with the smallest spectral radius the search reached.
@@ -131,10 +131,6 @@ def _reduced(controller: Controller, order: int) -> List[Tuple[str, Controller]]
         return []
 
 
-def _observer(plant: Plant, weight: float) -> Controller:
-    return reduced_observer(plant, weight)
-
-
 def design_starts(plant: Plant, eps: float, structure: Structure, order: Optional[int]) -> List[Tuple[str, np.ndarray]]:
     """The full-order designs and the reduced-order observers projected on ``structure``.
 
@@ -148,7 +144,7 @@ def design_starts(plant: Plant, eps: float, structure: Structure, order: Optiona
     designs: List[Tuple[str, Callable[[Plant], Controller]]] = [
         ("Algorithm 2", lambda p: advrob.robust_controller(p, eps).controller), nominal]
     if plant.ny < plant.nx:
-        designs += [(f"reduced-order observer (weight {w:g})", functools.partial(_observer, weight=w))
+        designs += [(f"reduced-order observer (weight {w:g})", functools.partial(reduced_observer, measurement_weight=w))
                     for w in OBSERVER_WEIGHTS]
     out = []
     for label, design in designs:
