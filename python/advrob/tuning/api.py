@@ -12,7 +12,7 @@ import numpy as np
 from .._arrays import real_scalar
 from ..errors import ArgumentTypeError, InvalidArgumentError, NoSolutionError
 from ..plant import Plant
-from . import objectives, starts, structures
+from . import objectives, stabilize, starts, structures
 from .optimize import REJECTED, Trace, bfgs
 from .result import Run, TuneResult
 
@@ -43,6 +43,13 @@ def _structure(
                 raise InvalidArgumentError(f"argument `structure` must be 'pid' or a callable, got {structure!r}",
                                            {"argument": "structure"})
             return structures.pid(plant.nu, plant.ny), None
+        if isinstance(structure, tuple) and len(structure) == 2:  # (fn, jacobian): a Parametrization
+            structure = structures.Parametrization(structure[0], structure[1], size)  # type: ignore[arg-type]
+        if isinstance(structure, structures.Parametrization):
+            if size is not None and size != structure.size:
+                raise InvalidArgumentError(f"argument `size` = {size} disagrees with the Parametrization's size "
+                                           f"{structure.size}", {"argument": "size"})
+            return structures.with_jacobian(structure), None
         return structures.custom(structure, size), None
     if order is None:
         # Algorithm 2's design is static on a state-feedback plant, dynamic of order nx otherwise.
@@ -125,9 +132,11 @@ def tune(plant: Plant, eps: float, *, order: Optional[int] = None, structure: An
 
     by BFGS with the exact gradients of :mod:`advrob.jax` (:mod:`advrob.tuning.objectives` for
     the barriers, :mod:`advrob.tuning.optimize` for the line search that rejects destabilizing
-    steps) from every stabilizing start, and returns the best run that improves on its start
-    as verified by the independent evaluation (:func:`advrob.adversarial_cost`,
-    :func:`advrob.nominal_cost`, :func:`advrob.hinf_norm`).
+    steps) from every stabilizing start, and returns the best end point as verified by the
+    independent evaluation (:func:`advrob.adversarial_cost`, :func:`advrob.nominal_cost`,
+    :func:`advrob.hinf_norm`). A run whose verified end is not below its start (a start that
+    is already stationary, up to rounding) contributes its start instead (``Run.stop`` then
+    ends in ``"start kept"``), so the result is never worse than a start that evaluates.
 
     ``tune`` switches on ``jax_enable_x64`` (process-wide): :mod:`advrob.jax` refuses float32.
 
@@ -141,11 +150,18 @@ def tune(plant: Plant, eps: float, *, order: Optional[int] = None, structure: An
         (:func:`advrob.tuning.fixed_order`); ``0`` is a static gain (state feedback on a
         state-feedback plant). Default: the full structure of Algorithm 2's design (0 on
         state feedback, :math:`n_x` otherwise).
-    structure : "pid" or callable, optional
+    structure : "pid", callable, Parametrization or (callable, callable), optional
         ``"pid"``: the discrete PID of :func:`advrob.tuning.pid_matrices` (SISO). A callable
         ``theta -> {"A", "B", "C", "D"}`` (or a 4-tuple) in ``jax.numpy``, with ``size``.
+        A :class:`advrob.tuning.Parametrization` ``(fn, jacobian, size)``, or the pair
+        ``(fn, jacobian)`` with ``size``: ``fn`` in numpy and ``jacobian(theta)`` its
+        derivative :math:`\partial\,\mathrm{vec}(A, B, C, D) / \partial\theta`, shape
+        ``(k^2 + k(n_u + n_y) + n_u n_y, size)``, rows in the row-major order of ``A``, ``B``,
+        ``C``, ``D`` in turn (:func:`advrob.tuning.structures.vec`); the gradient is
+        :math:`J^\top` times the gradient in the controller matrices. A wrong shape of the
+        matrices or of the Jacobian raises InvalidArgumentError naming ``structure``.
     size : int, optional
-        Length of ``theta`` for a callable ``structure``.
+        Length of ``theta`` for a callable ``structure`` or an ``(fn, jacobian)`` pair.
     objective : {"adversarial", "nominal"}
     ac_bound, hinf_bound : float, optional
         The constraint of ``objective="nominal"`` (at most one).
@@ -176,8 +192,8 @@ def tune(plant: Plant, eps: float, *, order: Optional[int] = None, structure: An
         An argument has the wrong type or value (named in the message).
     NotStableError, NoSolutionError
         The user ``start`` is not stabilizing or not feasible (the error names it); or no start
-        of the structure stabilizes, or no run improved on its start (``details["tried"]`` lists
-        every start and what happened).
+        of the structure stabilizes, or no run ended at a point the independent evaluation
+        verifies (``details["tried"]`` lists every start and what happened).
 
     Examples
     --------
@@ -226,14 +242,19 @@ def _admissible_start(
     plant: Plant, obj: objectives.Objective, struct: structures.Structure, label: str, theta0: np.ndarray, user: bool,
     tried: List[str],
 ) -> Optional[Tuple[str, np.ndarray, float]]:
-    """``(label, theta, value)`` of a start that evaluates (random draws stabilized first), or ``None``."""
+    """``(label, theta, value)`` of a start that evaluates (other than a user's, stabilized first), or ``None``."""
     start_value, why = _try_start(obj, struct, label, theta0, user)
-    if why is not None and label.startswith("random"):
-        moved = starts.stabilized(plant, struct, theta0)
-        if moved is not None:
+    if why is not None and not user:
+        search = starts.stabilized(plant, struct, theta0)
+        if not search.radius < 1:
+            tried.append(f"{why}; stabilization search reached spectral radius {search.radius:.6g}")
+            return None
+        if np.array_equal(search.theta, theta0):  # stable already: infeasible, or at a boundary
             tried.append(why)
-            label, theta0 = label + " stabilized", moved
-            start_value, why = _try_start(obj, struct, label, theta0, user)
+            return None
+        tried.append(why)
+        label, theta0 = label + " stabilized", search.theta
+        start_value, why = _try_start(obj, struct, label, theta0, user)
     if why is not None:
         tried.append(why)
         return None
@@ -256,32 +277,38 @@ def _best(
     plant: Plant, eps: float, obj: objectives.Objective, struct: structures.Structure, candidates: List[Candidate],
     user: bool, maxiter: int, gtol: float, report: Optional[Reporter],
 ) -> TuneResult:
-    """Run from every evaluating candidate; the best verified improvement, or a typed failure."""
+    """Run from every evaluating candidate; the best verified end (or kept start), or a typed failure."""
     tried: List[str] = []
     runs: List[Run] = []
-    improved: List[Tuple[Run, np.ndarray, List[float], Dict[str, Any]]] = []
+    verified: List[Tuple[Run, np.ndarray, List[float], Dict[str, Any]]] = []
     for candidate in candidates:
         admissible = _admissible_start(plant, obj, struct, *candidate, user, tried)
         if admissible is None:
             continue
         label, theta0, start_value = admissible
         theta, history, iterations, rejected, trace = _run(obj, struct, label, theta0, maxiter, gtol, report)
+        stop = trace.stop
         try:
             check = _verify(plant, eps, obj, struct, theta)
+            if not (check["feasible"] and check["value"] <= start_value):
+                # A start that is already stationary (Algorithm 2 at full order when D21 = 0) ends
+                # where it began, up to rounding: the start itself is the run's verified result.
+                theta, check, stop = theta0, _verify(plant, eps, obj, struct, theta0), stop + ", start kept"
         except REJECTED as err:  # the independent evaluation disagrees: the run is not reported
             tried.append(f"{label}: end point failed verification: {type(err).__name__}: {err}")
             continue
-        run = Run(label, start_value, check["value"], iterations, rejected, float(np.linalg.norm(trace.grad)), trace.stop)
-        tried.append(f"{label}: {obj.name} {start_value:.10g} -> {run.value:.10g} ({trace.stop}, {iterations} steps)")
+        run = Run(label, start_value, check["value"], iterations, rejected, float(np.linalg.norm(trace.grad)), stop)
+        tried.append(f"{label}: {obj.name} {start_value:.10g} -> {run.value:.10g} ({stop}, {iterations} steps)")
         runs.append(run)
-        if check["feasible"] and run.value < start_value:
-            improved.append((run, theta, history, check))
-    if not improved:
+        if check["feasible"]:
+            verified.append((run, theta, history, check))
+    if not verified:
         stabilized = any(" -> " in t for t in tried)
-        what = "no run improved on its start" if stabilized else f"no stabilizing {struct.name} controller found"
-        raise NoSolutionError(f"tune ({struct.name}, {obj.name}): {what}; tried {len(tried)} starts: " + "; ".join(tried),
+        what = "no run ended at a verified feasible point" if stabilized else f"no stabilizing {struct.name} controller found"
+        raise NoSolutionError(f"tune ({struct.name}, {obj.name}): {what}; tried {len(tried)} starts (stabilization "
+                              f"search: {stabilize.METHOD}): " + "; ".join(tried),
                               {"tried": tried, "structure": struct.name})
-    run, theta, history, check = min(improved, key=lambda r: r[0].value)
+    run, theta, history, check = min(verified, key=lambda r: r[0].value)
     return TuneResult(
         controller=check["controller"], theta=theta, structure=struct.name, objective=obj.name, value=run.value,
         adversarial_cost=check["adversarial_cost"], nominal_cost=check["nominal_cost"], hinf_norm=check["hinf_norm"],
