@@ -77,11 +77,12 @@ fn plain_design_just_above_gamma_inf_succeeds_on_random_plants() {
         "plain design at 1.00001 and 1.0003 gamma_inf: {} of {total} failed",
         failed.len()
     );
-    // Measured 8 of 80 (all at 1.00001; before this change 20 of the 34 calls on seeds 0..17
-    // failed, at the old, higher gamma_inf levels, all as "no admissible gain"). The cap is
-    // the measured count: more is a regression.
+    // Measured 0 of 80 since the alternation stops at its rounding floor (8 of 80 before, all
+    // SearchNotConverged at 1.00001; before that, 20 of the 34 calls on seeds 0..17 failed, at
+    // the old, higher gamma_inf levels, all as "no admissible gain"). The cap is the measured
+    // count: more is a regression.
     assert!(
-        failed.len() <= 8,
+        failed.is_empty(),
         "{} of {total} failed:\n{}",
         failed.len(),
         failed.join("\n")
@@ -215,13 +216,13 @@ fn alternation_stops_at_its_rounding_floor_just_above_gamma_inf() {
     let (_, kalman) = kalman_predictor_gain(&p).unwrap();
     let b1 = &p.b1;
     let sigma_max = b1.singular_values().unwrap()[0];
-    for margin in [3e-4, 1e-3, 2e-3, 3e-3, 1e-2] {
+    for margin in [3e-5, 1e-4, 3e-4, 1e-3, 2e-3, 3e-3, 1e-2] {
         let gamma = sigma_max * (1.0 + margin);
         let problem = predictor_problem(&p, gamma).unwrap();
         let run = problem
             .alternate(kalman.as_ref(), &AlternationOptions::default())
             .unwrap();
-        assert!(run.iterations < 100 && run.last_change <= 1e-6, "{margin}: {run:?}");
+        assert!(run.iterations < 100 && run.last_change <= 1e-4, "{margin}: {run:?}");
         let (b0, g2) = (&p.b0, gamma * gamma);
         let shrink = faer::Mat::<f64>::identity(2, 2) - b1 * b1.transpose() * faer::Scale(1.0 / g2);
         let m = b0.transpose() * shrink.partial_piv_lu().solve(b0);

@@ -188,8 +188,12 @@ impl FullControl {
 /// Alternations over which a rounding floor is judged ([`RoundingFloor`]).
 const FLOOR_WINDOW: usize = 12;
 /// Largest relative gain residual taken as a rounding floor: above it a stalled iteration is
-/// a failure to converge, whatever its pattern.
-const FLOOR_MAX: f64 = 1e-6;
+/// a failure to converge, whatever its pattern. The floor grows as the level approaches
+/// `gamma_inf` (measured on the 2-state predictor of the tests: `5e-9`, `3e-7`, `3e-6` and
+/// `3e-5` at `2e-3`, `3e-4`, `1e-4` and `3e-5` above it, with Algorithm 1's value there within
+/// `1e-12` of its closed form): where the value is stationary to `tol`, a gain that moves by
+/// less than this only along directions the cost does not see is as good a design.
+const FLOOR_MAX: f64 = 1e-4;
 
 /// Whether the alternation has reached the rounding floor of its own map.
 ///
