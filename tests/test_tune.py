@@ -290,6 +290,9 @@ def test_a_stationary_start_is_kept_not_dropped():
     ac_alg2 = advrob.adversarial_cost(plant, alg2, EPS)
     assert advrob.adversarial_cost(plant, res.controller, EPS) <= ac_alg2
     assert res.value <= res.start_value == pytest.approx(ac_alg2, rel=1e-12)
+    # Said, not hidden: the result is the start, unless a run lowered it.
+    assert res.improved == (res.value < res.start_value)
+    assert res.improved or res.runs[[r.start for r in res.runs].index(res.start)].stop.endswith("start kept")
 
 
 def test_no_static_gain_stabilizes_the_cartpole_on_a_fine_scan():

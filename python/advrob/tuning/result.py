@@ -89,6 +89,17 @@ class TuneResult:
     runs: List[Run] = field(default_factory=list)
     rejected_starts: List[str] = field(default_factory=list)
 
+    @property
+    def improved(self) -> bool:
+        """Whether tuning lowered the objective below the winning start's.
+
+        ``False`` when no run ended below its start (every start already stationary, such as
+        Algorithm 2 at full order on a plant with ``D21 = 0``): the result is then that start
+        itself, verified, not a tuned point.
+        """
+        return self.value < self.start_value
+
     def __repr__(self) -> str:
         return (f"TuneResult({self.structure}, {self.objective} = {self.value:.8g} from {self.start_value:.8g}, "
-                f"AC = {self.adversarial_cost:.8g}, NC = {self.nominal_cost:.8g}, start {self.start!r})")
+                f"AC = {self.adversarial_cost:.8g}, NC = {self.nominal_cost:.8g}, start {self.start!r}"
+                f"{'' if self.improved else ', not improved'})")
