@@ -234,3 +234,23 @@ fn alternation_stops_at_its_rounding_floor_just_above_gamma_inf() {
         );
     }
 }
+
+#[test]
+fn alternation_stalled_above_its_floor_fails_early() {
+    // Closer to gamma_inf the map's jitter exceeds the floor's bound; before, each such
+    // alternation ran all 500 iterations (and a continuation tens of them) before failing.
+    let p = exact_measurement_sp();
+    let (_, kalman) = kalman_predictor_gain(&p).unwrap();
+    let sigma_max = p.b1.singular_values().unwrap()[0];
+    let opts = AlternationOptions::default();
+    for margin in [1e-6, 3e-6, 1e-5] {
+        let problem = predictor_problem(&p, sigma_max * (1.0 + margin)).unwrap();
+        match problem.alternate(kalman.as_ref(), &opts) {
+            Ok(run) => assert!(run.last_change <= 1e-4, "{margin}: {run:?}"),
+            Err(Error::NotConverged { iterations, .. }) => {
+                assert!(iterations < opts.max_iter / 4, "{margin}: {iterations} iterations");
+            }
+            Err(e) => panic!("{margin}: {e:?}"),
+        }
+    }
+}

@@ -132,7 +132,7 @@ impl FullControl {
         let mut value = self.value(k.as_ref(), y.as_ref())?;
         let (mut last_change, mut newton_iterations) = (f64::INFINITY, 0);
         let mut memory = Anderson::new(opts.anderson_depth.min(self.rows() * self.ny()));
-        let mut floor = RoundingFloor::default();
+        let (mut floor, mut stuck) = (RoundingFloor::default(), 0);
         for it in 1..=opts.max_iter {
             crate::interrupt::check()?;
             let sigma = self.covariance(k.as_ref(), y.as_ref())?;
@@ -143,6 +143,17 @@ impl FullControl {
             let residual = dir.norm_l2() / k.norm_l2().max(1.0);
             floor.push(residual, value);
             let at_floor = floor.reached(opts.tol);
+            stuck = if floor.above(opts.tol) { stuck + 1 } else { 0 };
+            if stuck >= 2 * FLOOR_WINDOW {
+                // Stalled above the floor for two more windows: the remaining alternations of
+                // the bound would repeat the jitter (measured: every one of the 500 near
+                // gamma_inf), so the failure is reported now.
+                return Err(Error::NotConverged {
+                    what: "Algorithm 1 alternation (stalled above its rounding floor)",
+                    iterations: it,
+                    last_change: last_change.max(residual),
+                });
+            }
             if it > 1 && ((residual <= opts.tol && last_change <= opts.tol) || at_floor) {
                 // At the floor the map's own rounding is the residual: report it as the change.
                 let last_change = if at_floor {
@@ -223,9 +234,22 @@ impl RoundingFloor {
         }
     }
 
+    /// Whether the floor is reached: stalled ([`Self::stalled`]) below [`FLOOR_MAX`].
     fn reached(&self, tol: f64) -> bool {
+        self.stalled(tol).is_some_and(|max| max <= FLOOR_MAX)
+    }
+
+    /// Whether the iteration is stuck: stalled above [`FLOOR_MAX`], where more alternations
+    /// only repeat the jitter (counted by the caller over a further `2 FLOOR_WINDOW` steps).
+    fn above(&self, tol: f64) -> bool {
+        self.stalled(tol).is_some_and(|max| max > FLOOR_MAX)
+    }
+
+    /// The largest residual of the last window when the residual has stalled there (the
+    /// conditions of the type's docs other than the bound), `None` otherwise.
+    fn stalled(&self, tol: f64) -> Option<f64> {
         if self.residuals.len() < 2 * FLOOR_WINDOW {
-            return false;
+            return None;
         }
         let (before, last) = self.residuals.split_at(FLOOR_WINDOW);
         let min = |r: &[f64]| r.iter().copied().fold(f64::INFINITY, f64::min);
@@ -236,7 +260,7 @@ impl RoundingFloor {
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
         let value_still = (hi - lo) <= tol * hi.abs().max(1.0);
         let max = last.iter().copied().fold(0.0, f64::max);
-        min(last) > 0.5 * min(before) && rises >= 2 && value_still && max <= FLOOR_MAX
+        (min(last) > 0.5 * min(before) && rises >= 2 && value_still).then_some(max)
     }
 }
 
