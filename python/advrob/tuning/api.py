@@ -304,7 +304,8 @@ def _best(
             verified.append((run, theta, history, check))
     if not verified:
         stabilized = any(" -> " in t for t in tried)
-        what = "no run ended at a verified feasible point" if stabilized else f"no stabilizing {struct.name} controller found"
+        what = ("no run ended at a verified feasible point" if stabilized else
+                f"no stabilizing {struct.name} controller found (closed-loop spectral radius <= max_radius)")
         raise NoSolutionError(f"tune ({struct.name}, {obj.name}): {what}; tried {len(tried)} starts (stabilization "
                               f"search: {stabilize.METHOD}): " + "; ".join(tried),
                               {"tried": tried, "structure": struct.name})
