@@ -47,7 +47,7 @@ fn finite_figure(what: &'static str, value: f64) -> Result<f64> {
 
 /// Stationary state covariance `Sigma = Acl Sigma Acl' + B0cl B0cl'` of the nominal loop.
 pub fn stationary_covariance(cl: &ClosedLoop) -> Result<Mat<f64>> {
-    stability::certify("closed loop", cl.a.as_ref())?;
+    stability::certify_stable("closed loop", cl.a.as_ref())?;
     let w = &cl.b0 * cl.b0.transpose();
     Ok(lyap::stein(cl.a.as_ref(), w.as_ref())?.x)
 }
@@ -85,7 +85,7 @@ pub struct SoftCost {
 /// closed loop's H-infinity norm (no maximizing adversary with finite power exists).
 pub fn soft_cost(cl: &ClosedLoop, gamma: f64) -> Result<SoftCost> {
     check::positive("gamma", gamma)?;
-    stability::certify("closed loop", cl.a.as_ref())?;
+    stability::certify_stable("closed loop", cl.a.as_ref())?;
     let nd = cl.b1.ncols();
     let g2 = gamma * gamma;
     let q = cl.c.transpose() * &cl.c;
@@ -186,7 +186,7 @@ const CERTIFICATE_FRACTION: f64 = 0.9;
 /// bisection from `0` on the certificate alone.
 pub fn hinf_norm(cl: &ClosedLoop, rel_tol: f64) -> Result<HinfNorm> {
     check::positive("rel_tol", rel_tol)?;
-    stability::certify("closed loop", cl.a.as_ref())?;
+    stability::certify_stable("closed loop", cl.a.as_ref())?;
     let feed = sigma_max(&cl.d1);
     let initial = crate::peak::initial(cl);
     if initial.value.max(feed) == 0.0 {

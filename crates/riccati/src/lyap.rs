@@ -102,14 +102,14 @@ impl LyapWorkspace {
     /// [`dlyap`] in this workspace: `X = A X A' + W`.
     pub fn dlyap(&mut self, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
         self.validate(a, w)?;
-        stability::certify("A", a)?;
+        stability::certify_stable("A", a)?;
         stein_in(self, a, w)
     }
 
     /// [`dlyap_obs`] in this workspace: `X = A' X A + W`.
     pub fn dlyap_obs(&mut self, a: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Result<LyapSolution> {
         self.validate(a, w)?;
-        stability::certify("A", a)?;
+        stability::certify_stable("A", a)?;
         stein_in(self, a.transpose(), w)
     }
 

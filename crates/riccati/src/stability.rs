@@ -306,6 +306,34 @@ pub fn certify(name: &'static str, a: MatRef<'_, f64>) -> Result<Certificate> {
     }
 }
 
+/// Certify that `a` is Schur stable, as [`certify`] does, where no spectral radius is wanted:
+/// the Lyapunov certificate of the balanced active block is tried first, without the
+/// eigenvalue solve that [`certify`] starts with (a verified `P = M'PM + I`, `P > 0`, proves
+/// stability by itself), and [`certify`] decides only where it does not hold.
+///
+/// ```
+/// use faer::mat;
+/// assert!(riccati::stability::certify_stable("A", mat![[0.5, 1e6], [0.0, 0.25]].as_ref()).is_ok());
+/// assert!(riccati::stability::certify_stable("A", mat![[1.0]].as_ref()).is_err());
+/// ```
+pub fn certify_stable(name: &'static str, a: MatRef<'_, f64>) -> Result<()> {
+    let balanced = Balanced::new(a);
+    let block = balanced.active_block();
+    if block.nrows() > 0 && lyapunov_certificate(block).is_some() && diagonal_inside(&balanced) {
+        return Ok(());
+    }
+    certify(name, a).map(|_| ())
+}
+
+/// Whether the isolated diagonal entries of a balanced matrix (its eigenvalues outside the
+/// active block) lie inside the unit circle.
+fn diagonal_inside(balanced: &Balanced) -> bool {
+    let n = balanced.m.nrows();
+    (0..n)
+        .filter(|&i| i < balanced.lo || i >= balanced.hi)
+        .all(|i| balanced.m[(i, i)].abs() < 1.0)
+}
+
 /// Whether every `|lambda_i| + kappa_i delta < 1`, `delta = 10 n eps ||M||_F` the
 /// eigensolver's backward error and `kappa_i` the eigenvalue's condition number; `false` for a
 /// defective eigenvalue (singular eigenvector matrix). Fails only when interrupted.

@@ -49,12 +49,9 @@ impl Data {
     /// quadratically from a close candidate.
     pub(super) fn refine(&self, mut cand: Candidate, gain: f64, tol: f64) -> (Candidate, usize) {
         let mut steps = 0;
-        // Refinement is wanted only above rounding level, and only a stable loop has a Newton
-        // step; the radius is computed here, not for every candidate.
-        let wanted = cand.residual > 16.0 * f64::EPSILON;
-        if !(wanted && check::spectral_radius(cand.acl.as_ref()).is_ok_and(|rho| rho < 1.0)) {
-            return (cand, 0);
-        }
+        // Refinement is wanted only above rounding level. Only a stable loop has a Newton step:
+        // on any other the correction's Stein solve fails (its doubling diverges) and the loop
+        // below stops, which costs less than the eigenvalue solve that would say so first.
         while steps < MAX_NEWTON && cand.residual > 16.0 * f64::EPSILON {
             let Some(dx) = newton_correction(cand.acl.as_ref(), cand.res.as_ref()) else {
                 break;

@@ -575,8 +575,9 @@ impl Problem {
         if !check::all_finite(acl.as_ref()) {
             return Err("the gain is not determined by X (R + B'XB is singular)".into());
         }
-        match stability::certify("closed loop", acl.as_ref()) {
-            Ok(_) => Ok(()),
+        // A verdict only: its spectral radius is not reported, so no eigenvalue solve.
+        match stability::certify_stable("closed loop", acl.as_ref()) {
+            Ok(()) => Ok(()),
             Err(e) => Err(format!(
                 "the gain is not determined by X: recomputed with full pivoting, {e} \
                  (R + B'XB is too ill-conditioned)"
