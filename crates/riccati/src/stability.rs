@@ -156,6 +156,16 @@ impl Balanced {
         }
     }
 
+    /// The largest modulus of the eigenvalues the permutation isolated (the diagonal entries
+    /// outside the active block, exact); `0` when there are none, NaN when one is NaN.
+    fn isolated_radius(&self) -> f64 {
+        let n = self.m.nrows();
+        (0..self.lo)
+            .chain(self.hi..n)
+            .map(|i| self.m[(i, i)].abs())
+            .fold(0.0, |r, x| if x > r || x.is_nan() { x } else { r })
+    }
+
     /// The active block `M[lo..hi, lo..hi]`, whose eigenvalues the permutation did not isolate.
     pub fn active_block(&self) -> MatRef<'_, f64> {
         let k = self.hi.saturating_sub(self.lo);
@@ -165,11 +175,7 @@ impl Balanced {
     /// `max |lambda_i|`: isolated eigenvalues are diagonal entries, the rest come from the
     /// balanced active block.
     pub fn spectral_radius(&self) -> Result<f64> {
-        let n = self.m.nrows();
-        let isolated = (0..self.lo)
-            .chain(self.hi..n)
-            .map(|i| self.m[(i, i)].abs())
-            .fold(0.0, f64::max);
+        let isolated = self.isolated_radius();
         let block = self.active_block();
         if block.nrows() == 0 {
             return Ok(isolated);
@@ -261,7 +267,12 @@ pub fn spectral_radius(a: MatRef<'_, f64>) -> Result<f64> {
 /// assert!(riccati::stability::certify("A", mat![[1.0]].as_ref()).is_err());
 /// ```
 pub fn certify(name: &'static str, a: MatRef<'_, f64>) -> Result<Certificate> {
-    let balanced = Balanced::new(a);
+    certify_balanced(name, &Balanced::new(a), None)
+}
+
+/// [`certify`] on a balanced matrix; `lyapunov` is the Lyapunov certificate of its active block
+/// when a caller already tried it (`Some(None)`: tried, and it does not hold).
+fn certify_balanced(name: &'static str, balanced: &Balanced, lyapunov: Option<Option<f64>>) -> Result<Certificate> {
     let rho = balanced.spectral_radius()?;
     let refuse = |detail: &str| Error::NotStable {
         name,
@@ -281,7 +292,7 @@ pub fn certify(name: &'static str, a: MatRef<'_, f64>) -> Result<Certificate> {
             lyapunov_norm: None,
         });
     }
-    if let Some(p) = lyapunov_certificate(block) {
+    if let Some(p) = lyapunov.unwrap_or_else(|| lyapunov_certificate(block)) {
         let bound = (1.0 - 0.5 / p).max(0.0).sqrt();
         return Ok(Certificate {
             spectral_radius: rho.min(bound),
@@ -319,19 +330,15 @@ pub fn certify(name: &'static str, a: MatRef<'_, f64>) -> Result<Certificate> {
 pub fn certify_stable(name: &'static str, a: MatRef<'_, f64>) -> Result<()> {
     let balanced = Balanced::new(a);
     let block = balanced.active_block();
-    if block.nrows() > 0 && lyapunov_certificate(block).is_some() && diagonal_inside(&balanced) {
-        return Ok(());
+    // An isolated eigenvalue on or outside the circle (or NaN): the full test decides.
+    let isolated_inside = balanced.isolated_radius() < 1.0;
+    if block.nrows() == 0 || !isolated_inside {
+        return certify_balanced(name, &balanced, None).map(|_| ());
     }
-    certify(name, a).map(|_| ())
-}
-
-/// Whether the isolated diagonal entries of a balanced matrix (its eigenvalues outside the
-/// active block) lie inside the unit circle.
-fn diagonal_inside(balanced: &Balanced) -> bool {
-    let n = balanced.m.nrows();
-    (0..n)
-        .filter(|&i| i < balanced.lo || i >= balanced.hi)
-        .all(|i| balanced.m[(i, i)].abs() < 1.0)
+    match lyapunov_certificate(block) {
+        Some(_) => Ok(()),
+        None => certify_balanced(name, &balanced, Some(None)).map(|_| ()),
+    }
 }
 
 /// Whether every `|lambda_i| + kappa_i delta < 1`, `delta = 10 n eps ||M||_F` the

@@ -142,8 +142,13 @@ impl FullControl {
             let dir = &target - &k;
             let residual = dir.norm_l2() / k.norm_l2().max(1.0);
             floor.push(residual, value);
-            let at_floor = floor.reached(opts.tol);
-            stuck = if floor.above(opts.tol) { stuck + 1 } else { 0 };
+            let stalled_at = floor.stalled(opts.tol);
+            let at_floor = stalled_at.is_some_and(|max| max <= FLOOR_MAX);
+            stuck = if stalled_at.is_some_and(|max| max > FLOOR_MAX) {
+                stuck + 1
+            } else {
+                0
+            };
             if stuck >= 2 * FLOOR_WINDOW {
                 // Stalled above the floor for two more windows: the remaining alternations of
                 // the bound would repeat the jitter (measured: every one of the 500 near
@@ -216,8 +221,8 @@ const FLOOR_MAX: f64 = 1e-4;
 /// every step as a slow contraction does. Taken as converged, at the residual reached, when
 /// over the last [`FLOOR_WINDOW`] alternations the smallest residual is not half that of the
 /// window before, the residual failed to fall at least twice (a contraction falls at every
-/// step; Anderson's extrapolations jump back up every 4 to 10 steps there), the value moved by at most `tol`
-/// (relative) and every residual in it is below [`FLOOR_MAX`].
+/// step; Anderson's extrapolations jump back up every 4 to 10 steps there), the value moved
+/// by at most `tol` (relative) and every residual in it is below [`FLOOR_MAX`].
 #[derive(Debug, Default)]
 struct RoundingFloor {
     residuals: Vec<f64>,
@@ -234,19 +239,9 @@ impl RoundingFloor {
         }
     }
 
-    /// Whether the floor is reached: stalled ([`Self::stalled`]) below [`FLOOR_MAX`].
-    fn reached(&self, tol: f64) -> bool {
-        self.stalled(tol).is_some_and(|max| max <= FLOOR_MAX)
-    }
-
-    /// Whether the iteration is stuck: stalled above [`FLOOR_MAX`], where more alternations
-    /// only repeat the jitter (counted by the caller over a further `2 FLOOR_WINDOW` steps).
-    fn above(&self, tol: f64) -> bool {
-        self.stalled(tol).is_some_and(|max| max > FLOOR_MAX)
-    }
-
     /// The largest residual of the last window when the residual has stalled there (the
-    /// conditions of the type's docs other than the bound), `None` otherwise.
+    /// conditions of the type's docs other than the bound), `None` otherwise: the floor is
+    /// reached at or below [`FLOOR_MAX`]; above it the caller counts the stalled steps.
     fn stalled(&self, tol: f64) -> Option<f64> {
         if self.residuals.len() < 2 * FLOOR_WINDOW {
             return None;
