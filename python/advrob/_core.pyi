@@ -28,6 +28,8 @@ __all__ = [
     "StudyPoint",
     "__version__",
     "adversarial_cost",
+    "adversarial_cost_jvp",
+    "adversarial_cost_vjp",
     "closed_loop_matrices",
     "dare",
     "dare_batch",
@@ -44,12 +46,20 @@ __all__ = [
     "hinf_synthesis",
     "kalman_predictor",
     "lemma1",
+    "lemma1_jvp",
+    "lemma1_vjp",
     "lqg",
     "lqr",
     "nominal_controller",
     "nominal_cost",
+    "nominal_cost_jvp",
+    "nominal_cost_vjp",
     "robust_controller",
+    "robust_gamma_jvp",
+    "robust_gamma_vjp",
     "soft_cost",
+    "soft_cost_jvp",
+    "soft_cost_vjp",
     "soft_robust_controller",
     "soft_robust_design",
     "study",
@@ -337,6 +347,26 @@ def dare_vjp(
 ) -> list[_Mat]: ...
 def dlyap_jvp(a: _Mat, w: _Mat, da: _Mat, dw: _Mat) -> tuple[_Mat, _Mat]: ...
 def dlyap_vjp(a: _Mat, w: _Mat, x_bar: _Mat) -> tuple[_Mat, _Mat, _Mat]: ...
+def nominal_cost_jvp(p: Plant, k: Controller, dplant: list[_Mat], dcontroller: list[_Mat]) -> tuple[float, float]: ...
+def nominal_cost_vjp(p: Plant, k: Controller, cost_bar: float) -> tuple[float, list[_Mat], list[_Mat]]: ...
+def soft_cost_jvp(
+    p: Plant, k: Controller, gamma: float, dplant: list[_Mat], dcontroller: list[_Mat], dgamma: float
+) -> tuple[float, float, float, float]: ...
+def soft_cost_vjp(
+    p: Plant, k: Controller, gamma: float, cost_bar: float, power_bar: float
+) -> tuple[float, float, list[_Mat], list[_Mat], float]: ...
+def adversarial_cost_jvp(
+    p: Plant, k: Controller, eps: float, rel_tol: float, dplant: list[_Mat], dcontroller: list[_Mat], deps: float
+) -> tuple[float, float]: ...
+def adversarial_cost_vjp(
+    p: Plant, k: Controller, eps: float, rel_tol: float, cost_bar: float
+) -> tuple[float, list[_Mat], list[_Mat], float, float]: ...
+def lemma1_jvp(p: Plant, gamma: float, dplant: list[_Mat], dgamma: float) -> tuple[list[_Mat], float, float]: ...
+def lemma1_vjp(
+    p: Plant, gamma: float, f_bar: Optional[_Mat], e_bar: Optional[_Mat], cost_bar: float
+) -> tuple[list[_Mat], float, list[_Mat], float]: ...
+def robust_gamma_jvp(p: Plant, eps: float, rel_tol: float, dplant: list[_Mat], deps: float) -> tuple[float, float]: ...
+def robust_gamma_vjp(p: Plant, eps: float, rel_tol: float, gamma_bar: float) -> tuple[float, list[_Mat], float]: ...
 def dlyap_batch(
     a: npt.NDArray[np.float64], w: npt.NDArray[np.float64], observability: bool, threads: Optional[int]
 ) -> tuple[npt.NDArray[np.float64], list[Optional[BaseException]]]: ...

@@ -116,6 +116,12 @@ fn build(py: Python<'_>, err: &Error) -> PyResult<PyErr> {
             details.set_item("value", *value)?;
             "NoSolutionError"
         }
+        Error::NotDifferentiable { what, reason, gamma } => {
+            details.set_item("what", *what)?;
+            details.set_item("reason", reason)?;
+            details.set_item("gamma", *gamma)?;
+            "NotDifferentiableError"
+        }
         // The core's error enum is non-exhaustive; a future variant still reaches Python typed.
         #[allow(unreachable_patterns)]
         _ => "AdvrobError",

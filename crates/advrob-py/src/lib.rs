@@ -12,6 +12,7 @@ mod hinf;
 mod plant;
 mod results;
 mod sensitivity;
+mod sensitivity_costs;
 mod solve;
 mod stein_batch;
 
@@ -127,6 +128,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(dare, m)?)?;
     m.add_function(wrap_pyfunction!(dlyap, m)?)?;
     sensitivity::register(m)?;
+    sensitivity_costs::register(m)?;
     m.add_function(wrap_pyfunction!(stein_batch::dlyap_batch, m)?)?;
     m.add_function(wrap_pyfunction!(api::closed_loop_matrices, m)?)?;
     m.add_function(wrap_pyfunction!(api::nominal_cost, m)?)?;

@@ -148,6 +148,17 @@ pub enum Error {
         /// The non-finite value obtained.
         value: f64,
     },
+    /// A derivative was asked for where the map has none: a minimum over the level attained
+    /// at the smallest admissible level (a kink), an infinite level, a zero slope.
+    #[error("the {what} is not differentiable here: {reason}")]
+    NotDifferentiable {
+        /// Which map.
+        what: &'static str,
+        /// Why, with the figures.
+        reason: String,
+        /// The level at the point.
+        gamma: f64,
+    },
     /// The host asked to stop (see [`crate::interrupt`]): the solve was abandoned unfinished.
     #[error("interrupted")]
     Interrupted,

@@ -37,7 +37,7 @@ pub fn nominal_cost(cl: &ClosedLoop) -> Result<f64> {
 }
 
 /// `value`, or [`Error::Overflow`] when finite data produced a non-finite figure.
-fn finite_figure(what: &'static str, value: f64) -> Result<f64> {
+pub(crate) fn finite_figure(what: &'static str, value: f64) -> Result<f64> {
     if value.is_finite() {
         Ok(value)
     } else {
@@ -74,6 +74,9 @@ pub struct SoftCost {
     pub spectral_radius: f64,
     /// Relative residual of the Riccati solve.
     pub residual: f64,
+    /// Stationary covariance of the loop under the adversary,
+    /// `Sigma = Aadv Sigma Aadv' + Badv Badv'` (`Aadv = Acl + B1cl Kx`, `Badv = B0cl + B1cl Kw`).
+    pub sigma: Mat<f64>,
 }
 
 /// Soft cost `J_gamma` and adversary power of a closed loop (module docs give the equations):
@@ -128,6 +131,7 @@ pub fn soft_cost(cl: &ClosedLoop, gamma: f64) -> Result<SoftCost> {
         phi_min_eig,
         spectral_radius: sol.spectral_radius,
         residual: sol.residual,
+        sigma,
     })
 }
 

@@ -1,33 +1,5 @@
-r"""Derivatives of the verified DARE and Stein solves, as plain functions of numpy arrays.
+"""Derivatives of the DARE and the Stein equation (see :mod:`advrob.sensitivity`)."""
 
-Forward mode (``*_jvp``) returns the directional derivative of the solution along a tangent of
-the data; reverse mode (``*_vjp``) returns the cotangents of the data for a cotangent of the
-solution, in the Frobenius pairing :math:`\langle U, V\rangle = \operatorname{tr}(U^\top V)`:
-
-.. math::
-
-    \langle \bar X, \mathrm{d}X\rangle + \langle \bar K, \mathrm{d}K\rangle
-    = \langle \bar A, \mathrm{d}A\rangle + \langle \bar B, \mathrm{d}B\rangle
-    + \langle \bar Q, \mathrm{d}Q\rangle + \langle \bar R, \mathrm{d}R\rangle
-    + \langle \bar S, \mathrm{d}S\rangle .
-
-Differentiating the DARE at its stabilizing solution gives a Stein equation on the closed loop
-:math:`A_c = A - BK` (the terms in :math:`\mathrm{d}(B^\top X B + R)` cancel because :math:`K`
-is the minimizer):
-
-.. math::
-
-    \mathrm{d}X = A_c^\top\, \mathrm{d}X\, A_c + \mathrm{d}Q + K^\top \mathrm{d}R\, K + N + N^\top,
-    \qquad N = A_c^\top X (\mathrm{d}A - \mathrm{d}B\, K) - K^\top \mathrm{d}S^\top,
-
-and reverse mode solves the adjoint equation :math:`Y = A_c Y A_c^\top + \operatorname{sym}\bar X
-+ \dots` on the same loop. Each derivative therefore costs one forward solve plus one Stein solve,
-:math:`O(n^3)`, and is verified like the forward solve (residual, stability certificate). The
-solver symmetrizes :math:`Q` and :math:`R`, so their cotangents are symmetric. The formulas hold
-for indefinite :math:`R` (games, with ``maximizer_inputs``) at every level where the forward
-solve succeeds; where it fails, its typed error is raised and no derivative is returned. The
-full equations are in the Rust documentation of ``riccati::sensitivity`` and on the theory page.
-"""
 
 from __future__ import annotations
 
@@ -36,9 +8,9 @@ from typing import Any, Optional, Tuple
 
 import numpy as np
 
-from . import _core
-from ._arrays import as_matrix, choice, real_scalar
-from .riccati import _METHODS, _maximizer_count
+from .. import _core
+from .._arrays import as_matrix, choice, real_scalar
+from ..riccati import _METHODS, _maximizer_count
 
 
 @dataclass(frozen=True)

@@ -109,19 +109,20 @@ struct Linearization<'a> {
 }
 
 impl<'a> Linearization<'a> {
-    fn new(data: DareData<'a>, sol: &'a DareSolution) -> Result<Self> {
+    /// At the verified solution `x` with gain `k` of the DARE on `data`.
+    fn new(data: DareData<'a>, x: MatRef<'a, f64>, k: MatRef<'a, f64>) -> Result<Self> {
         let n = check::square("A", data.a)?;
         let m = data.b.ncols();
         check::shape("B", data.b, n, m)?;
-        check::shape("X", sol.x.as_ref(), n, n)?;
-        check::shape("gain", sol.gain.as_ref(), m, n)?;
+        check::shape("X", x, n, n)?;
+        check::shape("gain", k, m, n)?;
         let r = check::symmetrize(data.r);
-        let g = data.b.transpose() * &sol.x * data.b + &r;
+        let g = data.b.transpose() * x * data.b + &r;
         Ok(Self {
             data,
-            x: sol.x.as_ref(),
-            k: sol.gain.as_ref(),
-            ac: data.a - data.b * sol.gain.as_ref(),
+            x,
+            k,
+            ac: data.a - data.b * k,
             g: g.full_piv_lu(),
         })
     }
@@ -142,7 +143,18 @@ impl<'a> Linearization<'a> {
 /// Stein solver's errors ([`Error::NotStable`] if the loop cannot be certified,
 /// [`Error::NotConverged`]) — never with a silently wrong derivative.
 pub fn dare_jvp(data: DareData<'_>, sol: &DareSolution, t: &DareTangent<'_>) -> Result<DareJvp> {
-    let lin = Linearization::new(data, sol)?;
+    dare_jvp_at(data, sol.x.as_ref(), sol.gain.as_ref(), t)
+}
+
+/// [`dare_jvp`] at a solution `(x, k)` verified by a caller that solved the DARE itself (the
+/// costs and designs of this module's siblings keep only the matrices of their solve).
+pub(crate) fn dare_jvp_at(
+    data: DareData<'_>,
+    x: MatRef<'_, f64>,
+    k: MatRef<'_, f64>,
+    t: &DareTangent<'_>,
+) -> Result<DareJvp> {
+    let lin = Linearization::new(data, x, k)?;
     let (n, m) = (lin.n(), lin.m());
     let ds = check_tangent(t, n, m)?;
     let (dq, dr) = (check::symmetrize(t.q), check::symmetrize(t.r));
@@ -179,7 +191,18 @@ pub fn dare_vjp(
     x_bar: MatRef<'_, f64>,
     gain_bar: Option<MatRef<'_, f64>>,
 ) -> Result<DareVjp> {
-    let lin = Linearization::new(data, sol)?;
+    dare_vjp_at(data, sol.x.as_ref(), sol.gain.as_ref(), x_bar, gain_bar)
+}
+
+/// [`dare_vjp`] at a solution `(x, k)` verified by the caller (as [`dare_jvp_at`]).
+pub(crate) fn dare_vjp_at(
+    data: DareData<'_>,
+    x: MatRef<'_, f64>,
+    k: MatRef<'_, f64>,
+    x_bar: MatRef<'_, f64>,
+    gain_bar: Option<MatRef<'_, f64>>,
+) -> Result<DareVjp> {
+    let lin = Linearization::new(data, x, k)?;
     let (n, m) = (lin.n(), lin.m());
     check::shape("x_bar", x_bar, n, n)?;
     check::finite("x_bar", x_bar)?;
@@ -270,7 +293,7 @@ fn check_tangent(t: &DareTangent<'_>, n: usize, m: usize) -> Result<Mat<f64>> {
 
 /// A Stein solve of a derivative: a right-hand side that is not finite (finite data whose
 /// products overflowed) is reported as an overflow of that right-hand side.
-fn verified_stein(what: &'static str, sol: Result<LyapSolution>) -> Result<LyapSolution> {
+pub(crate) fn verified_stein(what: &'static str, sol: Result<LyapSolution>) -> Result<LyapSolution> {
     sol.map_err(|e| match e {
         Error::NotFinite { .. } => Error::Overflow {
             what,
@@ -281,7 +304,7 @@ fn verified_stein(what: &'static str, sol: Result<LyapSolution>) -> Result<LyapS
 }
 
 /// A derivative that is not finite is an overflow of its inputs' scale, not a number to return.
-fn finite_out(what: &'static str, m: MatRef<'_, f64>) -> Result<()> {
+pub(crate) fn finite_out(what: &'static str, m: MatRef<'_, f64>) -> Result<()> {
     match check::finite(what, m) {
         Err(Error::NotFinite { row, col, .. }) => Err(Error::Overflow {
             what,

@@ -1,0 +1,210 @@
+//! Derivative of Lemma 1 ([`crate::lemma1`]) in the plant and the level `gamma`.
+//!
+//! Lemma 1 solves the game DARE with `B = [B1 B2]`, `Q = C1'C1`,
+//! `R = blkdiag(-gamma^2 I, D12'D12)` and no cross term (synthesis requires `C1'D12 = 0`;
+//! the derivative is that of these formulas, the cross weight held at zero), returns
+//! `[E; F] = -K` and the soft cost `tr(B0'M B0)` with
+//!
+//! ```text
+//! M = P + L Phi^-1 L',    L = P B1,    Phi = gamma^2 I - B1'P B1.
+//! ```
+//!
+//! Forward mode: `(dP, dK)` from the DARE's derivative ([`super::dare_jvp`]), then
+//! `dPhi = 2 gamma dgamma I - dB1'P B1 - B1'dP B1 - B1'P dB1`, `dL = dP B1 + P dB1`,
+//! `dM = dP + dL Phi^-1 L' + L Phi^-1 dL' - L Phi^-1 dPhi Phi^-1 L'`,
+//! `dcost = 2 <M B0, dB0> + <B0 B0', dM>`. Reverse mode transposes each step and ends in the
+//! DARE's adjoint ([`super::dare_vjp`]): one Stein solve on the game's closed loop, `O(n^3)`.
+
+use super::costs::check_finite_scalar;
+use super::duals::{frobenius, PlantDual};
+use super::solves::{dare_jvp_at, dare_vjp_at, DareData, DareTangent};
+use crate::controller::hstack;
+use crate::error::Result;
+use crate::eval::finite_figure;
+use crate::game::{lemma1, Lemma1};
+use crate::plant::Plant;
+use faer::linalg::solvers::{PartialPivLu, Solve};
+use faer::{Mat, Scale};
+
+/// Forward mode of Lemma 1: the gains, the cost and their derivatives.
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub struct Lemma1Jvp {
+    /// Lemma 1 at the point.
+    pub lemma1: Lemma1,
+    /// `dF` (`u = F x`).
+    pub f: Mat<f64>,
+    /// `dE` (`d = E x`).
+    pub e: Mat<f64>,
+    /// `d tr(B0'M B0)`.
+    pub cost: f64,
+}
+
+/// Reverse mode of Lemma 1: the cotangents of the plant and of `gamma`.
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub struct Lemma1Vjp {
+    /// Lemma 1 at the point.
+    pub lemma1: Lemma1,
+    /// The plant's cotangent (zero in `C2`, `D20`, `D21`, which Lemma 1 does not read).
+    pub plant: PlantDual,
+    /// `gamma`'s cotangent.
+    pub gamma: f64,
+}
+
+/// Forward mode of Lemma 1 along `(dp, dgamma)` (module docs).
+pub fn lemma1_jvp(plant: &Plant, gamma: f64, dp: &PlantDual, dgamma: f64) -> Result<Lemma1Jvp> {
+    dp.check_fits(plant)?;
+    check_finite_scalar("dgamma", dgamma)?;
+    let point = Point::new(plant, gamma)?;
+    let (p, b1, nd) = (&point.l1.p, &plant.b1, plant.nd());
+    let dq = sym2(&(dp.c1.transpose() * &plant.c1));
+    let dr = blkdiag(
+        &(Scale(-2.0 * gamma * dgamma) * Mat::<f64>::identity(nd, nd)),
+        &sym2(&(dp.d12.transpose() * &plant.d12)),
+    );
+    let db = hstack(dp.b1.as_ref(), dp.b2.as_ref());
+    let tangent = DareTangent {
+        a: dp.a.as_ref(),
+        b: db.as_ref(),
+        q: dq.as_ref(),
+        r: dr.as_ref(),
+        s: None,
+    };
+    let d = dare_jvp_at(point.data(), p.as_ref(), point.l1.dare.gain.as_ref(), &tangent)?;
+    let dphi = Scale(2.0 * gamma * dgamma) * Mat::<f64>::identity(nd, nd)
+        - sym2(&(dp.b1.transpose() * p * b1))
+        - b1.transpose() * &d.x * b1;
+    let dl = &d.x * b1 + p * &dp.b1;
+    let phi_inv_lt = point.phi.solve(point.l.transpose());
+    let dm = &d.x + sym2(&(&dl * &phi_inv_lt)) - phi_inv_lt.transpose() * &dphi * &phi_inv_lt;
+    let dcost = 2.0 * frobenius((&point.l1.m * &plant.b0).as_ref(), dp.b0.as_ref())
+        + frobenius((&plant.b0 * plant.b0.transpose()).as_ref(), dm.as_ref());
+    let dk = d.gain;
+    Ok(Lemma1Jvp {
+        f: -dk.as_ref().subrows(nd, plant.nu()),
+        e: -dk.as_ref().subrows(0, nd),
+        cost: finite_figure("derivative of Lemma 1's cost", dcost)?,
+        lemma1: point.l1,
+    })
+}
+
+/// Reverse mode of Lemma 1 for the cotangents `f_bar` of `F`, `e_bar` of `E` (`None`: zero)
+/// and `cost_bar` of the cost.
+pub fn lemma1_vjp(
+    plant: &Plant,
+    gamma: f64,
+    f_bar: Option<faer::MatRef<'_, f64>>,
+    e_bar: Option<faer::MatRef<'_, f64>>,
+    cost_bar: f64,
+) -> Result<Lemma1Vjp> {
+    check_finite_scalar("cost_bar", cost_bar)?;
+    let point = Point::new(plant, gamma)?;
+    let (nx, nd, nu) = (plant.nx(), plant.nd(), plant.nu());
+    let fb = cotangent("F_bar", f_bar, nu, nx)?;
+    let eb = cotangent("E_bar", e_bar, nd, nx)?;
+    let (p, b1) = (&point.l1.p, &plant.b1);
+    let mut out = PlantDual::zeros(plant);
+    // cost = tr(B0'M B0), M = P + L Phi^-1 L'.
+    let m_bar = Scale(cost_bar) * (&plant.b0 * plant.b0.transpose());
+    out.b0 += Scale(2.0 * cost_bar) * (&point.l1.m * &plant.b0);
+    let phi_inv_lt = point.phi.solve(point.l.transpose()); // Phi^-1 L'
+    let l_bar = Scale(2.0) * (&m_bar * phi_inv_lt.transpose());
+    let phi_bar = -(&phi_inv_lt * &m_bar * phi_inv_lt.transpose());
+    let mut p_bar = &m_bar + &l_bar * b1.transpose();
+    out.b1 += p * &l_bar;
+    // Phi = gamma^2 I - B1'P B1.
+    let mut gamma_bar = 2.0 * gamma * phi_bar.diagonal().column_vector().sum();
+    p_bar -= b1 * &phi_bar * b1.transpose();
+    out.b1 -= Scale(2.0) * (p * b1 * &phi_bar);
+    // [E; F] = -K, then the DARE's adjoint.
+    let k_bar = -vstack_rows(&eb, &fb);
+    let d = dare_vjp_at(
+        point.data(),
+        p.as_ref(),
+        point.l1.dare.gain.as_ref(),
+        p_bar.as_ref(),
+        Some(k_bar.as_ref()),
+    )?;
+    out.a += &d.a;
+    out.b1 += d.b.as_ref().subcols(0, nd);
+    out.b2 += d.b.as_ref().subcols(nd, nu);
+    out.c1 += Scale(2.0) * (&plant.c1 * &d.q);
+    out.d12 += Scale(2.0) * (&plant.d12 * d.r.as_ref().submatrix(nd, nd, nu, nu));
+    gamma_bar -= 2.0 * gamma * d.r.as_ref().submatrix(0, 0, nd, nd).diagonal().column_vector().sum();
+    Ok(Lemma1Vjp {
+        lemma1: point.l1,
+        plant: out,
+        gamma: finite_figure("cotangent of gamma", gamma_bar)?,
+    })
+}
+
+/// Lemma 1 at a point with the matrices both modes reuse.
+struct Point<'a> {
+    plant: &'a Plant,
+    l1: Lemma1,
+    b: Mat<f64>,
+    q: Mat<f64>,
+    r: Mat<f64>,
+    /// `L = P B1`.
+    l: Mat<f64>,
+    phi: PartialPivLu<f64>,
+}
+
+impl<'a> Point<'a> {
+    fn new(plant: &'a Plant, gamma: f64) -> Result<Self> {
+        let l1 = lemma1(plant, gamma)?;
+        let nd = plant.nd();
+        let g2 = Scale(gamma * gamma) * Mat::<f64>::identity(nd, nd);
+        let l = &l1.p * &plant.b1;
+        let phi = &g2 - plant.b1.transpose() * &l;
+        Ok(Self {
+            b: hstack(plant.b1.as_ref(), plant.b2.as_ref()),
+            q: plant.q(),
+            r: blkdiag(&(-g2), &plant.r()),
+            phi: phi.partial_piv_lu(),
+            l,
+            l1,
+            plant,
+        })
+    }
+
+    fn data(&self) -> DareData<'_> {
+        DareData {
+            a: self.plant.a.as_ref(),
+            b: self.b.as_ref(),
+            q: self.q.as_ref(),
+            r: self.r.as_ref(),
+            s: None,
+        }
+    }
+}
+
+/// A cotangent argument of shape `(rows, cols)`, zero when absent.
+fn cotangent(name: &'static str, m: Option<faer::MatRef<'_, f64>>, rows: usize, cols: usize) -> Result<Mat<f64>> {
+    match m {
+        Some(m) => {
+            crate::check::shape(name, m, rows, cols)?;
+            crate::check::finite(name, m)?;
+            Ok(m.to_owned())
+        }
+        None => Ok(Mat::zeros(rows, cols)),
+    }
+}
+
+fn sym2(m: &Mat<f64>) -> Mat<f64> {
+    m + m.transpose()
+}
+
+fn blkdiag(a: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
+    let (n, m) = (a.nrows(), b.nrows());
+    Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
+        (true, true) => a[(i, j)],
+        (false, false) => b[(i - n, j - n)],
+        _ => 0.0,
+    })
+}
+
+fn vstack_rows(a: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
+    crate::controller::vstack(a.as_ref(), b.as_ref())
+}
