@@ -5,6 +5,7 @@
 
 mod common;
 
+mod cost_sensitivity;
 mod dare_identities;
 mod fast_path;
 mod hinf;
