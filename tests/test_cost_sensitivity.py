@@ -290,3 +290,73 @@ def test_bad_tangents_are_named() -> None:
         sens.nominal_cost_vjp(p, k, float("nan"))
     with pytest.raises(ShapeError, match="F_bar"):
         sens.lemma1_vjp(_state_feedback(1), 10.0, F_bar=np.ones((5, 5)))
+
+
+
+def _units(nx: int, spread: float) -> Tuple[np.ndarray, np.ndarray]:
+    t = np.diag(10.0 ** np.linspace(-spread / 2, spread / 2, nx))
+    return t, np.diag(1 / np.diag(t))
+
+
+def _in_units(m: Dict[str, np.ndarray], t: np.ndarray, ti: np.ndarray) -> Dict[str, np.ndarray]:
+    """Plant fields (or their tangents) in the states x' = T x: A -> T A T^-1, B -> T B, C -> C T^-1."""
+    left = {"A", "B0", "B1", "B2"}
+    right = {"A", "C1", "C2"}
+    return {f: (t if f in left else np.eye(v.shape[0])) @ v @ (ti if f in right else np.eye(v.shape[1]))
+            for f, v in m.items()}
+
+
+def _plant_fields(p: advrob.Plant) -> Dict[str, np.ndarray]:
+    return {f: getattr(p, f) for f in PF}
+
+
+def _richardson(f: Callable[[float], float], h: float) -> float:
+    """Central difference extrapolated to order h^4 (loops near instability curve sharply)."""
+    return (4 * _central(f, h / 2) - _central(f, h)) / 3
+
+
+def _hard_problem(kind: str, seed: int):
+    """``(plant, controller, plant tangent, controller tangent)`` of one hard kind."""
+    p, k = _random_loop(seed)
+    rng = np.random.default_rng(60_000 + seed)
+    tp, tk = _direction(rng, p, PF), _direction(rng, k, CF)
+    if kind == "loop radius 0.995":
+        # A scaled so that the closed loop's radius is 0.995 (bisection on the scale).
+        lo, hi = 0.0, 1.0
+        while _radius(advrob.closed_loop(advrob.Plant(**{**_plant_fields(p), "A": hi * p.A}), k).A) < 0.995:
+            lo, hi = hi, 2 * hi
+        for _ in range(60):
+            mid = (lo + hi) / 2
+            q = advrob.Plant(**{**_plant_fields(p), "A": mid * p.A})
+            lo, hi = (mid, hi) if _radius(advrob.closed_loop(q, k).A) < 0.995 else (lo, mid)
+        return advrob.Plant(**{**_plant_fields(p), "A": lo * p.A}), k, tp, tk
+    t, ti = _units(p.A.shape[0], 6.0)
+    return advrob.Plant(**_in_units(_plant_fields(p), t, ti)), k, _in_units(tp, t, ti), tk
+
+
+HARD_KINDS = ("loop radius 0.995", "states in units over 6 decades")
+
+
+@pytest.mark.parametrize("kind", HARD_KINDS)
+@pytest.mark.parametrize("seed", range(20))
+def test_cost_derivatives_on_hard_loops(kind: str, seed: int) -> None:
+    """Badly scaled states and loops near instability: NC and (J, power) against central differences."""
+    p, k, tp, tk = _hard_problem(kind, seed)
+    h = 1e-6
+
+    def moved(s: float) -> Tuple[advrob.Plant, advrob.Controller]:
+        return _moved_plant(p, tp, s), _moved_controller(k, tk, s)
+
+    _, d = sens.nominal_cost_jvp(p, k, dplant=tp, dcontroller=tk)
+    g = sens.nominal_cost_vjp(p, k)
+    scale = _norm(g.plant, g.controller) * _norm(tp, tk)
+    _assert_close(_richardson(lambda s: advrob.nominal_cost(*moved(s)), h), d, scale, f"NC, {kind}")
+    _assert_close(d, _pair(g.plant, tp) + _pair(g.controller, tk), 1e-4 * scale, f"NC pairing, {kind}")
+    gamma = 1.05 * advrob.hinf_norm(p, k)
+    j = sens.soft_cost_jvp(p, k, gamma, dplant=tp, dcontroller=tk)
+    for bar, field, d in (((1.0, 0.0), "cost", j.dcost), ((0.0, 1.0), "power", j.dpower)):
+        gs = sens.soft_cost_vjp(p, k, gamma, cost_bar=bar[0], power_bar=bar[1])
+        scale = _norm(gs.plant, gs.controller) * _norm(tp, tk)
+        fd = _richardson(lambda s: getattr(advrob.soft_cost(*moved(s), gamma), field), h)
+        _assert_close(fd, d, scale, f"{field}, {kind}")
+        _assert_close(d, _pair(gs.plant, tp) + _pair(gs.controller, tk), 1e-4 * scale, f"{field} pairing, {kind}")
