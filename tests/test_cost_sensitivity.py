@@ -357,6 +357,6 @@ def test_cost_derivatives_on_hard_loops(kind: str, seed: int) -> None:
     for bar, field, d in (((1.0, 0.0), "cost", j.dcost), ((0.0, 1.0), "power", j.dpower)):
         gs = sens.soft_cost_vjp(p, k, gamma, cost_bar=bar[0], power_bar=bar[1])
         scale = _norm(gs.plant, gs.controller) * _norm(tp, tk)
-        fd = _richardson(lambda s, field=field: getattr(advrob.soft_cost(*moved(s), gamma), field), h)  # type: ignore[misc]
+        fd = _richardson(lambda s, field=field: getattr(advrob.soft_cost(*moved(s), gamma), field), h)
         _assert_close(fd, d, scale, f"{field}, {kind}")
         _assert_close(d, _pair(gs.plant, tp) + _pair(gs.controller, tk), 1e-4 * scale, f"{field} pairing, {kind}")
