@@ -7,7 +7,8 @@ r"""The paper's state-feedback designs as differentiable JAX functions (see :mod
 * Algorithm 2's level :math:`\gamma^\star(\theta)`, where the adversary power of Lemma 1's design
   equals the budget, :math:`p(\gamma^\star, \theta) = \varepsilon`, differentiated by the
   implicit function theorem: :math:`\mathrm d\gamma^\star = -(\partial_\theta p\, \mathrm d\theta
-  - \mathrm d\varepsilon) / \partial_\gamma p`.
+  - \mathrm d\varepsilon) / \partial_\gamma p`, both derivatives from the core
+  (``riccati::sensitivity::robust_level``).
 """
 
 from __future__ import annotations
@@ -18,11 +19,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..errors import InvalidArgumentError, NotDifferentiableError
+from ..errors import InvalidArgumentError
 from ..plant import Plant
-from ..synthesis import robust_controller
+from ..sensitivity import robust_gamma_vjp
 from . import _callbacks
-from ._costs import PLANT_FIELDS, Arrays, _fields, _soft, closed_loop
+from ._costs import PLANT_FIELDS, Arrays, _fields
 from ._solves import _dare, _float64
 
 
@@ -85,25 +86,18 @@ def lemma1(plant: Any, gamma: Any) -> Tuple[jax.Array, jax.Array, jax.Array]:
     return _lemma1(_state_feedback(plant), _float64("gamma", gamma))
 
 
-def _static(f: jax.Array) -> Arrays:
-    return {"A": jnp.zeros((0, 0)), "B": jnp.zeros((0, f.shape[1])), "C": jnp.zeros((f.shape[0], 0)), "D": f}
-
-
-def _design_power(p: Arrays, gamma: jax.Array) -> jax.Array:
-    """The worst-case adversary power against Lemma 1's design at ``gamma``."""
-    f, _, _ = _lemma1(p, gamma)
-    return _soft(closed_loop(p, _static(f)), gamma)[1]
-
-
 @_callbacks.reraise_typed
 def robust_gamma(plant: Any, eps: Any) -> jax.Array:
     r"""Algorithm 2's level :math:`\gamma^\star` for the budget ``eps``, differentiable in the plant and ``eps``.
 
-    The level is found by the core (:func:`advrob.robust_controller`) and differentiated by the
-    implicit function theorem on :math:`p(\gamma^\star, \theta) = \varepsilon`: the returned value
-    is :math:`\gamma^\star - (p(\gamma^\star,\theta) - \varepsilon)/\partial_\gamma p` with the
-    denominator held constant, whose value is :math:`\gamma^\star` to the search's tolerance and
-    whose first derivatives are the implicit ones. Evaluated eagerly (not under ``jit``).
+    The level and its derivatives come from the core in one call
+    (:func:`advrob.sensitivity.robust_gamma_vjp`: Algorithm 2, then the implicit function
+    theorem on :math:`p(\gamma^\star, \theta) = \varepsilon`, one reverse pass through the soft
+    cost, the closed loop and Lemma 1). The returned value is
+    :math:`\gamma^\star + \langle\bar\theta, \theta - \theta_0\rangle + \bar\varepsilon(\varepsilon - \varepsilon_0)`
+    at :math:`(\theta, \varepsilon) = (\theta_0, \varepsilon_0)`: :math:`\gamma^\star` in value, the
+    implicit derivatives in first order (``jax.grad`` and ``jax.jacfwd``; second derivatives are
+    not provided). Evaluated eagerly (not under ``jit``).
 
     Parameters
     ----------
@@ -130,23 +124,15 @@ def robust_gamma(plant: Any, eps: Any) -> jax.Array:
     >>> jax.config.update("jax_enable_x64", True)
     >>> import advrob.jax as aj
     >>> p = advrob.examples.integrator("state_feedback")
-    >>> abs(float(aj.robust_gamma(p, 0.05)) - advrob.robust_controller(p, 0.05).gamma) < 1e-6  # doctest: +SKIP
+    >>> abs(float(aj.robust_gamma(p, 0.05)) - advrob.robust_controller(p, 0.05).gamma) < 1e-6
     True
-
-    Skipped in the doctest run: the eager differentiation of the design's power takes 5 to 15 s
-    (``tests/test_jax.py`` checks the value and its derivatives).
     """
     p = _state_feedback(plant)
     eps = _float64("eps", eps)
-    concrete = {f: np.asarray(jax.lax.stop_gradient(v)) for f, v in p.items()}
-    design = robust_controller(Plant(**concrete), float(jax.lax.stop_gradient(eps)), rel_tol=1e-12)
-    if not np.isfinite(design.gamma) or design.at_boundary:
-        raise NotDifferentiableError(
-            f"Algorithm 2's level at eps = {float(eps):g} is {'infinite' if not np.isfinite(design.gamma) else 'at the smallest admissible level'}: "
-            "it is not differentiable there",
-            {"gamma": design.gamma, "power": design.power, "at_boundary": design.at_boundary},
-        )
-    gamma = jnp.asarray(design.gamma)
-    slope = jax.lax.stop_gradient(jax.grad(lambda g: _design_power(p, g))(gamma))
-    level: jax.Array = gamma - (_design_power(p, gamma) - eps) / slope
+    fixed = {f: jax.lax.stop_gradient(v) for f, v in p.items()}
+    eps0 = jax.lax.stop_gradient(eps)
+    g = robust_gamma_vjp(Plant(**{f: np.asarray(v) for f, v in fixed.items()}), float(eps0), 1.0, rel_tol=1e-12)
+    level: jax.Array = g.gamma + g.eps * (eps - eps0)
+    for f in PLANT_FIELDS:
+        level = level + jnp.vdot(jnp.asarray(g.plant[f]), p[f] - fixed[f])
     return level
