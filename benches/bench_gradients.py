@@ -15,6 +15,11 @@ Q = I, R = I), the medians of:
   ``kron/jax`` compares the Kronecker adjoint alone with advrob's whole gradient, forward
   solve included.
 
+* ``pytensor``: ``pytensor.grad`` of the same ``L`` through pytensor's ``solve_discrete_are``
+  (scipy's forward solve and pytensor's own adjoint), compiled once; the column appears when
+  pytensor is installed (``pip install -r benches/requirements.txt``) and compares with ``vjp``
+  (both the gradient from scratch, forward solve included).
+
 ``--costs`` times the paper's costs instead: ``advrob.nominal_cost``, ``soft_cost`` and
 ``adversarial_cost`` against their reverse mode in :mod:`advrob.sensitivity` (forward
 evaluation plus the adjoint), on an output-feedback plant with ``n`` states and the LQG
@@ -45,6 +50,21 @@ import advrob.jax as aj  # noqa: E402
 from advrob import sensitivity  # noqa: E402
 from advrob.jax._solves import _stein_solve  # noqa: E402
 from advrob.sensitivity import dare_vjp  # noqa: E402
+
+
+try:  # optional: the pytensor column
+    import pytensor
+    import pytensor.tensor as pt
+    from pytensor.tensor.linalg import solve_discrete_are as pt_dare
+except ImportError:  # pragma: no cover - depends on the environment
+    pytensor = None
+
+
+def pytensor_grad_a():
+    """A compiled ``(A, B, Q, R, W) -> dL/dA`` for ``L = <W, X>`` through pytensor's DARE."""
+    a, b, q, r, w = (pt.dmatrix(name) for name in "ABQRW")
+    loss = (w * pt_dare(a, b, q, r)).sum()
+    return pytensor.function([a, b, q, r, w], pytensor.grad(loss, a))
 
 
 def problem(n: int):
@@ -128,8 +148,9 @@ def main() -> None:
     if args.costs:
         cost_rows(args.sizes, args.repeat)
         return
+    pt_grad = pytensor_grad_a() if pytensor is not None else None
     print(f"{'n':>4} {'forward':>11} {'vjp':>11} {'jax grad':>11} {'kronecker':>11} {'adjoint':>11} "
-          f"{'vjp/fwd':>8} {'kron/jax':>9} {'kron/adj':>9}")
+          f"{'vjp/fwd':>8} {'kron/jax':>9} {'kron/adj':>9}" + (f" {'pytensor':>11} {'pt/vjp':>7}" if pt_grad else ""))
     for n in args.sizes:
         a, b, q, r, w = problem(n)
         grad = jax.jit(jax.grad(lambda a: jnp.sum(w * aj.dare(a, b, q, r))))
@@ -140,6 +161,8 @@ def main() -> None:
         kron = np.asarray(kronecker_grad_a(ja, jb, jr, x, k, jw))
         adj = np.asarray(adjoint_grad_a(ja, jb, x, k, jw))
         agree = max(np.linalg.norm(ours - kron), np.linalg.norm(adj - kron)) / np.linalg.norm(kron)
+        if pt_grad is not None:
+            agree = max(agree, np.linalg.norm(pt_grad(a, b, q, r, w) - kron) / np.linalg.norm(kron))
         t = {
             "forward": median_time(lambda: advrob.dare(a, b, q, r), args.repeat),
             "vjp": median_time(lambda: dare_vjp(a, b, q, r, x_bar=w), args.repeat),
@@ -147,10 +170,13 @@ def main() -> None:
             "kron": median_time(lambda: kronecker_grad_a(ja, jb, jr, x, k, jw), args.repeat),
             "adj": median_time(lambda: adjoint_grad_a(ja, jb, x, k, jw), args.repeat),
         }
+        if pt_grad is not None:
+            t["pt"] = median_time(lambda: pt_grad(a, b, q, r, w), args.repeat)
         print(f"{n:>4} {t['forward'] * 1e6:>9.1f}us {t['vjp'] * 1e6:>9.1f}us {t['jax'] * 1e6:>9.1f}us "
               f"{t['kron'] * 1e6:>9.1f}us {t['adj'] * 1e6:>9.1f}us {t['vjp'] / t['forward']:>8.2f} "
               f"{t['kron'] / t['jax']:>9.2f} {t['kron'] / t['adj']:>9.2f}"
-              f"   (gradients agree to {agree:.1e})")
+              + (f" {t['pt'] * 1e6:>9.1f}us {t['pt'] / t['vjp']:>7.2f}" if "pt" in t else "")
+              + f"   (gradients agree to {agree:.1e})")
 
 
 if __name__ == "__main__":
