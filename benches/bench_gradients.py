@@ -51,7 +51,6 @@ from advrob import sensitivity  # noqa: E402
 from advrob.jax._solves import _stein_solve  # noqa: E402
 from advrob.sensitivity import dare_vjp  # noqa: E402
 
-
 try:  # optional: the pytensor column
     import pytensor
     import pytensor.tensor as pt
