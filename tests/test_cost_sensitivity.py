@@ -201,16 +201,24 @@ def _robust_budget(p: advrob.Plant) -> Tuple[float, float]:
 
 
 @pytest.mark.parametrize("seed", range(N_PROBLEMS))
-def test_robust_gamma_derivatives_match_finite_differences(seed: int) -> None:
+def test_robust_design_derivatives_match_finite_differences(seed: int) -> None:
     p = _state_feedback(seed)
     eps, level = _robust_budget(p)
     rng = np.random.default_rng(50_000 + seed)
     tp, te = _structured_direction(rng, p), float(rng.standard_normal()) * eps
-    gamma, d = sens.robust_gamma_jvp(p, eps, dplant=tp, deps=te)
-    assert gamma == pytest.approx(level, rel=1e-9)
-    g = sens.robust_gamma_vjp(p, eps)
-    fd = _central(lambda h: advrob.robust_controller(_moved_plant(p, tp, h), eps + h * te, rel_tol=1e-13).gamma,
-                  1e-5)
+    j = sens.robust_design_jvp(p, eps, dplant=tp, deps=te)
+    design = advrob.robust_controller(p, eps, rel_tol=1e-13)
+    assert j.gamma == pytest.approx(level, rel=1e-9)
+    np.testing.assert_allclose(j.F, design.controller.D, rtol=1e-7, atol=1e-9 * np.abs(j.F).max())
+    fb = rng.standard_normal(j.F.shape)
+    g = sens.robust_design_vjp(p, eps, gamma_bar=1.0, F_bar=fb)
+
+    def weighed(h: float) -> float:
+        d = advrob.robust_controller(_moved_plant(p, tp, h), eps + h * te, rel_tol=1e-13)
+        return d.gamma + float(np.sum(fb * d.controller.D))
+
+    fd = _central(weighed, 1e-5)
+    d = j.dgamma + float(np.sum(fb * j.dF))
     scale = np.sqrt(_norm(g.plant) ** 2 + g.eps**2) * np.sqrt(_norm(tp) ** 2 + te**2)
     _assert_close(fd, d, scale, "jvp")
     _assert_close(d, _pair(g.plant, tp) + g.eps * te, 1e-4 * scale, "vjp pairing")
@@ -253,13 +261,13 @@ def test_adversarial_cost_at_zero_budget_is_not_differentiable() -> None:
         sens.adversarial_cost_vjp(p, k, 0.0)
 
 
-def test_robust_gamma_at_zero_budget_and_off_state_feedback_raise() -> None:
+def test_robust_design_at_zero_budget_and_off_state_feedback_raise() -> None:
     p = _state_feedback(5)
     with pytest.raises(NotDifferentiableError, match="infinite"):
-        sens.robust_gamma_vjp(p, 0.0)
+        sens.robust_design_vjp(p, 0.0)
     q, _ = _random_loop(5)
     with pytest.raises(InvalidArgumentError, match="state-feedback"):
-        sens.robust_gamma_jvp(q, 0.1)
+        sens.robust_design_jvp(q, 0.1)
 
 
 def test_unstable_loop_is_refused_not_differentiated() -> None:

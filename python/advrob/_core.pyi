@@ -55,8 +55,8 @@ __all__ = [
     "nominal_cost_jvp",
     "nominal_cost_vjp",
     "robust_controller",
-    "robust_gamma_jvp",
-    "robust_gamma_vjp",
+    "robust_design_jvp",
+    "robust_design_vjp",
     "soft_cost",
     "soft_cost_jvp",
     "soft_cost_vjp",
@@ -365,8 +365,12 @@ def lemma1_jvp(p: Plant, gamma: float, dplant: list[_Mat], dgamma: float) -> tup
 def lemma1_vjp(
     p: Plant, gamma: float, f_bar: Optional[_Mat], e_bar: Optional[_Mat], cost_bar: float
 ) -> tuple[list[_Mat], float, list[_Mat], float]: ...
-def robust_gamma_jvp(p: Plant, eps: float, rel_tol: float, dplant: list[_Mat], deps: float) -> tuple[float, float]: ...
-def robust_gamma_vjp(p: Plant, eps: float, rel_tol: float, gamma_bar: float) -> tuple[float, list[_Mat], float]: ...
+def robust_design_jvp(
+    p: Plant, eps: float, rel_tol: float, dplant: list[_Mat], deps: float
+) -> tuple[float, _Mat, float, _Mat]: ...
+def robust_design_vjp(
+    p: Plant, eps: float, rel_tol: float, gamma_bar: float, f_bar: Optional[_Mat]
+) -> tuple[float, _Mat, list[_Mat], float]: ...
 def dlyap_batch(
     a: npt.NDArray[np.float64], w: npt.NDArray[np.float64], observability: bool, threads: Optional[int]
 ) -> tuple[npt.NDArray[np.float64], list[Optional[BaseException]]]: ...

@@ -218,40 +218,52 @@ pub fn lemma1_vjp<'py>(
     ))
 }
 
-/// `(gamma*, dgamma*)` along `(dplant, deps)`.
+/// `(gamma*, F*, dgamma*, dF*)`: Algorithm 2's level and gain and their derivatives along
+/// `(dplant, deps)`.
 #[pyfunction]
-pub fn robust_gamma_jvp(
-    py: Python<'_>,
+pub fn robust_design_jvp<'py>(
+    py: Python<'py>,
     p: PyRef<'_, PyPlant>,
     eps: f64,
     rel_tol: f64,
     dplant: Vec<In<'_>>,
     deps: f64,
-) -> PyResult<(f64, f64)> {
+) -> PyResult<(f64, Array<'py>, f64, Array<'py>)> {
     let dp = plant_dual("dplant", &dplant)?;
     let plant = &p.0;
-    detached(py, || {
+    let (g, dgamma, df) = detached(py, || {
         let g = sens::robust_level_gradient(plant, eps, rel_tol)?;
-        Ok((g.gamma, g.jvp(&dp, deps)?))
-    })
+        let (dgamma, df) = g.design_jvp(plant, &dp, deps)?;
+        Ok((g, dgamma, df))
+    })?;
+    Ok((
+        g.gamma,
+        to_numpy(py, g.lemma1.f.as_ref()),
+        dgamma,
+        to_numpy(py, df.as_ref()),
+    ))
 }
 
-/// `(gamma*, plant_bar, eps_bar)` for the cotangent `gamma_bar`.
+/// `(gamma*, F*, plant_bar, eps_bar)` for the cotangents `gamma_bar` of `gamma*` and `f_bar`
+/// of `F*`.
 #[pyfunction]
-pub fn robust_gamma_vjp<'py>(
+#[pyo3(signature = (p, eps, rel_tol, gamma_bar, f_bar))]
+pub fn robust_design_vjp<'py>(
     py: Python<'py>,
     p: PyRef<'_, PyPlant>,
     eps: f64,
     rel_tol: f64,
     gamma_bar: f64,
-) -> PyResult<(f64, Arrays<'py>, f64)> {
+    f_bar: Option<In<'_>>,
+) -> PyResult<(f64, Array<'py>, Arrays<'py>, f64)> {
+    let fb = f_bar.as_ref().map(to_mat);
     let plant = &p.0;
-    let (gamma, pb, eb) = detached(py, || {
+    let (g, pb, eb) = detached(py, || {
         let g = sens::robust_level_gradient(plant, eps, rel_tol)?;
-        let (pb, eb) = g.vjp(gamma_bar)?;
-        Ok((g.gamma, pb, eb))
+        let (pb, eb) = g.design_vjp(plant, gamma_bar, fb.as_ref().map(|m| m.as_ref()))?;
+        Ok((g, pb, eb))
     })?;
-    Ok((gamma, out(py, &pb.fields()), eb))
+    Ok((g.gamma, to_numpy(py, g.lemma1.f.as_ref()), out(py, &pb.fields()), eb))
 }
 
 /// Add this module's functions to `advrob._core`.
@@ -264,7 +276,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(adversarial_cost_vjp, m)?)?;
     m.add_function(wrap_pyfunction!(lemma1_jvp, m)?)?;
     m.add_function(wrap_pyfunction!(lemma1_vjp, m)?)?;
-    m.add_function(wrap_pyfunction!(robust_gamma_jvp, m)?)?;
-    m.add_function(wrap_pyfunction!(robust_gamma_vjp, m)?)?;
+    m.add_function(wrap_pyfunction!(robust_design_jvp, m)?)?;
+    m.add_function(wrap_pyfunction!(robust_design_vjp, m)?)?;
     Ok(())
 }

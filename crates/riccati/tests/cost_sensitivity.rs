@@ -87,11 +87,15 @@ fn random_controller_dual(r: &mut ChaCha8Rng, k: &Controller) -> ControllerDual 
     }
 }
 
-fn moved(p: &Plant, k: &Controller, dp: &PlantDual, dk: &ControllerDual, h: f64) -> (Plant, Controller) {
+fn moved_plant(p: &Plant, dp: &PlantDual, h: f64) -> Plant {
     let mut m = matrices(p);
     for (mi, di) in m.iter_mut().zip(dp.fields()) {
         *mi += Scale(h) * di;
     }
+    plant_of(&m)
+}
+
+fn moved(p: &Plant, k: &Controller, dp: &PlantDual, dk: &ControllerDual, h: f64) -> (Plant, Controller) {
     let c = |x: &Mat<f64>, d: &Mat<f64>| x + Scale(h) * d;
     let k = Controller::new(
         c(&k.ak, &dk.ak).as_ref(),
@@ -100,7 +104,7 @@ fn moved(p: &Plant, k: &Controller, dp: &PlantDual, dk: &ControllerDual, h: f64)
         c(&k.dk, &dk.dk).as_ref(),
     )
     .unwrap();
-    (plant_of(&m), k)
+    (moved_plant(p, dp, h), k)
 }
 
 /// `|fd - d| <= 1e-6 * scale`.
@@ -263,4 +267,34 @@ fn an_unstable_loop_is_refused() {
     unstable.a = &p.a * Scale(1.5 / spectral_radius(&p.a));
     let e = nominal_cost_vjp(&unstable, &k, 1.0).unwrap_err();
     assert!(matches!(e, Error::NotStable { .. }), "{e}");
+}
+
+#[test]
+fn robust_design_reverse_mode_is_the_transpose_of_forward_mode_and_matches_differences() {
+    use riccati::sensitivity::robust_level_gradient;
+    let p = common::integrator_sf(0.5);
+    let eps = 0.05;
+    let g = robust_level_gradient(&p, eps, 1e-13).unwrap();
+    let mut r = rng(400);
+    let mut dp = random_dual(&mut r, &p);
+    // Keep the plant state feedback with C1'D12 = 0: move A, B0, B1, B2 only.
+    for m in [&mut dp.c1, &mut dp.d12, &mut dp.c2, &mut dp.d20, &mut dp.d21] {
+        *m = Mat::zeros(m.nrows(), m.ncols());
+    }
+    let (deps, fb) = (0.3 * eps, randn(&mut r, 1, 2));
+    let (dgamma, df) = g.design_jvp(&p, &dp, deps).unwrap();
+    let (pb, eb) = g.design_vjp(&p, 1.0, Some(fb.as_ref())).unwrap();
+    let lhs = dgamma + riccati::sensitivity::duals::frobenius(fb.as_ref(), df.as_ref());
+    let rhs = pb.dot(&dp) + eb * deps;
+    assert!((lhs - rhs).abs() <= 1e-9 * lhs.abs(), "{lhs} vs {rhs}");
+    let level = |h: f64| {
+        riccati::robust_controller(&moved_plant(&p, &dp, h), eps + h * deps, 1e-13)
+            .unwrap()
+            .gamma
+    };
+    let h = 1e-5;
+    let fd = (level(h) - level(-h)) / (2.0 * h);
+    let (grad, grad_eps) = g.vjp(1.0).unwrap();
+    let scale = (grad.dot(&grad) + grad_eps * grad_eps).sqrt() * (dp.dot(&dp) + deps * deps).sqrt();
+    assert_close(fd, dgamma, scale, "gamma*");
 }

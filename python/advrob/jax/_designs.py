@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import InvalidArgumentError
 from ..plant import Plant
-from ..sensitivity import robust_gamma_vjp
+from ..sensitivity import robust_design_vjp
 from . import _callbacks
 from ._costs import PLANT_FIELDS, Arrays, _fields
 from ._solves import _dare, _float64
@@ -91,7 +91,7 @@ def robust_gamma(plant: Any, eps: Any) -> jax.Array:
     r"""Algorithm 2's level :math:`\gamma^\star` for the budget ``eps``, differentiable in the plant and ``eps``.
 
     The level and its derivatives come from the core in one call
-    (:func:`advrob.sensitivity.robust_gamma_vjp`: Algorithm 2, then the implicit function
+    (:func:`advrob.sensitivity.robust_design_vjp`: Algorithm 2, then the implicit function
     theorem on :math:`p(\gamma^\star, \theta) = \varepsilon`, one reverse pass through the soft
     cost, the closed loop and Lemma 1). The returned value is
     :math:`\gamma^\star + \langle\bar\theta, \theta - \theta_0\rangle + \bar\varepsilon(\varepsilon - \varepsilon_0)`
@@ -131,7 +131,7 @@ def robust_gamma(plant: Any, eps: Any) -> jax.Array:
     eps = _float64("eps", eps)
     fixed = {f: jax.lax.stop_gradient(v) for f, v in p.items()}
     eps0 = jax.lax.stop_gradient(eps)
-    g = robust_gamma_vjp(Plant(**{f: np.asarray(v) for f, v in fixed.items()}), float(eps0), 1.0, rel_tol=1e-12)
+    g = robust_design_vjp(Plant(**{f: np.asarray(v) for f, v in fixed.items()}), float(eps0), rel_tol=1e-12)
     level: jax.Array = g.gamma + g.eps * (eps - eps0)
     for f in PLANT_FIELDS:
         level = level + jnp.vdot(jnp.asarray(g.plant[f]), p[f] - fixed[f])

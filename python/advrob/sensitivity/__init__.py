@@ -35,7 +35,7 @@ the budget: :func:`nominal_cost_jvp` / :func:`nominal_cost_vjp`, :func:`soft_cos
 :func:`adversarial_cost_vjp` (envelope theorem at the minimizing level :math:`\gamma^\star`;
 at the H-infinity boundary or at :math:`\varepsilon = 0` the map is not differentiable and
 :class:`advrob.errors.NotDifferentiableError` says so), :func:`lemma1_jvp` / :func:`lemma1_vjp`,
-and :func:`robust_gamma_jvp` / :func:`robust_gamma_vjp` (Algorithm 2's level, implicit
+and :func:`robust_design_jvp` / :func:`robust_design_vjp` (Algorithm 2's level and gain, implicit
 function theorem on :math:`p(\gamma^\star, \theta) = \varepsilon`). Each is one forward
 evaluation plus one or two verified Stein solves, :math:`O(n^3)`; the equations are in each
 function's docstring and in the Rust documentation of ``riccati::sensitivity``. Plain numpy in
@@ -54,15 +54,24 @@ from ._costs import (
     soft_cost_jvp,
     soft_cost_vjp,
 )
-from ._designs import Lemma1Jvp, Lemma1Vjp, RobustGammaVjp, lemma1_jvp, lemma1_vjp, robust_gamma_jvp, robust_gamma_vjp
+from ._designs import (
+    Lemma1Jvp,
+    Lemma1Vjp,
+    RobustDesignJvp,
+    RobustDesignVjp,
+    lemma1_jvp,
+    lemma1_vjp,
+    robust_design_jvp,
+    robust_design_vjp,
+)
 from ._duals import CONTROLLER_FIELDS, PLANT_FIELDS
 from ._solves import DareJvp, DareVjp, dare_jvp, dare_vjp, dlyap_jvp, dlyap_vjp
 
 __all__ = [
     "AC_REL_TOL", "CONTROLLER_FIELDS", "PLANT_FIELDS",
-    "CostGradient", "SoftCostJvp", "SoftCostVjp", "Lemma1Jvp", "Lemma1Vjp", "RobustGammaVjp",
+    "CostGradient", "SoftCostJvp", "SoftCostVjp", "Lemma1Jvp", "Lemma1Vjp", "RobustDesignJvp", "RobustDesignVjp",
     "DareJvp", "DareVjp", "dare_jvp", "dare_vjp", "dlyap_jvp", "dlyap_vjp",
     "nominal_cost_jvp", "nominal_cost_vjp", "soft_cost_jvp", "soft_cost_vjp",
     "adversarial_cost_jvp", "adversarial_cost_vjp", "lemma1_jvp", "lemma1_vjp",
-    "robust_gamma_jvp", "robust_gamma_vjp",
+    "robust_design_jvp", "robust_design_vjp",
 ]

@@ -3,7 +3,7 @@ r"""Derivatives of Lemma 1 and of Algorithm 2's level (see :mod:`advrob.sensitiv
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping, Optional, Tuple
+from typing import Any, Mapping, Optional
 
 import numpy as np
 
@@ -52,10 +52,21 @@ class Lemma1Vjp:
 
 
 @dataclass(frozen=True)
-class RobustGammaVjp:
-    r"""Algorithm 2's level :math:`\gamma^\star` and the cotangents of the plant and of :math:`\varepsilon`."""
+class RobustDesignJvp:
+    r"""Algorithm 2's level :math:`\gamma^\star` and gain :math:`F^\star` (:math:`u = F^\star x`) and their derivatives."""
 
     gamma: float
+    F: np.ndarray
+    dgamma: float
+    dF: np.ndarray
+
+
+@dataclass(frozen=True)
+class RobustDesignVjp:
+    r"""Algorithm 2's level and gain and the cotangents of the plant and of :math:`\varepsilon`."""
+
+    gamma: float
+    F: np.ndarray
     plant: Dual
     eps: float
 
@@ -138,9 +149,9 @@ def lemma1_vjp(plant: Plant, gamma: float, *, F_bar: Optional[Any] = None, E_bar
     return Lemma1Vjp(f, e, cost, dual(pb, PLANT_FIELDS), gb)
 
 
-def robust_gamma_jvp(plant: Plant, eps: float, *, dplant: Optional[Mapping[str, Any]] = None,
-                     deps: float = 0.0, rel_tol: float = AC_REL_TOL) -> Tuple[float, float]:
-    r"""Forward mode of Algorithm 2's level :math:`\gamma^\star(\theta, \varepsilon)` on a state-feedback plant.
+def robust_design_jvp(plant: Plant, eps: float, *, dplant: Optional[Mapping[str, Any]] = None,
+                      deps: float = 0.0, rel_tol: float = AC_REL_TOL) -> RobustDesignJvp:
+    r"""Forward mode of Algorithm 2's design on a state-feedback plant: the level :math:`\gamma^\star` and the gain.
 
     By the implicit function theorem on :math:`p(\gamma^\star, \theta) = \varepsilon`, where
     :math:`p` is the worst-case adversary power against Lemma 1's controller at the level:
@@ -148,9 +159,10 @@ def robust_gamma_jvp(plant: Plant, eps: float, *, dplant: Optional[Mapping[str, 
     .. math::
 
         \mathrm d\gamma^\star = \frac{\mathrm d\varepsilon - \langle\nabla_\theta p, \mathrm d\theta\rangle}{\partial p/\partial\gamma},
+        \qquad \mathrm dF^\star = \partial_\theta F\,\mathrm d\theta + \partial_\gamma F\,\mathrm d\gamma^\star,
 
-    both derivatives total (through :math:`F(\gamma, \theta)` and the soft cost), from one
-    reverse pass.
+    the derivatives of :math:`p` total (through :math:`F(\gamma, \theta)` and the soft cost),
+    from one reverse pass; :math:`\mathrm dF^\star` is Lemma 1's forward mode (:func:`lemma1_jvp`).
 
     Parameters
     ----------
@@ -166,8 +178,7 @@ def robust_gamma_jvp(plant: Plant, eps: float, *, dplant: Optional[Mapping[str, 
 
     Returns
     -------
-    (float, float)
-        :math:`\gamma^\star` and :math:`\mathrm d\gamma^\star`.
+    RobustDesignJvp
 
     Raises
     ------
@@ -180,34 +191,48 @@ def robust_gamma_jvp(plant: Plant, eps: float, *, dplant: Optional[Mapping[str, 
     --------
     >>> import advrob
     >>> p = advrob.examples.integrator("state_feedback")
-    >>> g, dg = advrob.sensitivity.robust_gamma_jvp(p, 0.05, deps=1.0)
-    >>> dg < 0  # a larger budget is met at a lower level
+    >>> j = advrob.sensitivity.robust_design_jvp(p, 0.05, deps=1.0)
+    >>> j.dgamma < 0  # a larger budget is met at a lower level
     True
     """
     dp = tangent("dplant", dplant, plant, PLANT_FIELDS)
-    gamma, dgamma = _core.robust_gamma_jvp(core_plant(plant), real_scalar("eps", eps),
-                                           real_scalar("rel_tol", rel_tol), dp, scalar("deps", deps))
-    return gamma, dgamma
+    out = _core.robust_design_jvp(core_plant(plant), real_scalar("eps", eps), real_scalar("rel_tol", rel_tol), dp,
+                                  scalar("deps", deps))
+    return RobustDesignJvp(*out)
 
 
-def robust_gamma_vjp(plant: Plant, eps: float, gamma_bar: float = 1.0, *,
-                     rel_tol: float = AC_REL_TOL) -> RobustGammaVjp:
-    r"""Reverse mode of Algorithm 2's level (with ``gamma_bar = 1``: its gradient), as :func:`robust_gamma_jvp`.
+def robust_design_vjp(plant: Plant, eps: float, *, gamma_bar: float = 1.0, F_bar: Optional[Any] = None,
+                      rel_tol: float = AC_REL_TOL) -> RobustDesignVjp:
+    r"""Reverse mode of Algorithm 2's design (with the defaults: the gradient of :math:`\gamma^\star`).
+
+    For cotangents :math:`\bar\gamma` of the level and :math:`\bar F` of the gain, Lemma 1's
+    adjoint (:func:`lemma1_vjp`) carries :math:`\bar F` to the plant and to a level cotangent
+    :math:`\bar\gamma_F`; then with :math:`\bar g = \bar\gamma + \bar\gamma_F`,
+    :math:`\bar\theta \mathrel{+}= -\bar g\,\nabla_\theta p / \partial_\gamma p` and
+    :math:`\bar\varepsilon = \bar g / \partial_\gamma p`.
+
+    Parameters
+    ----------
+    plant, eps, rel_tol
+        As :func:`robust_design_jvp`.
+    gamma_bar : float
+        Cotangent of :math:`\gamma^\star`.
+    F_bar : array_like, shape (nu, nx), optional
+        Cotangent of :math:`F^\star`; zero when omitted.
 
     Returns
     -------
-    RobustGammaVjp
-        :math:`\bar\theta = -\bar\gamma\,\nabla_\theta p / \partial_\gamma p`,
-        :math:`\bar\varepsilon = \bar\gamma / \partial_\gamma p`.
+    RobustDesignVjp
 
     Examples
     --------
     >>> import advrob
     >>> p = advrob.examples.integrator("state_feedback")
-    >>> g = advrob.sensitivity.robust_gamma_vjp(p, 0.05)
+    >>> g = advrob.sensitivity.robust_design_vjp(p, 0.05)
     >>> g.eps < 0
     True
     """
-    gamma, pb, eb = _core.robust_gamma_vjp(core_plant(plant), real_scalar("eps", eps),
-                                           real_scalar("rel_tol", rel_tol), scalar("gamma_bar", gamma_bar))
-    return RobustGammaVjp(gamma, dual(pb, PLANT_FIELDS), eb)
+    fb = None if F_bar is None else as_matrix("F_bar", F_bar)
+    gamma, f, pb, eb = _core.robust_design_vjp(core_plant(plant), real_scalar("eps", eps),
+                                               real_scalar("rel_tol", rel_tol), scalar("gamma_bar", gamma_bar), fb)
+    return RobustDesignVjp(gamma, f, dual(pb, PLANT_FIELDS), eb)

@@ -12,15 +12,19 @@
 //! with `grad_theta p` and `dp/dgamma` the total derivatives through both `F` and the soft
 //! cost. One reverse pass through the soft cost, the closed loop and Lemma 1 gives both at
 //! once (two Stein solves and one DARE adjoint, `O(n^3)`), so both modes cost the same.
+//!
+//! The designed gain `F* = F(gamma*(theta, eps), theta)` follows by the chain rule:
+//! `dF* = dF|_(dtheta, dgamma*)` (Lemma 1's forward mode with the level's tangent), and in
+//! reverse mode Lemma 1's adjoint for `F*b` hands its level cotangent to `gamma*`'s.
 
 use super::closed_loop::closed_loop_vjp;
 use super::costs::{check_finite_scalar, SoftPoint};
 use super::duals::{ControllerDual, PlantDual};
-use super::lemma1::lemma1_vjp;
+use super::lemma1::{lemma1_jvp, lemma1_vjp};
 use crate::controller::{closed_loop, Controller};
 use crate::error::{Error, Result};
 use crate::eval::finite_figure;
-use crate::game::lemma1;
+use crate::game::{lemma1, Lemma1};
 use crate::plant::{Plant, PlantKind};
 use crate::synth::robust_controller;
 
@@ -34,6 +38,8 @@ pub struct RobustLevelGradient {
     pub power_plant: PlantDual,
     /// `dp/dgamma` at `gamma*` (negative: the power falls as the level rises).
     pub power_gamma: f64,
+    /// Lemma 1 at `gamma*`: the design, `u = F* x`.
+    pub lemma1: Lemma1,
 }
 
 impl RobustLevelGradient {
@@ -53,6 +59,31 @@ impl RobustLevelGradient {
         let s = -gamma_bar / self.power_gamma;
         plant.scale(s);
         Ok((plant, finite_figure("cotangent of eps", gamma_bar / self.power_gamma)?))
+    }
+
+    /// `(dgamma*, dF*)` along `(dp, deps)` on `plant` (the plant this gradient was taken at).
+    pub fn design_jvp(&self, plant: &Plant, dp: &PlantDual, deps: f64) -> Result<(f64, faer::Mat<f64>)> {
+        let dgamma = self.jvp(dp, deps)?;
+        let d = lemma1_jvp(plant, self.gamma, dp, dgamma)?;
+        Ok((dgamma, d.f))
+    }
+
+    /// The cotangents `(plant, eps)` for the cotangents `gamma_bar` of `gamma*` and `f_bar` of
+    /// `F*` (`None`: zero) on `plant`.
+    pub fn design_vjp(
+        &self,
+        plant: &Plant,
+        gamma_bar: f64,
+        f_bar: Option<faer::MatRef<'_, f64>>,
+    ) -> Result<(PlantDual, f64)> {
+        check_finite_scalar("gamma_bar", gamma_bar)?;
+        let Some(fb) = f_bar else {
+            return self.vjp(gamma_bar);
+        };
+        let through_f = lemma1_vjp(plant, self.gamma, Some(fb), None, 0.0)?;
+        let (mut out, eps_bar) = self.vjp(gamma_bar + through_f.gamma)?;
+        out.add(&through_f.plant);
+        Ok((out, eps_bar))
     }
 }
 
@@ -108,5 +139,6 @@ pub fn robust_level_gradient(plant: &Plant, eps: f64, rel_tol: f64) -> Result<Ro
         gamma,
         power_plant,
         power_gamma,
+        lemma1: l1,
     })
 }
