@@ -109,6 +109,20 @@ def loop(n: int):
     return p, k, gamma, advrob.soft_cost(p, k, gamma).power
 
 
+def host_call_overhead(repeat: int) -> None:
+    """The fixed cost of one host callback: a jitted identity through it against one without."""
+    from advrob.jax._hostcall import host_call
+
+    x = jnp.eye(4)
+    spec = jax.ShapeDtypeStruct(x.shape, x.dtype)
+    through = jax.jit(lambda v: host_call(lambda a: (a,), [spec], v)[0])
+    plain = jax.jit(lambda v: 2 * v)
+    t_through = median_time(lambda: through(x), 20 * repeat)
+    t_plain = median_time(lambda: plain(x), 20 * repeat)
+    print(f"host call: a jitted identity through advrob's host callback {t_through * 1e6:.1f} us, "
+          f"a jitted function without one {t_plain * 1e6:.1f} us")
+
+
 def cost_rows(sizes, repeat: int) -> None:
     print(f"{'n':>4} {'NC':>10} {'NC vjp':>10} {'ratio':>6} {'J':>10} {'J vjp':>10} {'ratio':>6} "
           f"{'AC':>10} {'AC vjp':>10} {'ratio':>6}")
@@ -147,6 +161,7 @@ def main() -> None:
     if args.costs:
         cost_rows(args.sizes, args.repeat)
         return
+    host_call_overhead(args.repeat)
     pt_grad = pytensor_grad_a() if pytensor is not None else None
     print(f"{'n':>4} {'forward':>11} {'vjp':>11} {'jax grad':>11} {'kronecker':>11} {'adjoint':>11} "
           f"{'vjp/fwd':>8} {'kron/jax':>9} {'kron/adj':>9}" + (f" {'pytensor':>11} {'pt/vjp':>7}" if pt_grad else ""))
