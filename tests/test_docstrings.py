@@ -34,7 +34,6 @@ SKIPPED = {
     "advrob.paper.figure4.figure4_data",  # the mixed H2/H-infinity design and a simulation, about 10 s
     "advrob.paper.figure4.plot_figure4",  # needs figure4_data's rows
     "advrob.paper.figures.reproduce",  # a whole figure on the quick grid, several seconds
-    "advrob.jax._designs.robust_gamma",  # eager differentiation of the design's power, 5 to 15 s
 }
 
 

@@ -30,6 +30,17 @@
 //!    `|lambda_i| + kappa_i delta < 1`. A defective or nearly defective eigenvalue has
 //!    `kappa_i ~ 1 / sqrt(eps)` or worse and is never accepted this way near the circle.
 //!
+//! A caller that already holds a Lyapunov matrix for its loop tries it first
+//! ([`certify_with`]): the stabilizing solution `X` of a control DARE satisfies
+//! `X - Ac'XAc = [I; -K]'[Q S; S' R][I; -K]`, positive definite for positive definite weights,
+//! so `X` proves the loop stable without a Stein solve once `X > 0` and `X - Ac'XAc > 0` are
+//! shown despite rounding. Both are shown by Cholesky factorizations of the Jacobi-scaled
+//! matrices (`D H D`, `D = diag(H)^-1/2`), shifted by a bound on the scaled rounding error of
+//! forming them: a diagonal congruence changes neither the question nor, after Jacobi scaling,
+//! the test (van der Sluis), so this decision too is independent of the states' units. Where
+//! the candidate does not prove it (games, whose weights are indefinite; loops within rounding
+//! of the circle), the steps above decide.
+//!
 //! The reported spectral radius is the largest eigenvalue modulus of the balanced matrix (for
 //! the isolated eigenvalues, exactly a diagonal entry), capped by the certificate's bound
 //! `rho <= sqrt(1 - 1 / (2 ||P||))`.
@@ -232,6 +243,9 @@ pub enum CertifiedBy {
     EigenvalueBounds,
     /// A permutation makes the matrix triangular: its eigenvalues are diagonal entries, exact.
     Triangular,
+    /// The caller's Lyapunov matrix (a DARE's solution), verified by scaled Cholesky tests
+    /// ([`certify_with`]).
+    Candidate,
 }
 
 /// Proof that a matrix is Schur stable, with the figures that measure how robustly.
@@ -243,8 +257,8 @@ pub struct Certificate {
     /// Which certificate holds.
     pub method: CertifiedBy,
     /// `||P||_2` of the Lyapunov certificate `P = M'PM + I` of the balanced active block, whose
-    /// double bounds the inverse Stein operator `Delta -> Delta - M' Delta M`; `None` when the
-    /// eigenvalue bounds certified stability.
+    /// double bounds the inverse Stein operator `Delta -> Delta - M' Delta M`; `None` when
+    /// another method certified stability.
     pub lyapunov_norm: Option<f64>,
 }
 
@@ -315,6 +329,73 @@ fn certify_balanced(name: &'static str, balanced: &Balanced, lyapunov: Option<Op
              unit circle: it is within rounding error of instability",
         ))
     }
+}
+
+/// [`certify`], trying first the caller's Lyapunov candidate `p` for `a` (module docs): the
+/// loop is certified by `p` when `p > 0` and `p - a'pa > 0` are proved despite rounding, and
+/// by [`certify`]'s steps otherwise. The spectral radius is reported as [`certify`] reports it.
+///
+/// ```
+/// use faer::mat;
+/// // X = 4/3 solves x = a'xa + 1 for a = 0.5: a Lyapunov matrix for it.
+/// let c = riccati::stability::certify_with("A", mat![[0.5]].as_ref(), mat![[4.0 / 3.0]].as_ref()).unwrap();
+/// assert_eq!(c.method, riccati::stability::CertifiedBy::Candidate);
+/// // A candidate that proves nothing (p - a'pa < 0 for p = -1) leaves the decision to certify.
+/// let c = riccati::stability::certify_with("A", mat![[0.5]].as_ref(), mat![[-1.0]].as_ref()).unwrap();
+/// assert_ne!(c.method, riccati::stability::CertifiedBy::Candidate);
+/// assert!(riccati::stability::certify_with("A", mat![[1.5]].as_ref(), mat![[1.0]].as_ref()).is_err());
+/// ```
+pub fn certify_with(name: &'static str, a: MatRef<'_, f64>, p: MatRef<'_, f64>) -> Result<Certificate> {
+    let balanced = Balanced::new(a);
+    let rho = balanced.spectral_radius()?;
+    if rho < 1.0 && p.nrows() == a.nrows() && p.ncols() == a.ncols() && candidate_proves_stability(a, p) {
+        return Ok(Certificate {
+            spectral_radius: rho,
+            method: CertifiedBy::Candidate,
+            lyapunov_norm: None,
+        });
+    }
+    certify_balanced(name, &balanced, None)
+}
+
+/// Whether `P = sym(p) > 0` and `P - a'Pa > 0` hold exactly, by [`definite`] on both: the
+/// second with the standard-model bound `(2n + 4) eps (|a|'|P||a| + |P|)` on the rounding of
+/// forming it (plus `eps |Z|` for its symmetrization).
+fn candidate_proves_stability(a: MatRef<'_, f64>, p: MatRef<'_, f64>) -> bool {
+    let n = a.nrows();
+    if n == 0 || !check::all_finite(p) {
+        return false;
+    }
+    let p = check::symmetrize(p);
+    let zero = Mat::<f64>::zeros(n, n);
+    if !definite(p.as_ref(), zero.as_ref()) {
+        return false;
+    }
+    let z = check::symmetrize((&p - a.transpose() * &p * a).as_ref());
+    let (aa, ap) = (abs(a), abs(p.as_ref()));
+    let gamma = (2 * n + 4) as f64 * f64::EPSILON;
+    let err =
+        Mat::from_fn(n, n, |i, j| f64::EPSILON * z[(i, j)].abs()) + (aa.transpose() * &ap * &aa + &ap) * Scale(gamma);
+    definite(z.as_ref(), err.as_ref())
+}
+
+/// Whether the symmetric matrix `h + E` is positive definite for every `E` with `|E| <= err`
+/// entrywise: Cholesky of `D h D - tau I`, `D = diag(h)^-1/2`, with `tau` twice the scaled
+/// error `||D err D||_F` plus the bound `n (n + 2) eps` on the backward error of Cholesky (and
+/// of the scaling) on a unit-diagonal matrix; `false` when `tau >= 1/2` (nothing to conclude).
+fn definite(h: MatRef<'_, f64>, err: MatRef<'_, f64>) -> bool {
+    let n = h.nrows();
+    if !(0..n).all(|i| h[(i, i)] > 0.0 && h[(i, i)].is_finite()) {
+        return false;
+    }
+    let d: Vec<f64> = (0..n).map(|i| 1.0 / h[(i, i)].sqrt()).collect();
+    let scaled_err = Mat::from_fn(n, n, |i, j| d[i] * err[(i, j)] * d[j]).norm_l2();
+    let tau = 2.0 * (scaled_err + (n * (n + 2)) as f64 * f64::EPSILON);
+    if tau.is_nan() || tau >= 0.5 {
+        return false;
+    }
+    let shifted = Mat::from_fn(n, n, |i, j| d[i] * h[(i, j)] * d[j] - if i == j { tau } else { 0.0 });
+    shifted.llt(faer::Side::Lower).is_ok()
 }
 
 /// Certify that `a` is Schur stable, as [`certify`] does, where no spectral radius is wanted:

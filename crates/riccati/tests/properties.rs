@@ -844,6 +844,37 @@ fn near_unit_block(g: &mut ChaCha8Rng) -> (Mat<f64>, bool, f64) {
     (f, stable, gap)
 }
 
+/// `A = [[F, N], [0, U]]` of order `n` for [`dlyap_non_normal_within_1e_14_of_the_circle`]:
+/// `(A, exactly stable, 1 - rho)`.
+fn near_circle_non_normal(n: usize, seed: u64) -> Result<(Mat<f64>, bool, f64), TestCaseError> {
+    use rand::Rng;
+    let mut g = rng(seed);
+    let (f, stable, gap) = near_unit_block(&mut g);
+    let k = n - 2;
+    let coupling = pow10(&mut g, 0.0, 6.0);
+    let nmat = randn(&mut g, 2, k) * Scale(coupling);
+    let u = randn(&mut g, k, k);
+    let unorm = (0..k)
+        .map(|i| (0..k).map(|j| u[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let u = if k > 0 {
+        &u * Scale(g.gen_range(0.1..0.9) / unorm)
+    } else {
+        u
+    };
+    let unorm = (0..k)
+        .map(|i| (0..k).map(|j| u[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    prop_assert!(unorm < 0.95);
+    let a = Mat::from_fn(n, n, |i, j| match (i < 2, j < 2) {
+        (true, true) => f[(i, j)],
+        (true, false) => nmat[(i, j - 2)],
+        (false, true) => 0.0,
+        (false, false) => u[(i - 2, j - 2)],
+    });
+    Ok((a, stable, gap))
+}
+
 /// Non-normal `A = [[F, N], [0, U]]` with `F` from [`near_unit_block`] (spectral radius within
 /// about 1e-14 of one, verdict exact), `N` a coupling up to 1e6 and `U` a full block with
 /// `||U||_inf <= 0.9` (so its eigenvalues are well inside): `dlyap` must refuse every `A` whose
@@ -853,31 +884,7 @@ fn dlyap_non_normal_within_1e_14_of_the_circle() {
     let tally = RefCell::new(Tally::default());
     let strategy = (2usize..=5, any::<u64>());
     let result = runner(CASES).run(&strategy, |(n, seed)| {
-        use rand::Rng;
-        let mut g = rng(seed);
-        let (f, stable, gap) = near_unit_block(&mut g);
-        let k = n - 2;
-        let coupling = pow10(&mut g, 0.0, 6.0);
-        let nmat = randn(&mut g, 2, k) * Scale(coupling);
-        let u = randn(&mut g, k, k);
-        let unorm = (0..k)
-            .map(|i| (0..k).map(|j| u[(i, j)].abs()).sum::<f64>())
-            .fold(0.0, f64::max);
-        let u = if k > 0 {
-            &u * Scale(g.gen_range(0.1..0.9) / unorm)
-        } else {
-            u
-        };
-        let unorm = (0..k)
-            .map(|i| (0..k).map(|j| u[(i, j)].abs()).sum::<f64>())
-            .fold(0.0, f64::max);
-        prop_assert!(unorm < 0.95);
-        let a = Mat::from_fn(n, n, |i, j| match (i < 2, j < 2) {
-            (true, true) => f[(i, j)],
-            (true, false) => nmat[(i, j - 2)],
-            (false, true) => 0.0,
-            (false, false) => u[(i - 2, j - 2)],
-        });
+        let (a, stable, gap) = near_circle_non_normal(n, seed)?;
         let w = Mat::<f64>::identity(n, n);
         let truth = if stable { "stable" } else { "unstable" };
         let near = if gap.abs() <= 1e-14 {
@@ -924,4 +931,120 @@ fn dlyap_non_normal_within_1e_14_of_the_circle() {
         with("unstable/refused")
     );
     assert!(with("unstable/refused") > 0 && stable > 0, "both sides exercised");
+}
+
+/// The caller's-candidate certificate (`stability::certify_with`, as `dare` uses with its `X`) on
+/// the loops of [`dlyap_non_normal_within_1e_14_of_the_circle`], with adversarial candidates:
+/// the Lyapunov matrix of the loop contracted by `1 - 1e-12` (nearly a certificate of an
+/// unstable loop), of the loop contracted by `0.9`, and a random positive definite matrix.
+/// No loop whose exact spectral radius is `>= 1` may be certified; stable ones the candidate
+/// proves are counted.
+#[test]
+fn candidate_certificate_never_certifies_an_unstable_loop() {
+    let tally = RefCell::new(Tally::default());
+    let strategy = (2usize..=5, any::<u64>());
+    let result = runner(CASES).run(&strategy, |(n, seed)| {
+        let (a, stable, _) = near_circle_non_normal(n, seed)?;
+        let mut g = rng(seed ^ 0x9e37);
+        let eye = Mat::<f64>::identity(n, n);
+        let mut candidates = vec![spd(&mut g, n)];
+        for s in [1.0 - 1e-4, 1.0 - 1e-8, 1.0 - 1e-12, 1.0 - 1e-15, 0.9] {
+            if let Ok(sol) = riccati::dlyap_obs((&a * Scale(s)).as_ref(), eye.as_ref()) {
+                candidates.push(sol.x);
+            }
+        }
+        // The same loop contracted by 0.99 (exactly stable) with its own Lyapunov matrix: the
+        // stable side where a candidate can succeed.
+        let contracted = &a * Scale(0.99);
+        let mut cases: Vec<(&Mat<f64>, bool, Mat<f64>)> = candidates.iter().map(|p| (&a, stable, p.clone())).collect();
+        if let Ok(sol) = riccati::dlyap_obs(contracted.as_ref(), eye.as_ref()) {
+            cases.push((&contracted, true, sol.x));
+        }
+        for (a, stable, p) in &cases {
+            let (a, stable) = (*a, *stable);
+            let verdict = riccati::stability::certify_with("A", a.as_ref(), p.as_ref());
+            if !stable {
+                prop_assert!(
+                    verdict.is_err(),
+                    "certified A whose exact spectral radius is >= 1; A = {a:?}, P = {p:?}"
+                );
+                tally.borrow_mut().add(String::from("unstable/refused"));
+            } else {
+                let by = match verdict {
+                    Ok(c) if c.method == riccati::stability::CertifiedBy::Candidate => "candidate",
+                    Ok(_) => "fallback",
+                    Err(_) => "refused",
+                };
+                tally.borrow_mut().add(format!("stable/{by}"));
+            }
+        }
+        Ok(())
+    });
+    let tally = tally.into_inner();
+    tally.report("stability/candidate_near_circle");
+    result.unwrap();
+    let count = |k: &str| tally.0.get(k).copied().unwrap_or(0);
+    assert!(
+        count("unstable/refused") > 0 && count("stable/candidate") > 0,
+        "both sides exercised"
+    );
+}
+
+/// The candidate certificate does not depend on the states' units: a stable loop certified
+/// by its Lyapunov matrix stays certified by the congruent matrix `D P D` after the similarity
+/// `D^-1 A D`, for `D` spanning 16 decades.
+#[test]
+fn candidate_certificate_is_independent_of_the_units() {
+    for seed in 0..50 {
+        let mut g = rng(seed);
+        let n = 4;
+        let a = with_radius(&mut g, n, 0.95);
+        let p = riccati::dlyap_obs(a.as_ref(), Mat::<f64>::identity(n, n).as_ref())
+            .unwrap()
+            .x;
+        let d: Vec<f64> = (0..n)
+            .map(|i| 10f64.powf(-8.0 + 16.0 * i as f64 / (n - 1) as f64))
+            .collect();
+        let scaled_a = Mat::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
+        let scaled_p = Mat::from_fn(n, n, |i, j| d[i] * p[(i, j)] * d[j]);
+        for (a, p) in [(&a, &p), (&scaled_a, &scaled_p)] {
+            let c = riccati::stability::certify_with("A", a.as_ref(), p.as_ref()).unwrap();
+            assert_eq!(c.method, riccati::stability::CertifiedBy::Candidate, "seed {seed}");
+        }
+    }
+}
+
+/// `c^2 + s^2 >= 1` in exact arithmetic, for `c, s` in `[1/2, 1)` (53-bit mantissas `m`, value
+/// `m 2^-53`: the sum is `(mc^2 + ms^2) 2^-106`).
+fn exactly_outside(c: f64, s: f64) -> bool {
+    let m = |x: f64| (x * 2f64.powi(53)) as u128;
+    m(c) * m(c) + m(s) * m(s) >= 1u128 << 106
+}
+
+/// Rotations scaled onto the circle, `[[c, -s], [s, c]]` with `c^2 + s^2 >= 1` exactly and the
+/// candidate `P = I`, whose `P - A'PA` rounds to a tiny positive or zero matrix: the candidate's
+/// rounding margin must refuse them all (without it, a rounded `1 - (c^2 + s^2) > 0` would
+/// certify a loop on or outside the circle).
+#[test]
+fn candidate_certificate_refuses_rotations_on_the_circle() {
+    let mut g = rng(7);
+    let (mut tried, mut outside) = (0, 0);
+    while outside < 2000 {
+        use rand::Rng;
+        let theta: f64 = g.gen_range(0.53..1.04); // cos and sin both in [1/2, 1)
+        let (c, s) = (theta.cos(), theta.sin());
+        tried += 1;
+        if !(0.5..1.0).contains(&c) || !(0.5..1.0).contains(&s) || !exactly_outside(c, s) {
+            continue;
+        }
+        outside += 1;
+        let a = faer::mat![[c, -s], [s, c]];
+        let eye = Mat::<f64>::identity(2, 2);
+        let verdict = riccati::stability::certify_with("A", a.as_ref(), eye.as_ref());
+        assert!(
+            verdict.is_err(),
+            "certified a rotation with c^2 + s^2 >= 1: c = {c:e}, s = {s:e}"
+        );
+    }
+    assert!(tried > outside, "both sides of the circle drawn");
 }

@@ -216,6 +216,13 @@ def soft_cost_vjp(plant: Plant, controller: Controller, gamma: float, *, cost_ba
     -------
     SoftCostVjp
 
+    Raises
+    ------
+    NotStableError, NoSolutionError, NotAdmissibleError
+        As :func:`advrob.soft_cost`.
+    InvalidArgumentError
+        A cotangent is not finite.
+
     Examples
     --------
     >>> import advrob

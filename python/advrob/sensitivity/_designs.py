@@ -134,6 +134,13 @@ def lemma1_vjp(plant: Plant, gamma: float, *, F_bar: Optional[Any] = None, E_bar
     -------
     Lemma1Vjp
 
+    Raises
+    ------
+    NoSolutionError, NotAdmissibleError
+        ``gamma`` is at or below the smallest admissible level.
+    ShapeError, NonFiniteError
+        ``F_bar`` or ``E_bar`` is malformed (named).
+
     Examples
     --------
     >>> import advrob
@@ -223,6 +230,13 @@ def robust_design_vjp(plant: Plant, eps: float, *, gamma_bar: float = 1.0, F_bar
     Returns
     -------
     RobustDesignVjp
+
+    Raises
+    ------
+    NotDifferentiableError, InvalidArgumentError
+        As :func:`robust_design_jvp`.
+    ShapeError, NonFiniteError
+        ``F_bar`` is malformed.
 
     Examples
     --------

@@ -552,7 +552,9 @@ impl Problem {
         if !check::all_finite(c.acl.as_ref()) {
             return Err("closed loop not finite".into());
         }
-        let cert = stability::certify("closed loop", c.acl.as_ref()).map_err(|e| e.to_string())?;
+        // X itself is the loop's Lyapunov matrix when the weights are definite (control DAREs):
+        // tried before a Stein solve of its own (stability module docs).
+        let cert = stability::certify_with("closed loop", c.acl.as_ref(), c.x.as_ref()).map_err(|e| e.to_string())?;
         self.gain_is_determined(c)?;
         // Games only: at a level exactly at the H-infinity norm a double eigenvalue sits on
         // the circle and rounding moves it by sqrt(eps), which the certificate of the computed
