@@ -28,7 +28,9 @@
 //! [`Error::NotDifferentiable`] says so.
 
 use super::closed_loop::{closed_loop_jvp, closed_loop_vjp};
-use super::duals::{check_closed_loop, frobenius, ControllerDual, PlantDual};
+use super::duals::{
+    check_closed_loop, closed_loop_fields, closed_loop_zeros, frobenius, sym2, trace, ControllerDual, PlantDual,
+};
 use super::solves::{dare_jvp_at, dare_vjp_at, finite_out, verified_stein, DareData, DareTangent};
 use crate::controller::{closed_loop, ClosedLoop, Controller};
 use crate::error::{Error, Result};
@@ -36,7 +38,7 @@ use crate::eval::{self, finite_figure, SoftCost};
 use crate::lyap::{dlyap, dlyap_obs};
 use crate::plant::Plant;
 use faer::linalg::solvers::{PartialPivLu, Solve};
-use faer::{Mat, MatRef, Scale};
+use faer::{Mat, Scale};
 
 /// A scalar figure and its directional derivative (forward mode of a cost).
 #[derive(Debug, Clone, Copy)]
@@ -358,7 +360,7 @@ impl<'a> SoftPoint<'a> {
         check_finite_scalar("power_bar", power_bar)?;
         let (cl, p, kw) = (self.cl, &self.soft.p, &self.soft.adversary_noise_gain);
         let sigma = &self.soft.sigma;
-        let mut bar = zeros_like(cl);
+        let mut bar = closed_loop_zeros(cl);
         // power = |Kw|^2 + tr(K Sigma K') and J = tr(D0'D0 + B0'P B0 + Gw'Kw).
         let mut kw_bar = Scale(2.0 * power_bar) * kw + Scale(cost_bar) * &self.gw;
         let mut k_bar = Scale(2.0 * power_bar) * (&self.k * sigma);
@@ -415,32 +417,8 @@ impl<'a> SoftPoint<'a> {
     }
 }
 
-/// `M + M'`.
-fn sym2(m: &Mat<f64>) -> Mat<f64> {
-    m + m.transpose()
-}
-
-fn trace(m: MatRef<'_, f64>) -> f64 {
-    m.diagonal().column_vector().sum()
-}
-
-fn zeros_like(cl: &ClosedLoop) -> ClosedLoop {
-    let z = |m: &Mat<f64>| Mat::zeros(m.nrows(), m.ncols());
-    ClosedLoop {
-        a: z(&cl.a),
-        b0: z(&cl.b0),
-        b1: z(&cl.b1),
-        c: z(&cl.c),
-        d0: z(&cl.d0),
-        d1: z(&cl.d1),
-    }
-}
-
 fn finite_loop(what: &'static str, cl: &ClosedLoop) -> Result<()> {
-    for m in [&cl.a, &cl.b0, &cl.b1, &cl.c, &cl.d0, &cl.d1] {
-        finite_out(what, m.as_ref())?;
-    }
-    Ok(())
+    closed_loop_fields(cl).into_iter().try_for_each(|m| finite_out(what, m))
 }
 
 pub(crate) fn check_finite_scalar(name: &'static str, value: f64) -> Result<()> {

@@ -11,6 +11,16 @@ use crate::error::Result;
 use crate::plant::Plant;
 use faer::{Mat, MatRef};
 
+/// `M + M'`.
+pub(crate) fn sym2(m: &Mat<f64>) -> Mat<f64> {
+    m + m.transpose()
+}
+
+/// `tr(M)`.
+pub(crate) fn trace(m: MatRef<'_, f64>) -> f64 {
+    m.diagonal().column_vector().sum()
+}
+
 /// `<U, V> = tr(U'V)` for matrices of one shape.
 pub fn frobenius(u: MatRef<'_, f64>, v: MatRef<'_, f64>) -> f64 {
     debug_assert_eq!((u.nrows(), u.ncols()), (v.nrows(), v.ncols()));
@@ -194,7 +204,21 @@ pub fn closed_loop_dot(u: &ClosedLoop, v: &ClosedLoop) -> f64 {
         .sum()
 }
 
-fn closed_loop_fields(cl: &ClosedLoop) -> [MatRef<'_, f64>; 6] {
+/// A closed loop of zeros shaped like `cl` (a cotangent to accumulate into).
+pub(crate) fn closed_loop_zeros(cl: &ClosedLoop) -> ClosedLoop {
+    let z = |m: &Mat<f64>| Mat::zeros(m.nrows(), m.ncols());
+    ClosedLoop {
+        a: z(&cl.a),
+        b0: z(&cl.b0),
+        b1: z(&cl.b1),
+        c: z(&cl.c),
+        d0: z(&cl.d0),
+        d1: z(&cl.d1),
+    }
+}
+
+/// The six matrices of a closed loop (or of its tangent).
+pub(crate) fn closed_loop_fields(cl: &ClosedLoop) -> [MatRef<'_, f64>; 6] {
     [
         cl.a.as_ref(),
         cl.b0.as_ref(),

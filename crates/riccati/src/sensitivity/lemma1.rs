@@ -16,9 +16,9 @@
 //! DARE's adjoint ([`super::dare_vjp`]): one Stein solve on the game's closed loop, `O(n^3)`.
 
 use super::costs::check_finite_scalar;
-use super::duals::{frobenius, PlantDual};
+use super::duals::{frobenius, sym2, trace, PlantDual};
 use super::solves::{dare_jvp_at, dare_vjp_at, DareData, DareTangent};
-use crate::controller::hstack;
+use crate::controller::{blkdiag, hstack, vstack};
 use crate::error::Result;
 use crate::eval::finite_figure;
 use crate::game::{lemma1, Lemma1};
@@ -60,8 +60,8 @@ pub fn lemma1_jvp(plant: &Plant, gamma: f64, dp: &PlantDual, dgamma: f64) -> Res
     let (p, b1, nd) = (&point.l1.p, &plant.b1, plant.nd());
     let dq = sym2(&(dp.c1.transpose() * &plant.c1));
     let dr = blkdiag(
-        &(Scale(-2.0 * gamma * dgamma) * Mat::<f64>::identity(nd, nd)),
-        &sym2(&(dp.d12.transpose() * &plant.d12)),
+        (Scale(-2.0 * gamma * dgamma) * Mat::<f64>::identity(nd, nd)).as_ref(),
+        sym2(&(dp.d12.transpose() * &plant.d12)).as_ref(),
     );
     let db = hstack(dp.b1.as_ref(), dp.b2.as_ref());
     let tangent = DareTangent {
@@ -114,11 +114,11 @@ pub fn lemma1_vjp(
     let mut p_bar = &m_bar + &l_bar * b1.transpose();
     out.b1 += p * &l_bar;
     // Phi = gamma^2 I - B1'P B1.
-    let mut gamma_bar = 2.0 * gamma * phi_bar.diagonal().column_vector().sum();
+    let mut gamma_bar = 2.0 * gamma * trace(phi_bar.as_ref());
     p_bar -= b1 * &phi_bar * b1.transpose();
     out.b1 -= Scale(2.0) * (p * b1 * &phi_bar);
     // [E; F] = -K, then the DARE's adjoint.
-    let k_bar = -vstack_rows(&eb, &fb);
+    let k_bar = -vstack(eb.as_ref(), fb.as_ref());
     let d = dare_vjp_at(
         point.data(),
         p.as_ref(),
@@ -131,7 +131,7 @@ pub fn lemma1_vjp(
     out.b2 += d.b.as_ref().subcols(nd, nu);
     out.c1 += Scale(2.0) * (&plant.c1 * &d.q);
     out.d12 += Scale(2.0) * (&plant.d12 * d.r.as_ref().submatrix(nd, nd, nu, nu));
-    gamma_bar -= 2.0 * gamma * d.r.as_ref().submatrix(0, 0, nd, nd).diagonal().column_vector().sum();
+    gamma_bar -= 2.0 * gamma * trace(d.r.as_ref().submatrix(0, 0, nd, nd));
     Ok(Lemma1Vjp {
         lemma1: point.l1,
         plant: out,
@@ -161,7 +161,7 @@ impl<'a> Point<'a> {
         Ok(Self {
             b: hstack(plant.b1.as_ref(), plant.b2.as_ref()),
             q: plant.q(),
-            r: blkdiag(&(-g2), &plant.r()),
+            r: blkdiag((-g2).as_ref(), plant.r().as_ref()),
             phi: phi.partial_piv_lu(),
             l,
             l1,
@@ -190,21 +190,4 @@ fn cotangent(name: &'static str, m: Option<faer::MatRef<'_, f64>>, rows: usize, 
         }
         None => Ok(Mat::zeros(rows, cols)),
     }
-}
-
-fn sym2(m: &Mat<f64>) -> Mat<f64> {
-    m + m.transpose()
-}
-
-fn blkdiag(a: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
-    let (n, m) = (a.nrows(), b.nrows());
-    Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
-        (true, true) => a[(i, j)],
-        (false, false) => b[(i - n, j - n)],
-        _ => 0.0,
-    })
-}
-
-fn vstack_rows(a: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
-    crate::controller::vstack(a.as_ref(), b.as_ref())
 }
