@@ -29,6 +29,21 @@ def test_matches_scipy_on_random_systems(rng, n):
     assert sol.residual == pytest.approx(res_adv, rel=0.5, abs=64 * EPS)
 
 
+@pytest.mark.parametrize("n", [3, 4, 5, 6, 7, 8])
+def test_reported_radius_of_small_loops_is_numpys(rng, n):
+    # n <= 8 takes the fixed-size path, whose radius comes from its own Hessenberg-QR
+    # eigenvalues (riccati_fixed::eigenvalue_radius); here against LAPACK's, badly scaled
+    # states included (x -> D x with D from 1e-4 to 1e4 leaves the loop's spectrum unchanged).
+    d = np.logspace(-4, 4, n)
+    for trial in range(20):
+        A, B, Q, R = random_system(rng, n, 1 + trial % 4)
+        if trial % 2:
+            A, B, Q = A * d[:, None] / d[None, :], B * d[:, None], Q / d[:, None] / d[None, :]
+        sol = advrob.dare(A, B, Q, R)
+        want = max(abs(np.linalg.eigvals(A - B @ sol.gain)))
+        assert sol.spectral_radius == pytest.approx(want, rel=1e-10), (n, trial)
+
+
 def test_cross_term_matches_scipy(rng):
     n, m = 6, 2
     A, B, _, _ = random_system(rng, n, m)

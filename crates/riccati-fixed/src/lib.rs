@@ -19,6 +19,8 @@
 //!   dynamic crate's QZ fallback, which handles singular `R`, has no fixed-size counterpart here.
 //! * [`stein`]: `X = A X A' + W` by Smith doubling.
 //! * [`lemma1`]: the soft-constrained state-feedback game.
+//! * [`eigenvalue_radius`]: `max |lambda_i(M)|` by Hessenberg reduction and Francis QR, for
+//!   the spectral radius a caller reports.
 //!
 //! # Verification (as in `riccati::dare`)
 //!
@@ -43,12 +45,14 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod dare;
+mod eig;
 mod error;
 mod game;
 mod linalg;
 mod stein;
 
 pub use dare::{dare, DareOptions, DareSolution};
+pub use eig::eigenvalue_radius;
 pub use error::Error;
 pub use game::{lemma1, Lemma1};
 pub use linalg::spectral_radius;

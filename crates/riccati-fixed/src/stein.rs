@@ -45,25 +45,30 @@ fn smith<T: Real, const N: usize>(a: &SMatrix<T, N, N>, w: &SMatrix<T, N, N>, st
     let (mut x, mut ak) = (*w, *a);
     let mut weight = T::one();
     let half = T::lit(0.5);
+    // The radius estimate of the last squaring, formed only where a step returns: a logarithm
+    // and an exponential on every step were 7 % of the samples of `perf` on a batch of 200,000
+    // 2 x 2 DAREs (each solve certifies three loops).
+    let radius = |a_norm: T, weight: T| {
+        if a_norm > T::zero() {
+            (a_norm.ln() * weight).exp()
+        } else {
+            T::zero()
+        }
+    };
     for k in 1..=MAX_DOUBLINGS {
         let inc = ak * x * ak.transpose();
         x += inc;
         ak = ak * ak;
         weight *= half;
         let a_norm = ak.norm();
-        let radius = if a_norm > T::zero() {
-            (a_norm.ln() * weight).exp()
-        } else {
-            T::zero()
-        };
         if !(a_norm.is_finite() && all_finite(&x)) {
-            return Err(radius);
+            return Err(radius(a_norm, weight));
         }
         if stop == Stop::Certificate && a_norm * a_norm <= T::lit(0.125) {
             return Ok(Series {
                 x,
                 iterations: k,
-                radius,
+                radius: radius(a_norm, weight),
             });
         }
         let x_norm = x.norm();
@@ -72,7 +77,7 @@ fn smith<T: Real, const N: usize>(a: &SMatrix<T, N, N>, w: &SMatrix<T, N, N>, st
             return Ok(Series {
                 x,
                 iterations: k,
-                radius,
+                radius: radius(a_norm, weight),
             });
         }
     }

@@ -312,3 +312,83 @@ fn the_crate_is_no_std_without_alloc() {
         assert!(!file.contains("extern crate alloc") && !file.contains("extern crate std"));
     }
 }
+
+/// `max |lambda_i|` of faer's general eigenvalue solver, what the dynamic crate reports.
+fn faer_radius<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
+    let eig = to_faer(m).eigenvalues().unwrap();
+    eig.iter().map(|z| z.norm()).fold(0.0, f64::max)
+}
+
+fn eigenvalue_radius_agrees_with_faer<const N: usize>(seed: u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    // A diagonal similarity spanning 1e-6 to 1e6, which leaves the spectrum unchanged.
+    let d: [f64; N] = core::array::from_fn(|i| 10f64.powi(6 - (12 * i as i32) / (N as i32 - 1).max(1)));
+    for trial in 0..200 {
+        let m: SMatrix<f64, N, N> = uniform(&mut rng, 1.0);
+        let scaled = SMatrix::from_fn(|i, j| m[(i, j)] * d[j] / d[i]);
+        // The reference is faer on the well-scaled `m`: on `scaled` (unbalanced) faer's radius
+        // was seen 6e-9 from the one numpy and 50-digit mpmath agree on (N = 3, trial 3).
+        let want = faer_radius(&m);
+        for (what, m) in [("random", m), ("badly scaled", scaled)] {
+            let got = riccati_fixed::eigenvalue_radius(&m).unwrap();
+            assert!(
+                (got - want).abs() <= 1e-12 * want.max(1e-300),
+                "N = {N}, trial {trial}, {what}: {got} against faer's {want}"
+            );
+        }
+    }
+}
+
+#[test]
+fn eigenvalue_radius_agrees_with_faer_on_random_matrices_of_every_size() {
+    eigenvalue_radius_agrees_with_faer::<1>(1);
+    eigenvalue_radius_agrees_with_faer::<2>(2);
+    eigenvalue_radius_agrees_with_faer::<3>(3);
+    eigenvalue_radius_agrees_with_faer::<4>(4);
+    eigenvalue_radius_agrees_with_faer::<5>(5);
+    eigenvalue_radius_agrees_with_faer::<6>(6);
+    eigenvalue_radius_agrees_with_faer::<7>(7);
+    eigenvalue_radius_agrees_with_faer::<8>(8);
+}
+
+#[test]
+fn eigenvalue_radius_of_known_spectra() {
+    use riccati_fixed::eigenvalue_radius;
+    // The companion matrix of (z - 0.9)(z + 0.5)(z - 0.2)(z^2 + 0.49) (roots 0.9, -0.5, 0.2,
+    // +-0.7i): rho = 0.9.
+    let c = [-0.6, 0.12, -0.204, -0.1813, 0.0441];
+    let companion = SMatrix::<f64, 5, 5>::from_fn(|i, j| {
+        if i == 0 {
+            -c[j]
+        } else if i == j + 1 {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    assert!((eigenvalue_radius(&companion).unwrap() - 0.9).abs() < 1e-13);
+    // Triangular (the permutation-isolated case of the dynamic balancing), zero, identity.
+    let tri = SMatrix::<f64, 4, 4>::from_fn(|i, j| if j >= i { (i + 2 * j) as f64 * 0.1 - 0.3 } else { 0.0 });
+    let diag_max = (0..4).map(|i| tri[(i, i)].abs()).fold(0.0, f64::max);
+    assert!((eigenvalue_radius(&tri).unwrap() - diag_max).abs() < 1e-15);
+    assert_eq!(eigenvalue_radius(&SMatrix::<f64, 6, 6>::zeros()), Some(0.0));
+    assert_eq!(eigenvalue_radius(&SMatrix::<f64, 8, 8>::identity()), Some(1.0));
+    // A rotation block of radius 0.99 in an orthogonal basis of 8 states: complex pair found.
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let mut d = SMatrix::<f64, 8, 8>::from_diagonal(&nalgebra::SVector::from_fn(|i, _| 0.1 * i as f64 - 0.3));
+    let (co, si) = (0.99 * 1.1f64.cos(), 0.99 * 1.1f64.sin());
+    (d[(6, 6)], d[(6, 7)], d[(7, 6)], d[(7, 7)]) = (co, -si, si, co);
+    let q = uniform::<8, 8>(&mut rng, 1.0).qr().q();
+    let m = q * d * q.transpose();
+    assert!((eigenvalue_radius(&m).unwrap() - 0.99).abs() < 1e-14);
+    // A Jordan block of 0.5: the eigenvalue is ill-conditioned, found within eps^(1/3).
+    let jordan = SMatrix::<f64, 3, 3>::new(0.5, 1.0, 0.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.5);
+    let mj = q.fixed_view::<3, 3>(0, 0).into_owned();
+    let mj = mj.qr().q();
+    let similar = mj * jordan * mj.transpose();
+    assert!((eigenvalue_radius(&similar).unwrap() - 0.5).abs() < 1e-4);
+    // Not finite: no radius.
+    let mut bad = SMatrix::<f64, 3, 3>::identity();
+    bad[(1, 2)] = f64::NAN;
+    assert_eq!(eigenvalue_radius(&bad), None);
+}

@@ -27,7 +27,7 @@
 
 use super::compensated::naive_rounding_of_norms;
 use super::measure::{naive_is_trusted, relative, MAX_NEWTON};
-use super::units::plain_scaled_weights;
+use super::units::plain_scaled_weights_fixed;
 use super::{dare, saddle_point, DareOptions, DareSolution, Method, SolvedBy, DATA_MARGIN, GAME_MARGIN};
 use crate::error::Result;
 use faer::{Mat, MatRef};
@@ -121,13 +121,8 @@ fn attempt<const N: usize, const M: usize>(
     opts: &DareOptions,
 ) -> Option<DareSolution> {
     // Data that `dare` would refuse, or give an input scaling, are `dare`'s to handle.
-    let ([qz, rz, sz], unit) = plain_scaled_weights(b, q, r, s, opts)?;
+    let (q, r, s, unit) = plain_scaled_weights_fixed::<N, M>(b, q, r, s, opts)?;
     let (a, b) = (fixed::<N, N>(a), fixed::<N, M>(b));
-    let (q, r, s) = (
-        fixed::<N, N>(qz.as_ref()),
-        fixed::<M, M>(rz.as_ref()),
-        fixed::<N, M>(sz.as_ref()),
-    );
     let mut fo = riccati_fixed::DareOptions::<f64>::default();
     fo.residual_tol = opts.residual_tol / DATA_MARGIN;
     fo.symmetry_tol = opts.symmetry_tol;
@@ -149,7 +144,7 @@ fn attempt<const N: usize, const M: usize>(
         if opts.residual_robustness && (spectral_radius.is_nan() || 1.0 - spectral_radius < GAME_MARGIN) {
             return None;
         }
-        let [bz, xz, hz] = [dynamic(&b), dynamic(&c.x), dynamic(&c.h)];
+        let [bz, rz, xz, hz] = [dynamic(&b), dynamic(&r), dynamic(&c.x), dynamic(&c.h)];
         let figures = (c.residual, spectral_radius);
         saddle_point((bz.as_ref(), rz.as_ref(), unit), xz.as_ref(), hz.as_ref(), figures, k).ok()?;
     }
@@ -234,15 +229,17 @@ impl<const N: usize, const M: usize> Fixed<N, M> {
     }
 
     /// `Data::refine` as `dare` applies it in the data's units, before its tests: above
-    /// rounding level (`16 eps`) and with a stable loop, up to `MAX_NEWTON` Newton steps
-    /// `X + dX`, `dX = (A - BK)' dX (A - BK) + Res(X)` (`riccati_fixed::stein`), each kept only
-    /// if it lowers the residual. Returns the candidate and the steps kept; `None` when a step
-    /// would be measured in double-double by `dare` ([`Fixed::measure`]).
+    /// rounding level (`16 eps`), up to `MAX_NEWTON` Newton steps `X + dX`,
+    /// `dX = (A - BK)' dX (A - BK) + Res(X)` (`riccati_fixed::stein`), each kept only if it
+    /// lowers the residual. Returns the candidate and the steps kept; `None` when a step would
+    /// be measured in double-double by `dare` ([`Fixed::measure`]).
+    ///
+    /// Only a stable loop has a Newton step, and no eigenvalue solve is needed to say so (as in
+    /// `dare` since it dropped that solve): `riccati_fixed::stein` succeeds only once its
+    /// doubling reaches `||M^(2^k)||_F < 1/2`, which bounds `rho(M)^(2^k) < 1/2`; on a loop
+    /// with `rho >= 1` it fails and the loop below stops before its first step.
     fn refine(&self, mut c: Measured<N, M>, tol: f64) -> Option<(Measured<N, M>, usize)> {
         let above_rounding = |c: &Measured<N, M>| c.residual > 16.0 * f64::EPSILON;
-        if !(above_rounding(&c) && radius(&c.acl).is_some_and(|rho| rho < 1.0)) {
-            return Some((c, 0));
-        }
         let mut steps = 0;
         while steps < MAX_NEWTON && above_rounding(&c) {
             let Ok(dx) = riccati_fixed::stein(&c.acl.transpose(), &c.res) else {
@@ -263,10 +260,18 @@ impl<const N: usize, const M: usize> Fixed<N, M> {
     /// certificate of the closed loop, and of the loop of the gain recomputed with complete
     /// pivoting (otherwise `R + B'XB` is too ill-conditioned for `X` to determine `K`); the
     /// spectral radius as `dare` reports it, `rho` capped by the Lyapunov bound.
+    ///
+    /// The second certificate is skipped when the two gains are equal bit for bit: the second
+    /// loop `A - B K` is then formed by the same expression from the same operands, so it is
+    /// `c.acl` itself and `riccati_fixed::certify` (a pure function) has just given its verdict.
+    /// Complete pivoting gives that gain whenever its pivot lies in the current column at every
+    /// step (always for `m = 1`): the elimination is then the partial-pivoting one.
     fn certified_radius(&self, c: &Measured<N, M>) -> Option<f64> {
         let cert = riccati_fixed::certify("closed loop", &c.acl).ok()?;
         let other = pivoted_solve(&c.h, &c.axb_s.transpose(), true)?;
-        riccati_fixed::certify("closed loop", &(self.a - self.b * other)).ok()?;
+        if other != c.gain {
+            riccati_fixed::certify("closed loop", &(self.a - self.b * other)).ok()?;
+        }
         let rho = radius(&c.acl)?;
         let bound = (1.0 - 0.5 / cert.lyapunov_norm).max(0.0).sqrt();
         (rho < 1.0).then_some(rho.min(bound))
@@ -277,10 +282,13 @@ fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
     m.iter().all(|v| v.is_finite())
 }
 
-/// `rho(M)` as [`dare`] reports it: the largest eigenvalue modulus, from the balanced matrix
-/// ([`crate::stability::spectral_radius`]) for `n >= 3`; for `n <= 2` in closed form, which
-/// depends only on the diagonal and the product of the off-diagonal entries, both unchanged
-/// by the diagonal balancing.
+/// `rho(M)` as [`dare`] reports it, the largest eigenvalue modulus of the balanced matrix
+/// ([`crate::stability::spectral_radius`]: faer's eigenvalues, allocating), here without
+/// allocation: for `n >= 3` by `riccati_fixed::eigenvalue_radius` (power-of-two balancing,
+/// Hessenberg reduction and Francis QR, backward stable as faer's; the integration tests hold
+/// it to faer's and numpy's radius); for `n <= 2` in closed form, which depends only on the
+/// diagonal and the product of the off-diagonal entries, both unchanged by the diagonal
+/// balancing.
 fn radius<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<f64> {
     match N {
         1 => Some(m[(0, 0)].abs()),
@@ -295,7 +303,7 @@ fn radius<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<f64> {
             };
             rho.is_finite().then_some(rho)
         }
-        _ => crate::stability::spectral_radius(dynamic(m).as_ref()).ok(),
+        _ => riccati_fixed::eigenvalue_radius(m),
     }
 }
 
@@ -349,4 +357,37 @@ fn pivoted_solve<const M: usize, const C: usize>(
         }
     }
     out.iter().all(|v| v.is_finite()).then_some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The premise of skipping the second certificate in [`Fixed::certified_radius`]: equal
+    /// gains give the same loop, bit for bit; with one input the two pivotings always agree.
+    #[test]
+    fn equal_gains_give_the_same_loop_and_one_input_always_has_them() {
+        let mut seed = 7u64;
+        let mut next = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for _ in 0..1000 {
+            let h = SMatrix::<f64, 1, 1>::new(next() * 1e3);
+            let y = SMatrix::<f64, 1, 5>::from_fn(|_, _| next());
+            let (a, b) = (
+                SMatrix::<f64, 5, 5>::from_fn(|_, _| next()),
+                SMatrix::<f64, 5, 1>::from_fn(|_, _| next()),
+            );
+            let partial = pivoted_solve(&h, &y, false).unwrap();
+            let complete = pivoted_solve(&h, &y, true).unwrap();
+            assert_eq!(partial, complete);
+            assert_eq!(a - b * partial, a - b * complete);
+        }
+        // Two inputs whose complete pivot leaves the first column: the gains differ, so the
+        // second loop is certified on its own.
+        let h = SMatrix::<f64, 2, 2>::new(0.3, 0.7, 0.2, 0.1);
+        let y = SMatrix::<f64, 2, 2>::new(0.1, 0.3, 0.7, 0.9);
+        assert_ne!(pivoted_solve(&h, &y, false), pivoted_solve(&h, &y, true));
+    }
 }

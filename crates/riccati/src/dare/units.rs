@@ -5,6 +5,8 @@
 use crate::check;
 use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
+#[cfg(feature = "nalgebra")]
+use nalgebra::SMatrix;
 
 /// Powers of two `E = diag(e_k)` on the inputs, `(B, R, S) -> (B E, E R E, S E)`, which leave
 /// `X` unchanged and scale the gain to `E^-1 K`.
@@ -98,7 +100,7 @@ fn input_factor(r: f64) -> f64 {
 pub(super) fn weights_survive_unit(weights: [(&'static str, MatRef<'_, f64>); 3], unit: f64) -> Result<()> {
     for (name, w) in weights {
         let largest = w.norm_max();
-        if largest > 0.0 && largest / unit < f64::MIN_POSITIVE {
+        if lost_to_unit(largest, unit) {
             return Err(Error::Overflow {
                 what: ratio_name(name),
                 value: unit / largest,
@@ -106,6 +108,12 @@ pub(super) fn weights_survive_unit(weights: [(&'static str, MatRef<'_, f64>); 3]
         }
     }
     Ok(())
+}
+
+/// Whether a weight matrix whose largest entry is `largest` vanishes when divided by `unit`
+/// ([`weights_survive_unit`]).
+fn lost_to_unit(largest: f64, unit: f64) -> bool {
+    largest > 0.0 && largest / unit < f64::MIN_POSITIVE
 }
 
 /// What overflowed in [`weights_survive_unit`], per matrix.
@@ -168,4 +176,78 @@ pub(in crate::dare) fn plain_scaled_weights(
     };
     let scaled = in_units(b, q, r, s).ok()?;
     scaled.inputs.0.is_none().then_some((scaled.weights, scaled.unit))
+}
+
+/// `Q, R, S` in the solvers' units, as [`plain_scaled_weights`] gives them, on fixed-size
+/// matrices: `(Q/unit, R/unit, S/unit, unit)`.
+#[cfg(feature = "nalgebra")]
+pub(in crate::dare) type FixedWeights<const N: usize, const M: usize> =
+    (SMatrix<f64, N, N>, SMatrix<f64, M, M>, SMatrix<f64, N, M>, f64);
+
+/// [`plain_scaled_weights`] on `N x M` data, without allocating in the common case: the same
+/// matrices (bit for bit) and the same refusals.
+///
+/// The common case is `Q`, `R` exactly symmetric, input weights within [`INPUT_SPREAD`] and
+/// no weight lost to the unit. There [`check::symmetric`] measures an asymmetry of exactly
+/// zero (the difference `M - M'` is the zero matrix), which no positive tolerance refuses, and
+/// returns `(M + M') / 2`, formed here by the same expression; [`InputScale::for_weights`]
+/// returns no scaling (its first test); the unit is [`check::power_of_two_near`] of the same
+/// largest entry (`norm_max` is exact in any order); and `weights * (1 / unit)` is the same
+/// correctly rounded product as faer's `Scale`. Every other case (an asymmetry within the
+/// tolerance, whose norms faer rounds in its own order; a possible input scaling) is handed to
+/// [`plain_scaled_weights`] itself and copied.
+#[cfg(feature = "nalgebra")]
+pub(in crate::dare) fn plain_scaled_weights_fixed<const N: usize, const M: usize>(
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &super::DareOptions,
+) -> Option<FixedWeights<N, M>> {
+    super::check_options(opts).ok()?;
+    if !(check::all_finite(q) && check::all_finite(r) && s.is_none_or(check::all_finite)) {
+        return None;
+    }
+    let (Some(qs), Some(rs)) = (symmetrized_exactly::<N>(q), symmetrized_exactly::<M>(r)) else {
+        return dynamic_weights(b, q, r, s, opts);
+    };
+    let ss: SMatrix<f64, N, M> = s.map_or_else(SMatrix::zeros, |s| SMatrix::from_fn(|i, j| s[(i, j)]));
+    let [qmax, rmax, smax] = [qs.amax(), rs.amax(), ss.amax()];
+    let unit = check::power_of_two_near(qmax.max(rmax).max(smax));
+    let lost = [qmax, rmax, smax].iter().any(|&w| lost_to_unit(w, unit));
+    let (lo, hi) = (0..M)
+        .map(|k| rs[(k, k)].abs())
+        .filter(|&v| v > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let no_diagonal = hi == 0.0;
+    if lost || !(no_diagonal || hi <= INPUT_SPREAD * lo) {
+        return dynamic_weights(b, q, r, s, opts);
+    }
+    let down = 1.0 / unit;
+    Some((qs * down, rs * down, ss * down, unit))
+}
+
+/// `(M + M') / 2` of a finite `K x K` matrix that is exactly symmetric, `None` otherwise.
+#[cfg(feature = "nalgebra")]
+fn symmetrized_exactly<const K: usize>(m: MatRef<'_, f64>) -> Option<SMatrix<f64, K, K>> {
+    let exact = (0..K).all(|j| (0..j).all(|i| m[(i, j)] == m[(j, i)]));
+    exact.then(|| SMatrix::from_fn(|i, j| 0.5 * (m[(i, j)] + m[(j, i)])))
+}
+
+/// [`plain_scaled_weights`] copied into fixed-size matrices.
+#[cfg(feature = "nalgebra")]
+fn dynamic_weights<const N: usize, const M: usize>(
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &super::DareOptions,
+) -> Option<FixedWeights<N, M>> {
+    let ([q, r, s], unit) = plain_scaled_weights(b, q, r, s, opts)?;
+    Some((
+        SMatrix::from_fn(|i, j| q[(i, j)]),
+        SMatrix::from_fn(|i, j| r[(i, j)]),
+        SMatrix::from_fn(|i, j| s[(i, j)]),
+        unit,
+    ))
 }

@@ -1,0 +1,304 @@
+//! Eigenvalues of a small general matrix without allocation: Householder reduction to upper
+//! Hessenberg form, then the Francis double-shift QR iteration (EISPACK's `hqr`, as in JAMA and
+//! LAPACK's `dlahqr` with `wantt = false`), for the spectral radius the solvers report.
+//!
+//! Both steps are orthogonal similarities, so the computed eigenvalues are those of a matrix
+//! within a modest multiple of `n eps ||M||` of the balanced `M`: the accuracy of LAPACK's
+//! `dgeev` and of faer's eigenvalue solver, which the dynamic crate reports.
+
+use crate::linalg::balance;
+use crate::{Real, SMatrix};
+
+/// QR sweeps allowed per eigenvalue before giving up: past EISPACK's exceptional shifts at
+/// sweeps 10 and 30 (two or three sweeps per eigenvalue are typical).
+const SWEEPS_PER_EIGENVALUE: usize = 40;
+
+/// `rho(M) = max |lambda_i(M)|` from the eigenvalues of the power-of-two balanced `M`
+/// ([`balance`], exact, so the spectrum is `M`'s), computed by Hessenberg reduction and the
+/// Francis double-shift QR iteration. `None` when `M` is not finite or the iteration does not
+/// converge within 40 sweeps per eigenvalue (it does on every matrix but contrived ones).
+///
+/// Unlike [`crate::spectral_radius`] (Gelfand's formula, an upper estimate whose transient
+/// factor depends on the eigenvector basis), this is the largest modulus of backward-stable
+/// eigenvalues, as `numpy.linalg.eigvals` or faer compute them.
+///
+/// ```
+/// use riccati_fixed::{eigenvalue_radius, SMatrix};
+/// // A rotation by 0.3 scaled by 0.9, and a real eigenvalue 0.5: rho = 0.9.
+/// let (c, s) = (0.9 * 0.3f64.cos(), 0.9 * 0.3f64.sin());
+/// let m = SMatrix::<f64, 3, 3>::new(c, -s, 1.0, s, c, 2.0, 0.0, 0.0, 0.5);
+/// assert!((eigenvalue_radius(&m).unwrap() - 0.9).abs() < 1e-15);
+/// ```
+pub fn eigenvalue_radius<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> Option<T> {
+    if !crate::linalg::all_finite(m) {
+        return None;
+    }
+    let mut h = balance(*m);
+    hessenberg(&mut h);
+    let (mut rho, mut finite) = (T::zero(), true);
+    francis(&mut h, |re, im| {
+        let modulus = re.hypot(im);
+        // `max` would pass over a NaN: it must fail the radius instead.
+        finite &= modulus.is_finite();
+        rho = rho.max(modulus);
+    })?;
+    finite.then_some(rho)
+}
+
+/// Reduce `h` in place to upper Hessenberg form `Q' h Q` by Householder reflections on
+/// columns `0..n-2` (zeros below the subdiagonal set exactly).
+fn hessenberg<T: Real, const N: usize>(h: &mut SMatrix<T, N, N>) {
+    for k in 0..N.saturating_sub(2) {
+        // The reflector's vector, scaled by its largest entry so that its norm cannot overflow.
+        let scale = (k + 1..N).fold(T::zero(), |s, i| s.max(h[(i, k)].abs()));
+        if scale == T::zero() {
+            continue;
+        }
+        let mut v = [T::zero(); N];
+        let mut norm2 = T::zero();
+        for i in k + 1..N {
+            v[i] = h[(i, k)] / scale;
+            norm2 += v[i] * v[i];
+        }
+        let alpha = if v[k + 1] > T::zero() {
+            -norm2.sqrt()
+        } else {
+            norm2.sqrt()
+        };
+        // `v' v` after `v_(k+1) -= alpha`: `norm2 - 2 alpha v_(k+1) + alpha^2`, formed without
+        // cancellation (`alpha` has the opposite sign of `v_(k+1)`).
+        let vtv = norm2 - alpha * v[k + 1] * T::lit(2.0) + alpha * alpha;
+        v[k + 1] -= alpha;
+        let tau = T::lit(2.0) / vtv;
+        // h <- (I - tau v v') h on rows k+1.., then h <- h (I - tau v v') on columns k+1...
+        for j in k..N {
+            let dot = (k + 1..N).fold(T::zero(), |s, i| s + v[i] * h[(i, j)]) * tau;
+            for i in k + 1..N {
+                h[(i, j)] -= dot * v[i];
+            }
+        }
+        for i in 0..N {
+            let dot = (k + 1..N).fold(T::zero(), |s, j| s + h[(i, j)] * v[j]) * tau;
+            for j in k + 1..N {
+                h[(i, j)] -= dot * v[j];
+            }
+        }
+        h[(k + 1, k)] = alpha * scale;
+        for i in k + 2..N {
+            h[(i, k)] = T::zero();
+        }
+    }
+}
+
+/// The Francis double-shift QR iteration on the upper Hessenberg `h`, handing each eigenvalue
+/// `(re, im)` to `found`; `None` if an eigenvalue takes more than [`SWEEPS_PER_EIGENVALUE`]
+/// sweeps. Only the active window `l..=n` is updated (eigenvalues only, no Schur vectors).
+fn francis<T: Real, const N: usize>(h: &mut SMatrix<T, N, N>, mut found: impl FnMut(T, T)) -> Option<()> {
+    let eps = T::EPS;
+    let norm = (0..N).fold(T::zero(), |s, i| {
+        s + (i.saturating_sub(1)..N).fold(T::zero(), |t, j| t + h[(i, j)].abs())
+    });
+    let mut exshift = T::zero();
+    let mut iter = 0;
+    let mut n = N as isize - 1;
+    while n >= 0 {
+        let nu = n as usize;
+        let l = small_subdiagonal(h, nu, norm, eps);
+        if l == nu {
+            // One real eigenvalue has converged.
+            found(h[(nu, nu)] + exshift, T::zero());
+            n -= 1;
+            iter = 0;
+        } else if l + 1 == nu {
+            // A 2 x 2 block has converged: two real or a complex pair.
+            two_by_two(h, nu, exshift, &mut found);
+            n -= 2;
+            iter = 0;
+        } else {
+            if iter == SWEEPS_PER_EIGENVALUE {
+                return None;
+            }
+            let shifts = shifts(h, l, nu, iter, &mut exshift);
+            sweep(h, l, nu, shifts, eps);
+            iter += 1;
+        }
+    }
+    Some(())
+}
+
+/// The largest `l <= n` whose subdiagonal entry `h[l, l-1]` is negligible against its
+/// diagonal neighbours (`0` if none): the active window is `l..=n`.
+fn small_subdiagonal<T: Real, const N: usize>(h: &SMatrix<T, N, N>, n: usize, norm: T, eps: T) -> usize {
+    let mut l = n;
+    while l > 0 {
+        let mut s = h[(l - 1, l - 1)].abs() + h[(l, l)].abs();
+        if s == T::zero() {
+            s = norm;
+        }
+        // An exact zero splits even where `s` is zero (the zero matrix).
+        let sub = h[(l, l - 1)].abs();
+        if sub == T::zero() || sub < eps * s {
+            break;
+        }
+        l -= 1;
+    }
+    l
+}
+
+/// The eigenvalues of the converged block `h[n-1..=n, n-1..=n]` (plus `exshift`).
+fn two_by_two<T: Real, const N: usize>(h: &SMatrix<T, N, N>, n: usize, exshift: T, found: &mut impl FnMut(T, T)) {
+    let w = h[(n, n - 1)] * h[(n - 1, n)];
+    let p = (h[(n - 1, n - 1)] - h[(n, n)]) * T::lit(0.5);
+    let q = p * p + w;
+    let z = q.abs().sqrt();
+    let x = h[(n, n)] + exshift;
+    if q >= T::zero() {
+        let z = if p >= T::zero() { p + z } else { p - z };
+        found(x + z, T::zero());
+        found(if z != T::zero() { x - w / z } else { x + z }, T::zero());
+    } else {
+        found(x + p, z);
+        found(x + p, -z);
+    }
+}
+
+/// The double shift `(x, y, w)` of one sweep on the window `l..=n` (`x`, `y` the trailing
+/// diagonal entries, `w` the product of the trailing off-diagonal pair), with EISPACK's
+/// exceptional shifts after 10 and 30 sweeps on an eigenvalue (`iter` sweeps done); both also
+/// shift the window's diagonal, recorded in `exshift`.
+fn shifts<T: Real, const N: usize>(
+    h: &mut SMatrix<T, N, N>,
+    l: usize,
+    n: usize,
+    iter: usize,
+    exshift: &mut T,
+) -> [T; 3] {
+    let mut x = h[(n, n)];
+    let (mut y, mut w) = (T::zero(), T::zero());
+    if l < n {
+        y = h[(n - 1, n - 1)];
+        w = h[(n, n - 1)] * h[(n - 1, n)];
+    }
+    if iter == 10 {
+        *exshift += x;
+        for i in l..=n {
+            h[(i, i)] -= x;
+        }
+        let s = h[(n, n - 1)].abs() + h[(n - 1, n - 2)].abs();
+        x = T::lit(0.75) * s;
+        y = x;
+        w = T::lit(-0.4375) * s * s;
+    }
+    if iter == 30 {
+        let half = (y - x) * T::lit(0.5);
+        let s = half * half + w;
+        if s > T::zero() {
+            let s = if y < x { -s.sqrt() } else { s.sqrt() };
+            let s = x - w / (half + s);
+            for i in l..=n {
+                h[(i, i)] -= s;
+            }
+            *exshift += s;
+            x = T::lit(0.964);
+            y = x;
+            w = x;
+        }
+    }
+    [x, y, w]
+}
+
+/// One implicit double-shift QR sweep on the window `l..=n` of `h`: the bulge is started at the
+/// lowest row `m` where two consecutive small subdiagonal entries allow it, and chased down by
+/// 3 x 3 Householder reflections.
+fn sweep<T: Real, const N: usize>(h: &mut SMatrix<T, N, N>, l: usize, n: usize, [x, y, w]: [T; 3], eps: T) {
+    // The first column of (H - s1 I)(H - s2 I), scaled, at the starting row m.
+    let mut m = n - 2;
+    let (mut p, mut q, mut r);
+    loop {
+        let z = h[(m, m)];
+        let (rr, ss) = (x - z, y - z);
+        p = (rr * ss - w) / h[(m + 1, m)] + h[(m, m + 1)];
+        q = h[(m + 1, m + 1)] - z - rr - ss;
+        r = h[(m + 2, m + 1)];
+        let s = p.abs() + q.abs() + r.abs();
+        p /= s;
+        q /= s;
+        r /= s;
+        if m == l {
+            break;
+        }
+        let coupling = h[(m, m - 1)].abs() * (q.abs() + r.abs());
+        let size = p.abs() * (h[(m - 1, m - 1)].abs() + z.abs() + h[(m + 1, m + 1)].abs());
+        if coupling < eps * size {
+            break;
+        }
+        m -= 1;
+    }
+    for i in m + 2..=n {
+        h[(i, i - 2)] = T::zero();
+        if i > m + 2 {
+            h[(i, i - 3)] = T::zero();
+        }
+    }
+    for k in m..n {
+        let notlast = k != n - 1;
+        let mut scale = T::one();
+        if k != m {
+            p = h[(k, k - 1)];
+            q = h[(k + 1, k - 1)];
+            r = if notlast { h[(k + 2, k - 1)] } else { T::zero() };
+            scale = p.abs() + q.abs() + r.abs();
+            if scale == T::zero() {
+                continue;
+            }
+            p /= scale;
+            q /= scale;
+            r /= scale;
+        }
+        let s = (p * p + q * q + r * r).sqrt();
+        let s = if p < T::zero() { -s } else { s };
+        if s == T::zero() {
+            continue;
+        }
+        if k != m {
+            h[(k, k - 1)] = -s * scale;
+        } else if l != m {
+            h[(k, k - 1)] = -h[(k, k - 1)];
+        }
+        let p1 = p + s;
+        let (vx, vy, vz) = (p1 / s, q / s, r / s);
+        let (q1, r1) = (q / p1, r / p1);
+        reflect(h, k, n, l, notlast, [vx, vy, vz], [q1, r1]);
+    }
+}
+
+/// Apply the bulge-chasing reflector at rows/columns `k..k+3` (`k..k+2` at the last step) to
+/// the window: rows `k` over columns `k..=n`, columns `k` over rows `l..=min(n, k+3)`.
+fn reflect<T: Real, const N: usize>(
+    h: &mut SMatrix<T, N, N>,
+    k: usize,
+    n: usize,
+    l: usize,
+    notlast: bool,
+    [x, y, z]: [T; 3],
+    [q, r]: [T; 2],
+) {
+    for j in k..=n {
+        let mut p = h[(k, j)] + q * h[(k + 1, j)];
+        if notlast {
+            p += r * h[(k + 2, j)];
+            h[(k + 2, j)] -= p * z;
+        }
+        h[(k, j)] -= p * x;
+        h[(k + 1, j)] -= p * y;
+    }
+    for i in l..=n.min(k + 3) {
+        let mut p = x * h[(i, k)] + y * h[(i, k + 1)];
+        if notlast {
+            p += z * h[(i, k + 2)];
+            h[(i, k + 2)] -= p * r;
+        }
+        h[(i, k)] -= p;
+        h[(i, k + 1)] -= p * q;
+    }
+}
