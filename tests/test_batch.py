@@ -80,6 +80,28 @@ def test_dare_batch_bad_input_is_named(rng):
     assert out.errors[1].details["argument"] == "A"
 
 
+def test_dare_batch_names_a_cross_term_stack_of_another_length(rng):
+    A, B, Q, R = _stacks(rng, 3, 2, 1)
+    # A shorter S was an index out of bounds in the binding (a PanicException), a longer one
+    # silently cut to the batch.
+    for k in (2, 4):
+        with pytest.raises(InvalidArgumentError, match="`S`"):
+            advrob.dare_batch(A, B, Q, R, np.zeros((k, 2, 1)))
+
+
+def test_dare_batch_reads_any_memory_order_as_c_order(rng):
+    # C-contiguous stacks are read in place, others through one copy: the same bits.
+    A, B, Q, R = _stacks(rng, 6, 3, 2)
+    want = advrob.dare_batch(A, B, Q, R)
+    fortran = [np.asfortranarray(m) for m in (A, B, Q, R)]
+    strided = [np.repeat(m, 2, axis=0)[::2] for m in (A, B, Q, R)]
+    transposed = [np.ascontiguousarray(m.transpose(0, 2, 1)).transpose(0, 2, 1) for m in (A, B, Q, R)]
+    for stacks in (fortran, strided, transposed):
+        got = advrob.dare_batch(*stacks)
+        np.testing.assert_array_equal(got.x, want.x)
+        np.testing.assert_array_equal(got.gain, want.gain)
+
+
 def test_dare_batch_does_not_modify_inputs(rng):
     A, B, Q, R = _stacks(rng, 4, 3, 1)
     copies = [m.copy() for m in (A, B, Q, R)]

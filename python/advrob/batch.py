@@ -174,10 +174,13 @@ def dare_batch(
     # their problems, of which an empty batch has none.
     empty = {"x": np.zeros((0, n, n)), "gain": np.zeros((0, m, n))} if k == 0 else {}
     result = from_core(DareBatch, out, **empty)
-    for i, err in enumerate(result.errors):
-        _tag([err], i)
-    if mode == "raise":
-        _raise_first(result.errors)
+    # The core sets `errors[i]` exactly where `ok[i]` is False: only those are visited (a loop
+    # over every entry cost a 200,000-problem batch a sixth of its time).
+    failed = np.flatnonzero(~result.ok)
+    for i in failed:
+        _tag([result.errors[i]], int(i))
+    if mode == "raise" and failed.size:
+        raise result.errors[failed[0]]
     return result
 
 

@@ -12,19 +12,97 @@ use crate::errors::{to_pyerr, to_pyerr_invalid};
 use crate::plant::PyPlant;
 use crate::results::{exception, PyStudyPoint};
 use crate::solve::detached_parallel;
-use faer::Mat;
-use numpy::ndarray::{Array1, Array3, ArrayView3, Axis};
-use numpy::{IntoPyArray, PyReadonlyArray3};
+use faer::MatRef;
+use numpy::ndarray::{Array1, Array3};
+use numpy::{IntoPyArray, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use riccati::batch::{self, DareProblem};
 use riccati::DareOptions;
 use riccati::StudyJob;
+use std::borrow::Cow;
 
-pub(crate) fn mats(view: ArrayView3<'_, f64>) -> Vec<Mat<f64>> {
-    view.axis_iter(Axis(0))
-        .map(|m| Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[[i, j]]))
-        .collect()
+/// A stack of `len` matrices `(len, rows, cols)` read in place: the numpy buffer itself when it
+/// is C-contiguous (as the stacks of `advrob.batch` are), one C-ordered copy otherwise. Matrix
+/// `i` is a row-major view of its slice of the buffer, so a batch copies no matrix per problem
+/// (the per-problem `Mat`s of a 200,000-problem batch were a tenth of its time, in page faults).
+pub(crate) struct Stack<'a> {
+    data: Cow<'a, [f64]>,
+    len: usize,
+    rows: usize,
+    cols: usize,
+}
+
+impl<'a> Stack<'a> {
+    pub(crate) fn new(arr: &'a PyReadonlyArray3<'_, f64>) -> Self {
+        let view = arr.as_array();
+        let (len, rows, cols) = view.dim();
+        let data = match arr.as_slice() {
+            Ok(slice) if arr.is_c_contiguous() => Cow::Borrowed(slice),
+            // Iteration of an ndarray view is in logical (C) order, whatever the strides.
+            _ => Cow::Owned(view.iter().copied().collect()),
+        };
+        Self { data, len, rows, cols }
+    }
+
+    /// The number of matrices.
+    pub(crate) fn len(&self) -> usize {
+        self.len
+    }
+
+    /// The rows of each matrix.
+    pub(crate) fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// The columns of each matrix.
+    pub(crate) fn cols(&self) -> usize {
+        self.cols
+    }
+
+    /// Matrix `i`, `0 <= i < len`.
+    pub(crate) fn get(&self, i: usize) -> MatRef<'_, f64> {
+        let size = self.rows * self.cols;
+        MatRef::from_row_major_slice(&self.data[i * size..(i + 1) * size], self.rows, self.cols)
+    }
+}
+
+/// `k` matrices of `rows x cols`, written in place into one C-ordered buffer, NaN where none
+/// was written: the stacked outputs of a batch.
+pub(crate) struct Stacked {
+    data: Vec<f64>,
+    len: usize,
+    rows: usize,
+    cols: usize,
+}
+
+impl Stacked {
+    pub(crate) fn nan(k: usize, rows: usize, cols: usize) -> Self {
+        Self {
+            data: vec![f64::NAN; k * rows * cols],
+            len: k,
+            rows,
+            cols,
+        }
+    }
+
+    /// Matrix `i` := `m` (`rows x cols`).
+    pub(crate) fn set(&mut self, i: usize, m: MatRef<'_, f64>) {
+        let (rows, cols) = (self.rows, self.cols);
+        let out = &mut self.data[i * rows * cols..(i + 1) * rows * cols];
+        for r in 0..rows {
+            for c in 0..cols {
+                out[r * cols + c] = m[(r, c)];
+            }
+        }
+    }
+
+    /// The `(k, rows, cols)` array.
+    pub(crate) fn into_array(self) -> Array3<f64> {
+        let shape = (self.len, self.rows, self.cols);
+        // The buffer holds exactly `len * rows * cols` entries by construction.
+        Array3::from_shape_vec(shape, self.data).unwrap_or_else(|_| Array3::from_elem(shape, f64::NAN))
+    }
 }
 
 /// Solve `k` DAREs given as stacks `A (k, n, n)`, `B (k, n, m)`, `Q (k, n, n)`, `R (k, m, m)`,
@@ -44,15 +122,13 @@ pub fn dare_batch<'py>(
     maximizer_inputs: Option<usize>,
     threads: Option<usize>,
 ) -> PyResult<PyDareBatch> {
-    let (a, b, q, r) = (
-        mats(a.as_array()),
-        mats(b.as_array()),
-        mats(q.as_array()),
-        mats(r.as_array()),
-    );
-    let s = s.map(|s| mats(s.as_array()));
+    let (a, b, q, r) = (Stack::new(&a), Stack::new(&b), Stack::new(&q), Stack::new(&r));
+    let s = s.as_ref().map(Stack::new);
     let k = a.len();
-    for (name, len) in [("B", b.len()), ("Q", q.len()), ("R", r.len())] {
+    // `S` too: a shorter stack was an index out of bounds (a `PanicException`), a longer one
+    // silently cut.
+    let s_len = s.as_ref().map_or(k, Stack::len);
+    for (name, len) in [("B", b.len()), ("Q", q.len()), ("R", r.len()), ("S", s_len)] {
         if len != k {
             return Err(to_pyerr_invalid(name, format!("holds {len} problems but A holds {k}")));
         }
@@ -63,17 +139,17 @@ pub fn dare_batch<'py>(
     opts.maximizer_inputs = maximizer_inputs;
     let problems: Vec<DareProblem<'_>> = (0..k)
         .map(|i| DareProblem {
-            a: a[i].as_ref(),
-            b: b[i].as_ref(),
-            q: q[i].as_ref(),
-            r: r[i].as_ref(),
-            s: s.as_ref().map(|s| s[i].as_ref()),
+            a: a.get(i),
+            b: b.get(i),
+            q: q.get(i),
+            r: r.get(i),
+            s: s.as_ref().map(|s| s.get(i)),
         })
         .collect();
     let results = detached_parallel(py, || batch::dare_batch_fast(&problems, &opts, threads))?;
-    let (n, m) = (a.first().map_or(0, |m| m.nrows()), b.first().map_or(0, |m| m.ncols()));
-    let mut x = Array3::from_elem((k, n, n), f64::NAN);
-    let mut gain = Array3::from_elem((k, m, n), f64::NAN);
+    let (n, m) = if k == 0 { (0, 0) } else { (a.rows(), b.cols()) };
+    let mut x = Stacked::nan(k, n, n);
+    let mut gain = Stacked::nan(k, m, n);
     let mut residual = Array1::from_elem(k, f64::NAN);
     let mut radius = Array1::from_elem(k, f64::NAN);
     let mut ok = Array1::from_elem(k, false);
@@ -81,12 +157,8 @@ pub fn dare_batch<'py>(
     for (i, res) in results.into_iter().enumerate() {
         match res {
             Ok(sol) => {
-                x.index_axis_mut(Axis(0), i)
-                    .indexed_iter_mut()
-                    .for_each(|((r, c), v)| *v = sol.x[(r, c)]);
-                gain.index_axis_mut(Axis(0), i)
-                    .indexed_iter_mut()
-                    .for_each(|((r, c), v)| *v = sol.gain[(r, c)]);
+                x.set(i, sol.x.as_ref());
+                gain.set(i, sol.gain.as_ref());
                 residual[i] = sol.residual;
                 radius[i] = sol.spectral_radius;
                 ok[i] = true;
@@ -96,8 +168,8 @@ pub fn dare_batch<'py>(
         }
     }
     Ok(PyDareBatch {
-        x: x.into_pyarray(py).into_any().unbind(),
-        gain: gain.into_pyarray(py).into_any().unbind(),
+        x: x.into_array().into_pyarray(py).into_any().unbind(),
+        gain: gain.into_array().into_pyarray(py).into_any().unbind(),
         residual: residual.into_pyarray(py).into_any().unbind(),
         spectral_radius: radius.into_pyarray(py).into_any().unbind(),
         ok: ok.into_pyarray(py).into_any().unbind(),

@@ -1,10 +1,9 @@
 //! `dlyap_batch`: many Stein equations per call over `riccati::batch::dlyap_batch` (rayon, GIL
 //! released, Ctrl-C honoured), for the vectorized paths of `advrob.jax`.
 
-use crate::batch::mats;
+use crate::batch::{Stack, Stacked};
 use crate::errors::{to_pyerr, to_pyerr_invalid};
 use crate::solve::detached_parallel;
-use numpy::ndarray::{Array3, Axis};
 use numpy::{IntoPyArray, PyArray3, PyReadonlyArray3};
 use pyo3::prelude::*;
 
@@ -21,28 +20,26 @@ pub fn dlyap_batch<'py>(
     observability: bool,
     threads: Option<usize>,
 ) -> PyResult<(Bound<'py, PyArray3<f64>>, Vec<Option<Py<PyAny>>>)> {
-    let (a, w) = (mats(a.as_array()), mats(w.as_array()));
+    let (a, w) = (Stack::new(&a), Stack::new(&w));
     if a.len() != w.len() {
         return Err(to_pyerr_invalid(
             "W",
             format!("holds {} problems but A holds {}", w.len(), a.len()),
         ));
     }
-    let problems: Vec<_> = a.iter().zip(&w).map(|(a, w)| (a.as_ref(), w.as_ref())).collect();
+    let problems: Vec<_> = (0..a.len()).map(|i| (a.get(i), w.get(i))).collect();
     let results = detached_parallel(py, || riccati::batch::dlyap_batch(&problems, observability, threads))?;
-    let n = a.first().map_or(0, |m| m.nrows());
-    let mut x = Array3::from_elem((a.len(), n, n), f64::NAN);
+    let n = if a.len() == 0 { 0 } else { a.rows() };
+    let mut x = Stacked::nan(a.len(), n, n);
     let mut errors = Vec::with_capacity(a.len());
     for (i, res) in results.into_iter().enumerate() {
         match res {
             Ok(sol) => {
-                x.index_axis_mut(Axis(0), i)
-                    .indexed_iter_mut()
-                    .for_each(|((r, c), v)| *v = sol.x[(r, c)]);
+                x.set(i, sol.x.as_ref());
                 errors.push(None);
             }
             Err(e) => errors.push(Some(to_pyerr(py, e).into_value(py).into_any())),
         }
     }
-    Ok((x.into_pyarray(py), errors))
+    Ok((x.into_array().into_pyarray(py), errors))
 }
