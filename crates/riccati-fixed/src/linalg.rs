@@ -64,25 +64,39 @@ impl<T: Real, const N: usize> Lu<T, N> {
     }
 
     /// `A^-1 B` by forward and back substitution.
+    ///
+    /// The right-hand side is held as rows and updated a whole row at a time: every entry
+    /// undergoes exactly the scalar operations of a column-by-column substitution, in the same
+    /// order (the same bits), but the `C` columns' chains of dependent subtractions run side by
+    /// side instead of one after the other (a third of the doubling's time at n = 8 was this
+    /// function with one column at a time).
     pub(crate) fn solve<const C: usize>(&self, b: &SMatrix<T, N, C>) -> SMatrix<T, N, C> {
-        let mut x = SMatrix::<T, N, C>::zeros();
-        for c in 0..C {
-            for i in 0..N {
-                let mut s = b[(self.perm[i], c)];
-                for k in 0..i {
-                    s -= self.lu[(i, k)] * x[(k, c)];
+        let mut rows: [[T; C]; N] = core::array::from_fn(|i| core::array::from_fn(|c| b[(self.perm[i], c)]));
+        for i in 0..N {
+            let (done, rest) = rows.split_at_mut(i);
+            let row = &mut rest[0];
+            for (k, prev) in done.iter().enumerate() {
+                let l = self.lu[(i, k)];
+                for (x, p) in row.iter_mut().zip(prev) {
+                    *x -= l * *p;
                 }
-                x[(i, c)] = s;
-            }
-            for i in (0..N).rev() {
-                let mut s = x[(i, c)];
-                for k in i + 1..N {
-                    s -= self.lu[(i, k)] * x[(k, c)];
-                }
-                x[(i, c)] = s / self.lu[(i, i)];
             }
         }
-        x
+        for i in (0..N).rev() {
+            let (head, done) = rows.split_at_mut(i + 1);
+            let row = &mut head[i];
+            for (k, next) in done.iter().enumerate() {
+                let u = self.lu[(i, i + 1 + k)];
+                for (x, p) in row.iter_mut().zip(next) {
+                    *x -= u * *p;
+                }
+            }
+            let d = self.lu[(i, i)];
+            for x in row.iter_mut() {
+                *x /= d;
+            }
+        }
+        SMatrix::from_fn(|i, c| rows[i][c])
     }
 }
 
@@ -320,4 +334,46 @@ pub(crate) fn mul<T: Real, const R: usize, const K: usize, const C: usize>(
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The substitution one column at a time, as [`Lu::solve`] did before it went row-wise.
+    fn by_columns<const N: usize, const C: usize>(lu: &Lu<f64, N>, b: &SMatrix<f64, N, C>) -> SMatrix<f64, N, C> {
+        let mut x = SMatrix::<f64, N, C>::zeros();
+        for c in 0..C {
+            for i in 0..N {
+                let mut s = b[(lu.perm[i], c)];
+                for k in 0..i {
+                    s -= lu.lu[(i, k)] * x[(k, c)];
+                }
+                x[(i, c)] = s;
+            }
+            for i in (0..N).rev() {
+                let mut s = x[(i, c)];
+                for k in i + 1..N {
+                    s -= lu.lu[(i, k)] * x[(k, c)];
+                }
+                x[(i, c)] = s / lu.lu[(i, i)];
+            }
+        }
+        x
+    }
+
+    #[test]
+    fn row_wise_solve_has_the_bits_of_the_column_wise_one() {
+        let mut seed = 3u64;
+        let mut next = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for _ in 0..500 {
+            let a = SMatrix::<f64, 7, 7>::from_fn(|_, _| next());
+            let b = SMatrix::<f64, 7, 5>::from_fn(|_, _| next() * 1e3);
+            let lu = Lu::new(a).unwrap();
+            assert_eq!(lu.solve(&b), by_columns(&lu, &b));
+        }
+    }
 }
