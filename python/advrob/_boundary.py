@@ -51,7 +51,8 @@ def from_core(cls: Type[T], obj: Any, **given: Any) -> T:
         The core's field names are not the dataclass's (a binding and its wrapper disagree).
     """
     values = obj._fields()
-    values.update(given)
+    if given:
+        values.update(given)
     if values.keys() != _field_names(cls):
         raise TypeError(f"advrob._core.{type(obj).__name__} has fields {sorted(values)}, {cls.__name__} {sorted(_field_names(cls))}")
     out = object.__new__(cls)

@@ -4,7 +4,7 @@
 
 use faer::{Mat, MatRef};
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods, ToPyArray};
 use pyo3::prelude::*;
 
 /// Copy a 2-D float64 numpy array (any strides) into an owned faer matrix.
@@ -15,8 +15,12 @@ pub fn to_mat(a: &PyReadonlyArray2<'_, f64>) -> Mat<f64> {
 }
 
 /// Copy a faer matrix into a new C-ordered numpy array.
+///
+/// Copied again into memory numpy allocates (`to_pyarray`) rather than handed over
+/// (`into_pyarray`, which wraps the Rust buffer in a second Python object as the array's base):
+/// one Python object per array instead of two.
 pub fn to_numpy<'py>(py: Python<'py>, m: MatRef<'_, f64>) -> Bound<'py, PyArray2<f64>> {
-    Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
+    Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).to_pyarray(py)
 }
 
 /// [`to_numpy`], read-only: the getters of the boundary's objects hand out copies of immutable

@@ -32,7 +32,9 @@ macro_rules! getters {
             /// from this: one boundary crossing per result instead of one per field).
             fn _fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
                 let d = PyDict::new(py);
-                $( d.set_item(stringify!($name), self.$name(py)?)?; )*
+                // Interned keys, not a new Python string per key and call (`_fields` of a 2 x 2
+                // `DareSolution`: 1.6 -> 1.3 us, /tmp timeit, 20,000 calls, best of 5).
+                $( d.set_item(pyo3::intern!(py, stringify!($name)), self.$name(py)?)?; )*
                 Ok(d)
             }
         }
