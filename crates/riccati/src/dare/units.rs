@@ -251,3 +251,72 @@ fn dynamic_weights<const N: usize, const M: usize>(
         unit,
     ))
 }
+
+#[cfg(all(test, feature = "nalgebra"))]
+mod tests {
+    use super::*;
+    use faer::mat;
+
+    /// [`plain_scaled_weights_fixed`] against [`plain_scaled_weights`]: the same matrices bit
+    /// for bit (`true`), or both refusing (`false`).
+    fn same<const N: usize, const M: usize>(b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, s: Option<&Mat<f64>>) -> bool {
+        let opts = super::super::DareOptions::default();
+        let s = s.map(|s| s.as_ref());
+        let want = plain_scaled_weights(b.as_ref(), q.as_ref(), r.as_ref(), s, &opts);
+        let got = plain_scaled_weights_fixed::<N, M>(b.as_ref(), q.as_ref(), r.as_ref(), s, &opts);
+        match (want, got) {
+            (None, None) => false,
+            (Some(([wq, wr, ws], wu)), Some((gq, gr, gs, gu))) => {
+                assert_eq!(wu, gu);
+                let bits = |m: &Mat<f64>| {
+                    (0..m.ncols())
+                        .flat_map(|j| (0..m.nrows()).map(move |i| m[(i, j)].to_bits()))
+                        .collect::<Vec<_>>()
+                };
+                let fixed = |m: &[f64]| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&wq), fixed(gq.as_slice()));
+                assert_eq!(bits(&wr), fixed(gr.as_slice()));
+                assert_eq!(bits(&ws), fixed(gs.as_slice()));
+                true
+            }
+            (want, got) => panic!("dynamic {want:?}, fixed {:?}", got.map(|g| g.3)),
+        }
+    }
+
+    #[test]
+    fn fixed_weights_are_the_dynamic_ones_bit_for_bit() {
+        let b = mat![[1.0, 0.5], [0.25, 2.0]];
+        let q = mat![[3.0, 1e-3], [1e-3, 7.0]];
+        let r = mat![[2.0, 0.1], [0.1, 5.0]];
+        let s = mat![[0.1, 0.2], [0.3, 0.4]];
+        // The common case, with and without S, and weights of large and tiny magnitude.
+        assert!(same::<2, 2>(&b, &q, &r, None));
+        assert!(same::<2, 2>(&b, &q, &r, Some(&s)));
+        assert!(same::<2, 2>(
+            &b,
+            &(&q * faer::Scale(1e300)),
+            &(&r * faer::Scale(1e300)),
+            None
+        ));
+        let (tiny_q, tiny_r) = (&q * faer::Scale(1e-300), &r * faer::Scale(1e-300));
+        assert!(same::<2, 2>(&b, &tiny_q, &tiny_r, Some(&(&s * faer::Scale(1e-300)))));
+        // Entries whose symmetrization overflows: (x + x) / 2 is infinite in both.
+        same::<2, 2>(&b, &mat![[1.7e308, 1.0], [1.0, 1.0]], &r, None);
+        // Asymmetric within the tolerance, and beyond it (refused by both).
+        assert!(same::<2, 2>(&b, &mat![[3.0, 1e-3], [1e-3 + 1e-15, 7.0]], &r, None));
+        assert!(!same::<2, 2>(&b, &mat![[3.0, 1.0], [0.0, 7.0]], &r, None));
+        // Input weights spanning more than 2^52 (dare scales the inputs: refused by both), and
+        // a weight lost to the unit (refused by both).
+        assert!(!same::<2, 2>(&b, &q, &mat![[1e-10, 0.0], [0.0, 1e10]], None));
+        assert!(!same::<2, 2>(
+            &b,
+            &mat![[1e-100, 0.0], [0.0, 1e-100]],
+            &mat![[1e220, 0.0], [0.0, 1e220]],
+            None
+        ));
+        // R without a nonzero diagonal; non-finite data.
+        same::<2, 2>(&b, &q, &mat![[0.0, 1.0], [1.0, 0.0]], None);
+        same::<2, 2>(&b, &mat![[f64::NAN, 0.0], [0.0, 1.0]], &r, None);
+        same::<2, 2>(&b, &q, &r, Some(&mat![[f64::INFINITY, 0.0], [0.0, 1.0]]));
+    }
+}
