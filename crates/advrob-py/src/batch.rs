@@ -25,7 +25,8 @@ use std::borrow::Cow;
 /// A stack of `len` matrices `(len, rows, cols)` read in place: the numpy buffer itself when it
 /// is C-contiguous (as the stacks of `advrob.batch` are), one C-ordered copy otherwise. Matrix
 /// `i` is a row-major view of its slice of the buffer, so a batch copies no matrix per problem
-/// (the per-problem `Mat`s of a 200,000-problem batch were a tenth of its time, in page faults).
+/// (a profile of a 200,000-problem batch put 11 % of its time in the page faults of the
+/// per-problem `Mat`s this replaces).
 pub(crate) struct Stack<'a> {
     data: Cow<'a, [f64]>,
     len: usize,
@@ -137,42 +138,53 @@ pub fn dare_batch<'py>(
     opts.residual_tol = residual_tol;
     opts.method = crate::parse_method(method)?;
     opts.maximizer_inputs = maximizer_inputs;
-    let problems: Vec<DareProblem<'_>> = (0..k)
-        .map(|i| DareProblem {
-            a: a.get(i),
-            b: b.get(i),
-            q: q.get(i),
-            r: r.get(i),
-            s: s.as_ref().map(|s| s.get(i)),
-        })
-        .collect();
-    let results = detached_parallel(py, || batch::dare_batch_fast(&problems, &opts, threads))?;
+    let problem = |i: usize| DareProblem {
+        a: a.get(i),
+        b: b.get(i),
+        q: q.get(i),
+        r: r.get(i),
+        s: s.as_ref().map(|s| s.get(i)),
+    };
     let (n, m) = if k == 0 { (0, 0) } else { (a.rows(), b.cols()) };
     let mut x = Stacked::nan(k, n, n);
     let mut gain = Stacked::nan(k, m, n);
-    let mut residual = Array1::from_elem(k, f64::NAN);
-    let mut radius = Array1::from_elem(k, f64::NAN);
-    let mut ok = Array1::from_elem(k, false);
-    let mut errors: Vec<Option<Py<PyAny>>> = Vec::with_capacity(k);
-    for (i, res) in results.into_iter().enumerate() {
-        match res {
-            Ok(sol) => {
-                x.set(i, sol.x.as_ref());
-                gain.set(i, sol.gain.as_ref());
-                residual[i] = sol.residual;
-                radius[i] = sol.spectral_radius;
-                ok[i] = true;
-                errors.push(None);
+    let mut residual = vec![f64::NAN; k];
+    let mut radius = vec![f64::NAN; k];
+    let mut ok = vec![false; k];
+    let failed = if n >= 1 && m >= 1 {
+        // Each solution written into its place as it is found (batch::dare_batch_fast_into).
+        let out = batch::DareOutputs {
+            x: &mut x.data,
+            gain: &mut gain.data,
+            residual: &mut residual,
+            spectral_radius: &mut radius,
+            ok: &mut ok,
+        };
+        detached_parallel(py, || batch::dare_batch_fast_into((n, m), problem, &opts, threads, out))?
+    } else {
+        // No state or no input: every problem is refused by `dare`'s validation, by name.
+        let problems: Vec<DareProblem<'_>> = (0..k).map(problem).collect();
+        let results = detached_parallel(py, || batch::dare_batch_fast(&problems, &opts, threads))?;
+        let mut failed = Vec::new();
+        for (i, res) in results.into_iter().enumerate() {
+            match res {
+                Ok(sol) => (residual[i], radius[i], ok[i]) = (sol.residual, sol.spectral_radius, true),
+                Err(e) => failed.push((i, e)),
             }
-            Err(e) => errors.push(Some(to_pyerr(py, e).into_value(py).into_any())),
         }
+        failed
+    };
+    let mut errors: Vec<Option<Py<PyAny>>> = (0..k).map(|_| None).collect();
+    for (i, e) in failed {
+        errors[i] = Some(to_pyerr(py, e).into_value(py).into_any());
     }
+    let vector = |v: Vec<f64>| Array1::from_vec(v).into_pyarray(py).into_any().unbind();
     Ok(PyDareBatch {
         x: x.into_array().into_pyarray(py).into_any().unbind(),
         gain: gain.into_array().into_pyarray(py).into_any().unbind(),
-        residual: residual.into_pyarray(py).into_any().unbind(),
-        spectral_radius: radius.into_pyarray(py).into_any().unbind(),
-        ok: ok.into_pyarray(py).into_any().unbind(),
+        residual: vector(residual),
+        spectral_radius: vector(radius),
+        ok: Array1::from_vec(ok).into_pyarray(py).into_any().unbind(),
         errors,
     })
 }

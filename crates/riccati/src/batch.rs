@@ -37,7 +37,11 @@ where
         Some(t) => crate::interrupt::with_token(t.clone(), || f(s, item)),
         None => f(s, item),
     };
-    let run = || items.par_iter().map_init(&init, solve).collect();
+    in_pool(threads, || items.par_iter().map_init(&init, solve).collect())
+}
+
+/// `run()` on rayon's global pool (`threads = None`) or on a pool of `threads` workers.
+fn in_pool<R: Send>(threads: Option<usize>, run: impl FnOnce() -> R + Send) -> Result<R> {
     match threads {
         None => Ok(run()),
         Some(0) => Err(Error::InvalidArgument {
@@ -117,6 +121,98 @@ pub fn dare_batch_fast(
             solve_in(ws, p, opts)
         },
     )
+}
+
+/// Where [`dare_batch_fast_into`] writes the solutions of `k` problems with `n` states and
+/// `m` inputs: `x` (`k n^2`, each `X` row-major), `gain` (`k m n`, each `K` row-major),
+/// `residual`, `spectral_radius` and `ok` (`k` each). Entries of a failed problem are left as
+/// they were and its `ok` set to `false`.
+#[cfg(feature = "nalgebra")]
+#[derive(Debug)]
+pub struct DareOutputs<'a> {
+    /// The solutions `X`, row-major, one after the other.
+    pub x: &'a mut [f64],
+    /// The gains `K`, row-major, one after the other.
+    pub gain: &'a mut [f64],
+    /// The relative residuals.
+    pub residual: &'a mut [f64],
+    /// The closed loops' spectral radii.
+    pub spectral_radius: &'a mut [f64],
+    /// Which problems were solved.
+    pub ok: &'a mut [bool],
+}
+
+/// [`dare_batch_fast`] on the `k = out.ok.len()` problems `problem(0..k)`, all with `n` states
+/// and `m >= 1` inputs (`n >= 1`), each solution written into its place in `out` as it is found:
+/// no vector of problems or of solutions is built (for a batch of 200,000 2 x 2 problems those
+/// were tens of megabytes of fresh memory per call). Returns the failed problems' errors with
+/// their indices, in input order. The same solutions, bit for bit, as [`dare_batch_fast`].
+#[cfg(feature = "nalgebra")]
+pub fn dare_batch_fast_into<'p>(
+    (n, m): (usize, usize),
+    problem: impl Fn(usize) -> DareProblem<'p> + Sync,
+    opts: &DareOptions,
+    threads: Option<usize>,
+    out: DareOutputs<'_>,
+) -> Result<Vec<(usize, Error)>> {
+    let k = out.ok.len();
+    let fits = n >= 1 && m >= 1 && out.x.len() == k * n * n && out.gain.len() == k * m * n;
+    if !(fits && out.residual.len() == k && out.spectral_radius.len() == k) {
+        return Err(Error::InvalidArgument {
+            name: "out",
+            reason: format!("buffers do not hold {k} solutions of {n} states and {m} inputs"),
+        });
+    }
+    let token = crate::interrupt::current_token();
+    let places = out
+        .x
+        .par_chunks_mut(n * n)
+        .zip(out.gain.par_chunks_mut(m * n))
+        .zip(out.residual.par_iter_mut())
+        .zip(out.spectral_radius.par_iter_mut())
+        .zip(out.ok.par_iter_mut())
+        .enumerate();
+    let solve = |ws: &mut Option<DareWorkspace>, i: usize| {
+        let p = problem(i);
+        crate::dare::dare_fixed_attempt(p.a, p.b, p.q, p.r, p.s, opts).map_or_else(|| solve_in(ws, &p, opts), Ok)
+    };
+    let run = || {
+        places
+            .map_init(
+                || None::<DareWorkspace>,
+                |ws, (i, ((((x, gain), residual), radius), ok))| {
+                    let sol = match &token {
+                        Some(t) => crate::interrupt::with_token(t.clone(), || solve(ws, i)),
+                        None => solve(ws, i),
+                    };
+                    match sol {
+                        Ok(sol) => {
+                            write_row_major(sol.x.as_ref(), x);
+                            write_row_major(sol.gain.as_ref(), gain);
+                            (*residual, *radius, *ok) = (sol.residual, sol.spectral_radius, true);
+                            None
+                        }
+                        Err(e) => {
+                            *ok = false;
+                            Some((i, e))
+                        }
+                    }
+                },
+            )
+            .flatten()
+            .collect()
+    };
+    in_pool(threads, run)
+}
+
+/// `m` into `out` (`rows x cols` entries), row after row.
+#[cfg(feature = "nalgebra")]
+fn write_row_major(m: MatRef<'_, f64>, out: &mut [f64]) {
+    for (r, row) in out.chunks_mut(m.ncols()).enumerate() {
+        for (c, v) in row.iter_mut().enumerate() {
+            *v = m[(r, c)];
+        }
+    }
 }
 
 /// [`crate::dlyap`] (`X = A X A' + W`), or [`crate::dlyap_obs`] (`X = A' X A + W`) when
@@ -234,6 +330,81 @@ mod tests {
         assert!(matches!(
             dare_batch(&problems, &opts, Some(0)),
             Err(Error::InvalidArgument { name: "threads", .. })
+        ));
+    }
+
+    #[cfg(feature = "nalgebra")]
+    #[test]
+    fn solutions_written_in_place_are_those_of_the_batch() {
+        // 2 x 2 problems; every fifth is A = diag(1.5, 0.5), B = [0; 1], whose unstable mode
+        // the input cannot reach: no stabilizing solution.
+        let mats: Vec<Mat<f64>> = (0..40)
+            .map(|k| {
+                let a = if k % 5 == 4 {
+                    [[1.5, 0.0], [0.0, 0.5]]
+                } else {
+                    [[0.02 * f64::from(k), 1.0], [0.0, 0.5]]
+                };
+                Mat::from_fn(2, 2, |i, j| a[i][j])
+            })
+            .collect();
+        let b = Mat::from_fn(2, 1, |i, _| if i == 0 { 0.3 } else { 1.0 });
+        let b_lost = Mat::from_fn(2, 1, |i, _| f64::from(u8::from(i == 1)));
+        let (q, r) = (Mat::<f64>::identity(2, 2), Mat::<f64>::identity(1, 1));
+        let problem = |i: usize| DareProblem {
+            a: mats[i].as_ref(),
+            b: if i % 5 == 4 { b_lost.as_ref() } else { b.as_ref() },
+            q: q.as_ref(),
+            r: r.as_ref(),
+            s: None,
+        };
+        let problems: Vec<DareProblem<'_>> = (0..mats.len()).map(problem).collect();
+        let opts = DareOptions::default();
+        let want = dare_batch_fast(&problems, &opts, Some(2)).unwrap();
+        for threads in [Some(1), Some(3), None] {
+            let k = mats.len();
+            let (mut x, mut gain) = (vec![f64::NAN; 4 * k], vec![f64::NAN; 2 * k]);
+            let (mut residual, mut radius, mut ok) = (vec![f64::NAN; k], vec![f64::NAN; k], vec![false; k]);
+            let out = DareOutputs {
+                x: &mut x,
+                gain: &mut gain,
+                residual: &mut residual,
+                spectral_radius: &mut radius,
+                ok: &mut ok,
+            };
+            let failed = dare_batch_fast_into((2, 1), problem, &opts, threads, out).unwrap();
+            let failed_at: Vec<usize> = failed.iter().map(|(i, _)| *i).collect();
+            assert_eq!(failed_at, (0..k).filter(|i| i % 5 == 4).collect::<Vec<_>>());
+            for (i, sol) in want.iter().enumerate() {
+                match sol {
+                    Ok(sol) => {
+                        assert!(ok[i]);
+                        for (r, c) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                            assert_eq!(x[4 * i + 2 * r + c].to_bits(), sol.x[(r, c)].to_bits());
+                        }
+                        assert_eq!(gain[2 * i..2 * i + 2], [sol.gain[(0, 0)], sol.gain[(0, 1)]]);
+                        assert_eq!((residual[i], radius[i]), (sol.residual, sol.spectral_radius));
+                    }
+                    Err(e) => {
+                        assert!(!ok[i] && x[4 * i].is_nan());
+                        let got = &failed.iter().find(|(j, _)| *j == i).unwrap().1;
+                        assert_eq!(got.to_string(), e.to_string());
+                    }
+                }
+            }
+        }
+        let mut none = [0.0; 0];
+        let mut no_ok = [false; 1];
+        let out = DareOutputs {
+            x: &mut none,
+            gain: &mut [],
+            residual: &mut [0.0],
+            spectral_radius: &mut [0.0],
+            ok: &mut no_ok,
+        };
+        assert!(matches!(
+            dare_batch_fast_into((2, 1), problem, &opts, None, out),
+            Err(Error::InvalidArgument { name: "out", .. })
         ));
     }
 }
