@@ -15,8 +15,9 @@
 //! * a Lyapunov certificate of `A - BK` (`riccati_fixed::certify`: `P - M'PM >= I/2` with
 //!   rounding bounds, `M` the power-of-two balanced loop; it has no eigenvalue-bound fallback,
 //!   so it refuses more than [`crate::stability::certify`], never less), and `rho(A - BK) < 1`
-//!   as computed for the report;
-//! * the gain determined by `X`: recomputed with complete pivoting, its loop certified too;
+//!   as computed for the report (allocation-free: `riccati_fixed::eigenvalue_radius`);
+//! * the gain determined by `X`: recomputed with complete pivoting, its loop certified too (it
+//!   is the first loop, already certified, when the two gains are equal bit for bit);
 //! * for games, the loop [`super::GAME_MARGIN`] inside the circle and the saddle-point
 //!   conditions by [`dare`]'s own test ([`super::saddle_point`]), after `riccati_fixed`'s.
 //!
