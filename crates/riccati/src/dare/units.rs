@@ -5,6 +5,8 @@
 use crate::check;
 use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
+#[cfg(feature = "nalgebra")]
+use nalgebra::SMatrix;
 
 /// Powers of two `E = diag(e_k)` on the inputs, `(B, R, S) -> (B E, E R E, S E)`, which leave
 /// `X` unchanged and scale the gain to `E^-1 K`.
@@ -98,7 +100,7 @@ fn input_factor(r: f64) -> f64 {
 pub(super) fn weights_survive_unit(weights: [(&'static str, MatRef<'_, f64>); 3], unit: f64) -> Result<()> {
     for (name, w) in weights {
         let largest = w.norm_max();
-        if largest > 0.0 && largest / unit < f64::MIN_POSITIVE {
+        if lost_to_unit(largest, unit) {
             return Err(Error::Overflow {
                 what: ratio_name(name),
                 value: unit / largest,
@@ -106,6 +108,12 @@ pub(super) fn weights_survive_unit(weights: [(&'static str, MatRef<'_, f64>); 3]
         }
     }
     Ok(())
+}
+
+/// Whether a weight matrix whose largest entry is `largest` vanishes when divided by `unit`
+/// ([`weights_survive_unit`]).
+fn lost_to_unit(largest: f64, unit: f64) -> bool {
+    largest > 0.0 && largest / unit < f64::MIN_POSITIVE
 }
 
 /// What overflowed in [`weights_survive_unit`], per matrix.
@@ -168,4 +176,147 @@ pub(in crate::dare) fn plain_scaled_weights(
     };
     let scaled = in_units(b, q, r, s).ok()?;
     scaled.inputs.0.is_none().then_some((scaled.weights, scaled.unit))
+}
+
+/// `Q, R, S` in the solvers' units, as [`plain_scaled_weights`] gives them, on fixed-size
+/// matrices: `(Q/unit, R/unit, S/unit, unit)`.
+#[cfg(feature = "nalgebra")]
+pub(in crate::dare) type FixedWeights<const N: usize, const M: usize> =
+    (SMatrix<f64, N, N>, SMatrix<f64, M, M>, SMatrix<f64, N, M>, f64);
+
+/// [`plain_scaled_weights`] on `N x M` data, without allocating in the common case: the same
+/// matrices (bit for bit) and the same refusals.
+///
+/// The common case is `Q`, `R` exactly symmetric, input weights within [`INPUT_SPREAD`] and
+/// no weight lost to the unit. There [`check::symmetric`] measures an asymmetry of exactly
+/// zero (the difference `M - M'` is the zero matrix), which no positive tolerance refuses, and
+/// returns `(M + M') / 2`, formed here by the same expression; [`InputScale::for_weights`]
+/// returns no scaling (its first test); the unit is [`check::power_of_two_near`] of the same
+/// largest entry (`norm_max` is exact in any order); and `weights * (1 / unit)` is the same
+/// correctly rounded product as faer's `Scale`. Every other case (an asymmetry within the
+/// tolerance, whose norms faer rounds in its own order; a possible input scaling) is handed to
+/// [`plain_scaled_weights`] itself and copied.
+#[cfg(feature = "nalgebra")]
+pub(in crate::dare) fn plain_scaled_weights_fixed<const N: usize, const M: usize>(
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &super::DareOptions,
+) -> Option<FixedWeights<N, M>> {
+    super::check_options(opts).ok()?;
+    if !(check::all_finite(q) && check::all_finite(r) && s.is_none_or(check::all_finite)) {
+        return None;
+    }
+    let (Some(qs), Some(rs)) = (symmetrized_exactly::<N>(q), symmetrized_exactly::<M>(r)) else {
+        return dynamic_weights(b, q, r, s, opts);
+    };
+    let ss: SMatrix<f64, N, M> = s.map_or_else(SMatrix::zeros, |s| SMatrix::from_fn(|i, j| s[(i, j)]));
+    let [qmax, rmax, smax] = [qs.amax(), rs.amax(), ss.amax()];
+    let unit = check::power_of_two_near(qmax.max(rmax).max(smax));
+    let lost = [qmax, rmax, smax].iter().any(|&w| lost_to_unit(w, unit));
+    let (lo, hi) = (0..M)
+        .map(|k| rs[(k, k)].abs())
+        .filter(|&v| v > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let no_diagonal = hi == 0.0;
+    if lost || !(no_diagonal || hi <= INPUT_SPREAD * lo) {
+        return dynamic_weights(b, q, r, s, opts);
+    }
+    let down = 1.0 / unit;
+    Some((qs * down, rs * down, ss * down, unit))
+}
+
+/// `(M + M') / 2` of a finite `K x K` matrix that is exactly symmetric, `None` otherwise.
+#[cfg(feature = "nalgebra")]
+fn symmetrized_exactly<const K: usize>(m: MatRef<'_, f64>) -> Option<SMatrix<f64, K, K>> {
+    let exact = (0..K).all(|j| (0..j).all(|i| m[(i, j)] == m[(j, i)]));
+    exact.then(|| SMatrix::from_fn(|i, j| 0.5 * (m[(i, j)] + m[(j, i)])))
+}
+
+/// [`plain_scaled_weights`] copied into fixed-size matrices.
+#[cfg(feature = "nalgebra")]
+fn dynamic_weights<const N: usize, const M: usize>(
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &super::DareOptions,
+) -> Option<FixedWeights<N, M>> {
+    let ([q, r, s], unit) = plain_scaled_weights(b, q, r, s, opts)?;
+    Some((
+        SMatrix::from_fn(|i, j| q[(i, j)]),
+        SMatrix::from_fn(|i, j| r[(i, j)]),
+        SMatrix::from_fn(|i, j| s[(i, j)]),
+        unit,
+    ))
+}
+
+#[cfg(all(test, feature = "nalgebra"))]
+mod tests {
+    use super::*;
+    use faer::mat;
+
+    /// [`plain_scaled_weights_fixed`] against [`plain_scaled_weights`]: the same matrices bit
+    /// for bit (`true`), or both refusing (`false`).
+    fn same<const N: usize, const M: usize>(b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, s: Option<&Mat<f64>>) -> bool {
+        let opts = super::super::DareOptions::default();
+        let s = s.map(|s| s.as_ref());
+        let want = plain_scaled_weights(b.as_ref(), q.as_ref(), r.as_ref(), s, &opts);
+        let got = plain_scaled_weights_fixed::<N, M>(b.as_ref(), q.as_ref(), r.as_ref(), s, &opts);
+        match (want, got) {
+            (None, None) => false,
+            (Some(([wq, wr, ws], wu)), Some((gq, gr, gs, gu))) => {
+                assert_eq!(wu, gu);
+                let bits = |m: &Mat<f64>| {
+                    (0..m.ncols())
+                        .flat_map(|j| (0..m.nrows()).map(move |i| m[(i, j)].to_bits()))
+                        .collect::<Vec<_>>()
+                };
+                let fixed = |m: &[f64]| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&wq), fixed(gq.as_slice()));
+                assert_eq!(bits(&wr), fixed(gr.as_slice()));
+                assert_eq!(bits(&ws), fixed(gs.as_slice()));
+                true
+            }
+            (want, got) => panic!("dynamic {want:?}, fixed {:?}", got.map(|g| g.3)),
+        }
+    }
+
+    #[test]
+    fn fixed_weights_are_the_dynamic_ones_bit_for_bit() {
+        let b = mat![[1.0, 0.5], [0.25, 2.0]];
+        let q = mat![[3.0, 1e-3], [1e-3, 7.0]];
+        let r = mat![[2.0, 0.1], [0.1, 5.0]];
+        let s = mat![[0.1, 0.2], [0.3, 0.4]];
+        // The common case, with and without S, and weights of large and tiny magnitude.
+        assert!(same::<2, 2>(&b, &q, &r, None));
+        assert!(same::<2, 2>(&b, &q, &r, Some(&s)));
+        assert!(same::<2, 2>(
+            &b,
+            &(&q * faer::Scale(1e300)),
+            &(&r * faer::Scale(1e300)),
+            None
+        ));
+        let (tiny_q, tiny_r) = (&q * faer::Scale(1e-300), &r * faer::Scale(1e-300));
+        assert!(same::<2, 2>(&b, &tiny_q, &tiny_r, Some(&(&s * faer::Scale(1e-300)))));
+        // Entries whose symmetrization overflows: (x + x) / 2 is infinite in both.
+        same::<2, 2>(&b, &mat![[1.7e308, 1.0], [1.0, 1.0]], &r, None);
+        // Asymmetric within the tolerance, and beyond it (refused by both).
+        assert!(same::<2, 2>(&b, &mat![[3.0, 1e-3], [1e-3 + 1e-15, 7.0]], &r, None));
+        assert!(!same::<2, 2>(&b, &mat![[3.0, 1.0], [0.0, 7.0]], &r, None));
+        // Input weights spanning more than 2^52 (dare scales the inputs: refused by both), and
+        // a weight lost to the unit (refused by both).
+        assert!(!same::<2, 2>(&b, &q, &mat![[1e-10, 0.0], [0.0, 1e10]], None));
+        assert!(!same::<2, 2>(
+            &b,
+            &mat![[1e-100, 0.0], [0.0, 1e-100]],
+            &mat![[1e220, 0.0], [0.0, 1e220]],
+            None
+        ));
+        // R without a nonzero diagonal; non-finite data.
+        same::<2, 2>(&b, &q, &mat![[0.0, 1.0], [1.0, 0.0]], None);
+        same::<2, 2>(&b, &mat![[f64::NAN, 0.0], [0.0, 1.0]], &r, None);
+        same::<2, 2>(&b, &q, &r, Some(&mat![[f64::INFINITY, 0.0], [0.0, 1.0]]));
+    }
 }
