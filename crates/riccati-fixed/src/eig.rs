@@ -14,8 +14,8 @@ use crate::{Real, SMatrix};
 const SWEEPS_PER_EIGENVALUE: usize = 40;
 
 /// `rho(M) = max |lambda_i(M)|` from the eigenvalues of the power-of-two balanced `M`
-/// ([`balance`], exact, so the spectrum is `M`'s), computed by Hessenberg reduction and the
-/// Francis double-shift QR iteration. `None` when `M` is not finite or the iteration does not
+/// (power-of-two diagonal scaling, exact, so the spectrum is `M`'s), computed by Hessenberg
+/// reduction and the Francis double-shift QR iteration. `None` when `M` is not finite or the iteration does not
 /// converge within 40 sweeps per eigenvalue (it does on every matrix but contrived ones).
 ///
 /// Unlike [`crate::spectral_radius`] (Gelfand's formula, an upper estimate whose transient
