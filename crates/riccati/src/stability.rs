@@ -347,14 +347,20 @@ fn certify_balanced(name: &'static str, balanced: &Balanced, lyapunov: Option<Op
 /// ```
 pub fn certify_with(name: &'static str, a: MatRef<'_, f64>, p: MatRef<'_, f64>) -> Result<Certificate> {
     let balanced = Balanced::new(a);
-    let rho = balanced.spectral_radius()?;
-    if rho < 1.0 && p.nrows() == a.nrows() && p.ncols() == a.ncols() && candidate_proves_stability(a, p) {
-        return Ok(Certificate {
-            spectral_radius: rho,
-            method: CertifiedBy::Candidate,
-            lyapunov_norm: None,
-        });
+    let proved = p.nrows() == a.nrows() && p.ncols() == a.ncols() && candidate_proves_stability(a, p);
+    if proved {
+        // Reported as certify reports it; an eigensolver placing it on or outside the circle
+        // despite the proof leaves the verdict to certify's steps, as it always has.
+        let rho = balanced.spectral_radius()?;
+        if rho < 1.0 {
+            return Ok(Certificate {
+                spectral_radius: rho,
+                method: CertifiedBy::Candidate,
+                lyapunov_norm: None,
+            });
+        }
     }
+    // Without a proof, certify_balanced's own eigenvalue solve is the only one.
     certify_balanced(name, &balanced, None)
 }
 

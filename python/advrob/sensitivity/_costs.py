@@ -8,10 +8,10 @@ from typing import Any, List, Mapping, Optional, Tuple
 import numpy as np
 
 from .. import _core
-from .._arrays import real_scalar
+from .._arrays import finite, real_scalar
 from ..controller import Controller, core_controller
 from ..plant import Plant, core_plant
-from ._duals import CONTROLLER_FIELDS, PLANT_FIELDS, Dual, dual, scalar, tangent
+from ._duals import CONTROLLER_FIELDS, PLANT_FIELDS, Dual, dual, tangent
 
 #: Relative tolerance of the level search behind the adversarial cost's derivative: the
 #: envelope gradient is exact at the exact minimizer and off by about this much at the one found.
@@ -152,7 +152,7 @@ def nominal_cost_vjp(plant: Plant, controller: Controller, cost_bar: float = 1.0
     True
     """
     value, pb, kb = _core.nominal_cost_vjp(core_plant(plant), core_controller(controller),
-                                           scalar("cost_bar", cost_bar))
+                                           finite("cost_bar", cost_bar))
     return CostGradient(value, dual(pb, PLANT_FIELDS), dual(kb, CONTROLLER_FIELDS), 0.0, float("inf"))
 
 
@@ -193,7 +193,7 @@ def soft_cost_jvp(plant: Plant, controller: Controller, gamma: float, *,
     """
     dp, dk = _tangents(plant, controller, dplant, dcontroller)
     out = _core.soft_cost_jvp(core_plant(plant), core_controller(controller), real_scalar("gamma", gamma),
-                              dp, dk, scalar("dgamma", dgamma))
+                              dp, dk, finite("dgamma", dgamma))
     return SoftCostJvp(*out)
 
 
@@ -232,8 +232,8 @@ def soft_cost_vjp(plant: Plant, controller: Controller, gamma: float, *, cost_ba
     True
     """
     cost, power, pb, kb, gb = _core.soft_cost_vjp(core_plant(plant), core_controller(controller),
-                                                  real_scalar("gamma", gamma), scalar("cost_bar", cost_bar),
-                                                  scalar("power_bar", power_bar))
+                                                  real_scalar("gamma", gamma), finite("cost_bar", cost_bar),
+                                                  finite("power_bar", power_bar))
     return SoftCostVjp(cost, power, dual(pb, PLANT_FIELDS), dual(kb, CONTROLLER_FIELDS), gb)
 
 
@@ -281,7 +281,7 @@ def adversarial_cost_jvp(plant: Plant, controller: Controller, eps: float, *,
     dp, dk = _tangents(plant, controller, dplant, dcontroller)
     value, derivative = _core.adversarial_cost_jvp(core_plant(plant), core_controller(controller),
                                                    real_scalar("eps", eps), real_scalar("rel_tol", rel_tol),
-                                                   dp, dk, scalar("deps", deps))
+                                                   dp, dk, finite("deps", deps))
     return value, derivative
 
 
@@ -316,5 +316,5 @@ def adversarial_cost_vjp(plant: Plant, controller: Controller, eps: float, cost_
     """
     value, pb, kb, eb, gamma = _core.adversarial_cost_vjp(core_plant(plant), core_controller(controller),
                                                           real_scalar("eps", eps), real_scalar("rel_tol", rel_tol),
-                                                          scalar("cost_bar", cost_bar))
+                                                          finite("cost_bar", cost_bar))
     return CostGradient(value, dual(pb, PLANT_FIELDS), dual(kb, CONTROLLER_FIELDS), eb, gamma)

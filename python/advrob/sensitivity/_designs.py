@@ -8,10 +8,10 @@ from typing import Any, Mapping, Optional
 import numpy as np
 
 from .. import _core
-from .._arrays import as_matrix, real_scalar
+from .._arrays import as_matrix, finite, real_scalar
 from ..plant import Plant, core_plant
 from ._costs import AC_REL_TOL
-from ._duals import PLANT_FIELDS, Dual, dual, scalar, tangent
+from ._duals import PLANT_FIELDS, Dual, dual, tangent
 
 
 @dataclass(frozen=True)
@@ -113,7 +113,7 @@ def lemma1_jvp(plant: Plant, gamma: float, *, dplant: Optional[Mapping[str, Any]
     """
     dp = tangent("dplant", dplant, plant, PLANT_FIELDS)
     (f, e, df, de), cost, dcost = _core.lemma1_jvp(core_plant(plant), real_scalar("gamma", gamma), dp,
-                                                   scalar("dgamma", dgamma))
+                                                   finite("dgamma", dgamma))
     return Lemma1Jvp(f, e, cost, df, de, dcost)
 
 
@@ -152,7 +152,7 @@ def lemma1_vjp(plant: Plant, gamma: float, *, F_bar: Optional[Any] = None, E_bar
     fb = None if F_bar is None else as_matrix("F_bar", F_bar)
     eb = None if E_bar is None else as_matrix("E_bar", E_bar)
     (f, e), cost, pb, gb = _core.lemma1_vjp(core_plant(plant), real_scalar("gamma", gamma), fb, eb,
-                                            scalar("cost_bar", cost_bar))
+                                            finite("cost_bar", cost_bar))
     return Lemma1Vjp(f, e, cost, dual(pb, PLANT_FIELDS), gb)
 
 
@@ -204,7 +204,7 @@ def robust_design_jvp(plant: Plant, eps: float, *, dplant: Optional[Mapping[str,
     """
     dp = tangent("dplant", dplant, plant, PLANT_FIELDS)
     out = _core.robust_design_jvp(core_plant(plant), real_scalar("eps", eps), real_scalar("rel_tol", rel_tol), dp,
-                                  scalar("deps", deps))
+                                  finite("deps", deps))
     return RobustDesignJvp(*out)
 
 
@@ -248,5 +248,5 @@ def robust_design_vjp(plant: Plant, eps: float, *, gamma_bar: float = 1.0, F_bar
     """
     fb = None if F_bar is None else as_matrix("F_bar", F_bar)
     gamma, f, pb, eb = _core.robust_design_vjp(core_plant(plant), real_scalar("eps", eps),
-                                               real_scalar("rel_tol", rel_tol), scalar("gamma_bar", gamma_bar), fb)
+                                               real_scalar("rel_tol", rel_tol), finite("gamma_bar", gamma_bar), fb)
     return RobustDesignVjp(gamma, f, dual(pb, PLANT_FIELDS), eb)

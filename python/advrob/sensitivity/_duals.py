@@ -6,7 +6,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
-from .._arrays import as_matrix, real_scalar
+from .._arrays import as_matrix
 from ..errors import ArgumentTypeError, InvalidArgumentError
 
 #: The fields of a plant's tangent or cotangent, in the core's order.
@@ -47,11 +47,3 @@ def tangent(name: str, value: Optional[Mapping[str, Any]], like: Any, fields: Se
 def dual(matrices: Sequence[np.ndarray], fields: Sequence[str]) -> Dual:
     """The core's list of matrices as a dict by field name."""
     return dict(zip(fields, matrices))
-
-
-def scalar(name: str, value: Any) -> float:
-    """A finite real scalar argument (a cotangent or a tangent of a level)."""
-    x = real_scalar(name, value)
-    if not np.isfinite(x):
-        raise InvalidArgumentError(f"argument `{name}` must be finite, got {x}", {"argument": name})
-    return x

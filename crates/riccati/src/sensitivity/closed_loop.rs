@@ -11,7 +11,7 @@
 //! reverse mode its transpose, `Xb += Tb (YZ)'`, `Yb += X' Tb Z'`, `Zb += (XY)' Tb` for every
 //! product `T = XYZ`. Both cost a few products, `O(n^3)`, and no solve.
 
-use super::duals::{check_closed_loop, ControllerDual, PlantDual};
+use super::duals::{check_closed_loop_dims, ControllerDual, PlantDual};
 use crate::controller::{block2x2, hstack, vstack, ClosedLoop, Controller};
 use crate::error::Result;
 use crate::plant::Plant;
@@ -53,8 +53,8 @@ pub fn closed_loop_jvp(plant: &Plant, k: &Controller, dp: &PlantDual, dk: &Contr
 /// the closed loop (shaped like it).
 pub fn closed_loop_vjp(plant: &Plant, k: &Controller, cl_bar: &ClosedLoop) -> Result<(PlantDual, ControllerDual)> {
     k.check_fits(plant)?;
-    let cl = crate::closed_loop(plant, k)?;
-    check_closed_loop(cl_bar, &cl)?;
+    let n = plant.nx() + k.order();
+    check_closed_loop_dims(cl_bar, n, plant.nw(), plant.nd(), plant.nz())?;
     let (nx, p) = (plant.nx(), plant);
     let mut pb = PlantDual::zeros(plant);
     let mut kb = ControllerDual::zeros(k);

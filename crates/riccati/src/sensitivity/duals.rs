@@ -95,8 +95,9 @@ impl PlantDual {
 
     /// Shapes of `plant` and finite entries; errors name the field as `dA`, `dB0`, ...
     pub fn check_fits(&self, plant: &Plant) -> Result<()> {
-        let like = PlantDual::zeros(plant);
-        check_all(&PLANT_FIELDS, &self.fields(), &like.fields())
+        let p = plant;
+        let like = [&p.a, &p.b0, &p.b1, &p.b2, &p.c1, &p.d12, &p.c2, &p.d20, &p.d21].map(shape);
+        check_all(&PLANT_FIELDS, &self.fields(), &like)
     }
 
     /// `sum over fields <self.f, other.f>`.
@@ -172,8 +173,11 @@ impl ControllerDual {
 
     /// Shapes of `k` and finite entries; errors name the field as `dAk`, ...
     pub fn check_fits(&self, k: &Controller) -> Result<()> {
-        let like = ControllerDual::zeros(k);
-        check_all(&CONTROLLER_FIELDS, &self.fields(), &like.fields())
+        check_all(
+            &CONTROLLER_FIELDS,
+            &self.fields(),
+            &[&k.ak, &k.bk, &k.ck, &k.dk].map(shape),
+        )
     }
 
     /// `sum over fields <self.f, other.f>`.
@@ -188,10 +192,17 @@ impl ControllerDual {
 
 /// A closed loop's tangent or cotangent is a [`ClosedLoop`] of the same shapes.
 pub(crate) fn check_closed_loop(dual: &ClosedLoop, cl: &ClosedLoop) -> Result<()> {
+    let (n, nw, nd, nz) = (cl.a.nrows(), cl.b0.ncols(), cl.b1.ncols(), cl.c.nrows());
+    check_closed_loop_dims(dual, n, nw, nd, nz)
+}
+
+/// [`check_closed_loop`] against the dimensions of a loop with `n` states, `nw` noise inputs,
+/// `nd` adversary inputs and `nz` outputs (without forming the loop).
+pub(crate) fn check_closed_loop_dims(dual: &ClosedLoop, n: usize, nw: usize, nd: usize, nz: usize) -> Result<()> {
     check_all(
         &["dAcl", "dB0cl", "dB1cl", "dCcl", "dD0cl", "dD1cl"],
         &closed_loop_fields(dual),
-        &closed_loop_fields(cl),
+        &[(n, n), (n, nw), (n, nd), (nz, n), (nz, nw), (nz, nd)],
     )
 }
 
@@ -229,9 +240,13 @@ pub(crate) fn closed_loop_fields(cl: &ClosedLoop) -> [MatRef<'_, f64>; 6] {
     ]
 }
 
-fn check_all(names: &[&'static str], got: &[MatRef<'_, f64>], like: &[MatRef<'_, f64>]) -> Result<()> {
-    for ((name, g), l) in names.iter().zip(got).zip(like) {
-        check::shape(name, *g, l.nrows(), l.ncols())?;
+fn shape(m: &Mat<f64>) -> (usize, usize) {
+    (m.nrows(), m.ncols())
+}
+
+fn check_all(names: &[&'static str], got: &[MatRef<'_, f64>], shapes: &[(usize, usize)]) -> Result<()> {
+    for ((name, g), &(rows, cols)) in names.iter().zip(got).zip(shapes) {
+        check::shape(name, *g, rows, cols)?;
         check::finite(name, *g)?;
     }
     Ok(())

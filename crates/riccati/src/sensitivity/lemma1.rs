@@ -54,9 +54,15 @@ pub struct Lemma1Vjp {
 
 /// Forward mode of Lemma 1 along `(dp, dgamma)` (module docs).
 pub fn lemma1_jvp(plant: &Plant, gamma: f64, dp: &PlantDual, dgamma: f64) -> Result<Lemma1Jvp> {
+    lemma1_jvp_at(plant, lemma1(plant, gamma)?, dp, dgamma)
+}
+
+/// [`lemma1_jvp`] at Lemma 1 already solved on `plant` (Algorithm 2's level keeps its design).
+pub(crate) fn lemma1_jvp_at(plant: &Plant, l1: Lemma1, dp: &PlantDual, dgamma: f64) -> Result<Lemma1Jvp> {
     dp.check_fits(plant)?;
     check_finite_scalar("dgamma", dgamma)?;
-    let point = Point::new(plant, gamma)?;
+    let gamma = l1.gamma;
+    let point = Point::at(plant, l1);
     let (p, b1, nd) = (&point.l1.p, &plant.b1, plant.nd());
     let dq = sym2(&(dp.c1.transpose() * &plant.c1));
     let dr = blkdiag(
@@ -98,8 +104,20 @@ pub fn lemma1_vjp(
     e_bar: Option<faer::MatRef<'_, f64>>,
     cost_bar: f64,
 ) -> Result<Lemma1Vjp> {
+    lemma1_vjp_at(plant, lemma1(plant, gamma)?, f_bar, e_bar, cost_bar)
+}
+
+/// [`lemma1_vjp`] at Lemma 1 already solved on `plant`.
+pub(crate) fn lemma1_vjp_at(
+    plant: &Plant,
+    l1: Lemma1,
+    f_bar: Option<faer::MatRef<'_, f64>>,
+    e_bar: Option<faer::MatRef<'_, f64>>,
+    cost_bar: f64,
+) -> Result<Lemma1Vjp> {
     check_finite_scalar("cost_bar", cost_bar)?;
-    let point = Point::new(plant, gamma)?;
+    let gamma = l1.gamma;
+    let point = Point::at(plant, l1);
     let (nx, nd, nu) = (plant.nx(), plant.nd(), plant.nu());
     let fb = cotangent("F_bar", f_bar, nu, nx)?;
     let eb = cotangent("E_bar", e_bar, nd, nx)?;
@@ -139,7 +157,8 @@ pub fn lemma1_vjp(
     })
 }
 
-/// Lemma 1 at a point with the matrices both modes reuse.
+/// Lemma 1 at a point with the matrices both modes reuse (built from a solved Lemma 1, so that
+/// a caller holding one does not solve it again).
 struct Point<'a> {
     plant: &'a Plant,
     l1: Lemma1,
@@ -152,13 +171,12 @@ struct Point<'a> {
 }
 
 impl<'a> Point<'a> {
-    fn new(plant: &'a Plant, gamma: f64) -> Result<Self> {
-        let l1 = lemma1(plant, gamma)?;
+    fn at(plant: &'a Plant, l1: Lemma1) -> Self {
         let nd = plant.nd();
-        let g2 = Scale(gamma * gamma) * Mat::<f64>::identity(nd, nd);
+        let g2 = Scale(l1.gamma * l1.gamma) * Mat::<f64>::identity(nd, nd);
         let l = &l1.p * &plant.b1;
         let phi = &g2 - plant.b1.transpose() * &l;
-        Ok(Self {
+        Self {
             b: hstack(plant.b1.as_ref(), plant.b2.as_ref()),
             q: plant.q(),
             r: blkdiag((-g2).as_ref(), plant.r().as_ref()),
@@ -166,7 +184,7 @@ impl<'a> Point<'a> {
             l,
             l1,
             plant,
-        })
+        }
     }
 
     fn data(&self) -> DareData<'_> {

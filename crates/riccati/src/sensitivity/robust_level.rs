@@ -20,7 +20,7 @@
 use super::closed_loop::closed_loop_vjp;
 use super::costs::{check_finite_scalar, SoftPoint};
 use super::duals::{ControllerDual, PlantDual};
-use super::lemma1::{lemma1_jvp, lemma1_vjp};
+use super::lemma1::{lemma1_jvp_at, lemma1_vjp_at};
 use crate::controller::{closed_loop, Controller};
 use crate::error::{Error, Result};
 use crate::eval::finite_figure;
@@ -64,7 +64,7 @@ impl RobustLevelGradient {
     /// `(dgamma*, dF*)` along `(dp, deps)` on `plant` (the plant this gradient was taken at).
     pub fn design_jvp(&self, plant: &Plant, dp: &PlantDual, deps: f64) -> Result<(f64, faer::Mat<f64>)> {
         let dgamma = self.jvp(dp, deps)?;
-        let d = lemma1_jvp(plant, self.gamma, dp, dgamma)?;
+        let d = lemma1_jvp_at(plant, self.lemma1.clone(), dp, dgamma)?;
         Ok((dgamma, d.f))
     }
 
@@ -80,7 +80,7 @@ impl RobustLevelGradient {
         let Some(fb) = f_bar else {
             return self.vjp(gamma_bar);
         };
-        let through_f = lemma1_vjp(plant, self.gamma, Some(fb), None, 0.0)?;
+        let through_f = lemma1_vjp_at(plant, self.lemma1.clone(), Some(fb), None, 0.0)?;
         let (mut out, eps_bar) = self.vjp(gamma_bar + through_f.gamma)?;
         out.add(&through_f.plant);
         Ok((out, eps_bar))
@@ -124,7 +124,8 @@ pub fn robust_level_gradient(plant: &Plant, eps: f64, rel_tol: f64) -> Result<Ro
     let cl = closed_loop(plant, &k)?;
     let (cl_bar, gamma_direct) = SoftPoint::new(&cl, gamma)?.vjp(0.0, 1.0)?;
     let (mut power_plant, k_bar): (PlantDual, ControllerDual) = closed_loop_vjp(plant, &k, &cl_bar)?;
-    let through_f = lemma1_vjp(plant, gamma, Some(k_bar.dk.as_ref()), None, 0.0)?;
+    // Lemma 1 at gamma* is solved once; the adjoint through F reuses it and hands it back.
+    let through_f = lemma1_vjp_at(plant, l1, Some(k_bar.dk.as_ref()), None, 0.0)?;
     power_plant.add(&through_f.plant);
     let power_gamma = gamma_direct + through_f.gamma;
     // NaN fails this test too.
@@ -139,6 +140,6 @@ pub fn robust_level_gradient(plant: &Plant, eps: f64, rel_tol: f64) -> Result<Ro
         gamma,
         power_plant,
         power_gamma,
-        lemma1: l1,
+        lemma1: through_f.lemma1,
     })
 }
