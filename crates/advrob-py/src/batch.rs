@@ -152,7 +152,7 @@ pub fn dare_batch<'py>(
     let mut radius = vec![f64::NAN; k];
     let mut ok = vec![false; k];
     let failed = if n >= 1 && m >= 1 {
-        // Each solution written into its place as it is found (batch::dare_batch_fast_into).
+        // Each solution written into its place as it is found (batch::dare_batch_into).
         let out = batch::DareOutputs {
             x: &mut x.data,
             gain: &mut gain.data,
@@ -160,11 +160,11 @@ pub fn dare_batch<'py>(
             spectral_radius: &mut radius,
             ok: &mut ok,
         };
-        detached_parallel(py, || batch::dare_batch_fast_into((n, m), problem, &opts, threads, out))?
+        detached_parallel(py, || batch::dare_batch_into((n, m), problem, &opts, threads, out))?
     } else {
         // No state or no input: every problem is refused by `dare`'s validation, by name.
         let problems: Vec<DareProblem<'_>> = (0..k).map(problem).collect();
-        let results = detached_parallel(py, || batch::dare_batch_fast(&problems, &opts, threads))?;
+        let results = detached_parallel(py, || batch::dare_batch(&problems, &opts, threads))?;
         let mut failed = Vec::new();
         for (i, res) in results.into_iter().enumerate() {
             match res {

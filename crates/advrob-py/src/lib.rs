@@ -60,10 +60,9 @@ fn dare<'py>(
     opts.residual_tol = residual_tol;
     opts.method = parse_method(method)?;
     opts.maximizer_inputs = maximizer_inputs;
-    // Small sizes try the fixed-size solver first; its answer passes `riccati::dare`'s
-    // acceptance or `riccati::dare` runs (riccati::dare::dare_fast).
+    // Small sizes try the fixed-size solver first (DareOptions::fast_path).
     let sol = solve::detached(py, || {
-        riccati::dare::dare_fast(
+        riccati::dare(
             a.as_ref(),
             b.as_ref(),
             q.as_ref(),

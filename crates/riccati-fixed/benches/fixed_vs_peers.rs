@@ -2,7 +2,8 @@
 //! (`riccati_fixed::dare`, f64 and f32) against multicalc 0.10's const-generic doubling (residual
 //! check, no stability check) and the dynamic `riccati::dare`, in one criterion run, on the same
 //! problems: A uniform in +-1.2/sqrt(n), B (n x n/2, at least one column) uniform in +-1, seeded;
-//! Q = I, R = I.
+//! Q = I, R = I. `riccati_dare` is `riccati::dare` as users call it (the fixed-size path first
+//! at these sizes), `riccati_dare_general` its general path alone (`fast_path = false`).
 //!
 //! Before timing, every code solves the same 1,000 problems per size and a set of problems
 //! without a stabilizing solution; the residual (the dynamic crate's normalization, evaluated in
@@ -241,6 +242,20 @@ fn bench_size<const N: usize, const M: usize>(c: &mut Criterion) {
                 fr.as_ref(),
                 None,
                 &dopts,
+            )
+        })
+    });
+    let mut general = riccati::DareOptions::default();
+    general.fast_path = false;
+    group.bench_function(BenchmarkId::new("riccati_dare_general", N), |bch| {
+        bch.iter(|| {
+            riccati::dare(
+                black_box(fa.as_ref()),
+                fb.as_ref(),
+                fq.as_ref(),
+                fr.as_ref(),
+                None,
+                &general,
             )
         })
     });

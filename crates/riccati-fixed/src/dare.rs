@@ -1,8 +1,11 @@
 //! The generalized DARE `X = Q + A'XA - (A'XB + S)(B'XB + R)^-1 (B'XA + S')` by
 //! structure-preserving doubling, verified as `riccati::dare` verifies.
 
-use crate::linalg::{cholesky_ok, finite, max_abs, mul, power_of_two_near, sym_eig_range, symmetric, symmetrize, Lu};
-use crate::stein::{certify, Certificate};
+use crate::linalg::{
+    add_symmetric_product, cholesky_ok, finite, frobenius_norm, max_abs, mul, power_of_two_near, sym_eig_range,
+    symmetric, symmetrize, Lu,
+};
+use crate::stein::{certify, certify_with, Certificate};
 use crate::{Error, Real, SMatrix};
 
 /// Steps without a new smallest change after which doubling is declared stagnant.
@@ -65,8 +68,9 @@ pub struct DareSolution<T, const N: usize, const M: usize> {
     /// A certified upper bound of `rho(A - B K)`, below one ([`crate::Certificate`]); use
     /// [`crate::spectral_radius`] for the radius itself.
     pub spectral_radius: T,
-    /// `||P||_F` of the closed loop's Lyapunov certificate.
-    pub lyapunov_norm: T,
+    /// `||P||_F` of the closed loop's Lyapunov certificate `P = M'PM + I`; `None` when `X`
+    /// itself proved the loop stable ([`crate::certify_with`]).
+    pub lyapunov_norm: Option<T>,
     /// Doubling steps.
     pub iterations: usize,
 }
@@ -178,6 +182,9 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
             });
         }
         let unit = power_of_two_near(max_abs(&q).max(max_abs(&r)).max(max_abs(&s)));
+        weights_survive("Q", &q, unit)?;
+        weights_survive("R", &r, unit)?;
+        weights_survive("S", &s, unit)?;
         Ok(Self {
             a: *a,
             b: *b,
@@ -217,13 +224,13 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
             let lu = Lu::new(eye + mul(&g, &h)).ok_or_else(breakdown)?;
             let (wa, wg) = (lu.solve(&ak), lu.solve(&g));
             let at = ak.transpose();
-            let next = symmetrize(&(h + mul(&at, &mul(&h, &wa))));
+            let next = add_symmetric_product(&h, &at, &mul(&h, &wa));
             if !crate::linalg::all_finite(&next) {
                 return Err(breakdown());
             }
-            let change = (next - h).norm() / next.norm().max(T::EPS * T::EPS);
+            let change = frobenius_norm(&(next - h)) / frobenius_norm(&next).max(T::MIN_POSITIVE);
             h = next;
-            g = symmetrize(&(g + mul(&mul(&ak, &wg), &at)));
+            g = add_symmetric_product(&g, &mul(&ak, &wg), &at);
             ak = mul(&ak, &wa);
             if !crate::linalg::all_finite(&g) {
                 return Err(breakdown());
@@ -271,11 +278,11 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
         let gain = lu.solve(&axb_s.transpose());
         let corr = axb_s * gain;
         let res = symmetrize(&(self.q + axa - corr - x));
-        let scale = x.norm() + self.q.norm() + axa.norm() + corr.norm();
+        let scale = frobenius_norm(&x) + frobenius_norm(&self.q) + frobenius_norm(&axa) + frobenius_norm(&corr);
         let residual = if scale > T::zero() {
-            res.norm() / scale
+            frobenius_norm(&res) / scale
         } else {
-            res.norm()
+            frobenius_norm(&res)
         };
         let residual = if residual.is_finite() {
             residual
@@ -301,7 +308,13 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
         if !(c.residual <= opts.residual_tol) {
             return Err(fail("relative residual exceeds the tolerance", f64::NAN));
         }
-        let cert = certify("closed loop", &c.acl).map_err(|e| match e {
+        // A control DARE's X is a Lyapunov matrix of its own loop (`certify_with`); a game's
+        // weights are indefinite, so its X proves nothing there and the Stein certificate runs.
+        let cert = match opts.maximizer_inputs {
+            None => certify_with("closed loop", &c.acl, &c.x),
+            Some(_) => certify("closed loop", &c.acl),
+        };
+        let cert = cert.map_err(|e| match e {
             Error::NotStable {
                 spectral_radius,
                 detail,
@@ -324,7 +337,7 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
     /// negative definite, by Cholesky tests; eigenvalues only for the error report.
     fn admissible(&self, c: &Candidate<T, N, M>, cert: &Certificate<T>, opts: &DareOptions<T>) -> Result<(), Error> {
         let Some(k) = opts.maximizer_inputs else { return Ok(()) };
-        let slack = T::lit(1e3) * T::EPS * c.x.norm().max(T::one());
+        let slack = T::lit(1e3) * T::EPS * frobenius_norm(&c.x).max(T::one());
         let psd = cholesky_ok(&c.x, N, -slack);
         let h = symmetrize(&c.h);
         let neg_def = cholesky_ok(&(-h), k, T::zero());
@@ -349,6 +362,25 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
             spectral_radius: cert.spectral_radius.to_f64(),
         })
     }
+}
+
+/// Refuse weights that division by the common `unit` would push below the normal range: a
+/// `Q = 1e-100` beside `R = 1e300` became `Q = 0`, and `X = 0` solved that equation with
+/// residual zero. (The dynamic crate scales the inputs separately there; this crate has one
+/// unit and says so.)
+fn weights_survive<T: Real, const R: usize, const C: usize>(
+    name: &'static str,
+    m: &SMatrix<T, R, C>,
+    unit: T,
+) -> Result<(), Error> {
+    if m.iter().all(|&v| v == T::zero() || (v / unit).abs() >= T::MIN_POSITIVE) {
+        return Ok(());
+    }
+    Err(Error::InvalidArgument {
+        name,
+        reason: "has nonzero entries below the floating-point range relative to the largest weight \
+                 (Q, R and S are divided by one power of two near their largest entry)",
+    })
 }
 
 fn check_options<T: Real>(opts: &DareOptions<T>) -> Result<(), Error> {

@@ -55,15 +55,17 @@ pub use dare::{dare, DareOptions, DareSolution};
 pub use eig::eigenvalue_radius;
 pub use error::Error;
 pub use game::{lemma1, Lemma1};
-pub use linalg::spectral_radius;
+pub use linalg::{frobenius_norm, spectral_radius};
 pub use nalgebra::SMatrix;
-pub use stein::{certify, stein, Certificate, SteinSolution};
+pub use stein::{certify, certify_with, stein, Certificate, SteinSolution};
 
 /// The floating-point types the solvers run in: `f32` and `f64`, with the constants the
 /// verification needs at each precision.
 pub trait Real: nalgebra::RealField + Copy {
     /// Machine epsilon.
     const EPS: Self;
+    /// The smallest positive normal number.
+    const MIN_POSITIVE: Self;
     /// Default largest accepted relative residual of [`dare`] and [`stein`]: `1e-8` in `f64`
     /// (the dynamic crate's default), `1e-4` in `f32` (about `1000 eps`).
     const RESIDUAL_TOL: Self;
@@ -79,6 +81,7 @@ pub trait Real: nalgebra::RealField + Copy {
 
 impl Real for f64 {
     const EPS: Self = f64::EPSILON;
+    const MIN_POSITIVE: Self = f64::MIN_POSITIVE;
     const RESIDUAL_TOL: Self = 1e-8;
     const GAME_MARGIN: Self = 1e-7;
     fn to_f64(self) -> f64 {
@@ -91,6 +94,7 @@ impl Real for f64 {
 
 impl Real for f32 {
     const EPS: Self = f32::EPSILON;
+    const MIN_POSITIVE: Self = f32::MIN_POSITIVE;
     const RESIDUAL_TOL: Self = 1e-4;
     const GAME_MARGIN: Self = 2.4e-3;
     fn to_f64(self) -> f64 {

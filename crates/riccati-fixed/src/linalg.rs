@@ -16,32 +16,39 @@ pub(crate) struct Lu<T, const N: usize> {
 impl<T: Real, const N: usize> Lu<T, N> {
     /// Factor `a`; `None` when a pivot is zero or not finite (singular or broken-down data).
     pub(crate) fn new(mut a: SMatrix<T, N, N>) -> Option<Self> {
-        let mut perm = [0usize; N];
-        for (i, p) in perm.iter_mut().enumerate() {
-            *p = i;
-        }
+        let mut perm: [usize; N] = core::array::from_fn(|i| i);
+        // Column-major storage: the elimination runs down columns (contiguous, no index
+        // checks), the right-looking update column by column; row-wise indexing made this
+        // factorization cost as much as four 8 x 8 products.
+        let d = a.as_mut_slice();
         for k in 0..N {
+            let col = &d[k * N..(k + 1) * N];
             let mut p = k;
             for i in k + 1..N {
-                if a[(i, k)].abs() > a[(p, k)].abs() {
+                if col[i].abs() > col[p].abs() {
                     p = i;
                 }
             }
-            let pivot = a[(p, k)];
+            let pivot = col[p];
             if !(pivot.abs() > T::zero() && pivot.is_finite()) {
                 return None;
             }
             if p != k {
-                a.swap_rows(k, p);
+                for j in 0..N {
+                    d.swap(j * N + k, j * N + p);
+                }
                 perm.swap(k, p);
             }
             let inv = T::one() / pivot;
-            for i in k + 1..N {
-                let l = a[(i, k)] * inv;
-                a[(i, k)] = l;
-                for j in k + 1..N {
-                    let u = a[(k, j)];
-                    a[(i, j)] -= l * u;
+            for v in &mut d[k * N + k + 1..(k + 1) * N] {
+                *v *= inv;
+            }
+            let (left, right) = d.split_at_mut((k + 1) * N);
+            let l = &left[k * N + k + 1..(k + 1) * N];
+            for col in right.chunks_exact_mut(N) {
+                let u = col[k];
+                for (x, &li) in col[k + 1..].iter_mut().zip(l) {
+                    *x -= li * u;
                 }
             }
         }
@@ -229,7 +236,7 @@ pub fn spectral_radius<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> T {
     let mut log_norm = T::zero();
     let mut weight = T::one();
     for _ in 0..40 {
-        let norm = p.norm();
+        let norm = frobenius_norm(&p);
         if !(norm > T::zero() && norm.is_finite()) {
             return if norm == T::zero() {
                 T::zero()
@@ -242,7 +249,43 @@ pub fn spectral_radius<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> T {
         weight *= T::lit(0.5);
         p = p * p;
     }
-    (log_norm + p.norm().max(T::min_value().unwrap_or(T::EPS).abs().min(T::EPS)).ln() * weight).exp()
+    (log_norm
+        + frobenius_norm(&p)
+            .max(T::min_value().unwrap_or(T::EPS).abs().min(T::EPS))
+            .ln()
+            * weight)
+        .exp()
+}
+
+/// `||M||_F` without underflow or overflow of the squares, for any `T: Real`: nalgebra's
+/// `norm()` squares the entries as they are, so a matrix of entries below `1e-154` in `f64`
+/// has norm zero there (a DARE with `Q = 1e-100` beside `R = 1e200`, solved in units of `R`,
+/// had residual exactly zero for an `X` 6 % off). The squares are summed as they are when
+/// their sum is safely in range (then the entries whose squares underflow are below `eps`
+/// of it); otherwise they are summed scaled by the largest entry. NaN propagates.
+///
+/// ```
+/// use riccati_fixed::{frobenius_norm, SMatrix};
+/// let m = SMatrix::<f64, 2, 2>::new(3e-200, 0.0, 0.0, 4e-200);
+/// assert!((frobenius_norm(&m) / 5e-200 - 1.0).abs() < 1e-15);
+/// assert_eq!(frobenius_norm(&SMatrix::<f64, 1, 1>::new(-1e-320)), 1e-320);
+/// assert_eq!(frobenius_norm(&SMatrix::<f64, 1, 2>::new(1e300, 1e300)), 2f64.sqrt() * 1e300);
+/// ```
+pub fn frobenius_norm<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> T {
+    let sum = m.norm_squared();
+    // A NaN entry makes the sum NaN: returned as it is.
+    #[allow(clippy::eq_op)]
+    let nan = sum != sum;
+    if nan || (sum.is_finite() && sum > T::MIN_POSITIVE.sqrt()) {
+        return sum.sqrt();
+    }
+    let top = max_abs(m);
+    if !(top > T::zero() && top.is_finite()) {
+        // The zero matrix, or an infinite entry.
+        return top;
+    }
+    // Division, not a reciprocal: `1 / top` overflows for a subnormal `top`.
+    top * m.iter().fold(T::zero(), |s, v| s + (*v / top) * (*v / top)).sqrt()
 }
 
 /// `(M + M') / 2`.
@@ -283,8 +326,8 @@ pub(crate) fn symmetric<T: Real, const N: usize>(
     tol: T,
 ) -> Result<SMatrix<T, N, N>, Error> {
     finite(name, m)?;
-    let scale = m.norm();
-    let asym = (m - m.transpose()).norm();
+    let scale = frobenius_norm(&m);
+    let asym = frobenius_norm(&(m - m.transpose()));
     let asymmetry = if scale > T::zero() { asym / scale } else { T::zero() };
     if asymmetry > tol {
         return Err(Error::NotSymmetric {
@@ -331,6 +374,34 @@ pub(crate) fn mul<T: Real, const R: usize, const K: usize, const C: usize>(
             for i in 0..R {
                 o[j * R + i] += a[k * R + i] * bkj;
             }
+        }
+    }
+    out
+}
+
+/// `S + L R` for a product `L R` that is symmetric in exact arithmetic (`A'(H W^-1 A)` and
+/// `(A W^-1 G) A'` in doubling): the whole product is accumulated (a full-length inner loop
+/// vectorizes; accumulating only the upper triangle took three times as long at n = 8) and
+/// the upper triangle mirrored, so the result is exactly symmetric without an averaging pass.
+pub(crate) fn add_symmetric_product<T: Real, const N: usize, const K: usize>(
+    s: &SMatrix<T, N, N>,
+    l: &SMatrix<T, N, K>,
+    r: &SMatrix<T, K, N>,
+) -> SMatrix<T, N, N> {
+    let mut out = *s;
+    let (ls, rs) = (l.as_slice(), r.as_slice());
+    let o = out.as_mut_slice();
+    for j in 0..N {
+        for k in 0..K {
+            let rkj = rs[j * K + k];
+            for i in 0..N {
+                o[j * N + i] += ls[k * N + i] * rkj;
+            }
+        }
+    }
+    for j in 0..N {
+        for i in j + 1..N {
+            o[j * N + i] = o[i * N + j];
         }
     }
     out

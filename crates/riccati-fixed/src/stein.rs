@@ -1,11 +1,19 @@
 //! The Stein equation `X = A X A' + W` by Smith doubling, and the stability certificate built on
 //! it (a Lyapunov matrix `P = M'PM + I` of the balanced matrix, checked with a rounding bound).
 
-use crate::linalg::{all_finite, balance, cholesky_ok, finite, power_of_two_near, symmetrize};
+use crate::linalg::{all_finite, balance, cholesky_ok, finite, frobenius_norm, power_of_two_near, symmetrize};
 use crate::{Error, Real, SMatrix};
 
 /// Bound on the squarings: `2^64` terms of the series.
 const MAX_DOUBLINGS: usize = 64;
+
+/// `tau`, the relative perturbation of the matrix every certificate must also cover: `32 n eps`.
+/// A DARE's loop `A - BK` is known only to the rounding of its gain; a loop whose stability
+/// that rounding could reverse (a candidate of a DARE without a stabilizing solution, its
+/// loop within `1e-13` of the circle, certified with `||P|| = 1e13`) is refused.
+fn perturbation<T: Real, const N: usize>() -> T {
+    T::lit((32 * N) as f64) * T::EPS
+}
 
 /// A verified solution of `X = A X A' + W`.
 #[derive(Debug, Clone, Copy)]
@@ -60,7 +68,7 @@ fn smith<T: Real, const N: usize>(a: &SMatrix<T, N, N>, w: &SMatrix<T, N, N>, st
         x += inc;
         ak = ak * ak;
         weight *= half;
-        let a_norm = ak.norm();
+        let a_norm = frobenius_norm(&ak);
         if !(a_norm.is_finite() && all_finite(&x)) {
             return Err(radius(a_norm, weight));
         }
@@ -71,8 +79,8 @@ fn smith<T: Real, const N: usize>(a: &SMatrix<T, N, N>, w: &SMatrix<T, N, N>, st
                 radius: radius(a_norm, weight),
             });
         }
-        let x_norm = x.norm();
-        let settled = inc.norm() <= T::EPS * x_norm || x_norm == T::zero();
+        let x_norm = frobenius_norm(&x);
+        let settled = frobenius_norm(&inc) <= T::EPS * x_norm || x_norm == T::zero();
         if a_norm < half && (settled || a_norm * a_norm < T::EPS) {
             return Ok(Series {
                 x,
@@ -92,8 +100,12 @@ fn residual<T: Real, const N: usize>(
 ) -> (SMatrix<T, N, N>, T) {
     let axa = a * x * a.transpose();
     let r = axa + w - x;
-    let scale = axa.norm() + w.norm() + x.norm();
-    let rel = if scale > T::zero() { r.norm() / scale } else { T::zero() };
+    let scale = frobenius_norm(&axa) + frobenius_norm(&w) + frobenius_norm(&x);
+    let rel = if scale > T::zero() {
+        frobenius_norm(&r) / scale
+    } else {
+        T::zero()
+    };
     (r, rel)
 }
 
@@ -163,11 +175,13 @@ pub fn stein<T: Real, const N: usize>(
 #[derive(Debug, Clone, Copy)]
 #[non_exhaustive]
 pub struct Certificate<T> {
-    /// An upper bound of `rho(A)`: the smaller of the doubling's Gelfand estimate
-    /// `||M^(2^k)||_F^(1/2^k)` and the Lyapunov bound `sqrt(1 - 1 / (2 ||P||_F))`.
+    /// An upper bound of `rho(A)`: from [`certify`], the smaller of the doubling's Gelfand
+    /// estimate `||M^(2^k)||_F^(1/2^k)` and the Lyapunov bound `sqrt(1 - 1 / (2 ||P||_F))`; from
+    /// a candidate ([`certify_with`]), `sqrt(1 - c)` with `P - A'PA >= c P` proved.
     pub spectral_radius: T,
-    /// `||P||_F` of the certificate `P = M'PM + I` of the balanced matrix `M`.
-    pub lyapunov_norm: T,
+    /// `||P||_F` of the certificate `P = M'PM + I` of the balanced matrix `M`; `None` when a
+    /// candidate Lyapunov matrix gave the proof ([`certify_with`]).
+    pub lyapunov_norm: Option<T>,
 }
 
 /// Certify that `a` is Schur stable, or fail with [`Error::NotStable`] naming `name`.
@@ -180,7 +194,10 @@ pub struct Certificate<T> {
 /// factorization of `P - 2n(n + 1) eps ||P||_F I` (shifted by a bound of Cholesky's
 /// backward error) succeeds. Then `P - M'PM >= I/2` exactly, which proves `rho(A) < 1`
 /// (Lyapunov); near the unit circle `||P||` and the rounding bound grow and the certificate
-/// fails before it could be wrong. Unlike `riccati::stability::certify`, there is no
+/// fails before it could be wrong. The defect also carries `(2 tau + tau^2) ||M||_F^2 ||P||_F`,
+/// `tau = 32 n eps`, so that every `M + D` with `||D||_2 <= tau ||M||_F` is proved stable too:
+/// a matrix known only to rounding (a loop `A - BK`) whose stability that rounding could
+/// reverse is refused. Unlike `riccati::stability::certify`, there is no
 /// eigenvalue-bound fallback: a loop too non-normal for a certificate in the working precision
 /// is refused.
 ///
@@ -209,10 +226,13 @@ pub fn certify<T: Real, const N: usize>(name: &'static str, a: &SMatrix<T, N, N>
     let r = p - mt * p * m - eye;
     // || |M|'|P||M| ||_F <= ||M||_F^2 ||P||_F (|| |X| ||_F = ||X||_F, submultiplicative): a
     // looser but rigorous bound without two more products.
-    let (mn, pn) = (m.norm(), p.norm());
+    let (mn, pn) = (frobenius_norm(&m), frobenius_norm(&p));
     let gamma = T::lit((2 * N + 4) as f64) * T::EPS;
     let rounding = (mn * mn * pn + pn + T::lit(N as f64).sqrt()) * gamma;
-    let defect = r.norm() + rounding;
+    // `||(M + D)'P(M + D) - M'PM||_2 <= (2 tau + tau^2) ||M||^2 ||P||` for `||D||_2 <= tau ||M||_F`.
+    let tau = perturbation::<T, N>();
+    let perturbed = (T::lit(2.0) * tau + tau * tau) * mn * mn * pn;
+    let defect = frobenius_norm(&r) + rounding + perturbed;
     if !(defect <= T::lit(0.5)) {
         return Err(refuse(
             s.radius,
@@ -229,6 +249,99 @@ pub fn certify<T: Real, const N: usize>(name: &'static str, a: &SMatrix<T, N, N>
     let bound = (T::one() - T::lit(0.5) / pn).max(T::zero()).sqrt();
     Ok(Certificate {
         spectral_radius: s.radius.min(bound),
-        lyapunov_norm: pn,
+        lyapunov_norm: Some(pn),
     })
+}
+
+/// Certify that `a` is Schur stable with the candidate Lyapunov matrix `p` first, and by
+/// [`certify`] where the candidate proves nothing.
+///
+/// The stabilizing solution of a control DARE is such a candidate for its own closed loop
+/// `A_c = A - BK`: `X - A_c'XA_c = [I; -K]' [Q S; S' R] [I; -K]` plus the residual, positive
+/// definite for definite weights. The proof needs two Cholesky factorizations instead of
+/// [`certify`]'s doubling series: `P > 0` and `Z - cP > 0`, `Z = P - A'PA`, for a trial
+/// `c > 0` (half the smallest `Z_ii / P_ii`, then an eighth of it), each of the Jacobi-scaled
+/// matrix `D H D - tau I` (`D = diag(H)^-1/2`), `tau` twice the scaled rounding bound of `H`
+/// (`(2n + 4) eps (|A|'|P||A| + |P|) + 2 eps (|Z| + c|P|)`, entrywise) plus Cholesky's own,
+/// and `(2 tau + tau^2) |A|'|P||A|` for every `A + D` with `|D| <= tau |A|`, `tau = 32 n eps`
+/// (as [`certify`]). Then `A'PA <= (1 - c) P` exactly, so `rho(A)^2 <= 1 - c`, whatever the
+/// scaling of `P` (the Jacobi scaling makes the test unit-independent).
+///
+/// ```
+/// use riccati_fixed::{certify_with, SMatrix};
+/// let (a, p) = (SMatrix::<f64, 1, 1>::new(0.5), SMatrix::<f64, 1, 1>::new(4.0 / 3.0));
+/// let c = certify_with("A", &a, &p).unwrap();
+/// assert!(c.lyapunov_norm.is_none() && c.spectral_radius < 1.0 && c.spectral_radius >= 0.5);
+/// // A useless candidate leaves the proof to `certify`.
+/// let c = certify_with("A", &a, &SMatrix::<f64, 1, 1>::new(-1.0)).unwrap();
+/// assert!(c.lyapunov_norm.is_some());
+/// assert!(certify_with("A", &SMatrix::<f64, 1, 1>::new(1.5), &p).is_err());
+/// ```
+pub fn certify_with<T: Real, const N: usize>(
+    name: &'static str,
+    a: &SMatrix<T, N, N>,
+    p: &SMatrix<T, N, N>,
+) -> Result<Certificate<T>, Error> {
+    match candidate_contraction(a, p) {
+        Some(c) => Ok(Certificate {
+            // `sqrt` is correctly rounded: two ulps above it bound the exact root.
+            spectral_radius: ((T::one() - c).sqrt() * (T::one() + T::lit(2.0) * T::EPS)).min(T::one()),
+            lyapunov_norm: None,
+        }),
+        None => certify(name, a),
+    }
+}
+
+/// The `c > 0` with `P - A'PA >= c P` and `P > 0` proved ([`certify_with`]), or `None`.
+fn candidate_contraction<T: Real, const N: usize>(a: &SMatrix<T, N, N>, p: &SMatrix<T, N, N>) -> Option<T> {
+    if !(all_finite(a) && all_finite(p)) {
+        return None;
+    }
+    let p = symmetrize(p);
+    let (pa, ap) = (p.abs(), a.abs());
+    if !definite(&p, &(pa * T::EPS)) {
+        return None;
+    }
+    let z = symmetrize(&(p - a.transpose() * p * a));
+    let gamma = T::lit((2 * N + 4) as f64) * T::EPS;
+    // Rounding, and every `A + D` with `|D| <= tau |A|` (entrywise): `2 tau + tau^2` more of
+    // `|A|'|P||A|`.
+    let tau = perturbation::<T, N>();
+    let err = ap.transpose() * pa * ap * (gamma + T::lit(2.0) * tau + tau * tau) + pa * gamma;
+    let ratio = (0..N).fold(T::one() / T::zero(), |r, i| r.min(z[(i, i)] / p[(i, i)]));
+    if !(ratio > T::zero() && ratio.is_finite()) {
+        return None;
+    }
+    let mut c = T::lit(0.5) * ratio.min(T::one());
+    for _ in 0..2 {
+        let h = z - p * c;
+        let h_err = err + (z.abs() + pa * c) * (T::lit(2.0) * T::EPS);
+        if definite(&h, &h_err) {
+            return Some(c);
+        }
+        c *= T::lit(0.125);
+    }
+    None
+}
+
+/// Whether the symmetric `h + E` is positive definite for every `|E| <= err` (entrywise):
+/// Cholesky of `D h D - tau I`, `D = diag(h)^-1/2`, `tau = 2 (||D err D||_F + n (n + 2) eps)`
+/// (the scaled error and Cholesky's backward error on a unit-diagonal matrix); `false` when
+/// `tau >= 1/2`, where nothing is concluded.
+fn definite<T: Real, const N: usize>(h: &SMatrix<T, N, N>, err: &SMatrix<T, N, N>) -> bool {
+    let mut d = [T::zero(); N];
+    for (i, di) in d.iter_mut().enumerate() {
+        let hii = h[(i, i)];
+        if !(hii > T::zero() && hii.is_finite()) {
+            return false;
+        }
+        *di = T::one() / hii.sqrt();
+    }
+    let scaled_err = frobenius_norm(&SMatrix::<T, N, N>::from_fn(|i, j| d[i] * err[(i, j)] * d[j]));
+    let tau = T::lit(2.0) * (scaled_err + T::lit((N * (N + 2)) as f64) * T::EPS);
+    if !(tau < T::lit(0.5)) {
+        return false;
+    }
+    let scaled = SMatrix::<T, N, N>::from_fn(|i, j| d[i] * h[(i, j)] * d[j]);
+    cholesky_ok(&scaled, N, tau)
 }

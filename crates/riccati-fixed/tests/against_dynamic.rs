@@ -34,13 +34,16 @@ fn dynamic<const N: usize, const M: usize>(
     opts: &riccati::DareOptions,
 ) -> riccati::Result<riccati::DareSolution> {
     let s = s.map(to_faer);
+    // The general path: `riccati::dare` would otherwise answer these sizes with this crate.
+    let mut opts = *opts;
+    opts.fast_path = false;
     riccati::dare(
         to_faer(a).as_ref(),
         to_faer(b).as_ref(),
         to_faer(q).as_ref(),
         to_faer(r).as_ref(),
         s.as_ref().map(|s| s.as_ref()),
-        opts,
+        &opts,
     )
 }
 
@@ -282,8 +285,9 @@ fn certificate_is_independent_of_scaling_and_refuses_the_circle() {
         let dc = riccati::stability::certify("M", to_faer(&x).as_ref()).unwrap();
         let p2 = dc.lyapunov_norm.unwrap();
         assert!(c.spectral_radius < 1.0 && c.spectral_radius >= rho, "{c:?}");
+        let pn = c.lyapunov_norm.expect("certify's proof has its P");
         assert!(
-            c.lyapunov_norm >= p2 * (1.0 - 1e-9) && c.lyapunov_norm <= 3f64.sqrt() * p2 * (1.0 + 1e-9),
+            pn >= p2 * (1.0 - 1e-9) && pn <= 3f64.sqrt() * p2 * (1.0 + 1e-9),
             "{c:?} {dc:?}"
         );
     }

@@ -101,33 +101,10 @@ fn solve_in(ws: &mut Option<DareWorkspace>, p: &DareProblem<'_>, opts: &DareOpti
     ws.solve(p.a, p.b, p.q, p.r, p.s, opts)
 }
 
-/// [`crate::dare::dare_fast`] on every problem: the fixed-size fast path where it serves and
-/// its answer passes, otherwise [`crate::dare()`] in a per-worker [`DareWorkspace`] as in
-/// [`dare_batch`].
-#[cfg(feature = "nalgebra")]
-pub fn dare_batch_fast(
-    problems: &[DareProblem<'_>],
-    opts: &DareOptions,
-    threads: Option<usize>,
-) -> Result<Vec<Result<DareSolution>>> {
-    par_map_init(
-        problems,
-        threads,
-        || None::<DareWorkspace>,
-        |ws, p| {
-            if let Some(sol) = crate::dare::dare_fixed_attempt(p.a, p.b, p.q, p.r, p.s, opts) {
-                return Ok(sol);
-            }
-            solve_in(ws, p, opts)
-        },
-    )
-}
-
-/// Where [`dare_batch_fast_into`] writes the solutions of `k` problems with `n` states and
+/// Where [`dare_batch_into`] writes the solutions of `k` problems with `n` states and
 /// `m` inputs: `x` (`k n^2`, each `X` row-major), `gain` (`k m n`, each `K` row-major),
 /// `residual`, `spectral_radius` and `ok` (`k` each). Entries of a failed problem are left as
 /// they were and its `ok` set to `false`.
-#[cfg(feature = "nalgebra")]
 #[derive(Debug)]
 pub struct DareOutputs<'a> {
     /// The solutions `X`, row-major, one after the other.
@@ -142,13 +119,12 @@ pub struct DareOutputs<'a> {
     pub ok: &'a mut [bool],
 }
 
-/// [`dare_batch_fast`] on the `k = out.ok.len()` problems `problem(0..k)`, all with `n` states
+/// [`dare_batch`] on the `k = out.ok.len()` problems `problem(0..k)`, all with `n` states
 /// and `m >= 1` inputs (`n >= 1`), each solution written into its place in `out` as it is found:
 /// no vector of problems or of solutions is built (for a batch of 200,000 2 x 2 problems those
 /// were tens of megabytes of fresh memory per call). Returns the failed problems' errors with
-/// their indices, in input order. The same solutions, bit for bit, as [`dare_batch_fast`].
-#[cfg(feature = "nalgebra")]
-pub fn dare_batch_fast_into<'p>(
+/// their indices, in input order. The same solutions, bit for bit, as [`dare_batch`].
+pub fn dare_batch_into<'p>(
     (n, m): (usize, usize),
     problem: impl Fn(usize) -> DareProblem<'p> + Sync,
     opts: &DareOptions,
@@ -172,10 +148,7 @@ pub fn dare_batch_fast_into<'p>(
         .zip(out.spectral_radius.par_iter_mut())
         .zip(out.ok.par_iter_mut())
         .enumerate();
-    let solve = |ws: &mut Option<DareWorkspace>, i: usize| {
-        let p = problem(i);
-        crate::dare::dare_fixed_attempt(p.a, p.b, p.q, p.r, p.s, opts).map_or_else(|| solve_in(ws, &p, opts), Ok)
-    };
+    let solve = |ws: &mut Option<DareWorkspace>, i: usize| solve_in(ws, &problem(i), opts);
     let run = || {
         places
             .map_init(
@@ -206,7 +179,6 @@ pub fn dare_batch_fast_into<'p>(
 }
 
 /// `m` into `out` (`rows x cols` entries), row after row.
-#[cfg(feature = "nalgebra")]
 fn write_row_major(m: MatRef<'_, f64>, out: &mut [f64]) {
     for (r, row) in out.chunks_mut(m.ncols()).enumerate() {
         for (c, v) in row.iter_mut().enumerate() {
@@ -333,7 +305,6 @@ mod tests {
         ));
     }
 
-    #[cfg(feature = "nalgebra")]
     #[test]
     fn solutions_written_in_place_are_those_of_the_batch() {
         // 2 x 2 problems; every fifth is A = diag(1.5, 0.5), B = [0; 1], whose unstable mode
@@ -360,7 +331,7 @@ mod tests {
         };
         let problems: Vec<DareProblem<'_>> = (0..mats.len()).map(problem).collect();
         let opts = DareOptions::default();
-        let want = dare_batch_fast(&problems, &opts, Some(2)).unwrap();
+        let want = dare_batch(&problems, &opts, Some(2)).unwrap();
         for threads in [Some(1), Some(3), None] {
             let k = mats.len();
             let (mut x, mut gain) = (vec![f64::NAN; 4 * k], vec![f64::NAN; 2 * k]);
@@ -372,7 +343,7 @@ mod tests {
                 spectral_radius: &mut radius,
                 ok: &mut ok,
             };
-            let failed = dare_batch_fast_into((2, 1), problem, &opts, threads, out).unwrap();
+            let failed = dare_batch_into((2, 1), problem, &opts, threads, out).unwrap();
             let failed_at: Vec<usize> = failed.iter().map(|(i, _)| *i).collect();
             assert_eq!(failed_at, (0..k).filter(|i| i % 5 == 4).collect::<Vec<_>>());
             for (i, sol) in want.iter().enumerate() {
@@ -403,7 +374,7 @@ mod tests {
             ok: &mut no_ok,
         };
         assert!(matches!(
-            dare_batch_fast_into((2, 1), problem, &opts, None, out),
+            dare_batch_into((2, 1), problem, &opts, None, out),
             Err(Error::InvalidArgument { name: "out", .. })
         ));
     }

@@ -1,14 +1,42 @@
-//! `riccati::dare::dare_fast` (feature `nalgebra`) against `riccati::dare`: the same solution
-//! where the fixed-size path answers, the same refusals where no stabilizing solution exists,
-//! and the dynamic answer where the fixed path refuses.
-#![cfg(feature = "nalgebra")]
+//! `riccati::dare` with its fixed-size fast path (the default) against its general path alone
+//! (`DareOptions::fast_path = false`): the same solution where the fixed-size path answers, the
+//! same refusals where no stabilizing solution exists, and the general path's answer where the
+//! fixed path refuses.
 
 use crate::common;
 
 use common::*;
+use faer::MatRef;
 use faer::{mat, Mat};
-use riccati::dare::{dare_fast, dare_fixed_attempt, fast_path_serves};
-use riccati::{dare, DareOptions, Error, Method, SolvedBy};
+use riccati::dare::{dare_fixed_attempt, fast_path_serves};
+use riccati::{DareOptions, DareSolution, Error, Method, SolvedBy};
+
+/// `riccati::dare` as users call it: the fast path first.
+fn dare_fast(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &DareOptions,
+) -> riccati::Result<DareSolution> {
+    assert!(opts.fast_path);
+    riccati::dare(a, b, q, r, s, opts)
+}
+
+/// `riccati::dare`'s general path alone, the reference here.
+fn dare(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &DareOptions,
+) -> riccati::Result<DareSolution> {
+    let mut general = *opts;
+    general.fast_path = false;
+    riccati::dare(a, b, q, r, s, &general)
+}
 
 fn rel_diff(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
     (a - b).norm_l2() / b.norm_l2().max(f64::MIN_POSITIVE)
@@ -149,8 +177,8 @@ fn games_agree_and_inadmissible_levels_are_refused_alike() {
     }
 }
 
-/// `dare_fast` and `dare` on the same data: the same `X` (bitwise: `dare` answers both) or
-/// the same error, after checking that the fixed path did not answer.
+/// `dare_fast` and `dare` on the same data: the same `X` (bitwise: the general path answers
+/// both) or the same error, after checking that the fixed path did not answer.
 fn left_to_dare(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, opts: &DareOptions, ctx: &str) {
     let args = (a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
     let fixed = dare_fixed_attempt(args.0, args.1, args.2, args.3, None, opts);

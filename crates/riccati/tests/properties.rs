@@ -933,6 +933,33 @@ fn dlyap_non_normal_within_1e_14_of_the_circle() {
     assert!(with("unstable/refused") > 0 && stable > 0, "both sides exercised");
 }
 
+/// `riccati_fixed::certify_with` on dynamic matrices of order 1..=8: `Ok(true)` certified by
+/// the candidate, `Ok(false)` by the Stein-certificate fallback, `Err(())` refused; the bound
+/// it reports must hold for the eigenvalue radius of `a` when it certifies.
+fn fixed_certify_with(a: &Mat<f64>, p: &Mat<f64>) -> Result<bool, ()> {
+    fn at<const N: usize>(a: &Mat<f64>, p: &Mat<f64>) -> Result<bool, ()> {
+        let fa = riccati_fixed::SMatrix::<f64, N, N>::from_fn(|i, j| a[(i, j)]);
+        let fp = riccati_fixed::SMatrix::<f64, N, N>::from_fn(|i, j| p[(i, j)]);
+        let c = riccati_fixed::certify_with("A", &fa, &fp).map_err(|_| ())?;
+        assert!(c.spectral_radius < 1.0, "{c:?}");
+        if let Ok(rho) = riccati::stability::spectral_radius(a.as_ref()) {
+            assert!(c.spectral_radius >= rho * (1.0 - 1e-12), "bound {c:?} below rho {rho}");
+        }
+        Ok(c.lyapunov_norm.is_none())
+    }
+    match a.nrows() {
+        1 => at::<1>(a, p),
+        2 => at::<2>(a, p),
+        3 => at::<3>(a, p),
+        4 => at::<4>(a, p),
+        5 => at::<5>(a, p),
+        6 => at::<6>(a, p),
+        7 => at::<7>(a, p),
+        8 => at::<8>(a, p),
+        n => panic!("no fixed size {n}"),
+    }
+}
+
 /// The caller's-candidate certificate (`stability::certify_with`, as `dare` uses with its `X`) on
 /// the loops of [`dlyap_non_normal_within_1e_14_of_the_circle`], with adversarial candidates:
 /// the Lyapunov matrix of the loop contracted by `1 - 1e-12` (nearly a certificate of an
@@ -963,10 +990,15 @@ fn candidate_certificate_never_certifies_an_unstable_loop() {
         for (a, stable, p) in &cases {
             let (a, stable) = (*a, *stable);
             let verdict = riccati::stability::certify_with("A", a.as_ref(), p.as_ref());
+            let fixed = fixed_certify_with(a, p);
             if !stable {
                 prop_assert!(
                     verdict.is_err(),
                     "certified A whose exact spectral radius is >= 1; A = {a:?}, P = {p:?}"
+                );
+                prop_assert!(
+                    fixed.is_err(),
+                    "riccati_fixed certified A whose exact spectral radius is >= 1; A = {a:?}, P = {p:?}"
                 );
                 tally.borrow_mut().add(String::from("unstable/refused"));
             } else {
@@ -976,6 +1008,12 @@ fn candidate_certificate_never_certifies_an_unstable_loop() {
                     Err(_) => "refused",
                 };
                 tally.borrow_mut().add(format!("stable/{by}"));
+                let by = match fixed {
+                    Ok(true) => "candidate",
+                    Ok(false) => "fallback",
+                    Err(()) => "refused",
+                };
+                tally.borrow_mut().add(format!("stable/fixed {by}"));
             }
         }
         Ok(())
@@ -985,7 +1023,7 @@ fn candidate_certificate_never_certifies_an_unstable_loop() {
     result.unwrap();
     let count = |k: &str| tally.0.get(k).copied().unwrap_or(0);
     assert!(
-        count("unstable/refused") > 0 && count("stable/candidate") > 0,
+        count("unstable/refused") > 0 && count("stable/candidate") > 0 && count("stable/fixed candidate") > 0,
         "both sides exercised"
     );
 }
@@ -1010,6 +1048,7 @@ fn candidate_certificate_is_independent_of_the_units() {
         for (a, p) in [(&a, &p), (&scaled_a, &scaled_p)] {
             let c = riccati::stability::certify_with("A", a.as_ref(), p.as_ref()).unwrap();
             assert_eq!(c.method, riccati::stability::CertifiedBy::Candidate, "seed {seed}");
+            assert_eq!(fixed_certify_with(a, p), Ok(true), "riccati_fixed, seed {seed}");
         }
     }
 }
@@ -1044,6 +1083,10 @@ fn candidate_certificate_refuses_rotations_on_the_circle() {
         assert!(
             verdict.is_err(),
             "certified a rotation with c^2 + s^2 >= 1: c = {c:e}, s = {s:e}"
+        );
+        assert!(
+            fixed_certify_with(&a, &eye).is_err(),
+            "riccati_fixed certified a rotation with c^2 + s^2 >= 1: c = {c:e}, s = {s:e}"
         );
     }
     assert!(tried > outside, "both sides of the circle drawn");

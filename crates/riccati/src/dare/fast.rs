@@ -1,5 +1,6 @@
-//! A fixed-size fast path for small DAREs (feature `nalgebra`): [`dare_fast`] is [`dare`]
-//! with `riccati_fixed`'s allocation-free doubling tried first for the sizes it is compiled for.
+//! The fixed-size fast path of [`dare`] for small DAREs: `riccati_fixed`'s allocation-free
+//! doubling, tried first for the sizes it is compiled for ([`fast_path_serves`]) unless
+//! [`DareOptions::fast_path`] is off.
 //!
 //! The fixed solver runs on the data exactly as [`dare`] prepares them (`Q, R, S`
 //! symmetrized and divided by the power of two nearest their largest entry); data that
@@ -12,29 +13,34 @@
 //!   `||Res(X)||_F / (||X||_F + ||Q||_F + ||A'XA||_F + ||(A'XB + S) K||_F)` at most
 //!   `residual_tol / DATA_MARGIN`, the margin [`dare`] asks of an answer found in the data's
 //!   own units;
-//! * a Lyapunov certificate of `A - BK` (`riccati_fixed::certify`: `P - M'PM >= I/2` with
-//!   rounding bounds, `M` the power-of-two balanced loop; it has no eigenvalue-bound fallback,
-//!   so it refuses more than [`crate::stability::certify`], never less), and `rho(A - BK) < 1`
-//!   as computed for the report (allocation-free: `riccati_fixed::eigenvalue_radius`);
+//! * a Lyapunov certificate of `A - BK`, as [`crate::stability::certify_with`] gives one: for
+//!   control DAREs `X` itself (`riccati_fixed::certify_with`: `X > 0` and `X - A_c'XA_c >= cX`
+//!   proved by Jacobi-scaled Cholesky factorizations with rounding bounds), otherwise, and
+//!   for games, `riccati_fixed::certify` (`P - M'PM >= I/2` with rounding bounds, `M` the
+//!   power-of-two balanced loop; it has no eigenvalue-bound fallback, so it refuses more than
+//!   [`crate::stability::certify`], never less); and `rho(A - BK) < 1` as computed for the
+//!   report (allocation-free: `riccati_fixed::eigenvalue_radius`);
 //! * the gain determined by `X`: recomputed with complete pivoting, its loop certified too (it
 //!   is the first loop, already certified, when the two gains are equal bit for bit);
 //! * for games, the loop [`super::GAME_MARGIN`] inside the circle and the saddle-point
 //!   conditions by [`dare`]'s own test ([`super::saddle_point`]), after `riccati_fixed`'s.
 //!
 //! Anything else (a size not compiled, `Method::OrderedQz`, a refusal or an error of the fixed
-//! solver, a failed test) runs [`dare`] itself, so a refusal of the fast path is never the
-//! answer and every error is [`dare`]'s. Before the tests, a candidate above rounding level gets
-//! the Newton steps [`dare`] gives one in the data's units (`Fixed::refine`).
+//! solver, a failed test) runs [`dare`]'s general path, so a refusal of the fast path is never
+//! the answer and every error is the general path's. Before the tests, a candidate above
+//! rounding level gets the Newton steps [`dare`] gives one in the data's units
+//! (`Fixed::refine`).
 
 use super::compensated::naive_rounding_of_norms;
+#[cfg(doc)]
+use super::dare;
 use super::measure::{naive_is_trusted, relative, MAX_NEWTON};
 use super::units::plain_scaled_weights_fixed;
-use super::{dare, saddle_point, DareOptions, DareSolution, Method, SolvedBy, DATA_MARGIN, GAME_MARGIN};
-use crate::error::Result;
+use super::{saddle_point, DareOptions, DareSolution, Method, SolvedBy, DATA_MARGIN, GAME_MARGIN};
 use faer::{Mat, MatRef};
-use nalgebra::SMatrix;
+use riccati_fixed::SMatrix;
 
-/// Whether [`dare_fast`] has a fixed-size solver for `n` states and `m` inputs: `1 <= n <= 8`,
+/// Whether [`dare`] has a fixed-size solver for `n` states and `m` inputs: `1 <= n <= 8`,
 /// `1 <= m <= 4`.
 pub fn fast_path_serves(n: usize, m: usize) -> bool {
     (1..=MAX_N).contains(&n) && (1..=MAX_M).contains(&m)
@@ -43,36 +49,9 @@ pub fn fast_path_serves(n: usize, m: usize) -> bool {
 const MAX_N: usize = 8;
 const MAX_M: usize = 4;
 
-/// [`dare`] with the fixed-size fast path first: solves
-/// `X = Q + A'XA - (A'XB + S)(B'XB + R)^-1 (B'XA + S')` for the stabilizing `X`, with the same
-/// arguments, acceptance and errors as [`dare`] (module docs).
-///
-/// ```
-/// use faer::mat;
-/// let one = mat![[1.0]];
-/// let opts = riccati::DareOptions::default();
-/// let sol = riccati::dare::dare_fast(one.as_ref(), one.as_ref(), one.as_ref(), one.as_ref(), None, &opts)
-///     .unwrap();
-/// assert!((sol.x[(0, 0)] - (1.0 + 5f64.sqrt()) / 2.0).abs() < 1e-14);
-/// assert_eq!(sol.refinement_steps, 0);
-/// ```
-pub fn dare_fast(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-    s: Option<MatRef<'_, f64>>,
-    opts: &DareOptions,
-) -> Result<DareSolution> {
-    match dare_fixed_attempt(a, b, q, r, s, opts) {
-        Some(sol) => Ok(sol),
-        None => dare(a, b, q, r, s, opts),
-    }
-}
-
 /// The fast path alone: `Some` verified solution of the fixed-size solver (module docs), or
-/// `None` when it does not serve these sizes or options or its candidate was refused. For
-/// tests and diagnostics; [`dare_fast`] is the entry point.
+/// `None` when it does not serve these sizes or options (or [`DareOptions::fast_path`] is off)
+/// or its candidate was refused. For tests and diagnostics; [`dare`] is the entry point.
 pub fn dare_fixed_attempt(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -87,7 +66,7 @@ pub fn dare_fixed_attempt(
         && (q.nrows(), q.ncols()) == (n, n)
         && (r.nrows(), r.ncols()) == (m, m)
         && s.is_none_or(|s| (s.nrows(), s.ncols()) == (n, m));
-    if !(shapes_fit && fast_path_serves(n, m) && opts.method != Method::OrderedQz) {
+    if !(opts.fast_path && shapes_fit && fast_path_serves(n, m) && opts.method != Method::OrderedQz) {
         return None;
     }
     macro_rules! dispatch {
@@ -140,7 +119,7 @@ fn attempt<const N: usize, const M: usize>(
     if c.residual.is_nan() || c.residual * DATA_MARGIN > opts.residual_tol {
         return None;
     }
-    let spectral_radius = data.certified_radius(&c)?;
+    let spectral_radius = data.certified_radius(&c, opts.maximizer_inputs.is_some())?;
     if let Some(k) = opts.maximizer_inputs {
         if opts.residual_robustness && (spectral_radius.is_nan() || 1.0 - spectral_radius < GAME_MARGIN) {
             return None;
@@ -204,7 +183,12 @@ impl<const N: usize, const M: usize> Fixed<N, M> {
         let corr = axb_s * gain;
         let res = self.q + axa - corr - x;
         let res = SMatrix::<f64, N, N>::from_fn(|i, j| 0.5 * (res[(i, j)] + res[(j, i)]));
-        let norms = [x.norm(), self.q.norm(), axa.norm(), corr.norm()];
+        let norms = [
+            riccati_fixed::frobenius_norm(&x),
+            riccati_fixed::frobenius_norm(&self.q),
+            riccati_fixed::frobenius_norm(&axa),
+            riccati_fixed::frobenius_norm(&corr),
+        ];
         // `check::sum_of_norms`: the sum scaled by its largest term, so it overflows last.
         let top = norms.iter().copied().fold(0.0, f64::max);
         let scale = if top.is_finite() && top > 0.0 {
@@ -212,9 +196,24 @@ impl<const N: usize, const M: usize> Fixed<N, M> {
         } else {
             top
         };
-        let residual = relative(res.norm(), scale);
-        let data = [a.norm(), b.norm(), self.r.norm(), self.s.norm()];
-        let rounding = naive_rounding_of_norms((N, M), data, [x.norm(), gain.norm(), h.norm(), axb_s.norm()], scale);
+        let residual = relative(riccati_fixed::frobenius_norm(&res), scale);
+        let data = [
+            riccati_fixed::frobenius_norm(&a),
+            riccati_fixed::frobenius_norm(&b),
+            riccati_fixed::frobenius_norm(&self.r),
+            riccati_fixed::frobenius_norm(&self.s),
+        ];
+        let rounding = naive_rounding_of_norms(
+            (N, M),
+            data,
+            [
+                riccati_fixed::frobenius_norm(&x),
+                riccati_fixed::frobenius_norm(&gain),
+                riccati_fixed::frobenius_norm(&h),
+                riccati_fixed::frobenius_norm(&axb_s),
+            ],
+            scale,
+        );
         if !naive_is_trusted(relative(rounding, scale), residual, tol) {
             return None;
         }
@@ -267,14 +266,23 @@ impl<const N: usize, const M: usize> Fixed<N, M> {
     /// `c.acl` itself and `riccati_fixed::certify` (a pure function) has just given its verdict.
     /// Complete pivoting gives that gain whenever its pivot lies in the current column at every
     /// step (always for `m = 1`): the elimination is then the partial-pivoting one.
-    fn certified_radius(&self, c: &Measured<N, M>) -> Option<f64> {
-        let cert = riccati_fixed::certify("closed loop", &c.acl).ok()?;
+    fn certified_radius(&self, c: &Measured<N, M>, game: bool) -> Option<f64> {
+        // As `dare`'s verdict: `X` is its own loop's Lyapunov matrix for definite weights
+        // (`riccati_fixed::certify_with`, the Stein certificate where it proves nothing), and
+        // a candidate for the second gain's loop too; a game's indefinite weights make it none.
+        let certify = |acl: &SMatrix<f64, N, N>| match game {
+            false => riccati_fixed::certify_with("closed loop", acl, &c.x),
+            true => riccati_fixed::certify("closed loop", acl),
+        };
+        let cert = certify(&c.acl).ok()?;
         let other = pivoted_solve(&c.h, &c.axb_s.transpose(), true)?;
         if other != c.gain {
-            riccati_fixed::certify("closed loop", &(self.a - self.b * other)).ok()?;
+            certify(&(self.a - self.b * other)).ok()?;
         }
         let rho = radius(&c.acl)?;
-        let bound = (1.0 - 0.5 / cert.lyapunov_norm).max(0.0).sqrt();
+        // Capped by the Stein certificate's Lyapunov bound as `stability::certify` reports it;
+        // a candidate's proof reports the eigenvalue radius, as `stability::certify_with` does.
+        let bound = cert.lyapunov_norm.map_or(1.0, |p| (1.0 - 0.5 / p).max(0.0).sqrt());
         (rho < 1.0).then_some(rho.min(bound))
     }
 }

@@ -23,10 +23,14 @@
 //! of the extended pencil (`qz`) is the fallback; either candidate is polished (in balanced
 //! units) by a Newton step when its residual is not
 //! already at rounding level.
+//!
+//! Before all of this, problems with `n <= 8` states and `m <= 4` inputs are handed to the
+//! fixed-size, allocation-free solver of `riccati-fixed` (`fast`, [`DareOptions::fast_path`]):
+//! its candidate is measured again here by the definitions above and returned only when it
+//! passes each test at least as strictly; anything else runs the general path.
 
 mod balance;
 mod compensated;
-#[cfg(feature = "nalgebra")]
 mod fast;
 mod measure;
 mod qz;
@@ -34,8 +38,7 @@ mod reorder;
 mod sda;
 mod units;
 
-#[cfg(feature = "nalgebra")]
-pub use fast::{dare_fast, dare_fixed_attempt, fast_path_serves};
+pub use fast::{dare_fixed_attempt, fast_path_serves};
 
 use crate::check;
 use crate::error::{Error, Result};
@@ -82,6 +85,12 @@ pub struct DareOptions {
     /// central controller, verified on its closed loop) may turn it off for intermediate
     /// equations.
     pub residual_robustness: bool,
+    /// Try the fixed-size, allocation-free solver of `riccati-fixed` first where it is compiled
+    /// for the sizes (`n <= 8`, `m <= 4`, [`fast_path_serves`]): its candidate is returned only
+    /// after every test of this module's acceptance, made again on the same data (module
+    /// `fast`), and any refusal runs the general path. Default `true`; `false` runs the general
+    /// path only (the tests compare the two).
+    pub fast_path: bool,
 }
 
 impl Default for DareOptions {
@@ -93,6 +102,7 @@ impl Default for DareOptions {
             method: Method::Auto,
             maximizer_inputs: None,
             residual_robustness: true,
+            fast_path: true,
         }
     }
 }
@@ -153,6 +163,10 @@ pub struct DareSolution {
 /// inertia, singular allowed on the QZ path), `s` is `n x m` or `None` for zero. Returns only a
 /// solution that passed verification; otherwise a typed [`Error`] carrying the figures.
 ///
+/// For `n <= 8`, `m <= 4` the fixed-size solver of `riccati-fixed` is tried first
+/// ([`DareOptions::fast_path`]); its answer is held to the same acceptance, and the general
+/// path below (doubling, then ordered QZ) runs whenever it does not answer.
+///
 /// ```
 /// use faer::mat;
 /// let a = mat![[1.0]];
@@ -168,7 +182,12 @@ pub fn dare(
     s: Option<MatRef<'_, f64>>,
     opts: &DareOptions,
 ) -> Result<DareSolution> {
-    DareWorkspace::new(a.nrows()).solve(a, b, q, r, s, opts)
+    // Before the workspace: at n = 2 its allocation alone cost more than the fixed solve.
+    if let Some(sol) = dare_fixed_attempt(a, b, q, r, s, opts) {
+        return Ok(sol);
+    }
+    let data = Problem::validate(a, b, q, r, s, opts)?;
+    data.solve(opts, &mut sda::Workspace::new(a.nrows()))
 }
 
 /// Buffers of the doubling iteration for DAREs with `n` states, reused across solves.
@@ -220,8 +239,13 @@ impl DareWorkspace {
         s: Option<MatRef<'_, f64>>,
         opts: &DareOptions,
     ) -> Result<DareSolution> {
-        let data = Problem::validate(a, b, q, r, s, opts)?;
         let n = self.dim();
+        if a.nrows() == n {
+            if let Some(sol) = dare_fixed_attempt(a, b, q, r, s, opts) {
+                return Ok(sol);
+            }
+        }
+        let data = Problem::validate(a, b, q, r, s, opts)?;
         if a.nrows() != n {
             return Err(Error::ShapeMismatch {
                 name: "A",

@@ -5,8 +5,7 @@
 use crate::check;
 use crate::error::{Error, Result};
 use faer::{Mat, MatRef};
-#[cfg(feature = "nalgebra")]
-use nalgebra::SMatrix;
+use riccati_fixed::SMatrix;
 
 /// Powers of two `E = diag(e_k)` on the inputs, `(B, R, S) -> (B E, E R E, S E)`, which leave
 /// `X` unchanged and scale the gain to `E^-1 K`.
@@ -159,7 +158,6 @@ pub(super) fn in_units(b: MatRef<'_, f64>, q: Mat<f64>, r: Mat<f64>, s: Mat<f64>
 /// [`InputScale`]), so that a candidate verified on them is verified on the very data
 /// [`super::dare`] verifies. The fast path (`fast`) solves and measures on these and leaves
 /// every other case to [`super::dare`].
-#[cfg(feature = "nalgebra")]
 pub(in crate::dare) fn plain_scaled_weights(
     b: MatRef<'_, f64>,
     q: MatRef<'_, f64>,
@@ -180,7 +178,6 @@ pub(in crate::dare) fn plain_scaled_weights(
 
 /// `Q, R, S` in the solvers' units, as [`plain_scaled_weights`] gives them, on fixed-size
 /// matrices: `(Q/unit, R/unit, S/unit, unit)`.
-#[cfg(feature = "nalgebra")]
 pub(in crate::dare) type FixedWeights<const N: usize, const M: usize> =
     (SMatrix<f64, N, N>, SMatrix<f64, M, M>, SMatrix<f64, N, M>, f64);
 
@@ -196,7 +193,6 @@ pub(in crate::dare) type FixedWeights<const N: usize, const M: usize> =
 /// correctly rounded product as faer's `Scale`. Every other case (an asymmetry within the
 /// tolerance, whose norms faer rounds in its own order; a possible input scaling) is handed to
 /// [`plain_scaled_weights`] itself and copied.
-#[cfg(feature = "nalgebra")]
 pub(in crate::dare) fn plain_scaled_weights_fixed<const N: usize, const M: usize>(
     b: MatRef<'_, f64>,
     q: MatRef<'_, f64>,
@@ -228,14 +224,12 @@ pub(in crate::dare) fn plain_scaled_weights_fixed<const N: usize, const M: usize
 }
 
 /// `(M + M') / 2` of a finite `K x K` matrix that is exactly symmetric, `None` otherwise.
-#[cfg(feature = "nalgebra")]
 fn symmetrized_exactly<const K: usize>(m: MatRef<'_, f64>) -> Option<SMatrix<f64, K, K>> {
     let exact = (0..K).all(|j| (0..j).all(|i| m[(i, j)] == m[(j, i)]));
     exact.then(|| SMatrix::from_fn(|i, j| 0.5 * (m[(i, j)] + m[(j, i)])))
 }
 
 /// [`plain_scaled_weights`] copied into fixed-size matrices.
-#[cfg(feature = "nalgebra")]
 fn dynamic_weights<const N: usize, const M: usize>(
     b: MatRef<'_, f64>,
     q: MatRef<'_, f64>,
