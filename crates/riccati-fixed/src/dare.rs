@@ -222,7 +222,7 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
         let (mut previous, floor) = (T::one() / T::zero(), T::lit(100.0 * N as f64) * T::EPS);
         for k in 1..=max_iter {
             let lu = Lu::new(eye + mul(&g, &h)).ok_or_else(breakdown)?;
-            let (wa, wg) = (lu.solve(&ak), lu.solve(&g));
+            let (wa, wg) = lu.solve_pair(&ak, &g);
             let at = ak.transpose();
             let next = add_symmetric_product(&h, &at, &mul(&h, &wa));
             if !crate::linalg::all_finite(&next) {

@@ -107,6 +107,51 @@ impl<T: Real, const N: usize> Lu<T, N> {
     }
 }
 
+impl<T: Real, const N: usize> Lu<T, N> {
+    /// `(A^-1 B, A^-1 C)` in one substitution: [`Lu::solve`] on both right-hand sides with the
+    /// same operations in the same order (the same bits), each multiplier loaded once for both.
+    pub(crate) fn solve_pair<const C: usize, const D: usize>(
+        &self,
+        b: &SMatrix<T, N, C>,
+        c: &SMatrix<T, N, D>,
+    ) -> (SMatrix<T, N, C>, SMatrix<T, N, D>) {
+        let mut rb: [[T; C]; N] = core::array::from_fn(|i| core::array::from_fn(|j| b[(self.perm[i], j)]));
+        let mut rc: [[T; D]; N] = core::array::from_fn(|i| core::array::from_fn(|j| c[(self.perm[i], j)]));
+        for i in 0..N {
+            for k in 0..i {
+                let l = self.lu[(i, k)];
+                let (pb, pc) = (rb[k], rc[k]);
+                for (x, p) in rb[i].iter_mut().zip(&pb) {
+                    *x -= l * *p;
+                }
+                for (x, p) in rc[i].iter_mut().zip(&pc) {
+                    *x -= l * *p;
+                }
+            }
+        }
+        for i in (0..N).rev() {
+            for k in i + 1..N {
+                let u = self.lu[(i, k)];
+                let (pb, pc) = (rb[k], rc[k]);
+                for (x, p) in rb[i].iter_mut().zip(&pb) {
+                    *x -= u * *p;
+                }
+                for (x, p) in rc[i].iter_mut().zip(&pc) {
+                    *x -= u * *p;
+                }
+            }
+            let d = self.lu[(i, i)];
+            for x in rb[i].iter_mut() {
+                *x /= d;
+            }
+            for x in rc[i].iter_mut() {
+                *x /= d;
+            }
+        }
+        (SMatrix::from_fn(|i, j| rb[i][j]), SMatrix::from_fn(|i, j| rc[i][j]))
+    }
+}
+
 /// Whether the leading `k x k` block of `a - shift I` (symmetric) has a Cholesky factor with
 /// positive pivots, i.e. is positive definite up to the factorization's rounding.
 pub(crate) fn cholesky_ok<T: Real, const N: usize>(a: &SMatrix<T, N, N>, k: usize, shift: T) -> bool {
@@ -271,6 +316,7 @@ pub fn spectral_radius<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> T {
 /// assert_eq!(frobenius_norm(&SMatrix::<f64, 1, 1>::new(-1e-320)), 1e-320);
 /// assert_eq!(frobenius_norm(&SMatrix::<f64, 1, 2>::new(1e300, 1e300)), 2f64.sqrt() * 1e300);
 /// ```
+#[inline]
 pub fn frobenius_norm<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> T {
     let sum = m.norm_squared();
     // A NaN entry makes the sum NaN: returned as it is.
@@ -445,6 +491,38 @@ mod tests {
             let b = SMatrix::<f64, 7, 5>::from_fn(|_, _| next() * 1e3);
             let lu = Lu::new(a).unwrap();
             assert_eq!(lu.solve(&b), by_columns(&lu, &b));
+            let c = SMatrix::<f64, 7, 3>::from_fn(|_, _| next());
+            assert_eq!(lu.solve_pair(&b, &c), (by_columns(&lu, &b), by_columns(&lu, &c)));
+        }
+    }
+
+    /// The factorization down columns has the bits of the row-wise elimination it replaced.
+    #[test]
+    fn column_oriented_lu_has_the_bits_of_the_row_wise_one() {
+        let mut seed = 5u64;
+        let mut next = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for _ in 0..500 {
+            let a = SMatrix::<f64, 6, 6>::from_fn(|_, _| next());
+            let (mut m, mut perm) = (a, [0usize, 1, 2, 3, 4, 5]);
+            for k in 0..6 {
+                let p = (k..6).fold(k, |p, i| if m[(i, k)].abs() > m[(p, k)].abs() { i } else { p });
+                m.swap_rows(k, p);
+                perm.swap(k, p);
+                let inv = 1.0 / m[(k, k)];
+                for i in k + 1..6 {
+                    let l = m[(i, k)] * inv;
+                    m[(i, k)] = l;
+                    for j in k + 1..6 {
+                        let u = m[(k, j)];
+                        m[(i, j)] -= l * u;
+                    }
+                }
+            }
+            let lu = Lu::new(a).unwrap();
+            assert_eq!((lu.lu, lu.perm), (m, perm));
         }
     }
 }
