@@ -232,33 +232,25 @@ fn bench_size<const N: usize, const M: usize>(c: &mut Criterion) {
     }
     let (fa, fb) = p.faer();
     let (fq, fr) = (Mat::<f64>::identity(N, N), Mat::<f64>::identity(M, M));
-    let dopts = riccati::DareOptions::default();
-    group.bench_function(BenchmarkId::new("riccati_dare", N), |bch| {
-        bch.iter(|| {
-            riccati::dare(
-                black_box(fa.as_ref()),
-                fb.as_ref(),
-                fq.as_ref(),
-                fr.as_ref(),
-                None,
-                &dopts,
-            )
-        })
-    });
     let mut general = riccati::DareOptions::default();
     general.fast_path = false;
-    group.bench_function(BenchmarkId::new("riccati_dare_general", N), |bch| {
-        bch.iter(|| {
-            riccati::dare(
-                black_box(fa.as_ref()),
-                fb.as_ref(),
-                fq.as_ref(),
-                fr.as_ref(),
-                None,
-                &general,
-            )
-        })
-    });
+    for (name, opts) in [
+        ("riccati_dare", riccati::DareOptions::default()),
+        ("riccati_dare_general", general),
+    ] {
+        group.bench_function(BenchmarkId::new(name, N), |bch| {
+            bch.iter(|| {
+                riccati::dare(
+                    black_box(fa.as_ref()),
+                    fb.as_ref(),
+                    fq.as_ref(),
+                    fr.as_ref(),
+                    None,
+                    &opts,
+                )
+            })
+        });
+    }
     group.finish();
 }
 

@@ -278,7 +278,7 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
         let gain = lu.solve(&axb_s.transpose());
         let corr = axb_s * gain;
         let res = symmetrize(&(self.q + axa - corr - x));
-        let scale = frobenius_norm(&x) + frobenius_norm(&self.q) + frobenius_norm(&axa) + frobenius_norm(&corr);
+        let scale = frobenius_norm(x) + frobenius_norm(&self.q) + frobenius_norm(&axa) + frobenius_norm(&corr);
         let residual = if scale > T::zero() {
             frobenius_norm(&res) / scale
         } else {

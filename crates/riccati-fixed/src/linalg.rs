@@ -372,7 +372,7 @@ pub(crate) fn symmetric<T: Real, const N: usize>(
     tol: T,
 ) -> Result<SMatrix<T, N, N>, Error> {
     finite(name, m)?;
-    let scale = frobenius_norm(&m);
+    let scale = frobenius_norm(m);
     let asym = frobenius_norm(&(m - m.transpose()));
     let asymmetry = if scale > T::zero() { asym / scale } else { T::zero() };
     if asymmetry > tol {

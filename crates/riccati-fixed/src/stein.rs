@@ -100,7 +100,7 @@ fn residual<T: Real, const N: usize>(
 ) -> (SMatrix<T, N, N>, T) {
     let axa = a * x * a.transpose();
     let r = axa + w - x;
-    let scale = frobenius_norm(&axa) + frobenius_norm(&w) + frobenius_norm(&x);
+    let scale = frobenius_norm(&axa) + frobenius_norm(w) + frobenius_norm(x);
     let rel = if scale > T::zero() {
         frobenius_norm(&r) / scale
     } else {

@@ -6,36 +6,15 @@
 use crate::common;
 
 use common::*;
-use faer::MatRef;
 use faer::{mat, Mat};
 use riccati::dare::{dare_fixed_attempt, fast_path_serves};
-use riccati::{DareOptions, DareSolution, Error, Method, SolvedBy};
+use riccati::{dare, DareOptions, Error, Method, SolvedBy};
 
-/// `riccati::dare` as users call it: the fast path first.
-fn dare_fast(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-    s: Option<MatRef<'_, f64>>,
-    opts: &DareOptions,
-) -> riccati::Result<DareSolution> {
-    assert!(opts.fast_path);
-    riccati::dare(a, b, q, r, s, opts)
-}
-
-/// `riccati::dare`'s general path alone, the reference here.
-fn dare(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-    s: Option<MatRef<'_, f64>>,
-    opts: &DareOptions,
-) -> riccati::Result<DareSolution> {
+/// `opts` with the fast path off: `riccati::dare`'s general path alone, the reference here.
+fn general(opts: &DareOptions) -> DareOptions {
     let mut general = *opts;
     general.fast_path = false;
-    riccati::dare(a, b, q, r, s, &general)
+    general
 }
 
 fn rel_diff(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
@@ -65,8 +44,8 @@ fn agrees_with_dare_on_random_systems_of_every_served_size() {
                 let [a, b, q, r, s] = system(1000 * n as u64 + 10 * m as u64 + seed, n, m);
                 let s = (seed % 2 == 1).then_some(s);
                 let s_ref = s.as_ref().map(|s| s.as_ref());
-                let want = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s_ref, &opts).unwrap();
-                let got = dare_fast(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s_ref, &opts).unwrap();
+                let want = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s_ref, &general(&opts)).unwrap();
+                let got = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s_ref, &opts).unwrap();
                 let fixed = dare_fixed_attempt(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s_ref, &opts);
                 served += usize::from(fixed.is_some());
                 let ctx = format!("n = {n}, m = {m}, seed {seed}");
@@ -98,8 +77,8 @@ fn same_refusal_when_no_stabilizing_solution_exists() {
     let opts = DareOptions::default();
     let args = (a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
     assert!(dare_fixed_attempt(args.0, args.1, args.2, args.3, None, &opts).is_none());
-    let want = dare(args.0, args.1, args.2, args.3, None, &opts).unwrap_err();
-    let got = dare_fast(args.0, args.1, args.2, args.3, None, &opts).unwrap_err();
+    let want = dare(args.0, args.1, args.2, args.3, None, &general(&opts)).unwrap_err();
+    let got = dare(args.0, args.1, args.2, args.3, None, &opts).unwrap_err();
     assert!(matches!(got, Error::NoStabilizingSolution { .. }), "{got}");
     assert_eq!(got.to_string(), want.to_string());
 }
@@ -111,8 +90,8 @@ fn a_refusal_of_the_fixed_path_falls_back_to_dare() {
     let (a, b, q, r) = (mat![[0.5]], mat![[1.0]], mat![[1.0]], mat![[0.0]]);
     let opts = DareOptions::default();
     assert!(dare_fixed_attempt(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts).is_none());
-    let got = dare_fast(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts).unwrap();
-    let want = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts).unwrap();
+    let got = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &opts).unwrap();
+    let want = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &general(&opts)).unwrap();
     assert_eq!(got.method, want.method);
     assert_eq!(got.x, want.x);
     assert!((got.x[(0, 0)] - 1.0).abs() < 1e-12);
@@ -126,18 +105,18 @@ fn options_are_honoured() {
     let mut tight = DareOptions::default();
     tight.residual_tol = 1e-30;
     assert!(dare_fixed_attempt(args.0, args.1, args.2, args.3, None, &tight).is_none());
-    let err = dare_fast(args.0, args.1, args.2, args.3, None, &tight).unwrap_err();
+    let err = dare(args.0, args.1, args.2, args.3, None, &tight).unwrap_err();
     assert!(matches!(err, Error::NoStabilizingSolution { .. }), "{err}");
     // The ordered QZ is never the fixed path's.
     let mut qz = DareOptions::default();
     qz.method = Method::OrderedQz;
     assert!(dare_fixed_attempt(args.0, args.1, args.2, args.3, None, &qz).is_none());
-    let sol = dare_fast(args.0, args.1, args.2, args.3, None, &qz).unwrap();
+    let sol = dare(args.0, args.1, args.2, args.3, None, &qz).unwrap();
     assert_eq!(sol.method, SolvedBy::OrderedQz);
     // A bad option is dare's typed error.
     let mut bad = DareOptions::default();
     bad.residual_tol = -1.0;
-    let err = dare_fast(args.0, args.1, args.2, args.3, None, &bad).unwrap_err();
+    let err = dare(args.0, args.1, args.2, args.3, None, &bad).unwrap_err();
     assert!(
         matches!(
             err,
@@ -162,8 +141,8 @@ fn games_agree_and_inadmissible_levels_are_refused_alike() {
     for (gamma, admissible) in [(20.0, true), (0.05, false)] {
         let r = mat![[-gamma * gamma, 0.0], [0.0, 1.0]];
         let args = (a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
-        let want = dare(args.0, args.1, args.2, args.3, None, &opts);
-        let got = dare_fast(args.0, args.1, args.2, args.3, None, &opts);
+        let want = dare(args.0, args.1, args.2, args.3, None, &general(&opts));
+        let got = dare(args.0, args.1, args.2, args.3, None, &opts);
         assert_eq!(want.is_ok(), admissible, "gamma {gamma}: {want:?}");
         match (got, want) {
             (Ok(got), Ok(want)) => {
@@ -177,8 +156,8 @@ fn games_agree_and_inadmissible_levels_are_refused_alike() {
     }
 }
 
-/// `dare_fast` and `dare` on the same data: the same `X` (bitwise: the general path answers
-/// both) or the same error, after checking that the fixed path did not answer.
+/// `dare` with and without its fast path on the same data: the same `X` (bitwise: the general
+/// path answers both) or the same error, after checking that the fixed path did not answer.
 fn left_to_dare(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, opts: &DareOptions, ctx: &str) {
     let args = (a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
     let fixed = dare_fixed_attempt(args.0, args.1, args.2, args.3, None, opts);
@@ -187,8 +166,8 @@ fn left_to_dare(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>, opts: &D
         "{ctx}: the fixed path answered X = {:?}",
         fixed.map(|s| s.x)
     );
-    let want = dare(args.0, args.1, args.2, args.3, None, opts);
-    let got = dare_fast(args.0, args.1, args.2, args.3, None, opts);
+    let want = dare(args.0, args.1, args.2, args.3, None, &general(opts));
+    let got = dare(args.0, args.1, args.2, args.3, None, opts);
     match (got, want) {
         (Ok(got), Ok(want)) => assert_eq!(got.x, want.x, "{ctx}"),
         (Err(got), Err(want)) => assert_eq!(got.to_string(), want.to_string(), "{ctx}"),
@@ -212,7 +191,7 @@ fn data_that_dare_rescales_or_refuses_are_left_to_dare() {
         &opts,
         "Q = 1e-100, R = 1e220",
     );
-    let x = dare_fast(
+    let x = dare(
         mat![[0.5]].as_ref(),
         one.as_ref(),
         mat![[1e-100]].as_ref(),

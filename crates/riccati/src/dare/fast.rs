@@ -198,8 +198,8 @@ impl<const N: usize, const M: usize> Fixed<N, M> {
         };
         let residual = relative(riccati_fixed::frobenius_norm(&res), scale);
         let data = [
-            riccati_fixed::frobenius_norm(&a),
-            riccati_fixed::frobenius_norm(&b),
+            riccati_fixed::frobenius_norm(a),
+            riccati_fixed::frobenius_norm(b),
             riccati_fixed::frobenius_norm(&self.r),
             riccati_fixed::frobenius_norm(&self.s),
         ];
