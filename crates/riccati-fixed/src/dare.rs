@@ -104,19 +104,52 @@ pub fn dare<T: Real, const N: usize, const M: usize>(
     let c = p.measure(&x)?;
     let cert = p.verdict(&c, opts)?;
     p.admissible(&c, &cert, opts)?;
-    let x = c.x * p.unit;
-    if !crate::linalg::all_finite(&x) {
-        return Err(Error::Overflow {
-            what: "Riccati solution X",
-            value: max_abs(&x).to_f64(),
-        });
-    }
     Ok(DareSolution {
-        x,
+        x: p.in_data_units(c.x)?,
         gain: c.gain,
         residual: c.residual,
         spectral_radius: cert.spectral_radius,
         lyapunov_norm: cert.lyapunov_norm,
+        iterations,
+    })
+}
+
+/// Doubling's candidate for [`dare`], **unverified**: what [`dare_candidate`] returns.
+#[derive(Debug, Clone, Copy)]
+#[non_exhaustive]
+pub struct DareCandidate<T, const N: usize> {
+    /// The last doubling iterate, in the data's units (symmetric, finite).
+    pub x: SMatrix<T, N, N>,
+    /// Doubling steps.
+    pub iterations: usize,
+}
+
+/// The doubling of [`dare`] on validated data, without its acceptance tests: for a caller
+/// that measures and certifies the candidate by its own definitions (the `riccati` crate's fast
+/// path re-measures it in full by its dynamic solver's rules, so running [`dare`]'s tests as
+/// well would only repeat them). Nothing about the returned matrix is checked beyond
+/// finiteness: it is not a solution until such a caller has verified it.
+///
+/// The same data checks, scaling and errors as [`dare`] up to and including the doubling.
+///
+/// ```
+/// use riccati_fixed::{dare_candidate, DareOptions, SMatrix};
+/// let one = SMatrix::<f64, 1, 1>::new(1.0);
+/// let c = dare_candidate(&one, &one, &one, &one, None, &DareOptions::default()).unwrap();
+/// assert!((c.x[(0, 0)] - (1.0 + 5f64.sqrt()) / 2.0).abs() < 1e-14);
+/// ```
+pub fn dare_candidate<T: Real, const N: usize, const M: usize>(
+    a: &SMatrix<T, N, N>,
+    b: &SMatrix<T, N, M>,
+    q: &SMatrix<T, N, N>,
+    r: &SMatrix<T, M, M>,
+    s: Option<&SMatrix<T, N, M>>,
+    opts: &DareOptions<T>,
+) -> Result<DareCandidate<T, N>, Error> {
+    let p = Problem::validate(a, b, q, r, s, opts)?;
+    let (x, iterations) = p.doubling(opts.max_iter)?;
+    Ok(DareCandidate {
+        x: p.in_data_units(x)?,
         iterations,
     })
 }
@@ -193,6 +226,18 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
             s: s / unit,
             unit,
         })
+    }
+
+    /// `x * unit`, refused as an overflow when not finite.
+    fn in_data_units(&self, x: SMatrix<T, N, N>) -> Result<SMatrix<T, N, N>, Error> {
+        let x = x * self.unit;
+        if !crate::linalg::all_finite(&x) {
+            return Err(Error::Overflow {
+                what: "Riccati solution X",
+                value: max_abs(&x).to_f64(),
+            });
+        }
+        Ok(x)
     }
 
     /// `(Abar, G, Qbar)`: the cross term and `R` folded into doubling's starting triple.

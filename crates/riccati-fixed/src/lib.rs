@@ -51,7 +51,7 @@ mod game;
 mod linalg;
 mod stein;
 
-pub use dare::{dare, DareOptions, DareSolution};
+pub use dare::{dare, dare_candidate, DareCandidate, DareOptions, DareSolution};
 pub use eig::eigenvalue_radius;
 pub use error::Error;
 pub use game::{lemma1, Lemma1};

@@ -396,3 +396,23 @@ fn eigenvalue_radius_of_known_spectra() {
     bad[(1, 2)] = f64::NAN;
     assert_eq!(eigenvalue_radius(&bad), None);
 }
+
+/// `dare_candidate` is `dare`'s doubling without its tests: the same `X`, bit for bit, and the
+/// same step count where `dare` accepts, and the same typed error for bad data.
+#[test]
+fn the_candidate_is_the_solution_before_its_tests() {
+    use riccati_fixed::dare_candidate;
+    for seed in 0..50 {
+        let (a, b) = problem::<4, 2>(seed);
+        let (q, r) = (SMatrix::<f64, 4, 4>::identity(), SMatrix::<f64, 2, 2>::identity());
+        let opts = DareOptions::default();
+        let sol = dare(&a, &b, &q, &r, None, &opts).unwrap();
+        let cand = dare_candidate(&a, &b, &q, &r, None, &opts).unwrap();
+        assert_eq!((cand.x, cand.iterations), (sol.x, sol.iterations), "seed {seed}");
+    }
+    // A bad argument is the same typed error.
+    let one = SMatrix::<f64, 1, 1>::new(1.0);
+    let nan = SMatrix::<f64, 1, 1>::new(f64::NAN);
+    let err = dare_candidate(&nan, &one, &one, &one, None, &DareOptions::default()).unwrap_err();
+    assert!(matches!(err, Error::NotFinite { name: "A", .. }), "{err:?}");
+}

@@ -23,7 +23,7 @@
 //! * the gain determined by `X`: recomputed with complete pivoting, its loop certified too (it
 //!   is the first loop, already certified, when the two gains are equal bit for bit);
 //! * for games, the loop [`super::GAME_MARGIN`] inside the circle and the saddle-point
-//!   conditions by [`dare`]'s own test ([`super::saddle_point`]), after `riccati_fixed`'s.
+//!   conditions by [`dare`]'s own test ([`super::saddle_point`]).
 //!
 //! Anything else (a size not compiled, `Method::OrderedQz`, a refusal or an error of the fixed
 //! solver, a failed test) runs [`dare`]'s general path, so a refusal of the fast path is never
@@ -109,9 +109,10 @@ fn attempt<const N: usize, const M: usize>(
     fo.max_iter = opts.max_iter;
     fo.maximizer_inputs = opts.maximizer_inputs;
     fo.residual_robustness = opts.residual_robustness;
-    // `sol.x` solves the equation of the data handed over (the fixed solver's own power-of-two
-    // unit is undone exactly); it is measured again below by `dare`'s definitions.
-    let sol = riccati_fixed::dare(&a, &b, &q, &r, Some(&s), &fo).ok()?;
+    // Doubling's candidate only: every test of acceptance is made below, by `dare`'s
+    // definitions (`riccati_fixed::dare`'s own tests, the same kinds of test on the same
+    // candidate, would only repeat them). Its power-of-two unit is undone exactly.
+    let sol = riccati_fixed::dare_candidate(&a, &b, &q, &r, Some(&s), &fo).ok()?;
     let data = Fixed { a, b, q, r, s };
     let tol = opts.residual_tol;
     let (c, refinement_steps) = data.refine(data.measure(sol.x, tol)?, tol)?;
