@@ -103,12 +103,11 @@ fn attempt<const N: usize, const M: usize>(
     // Data that `dare` would refuse, or give an input scaling, are `dare`'s to handle.
     let (q, r, s, unit) = plain_scaled_weights_fixed::<N, M>(b, q, r, s, opts)?;
     let (a, b) = (fixed::<N, N>(a), fixed::<N, M>(b));
+    // Only the settings the doubling reads: its residual and margin tests are not run.
     let mut fo = riccati_fixed::DareOptions::<f64>::default();
-    fo.residual_tol = opts.residual_tol / DATA_MARGIN;
     fo.symmetry_tol = opts.symmetry_tol;
     fo.max_iter = opts.max_iter;
     fo.maximizer_inputs = opts.maximizer_inputs;
-    fo.residual_robustness = opts.residual_robustness;
     // Doubling's candidate only: every test of acceptance is made below, by `dare`'s
     // definitions (`riccati_fixed::dare`'s own tests, the same kinds of test on the same
     // candidate, would only repeat them). Its power-of-two unit is undone exactly.
