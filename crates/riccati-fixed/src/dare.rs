@@ -290,6 +290,18 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
             if change <= floor && change > T::lit(0.5) * previous {
                 return Ok((h, k));
             }
+            // Quadratic convergence, `d_{k+1} ~ d_k^2 / d_{k-1}`: the change the next step
+            // would make, predicted from the last two, is below `eps`, so `H` is already at
+            // rounding level and that step (a sixth of a typical solve) would only confirm it.
+            // Under linear convergence (a loop near the circle) the prediction is `d_k / 4` and
+            // stops no earlier than the `4 eps` test. Whether `H` is a solution is not decided
+            // here: every caller's residual test and certificate judge it.
+            if change <= T::EPS.sqrt()
+                && previous.is_finite()
+                && change * (change / previous) * (change / previous) <= T::EPS
+            {
+                return Ok((h, k));
+            }
             previous = change;
             if change < best {
                 (best, since_best) = (change, 0);

@@ -15,6 +15,9 @@ pub(crate) struct Lu<T, const N: usize> {
 
 impl<T: Real, const N: usize> Lu<T, N> {
     /// Factor `a`; `None` when a pivot is zero or not finite (singular or broken-down data).
+    // Inlined: at n = 2 the calls of `new` and `solve_pair` were half of the doubling's time
+    // (arguments and results passed through memory), 2.5x -> 1.65x multicalc's solve.
+    #[inline(always)]
     pub(crate) fn new(mut a: SMatrix<T, N, N>) -> Option<Self> {
         let mut perm: [usize; N] = core::array::from_fn(|i| i);
         // Column-major storage: the elimination runs down columns (contiguous, no index
@@ -110,6 +113,8 @@ impl<T: Real, const N: usize> Lu<T, N> {
 impl<T: Real, const N: usize> Lu<T, N> {
     /// `(A^-1 B, A^-1 C)` in one substitution: [`Lu::solve`] on both right-hand sides with the
     /// same operations in the same order (the same bits), each multiplier loaded once for both.
+    // Inlined for the reason given at `Lu::new`.
+    #[inline(always)]
     pub(crate) fn solve_pair<const C: usize, const D: usize>(
         &self,
         b: &SMatrix<T, N, C>,
