@@ -6,7 +6,7 @@
 //! within a modest multiple of `n eps ||M||` of the balanced `M`: the accuracy of LAPACK's
 //! `dgeev` and of faer's eigenvalue solver, which the dynamic crate reports.
 
-use crate::linalg::balance;
+use crate::linalg::{balance, max_abs, power_of_two_near};
 use crate::{Real, SMatrix};
 
 /// QR sweeps allowed per eigenvalue before giving up: past EISPACK's exceptional shifts at
@@ -15,8 +15,9 @@ const SWEEPS_PER_EIGENVALUE: usize = 40;
 
 /// `rho(M) = max |lambda_i(M)|` from the eigenvalues of the power-of-two balanced `M`
 /// (power-of-two diagonal scaling, exact, so the spectrum is `M`'s), computed by Hessenberg
-/// reduction and the Francis double-shift QR iteration. `None` when `M` is not finite or the iteration does not
-/// converge within 40 sweeps per eigenvalue (it does on every matrix but contrived ones).
+/// reduction and the Francis double-shift QR iteration, in units of the power of two nearest its
+/// largest entry (exact). `None` when `M` is not finite, the radius overflows, or the iteration
+/// does not converge within 40 sweeps per eigenvalue (it does on every matrix but contrived ones).
 ///
 /// Unlike [`crate::spectral_radius`] (Gelfand's formula, an upper estimate whose transient
 /// factor depends on the eigenvector basis), this is the largest modulus of backward-stable
@@ -33,7 +34,12 @@ pub fn eigenvalue_radius<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> Optio
     if !crate::linalg::all_finite(m) {
         return None;
     }
-    let mut h = balance(*m);
+    // In units of the power of two nearest its largest entry (exact; entries that underflow
+    // there are below `eps` of it): the shifts and bulges form products of two entries, which
+    // overflow or underflow for entries near `2^+-500`, and the iteration then failed on any
+    // matrix scaled by `2^1000` or `2^-1000`. LAPACK's `dgeev` scales for the same reason.
+    let unit = power_of_two_near(max_abs(m));
+    let mut h = balance(m / unit);
     hessenberg(&mut h);
     let (mut rho, mut finite) = (T::zero(), true);
     francis(&mut h, |re, im| {
@@ -42,7 +48,8 @@ pub fn eigenvalue_radius<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> Optio
         finite &= modulus.is_finite();
         rho = rho.max(modulus);
     })?;
-    finite.then_some(rho)
+    let rho = rho * unit;
+    (finite && rho.is_finite()).then_some(rho)
 }
 
 /// Reduce `h` in place to upper Hessenberg form `Q' h Q` by Householder reflections on
@@ -251,9 +258,18 @@ fn sweep<T: Real, const N: usize>(h: &mut SMatrix<T, N, N>, l: usize, n: usize, 
             if scale == T::zero() {
                 continue;
             }
-            p /= scale;
-            q /= scale;
-            r /= scale;
+            // A reciprocal, not three divisions (their latency was most of a sweep's time
+            // outside `reflect` at n = 8); a subnormal `scale` has no finite reciprocal.
+            if scale >= T::MIN_POSITIVE {
+                let inv = T::one() / scale;
+                p *= inv;
+                q *= inv;
+                r *= inv;
+            } else {
+                p /= scale;
+                q /= scale;
+                r /= scale;
+            }
         }
         let s = (p * p + q * q + r * r).sqrt();
         let s = if p < T::zero() { -s } else { s };
@@ -266,8 +282,11 @@ fn sweep<T: Real, const N: usize>(h: &mut SMatrix<T, N, N>, l: usize, n: usize, 
             h[(k, k - 1)] = -h[(k, k - 1)];
         }
         let p1 = p + s;
-        let (vx, vy, vz) = (p1 / s, q / s, r / s);
-        let (q1, r1) = (q / p1, r / p1);
+        // `|s|` is near one after the scaling and `|p1| >= |s|` (`p` has the sign of `s`):
+        // both reciprocals are finite.
+        let (inv_s, inv_p1) = (T::one() / s, T::one() / p1);
+        let (vx, vy, vz) = (p1 * inv_s, q * inv_s, r * inv_s);
+        let (q1, r1) = (q * inv_p1, r * inv_p1);
         reflect(h, k, n, l, notlast, [vx, vy, vz], [q1, r1]);
     }
 }

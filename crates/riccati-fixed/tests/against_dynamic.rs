@@ -385,6 +385,20 @@ fn eigenvalue_radius_of_known_spectra() {
     let q = uniform::<8, 8>(&mut rng, 1.0).qr().q();
     let m = q * d * q.transpose();
     assert!((eigenvalue_radius(&m).unwrap() - 0.99).abs() < 1e-14);
+    // The same matrix in units far from one (power-of-two factors, so the spectrum scales
+    // exactly): `None` for each of these before the radius was computed in units of the
+    // largest entry (the shifts' products of two entries overflowed or underflowed); f32's
+    // range ends sooner.
+    for e in [-1000, -1018, 1000, 1020] {
+        let f = 2f64.powi(e);
+        let got = eigenvalue_radius(&(m * f)).unwrap();
+        assert!((got / f - 0.99).abs() < 1e-13, "2^{e}: {got:e}");
+    }
+    for e in [-70, 70] {
+        let f = 2f32.powi(e);
+        let got = eigenvalue_radius(&(m.cast::<f32>() * f)).unwrap();
+        assert!((got / f - 0.99).abs() < 1e-5, "f32 2^{e}: {got:e}");
+    }
     // A Jordan block of 0.5: the eigenvalue is ill-conditioned, found within eps^(1/3).
     let jordan = SMatrix::<f64, 3, 3>::new(0.5, 1.0, 0.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.5);
     let mj = q.fixed_view::<3, 3>(0, 0).into_owned();
