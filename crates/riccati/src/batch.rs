@@ -9,6 +9,7 @@
 use crate::dare::{DareOptions, DareSolution, DareWorkspace};
 use crate::error::{Error, Result};
 use crate::eval::AdversarialCost;
+use crate::interrupt::TokenGuard;
 use crate::lyap::{LyapSolution, LyapWorkspace};
 use crate::plant::Plant;
 use crate::study::{study_point, StudyJob};
@@ -32,12 +33,15 @@ where
 {
     // Workers run on rayon's threads, which do not see the caller's thread-locals: hand them
     // the caller's stop token so that a stop reaches every problem in flight.
+    // Installed once per worker's share (`TokenGuard`), dropped with it.
     let token = crate::interrupt::current_token();
-    let solve = |s: &mut S, item: &T| match &token {
-        Some(t) => crate::interrupt::with_token(t.clone(), || f(s, item)),
-        None => f(s, item),
-    };
-    in_pool(threads, || items.par_iter().map_init(&init, solve).collect())
+    let init = || (init(), token.clone().map(TokenGuard::install));
+    in_pool(threads, || {
+        items
+            .par_iter()
+            .map_init(init, |(s, _installed), item| f(s, item))
+            .collect()
+    })
 }
 
 /// `run()` on rayon's global pool (`threads = None`) or on a pool of `threads` workers.
@@ -140,6 +144,12 @@ pub fn dare_batch_into<'p>(
         });
     }
     let token = crate::interrupt::current_token();
+    // A problem the fast path refused goes straight to the general path, not through the fast
+    // path again (`dare` would try it first): the same answer, bit for bit.
+    let general = DareOptions {
+        fast_path: false,
+        ..*opts
+    };
     let places = out
         .x
         .par_chunks_mut(n * n)
@@ -148,17 +158,18 @@ pub fn dare_batch_into<'p>(
         .zip(out.spectral_radius.par_iter_mut())
         .zip(out.ok.par_iter_mut())
         .enumerate();
-    let solve = |ws: &mut Option<DareWorkspace>, i: usize| solve_in(ws, &problem(i), opts);
     let run = || {
         places
             .map_init(
-                || None::<DareWorkspace>,
-                |ws, (i, ((((x, gain), residual), radius), ok))| {
-                    let sol = match &token {
-                        Some(t) => crate::interrupt::with_token(t.clone(), || solve(ws, i)),
-                        None => solve(ws, i),
-                    };
-                    match sol {
+                || (None::<DareWorkspace>, token.clone().map(TokenGuard::install)),
+                |(ws, _installed), (i, ((((x, gain), residual), radius), ok))| {
+                    let p = problem(i);
+                    // The fast path writes its answer in place; `dare`'s general path otherwise.
+                    if let Some(done) = crate::dare::dare_fixed_into(&p, opts, x, gain) {
+                        (*residual, *radius, *ok) = (done.0, done.1, true);
+                        return None;
+                    }
+                    match solve_in(ws, &p, &general) {
                         Ok(sol) => {
                             write_row_major(sol.x.as_ref(), x);
                             write_row_major(sol.gain.as_ref(), gain);

@@ -93,15 +93,46 @@ pub fn with_hook<R>(hook: Hook, f: impl FnOnce() -> R) -> R {
 /// assert!(matches!(r, Err(riccati::Error::Interrupted)));
 /// ```
 pub fn with_token<R>(token: StopToken, f: impl FnOnce() -> R) -> R {
-    struct Restore(Option<StopToken>);
-    impl Drop for Restore {
-        fn drop(&mut self) {
-            let previous = self.0.take();
-            TOKEN.with(|t| *t.borrow_mut() = previous);
+    let _installed = TokenGuard::install(token);
+    f()
+}
+
+/// A [`StopToken`] installed on this thread until the guard drops, which restores the previous
+/// one (also when unwinding): [`with_token`] over a scope longer than one call, such as a batch
+/// worker's share of problems (installed once per share, not once per problem: per problem, the
+/// token's reference count was two atomic updates contended between the workers).
+///
+/// Not `Send`: it must drop on the thread it was installed on.
+///
+/// ```
+/// let token = riccati::interrupt::StopToken::new();
+/// token.stop();
+/// {
+///     let _installed = riccati::interrupt::TokenGuard::install(token);
+///     assert!(riccati::interrupt::check().is_err());
+/// }
+/// assert!(riccati::interrupt::check().is_ok());
+/// ```
+pub struct TokenGuard {
+    previous: Option<StopToken>,
+    _not_send: core::marker::PhantomData<*const ()>,
+}
+
+impl TokenGuard {
+    /// Install `token` on this thread.
+    pub fn install(token: StopToken) -> Self {
+        Self {
+            previous: TOKEN.with(|t| t.borrow_mut().replace(token)),
+            _not_send: core::marker::PhantomData,
         }
     }
-    let _restore = Restore(TOKEN.with(|t| t.borrow_mut().replace(token)));
-    f()
+}
+
+impl Drop for TokenGuard {
+    fn drop(&mut self) {
+        let previous = self.previous.take();
+        TOKEN.with(|t| *t.borrow_mut() = previous);
+    }
 }
 
 /// The token installed on this thread, if any: batch entry points pass it on to their workers.

@@ -60,6 +60,80 @@ pub fn dare_fixed_attempt(
     s: Option<MatRef<'_, f64>>,
     opts: &DareOptions,
 ) -> Option<DareSolution> {
+    served(a, b, q, r, s, opts, ToSolution)
+}
+
+/// [`dare_fixed_attempt`] with `X` and `K` written row-major into `x` (`n^2` entries) and
+/// `gain` (`m n`) instead of returned as matrices; `Some((residual, spectral_radius))` when it
+/// answered, and then only. For [`crate::batch::dare_batch_into`], whose outputs are such
+/// slices: a [`DareSolution`]'s two matrices would be allocated, filled, copied out and freed
+/// per problem.
+#[cfg(feature = "parallel")]
+pub(crate) fn dare_fixed_into(
+    p: &crate::batch::DareProblem<'_>,
+    opts: &DareOptions,
+    x: &mut [f64],
+    gain: &mut [f64],
+) -> Option<(f64, f64)> {
+    served(p.a, p.b, p.q, p.r, p.s, opts, RowMajor { x, gain })
+}
+
+/// What the fast path hands its verified answer to: [`ToSolution`] or [`RowMajor`].
+trait Receive {
+    type Out;
+    fn receive<const N: usize, const M: usize>(self, answer: Answer<N, M>) -> Self::Out;
+}
+
+/// The answer as the [`DareSolution`] [`dare`] returns.
+struct ToSolution;
+
+impl Receive for ToSolution {
+    type Out = DareSolution;
+    fn receive<const N: usize, const M: usize>(self, a: Answer<N, M>) -> DareSolution {
+        DareSolution {
+            x: dynamic(&a.x),
+            gain: dynamic(&a.gain),
+            spectral_radius: a.spectral_radius,
+            residual: a.residual,
+            method: SolvedBy::Doubling,
+            iterations: a.iterations,
+            refinement_steps: a.refinement_steps,
+        }
+    }
+}
+
+/// The answer's `X` and `K` written row-major into the two slices; `(residual, radius)`.
+#[cfg(feature = "parallel")]
+struct RowMajor<'o> {
+    x: &'o mut [f64],
+    gain: &'o mut [f64],
+}
+
+#[cfg(feature = "parallel")]
+impl Receive for RowMajor<'_> {
+    type Out = (f64, f64);
+    fn receive<const N: usize, const M: usize>(self, a: Answer<N, M>) -> (f64, f64) {
+        for (k, v) in self.x.iter_mut().enumerate().take(N * N) {
+            *v = a.x[(k / N, k % N)];
+        }
+        for (k, v) in self.gain.iter_mut().enumerate().take(M * N) {
+            *v = a.gain[(k / N, k % N)];
+        }
+        (a.residual, a.spectral_radius)
+    }
+}
+
+/// The fast path's checks of shapes, sizes and options, then [`attempt`] at the compiled size,
+/// its answer handed to `into`.
+fn served<R: Receive>(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    opts: &DareOptions,
+    into: R,
+) -> Option<R::Out> {
     let (n, m) = (a.nrows(), b.ncols());
     let shapes_fit = a.ncols() == n
         && b.nrows() == n
@@ -72,7 +146,7 @@ pub fn dare_fixed_attempt(
     macro_rules! dispatch {
         ($($n:literal => [$($m:literal)*])*) => {
             match (n, m) {
-                $($(($n, $m) => attempt::<$n, $m>(a, b, q, r, s, opts),)*)*
+                $($(($n, $m) => attempt::<$n, $m>(a, b, q, r, s, opts).map(|ans| into.receive(ans)),)*)*
                 _ => None,
             }
         };
@@ -91,6 +165,16 @@ fn dynamic<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Mat<f64> {
     Mat::from_fn(R, C, |i, j| m[(i, j)])
 }
 
+/// A verified answer of the fast path, in the data's units.
+struct Answer<const N: usize, const M: usize> {
+    x: SMatrix<f64, N, N>,
+    gain: SMatrix<f64, M, N>,
+    spectral_radius: f64,
+    residual: f64,
+    iterations: usize,
+    refinement_steps: usize,
+}
+
 /// The fixed solve at `N x M` on `dare`'s own scaled data, then `dare`'s tests on them.
 fn attempt<const N: usize, const M: usize>(
     a: MatRef<'_, f64>,
@@ -99,7 +183,7 @@ fn attempt<const N: usize, const M: usize>(
     r: MatRef<'_, f64>,
     s: Option<MatRef<'_, f64>>,
     opts: &DareOptions,
-) -> Option<DareSolution> {
+) -> Option<Answer<N, M>> {
     // Data that `dare` would refuse, or give an input scaling, are `dare`'s to handle.
     let (q, r, s, unit) = plain_scaled_weights_fixed::<N, M>(b, q, r, s, opts)?;
     let (a, b) = (fixed::<N, N>(a), fixed::<N, M>(b));
@@ -112,7 +196,7 @@ fn attempt<const N: usize, const M: usize>(
     // definitions (`riccati_fixed::dare`'s own tests, the same kinds of test on the same
     // candidate, would only repeat them). Its power-of-two unit is undone exactly.
     let sol = riccati_fixed::dare_candidate(&a, &b, &q, &r, Some(&s), &fo).ok()?;
-    let data = Fixed { a, b, q, r, s };
+    let data = Fixed::new(a, b, q, r, s);
     let tol = opts.residual_tol;
     let (c, refinement_steps) = data.refine(data.measure(sol.x, tol)?, tol)?;
     // The margin `dare` asks of an answer found in the data's own units.
@@ -129,12 +213,11 @@ fn attempt<const N: usize, const M: usize>(
         saddle_point((bz.as_ref(), rz.as_ref(), unit), xz.as_ref(), hz.as_ref(), figures, k).ok()?;
     }
     let x = c.x * unit;
-    x.iter().all(|v| v.is_finite()).then(|| DareSolution {
-        x: dynamic(&x),
-        gain: dynamic(&c.gain),
+    x.iter().all(|v| v.is_finite()).then_some(Answer {
+        x,
+        gain: c.gain,
         spectral_radius,
         residual: c.residual,
-        method: SolvedBy::Doubling,
         iterations: sol.iterations,
         refinement_steps,
     })
@@ -147,6 +230,9 @@ struct Fixed<const N: usize, const M: usize> {
     q: SMatrix<f64, N, N>,
     r: SMatrix<f64, M, M>,
     s: SMatrix<f64, N, M>,
+    /// `||Q||_F` and `[||A||_F, ||B||_F, ||R||_F, ||S||_F]`, which every measurement reads.
+    q_norm: f64,
+    data_norms: [f64; 4],
 }
 
 /// A candidate measured as `dare` measures one (`Data::measure`).
@@ -163,6 +249,25 @@ struct Measured<const N: usize, const M: usize> {
 }
 
 impl<const N: usize, const M: usize> Fixed<N, M> {
+    fn new(
+        a: SMatrix<f64, N, N>,
+        b: SMatrix<f64, N, M>,
+        q: SMatrix<f64, N, N>,
+        r: SMatrix<f64, M, M>,
+        s: SMatrix<f64, N, M>,
+    ) -> Self {
+        use riccati_fixed::frobenius_norm as norm;
+        Self {
+            q_norm: norm(&q),
+            data_norms: [norm(&a), norm(&b), norm(&r), norm(&s)],
+            a,
+            b,
+            q,
+            r,
+            s,
+        }
+    }
+
     /// `K = (B'XB + R)^-1 (A'XB + S)'` (partial pivoting), the closed loop `A - BK` and the
     /// relative residual `||Res||_F / (||X||_F + ||Q||_F + ||A'XA||_F + ||(A'XB + S) K||_F)`,
     /// `Res = sym(Q + A'XA - (A'XB + S) K - X)`, as `dare` defines them; `None` where `dare`
@@ -183,9 +288,10 @@ impl<const N: usize, const M: usize> Fixed<N, M> {
         let corr = axb_s * gain;
         let res = self.q + axa - corr - x;
         let res = SMatrix::<f64, N, N>::from_fn(|i, j| 0.5 * (res[(i, j)] + res[(j, i)]));
+        let x_norm = riccati_fixed::frobenius_norm(&x);
         let norms = [
-            riccati_fixed::frobenius_norm(&x),
-            riccati_fixed::frobenius_norm(&self.q),
+            x_norm,
+            self.q_norm,
             riccati_fixed::frobenius_norm(&axa),
             riccati_fixed::frobenius_norm(&corr),
         ];
@@ -197,17 +303,11 @@ impl<const N: usize, const M: usize> Fixed<N, M> {
             top
         };
         let residual = relative(riccati_fixed::frobenius_norm(&res), scale);
-        let data = [
-            riccati_fixed::frobenius_norm(a),
-            riccati_fixed::frobenius_norm(b),
-            riccati_fixed::frobenius_norm(&self.r),
-            riccati_fixed::frobenius_norm(&self.s),
-        ];
         let rounding = naive_rounding_of_norms(
             (N, M),
-            data,
+            self.data_norms,
             [
-                riccati_fixed::frobenius_norm(&x),
+                x_norm,
                 riccati_fixed::frobenius_norm(&gain),
                 riccati_fixed::frobenius_norm(&h),
                 riccati_fixed::frobenius_norm(&axb_s),

@@ -38,6 +38,8 @@ mod reorder;
 mod sda;
 mod units;
 
+#[cfg(feature = "parallel")]
+pub(crate) use fast::dare_fixed_into;
 pub use fast::{dare_fixed_attempt, fast_path_serves};
 
 use crate::check;
