@@ -10,11 +10,15 @@ getters, and :func:`from_core` refuses a result whose names differ from the data
 from __future__ import annotations
 
 from dataclasses import fields
-from typing import Any, Dict, FrozenSet, Type, TypeVar
+from typing import Any, Dict, FrozenSet, Set, Tuple, Type, TypeVar
 
 T = TypeVar("T")
 
 _NAMES: Dict[type, FrozenSet[str]] = {}
+#: The ``(dataclass, core type, given names)`` whose names :func:`from_core` has compared.
+_MATCHED: Set[Tuple[type, type, Tuple[str, ...]]] = set()
+_new = object.__new__
+_set = object.__setattr__
 
 
 def _field_names(cls: type) -> FrozenSet[str]:
@@ -29,9 +33,14 @@ def _field_names(cls: type) -> FrozenSet[str]:
 def from_core(cls: Type[T], obj: Any, **given: Any) -> T:
     """``cls`` with its fields from ``obj._fields()``, except those ``given``.
 
-    The result dataclasses are frozen and have no ``__post_init__``: the instance is filled
-    directly, as their ``__init__`` would fill it (a frozen ``__init__`` pays an
-    ``object.__setattr__`` per field).
+    The result dataclasses are frozen and have no ``__post_init__``: the instance gets the
+    fresh dict of ``_fields()`` as its ``__dict__``, which is what their ``__init__`` would
+    build (a frozen ``__init__`` pays an ``object.__setattr__`` per field).
+
+    The names are compared once per ``(cls, core type, given names)``: a core type's
+    ``_fields()`` sets the same keys on every call (one per getter, unconditionally), so later
+    calls of that combination would compare the same names again. Comparing a ``dict_keys``
+    with a set on every call cost 0.45 us of a 2 x 2 ``advrob.dare``'s 5.6 us.
 
     Parameters
     ----------
@@ -53,8 +62,14 @@ def from_core(cls: Type[T], obj: Any, **given: Any) -> T:
     values = obj._fields()
     if given:
         values.update(given)
-    if values.keys() != _field_names(cls):
-        raise TypeError(f"advrob._core.{type(obj).__name__} has fields {sorted(values)}, {cls.__name__} {sorted(_field_names(cls))}")
-    out = object.__new__(cls)
-    out.__dict__.update(values)
+    key = (cls, type(obj), tuple(given))
+    if key not in _MATCHED:
+        if values.keys() != _field_names(cls):
+            raise TypeError(
+                f"advrob._core.{type(obj).__name__} has fields {sorted(values)}, "
+                f"{cls.__name__} {sorted(_field_names(cls))}"
+            )
+        _MATCHED.add(key)
+    out = _new(cls)
+    _set(out, "__dict__", values)
     return out

@@ -1,17 +1,26 @@
 //! numpy <-> faer conversion. Arrays arrive as float64 2-D arrays of any memory order (the
 //! Python layer has already coerced dtypes and named the arguments); they are copied into
 //! owned faer matrices so the solve can run with the GIL released.
+//!
+//! Inputs are taken as plain array references ([`In`]), not numpy's borrow-checked
+//! `PyReadonlyArray2`: each is copied at once, with the GIL held, so no Python code can write
+//! to it meanwhile, and the copy is what the solve reads. The borrow checker's registration and
+//! release were a tenth of a 2 x 2 `advrob.dare` call.
 
 use faer::{Mat, MatRef};
 use numpy::ndarray::Array2;
-use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods, ToPyArray};
+use numpy::{PyArray2, PyArrayMethods, ToPyArray};
 use pyo3::prelude::*;
 
+/// A 2-D float64 numpy array argument, read only through [`to_mat`].
+pub type In<'py> = Bound<'py, PyArray2<f64>>;
+
 /// Copy a 2-D float64 numpy array (any strides) into an owned faer matrix.
-pub fn to_mat(a: &PyReadonlyArray2<'_, f64>) -> Mat<f64> {
-    let view = a.as_array();
-    let (r, c) = (a.shape()[0], a.shape()[1]);
-    Mat::from_fn(r, c, |i, j| view[[i, j]])
+pub fn to_mat(a: &In<'_>) -> Mat<f64> {
+    // numpy's own copy under the GIL (`to_owned_array`: no borrow registration).
+    let owned = a.to_owned_array();
+    let (r, c) = owned.dim();
+    Mat::from_fn(r, c, |i, j| owned[[i, j]])
 }
 
 /// Copy a faer matrix into a new C-ordered numpy array.

@@ -6,13 +6,13 @@ use crate::convert::{to_mat, to_numpy_ro};
 use crate::errors::{to_pyerr, to_pyerr_invalid};
 use crate::plant::{controller_obj, PyController, PyPlant};
 use crate::results::steps;
-use numpy::{PyArray2, PyReadonlyArray2};
+use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use riccati::bisection::Bracket;
 use riccati::{Disturbance, GeneralizedPlant, HinfController};
 
-type Arr<'py> = PyReadonlyArray2<'py, f64>;
+type Arr<'py> = crate::convert::In<'py>;
 type Out<'py> = Bound<'py, PyArray2<f64>>;
 
 /// A validated standard-form plant `(A, B1, B2, C1, C2, D11, D12, D21, D22)`.

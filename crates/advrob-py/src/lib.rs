@@ -16,8 +16,8 @@ mod sensitivity_costs;
 mod solve;
 mod stein_batch;
 
-use convert::{to_mat, to_numpy};
-use numpy::{PyArray2, PyReadonlyArray2};
+use convert::{to_mat, to_numpy, In};
+use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use riccati::{DareOptions, Method, PlantKind};
@@ -45,11 +45,11 @@ pub(crate) fn parse_method(method: &str) -> PyResult<Method> {
 #[allow(clippy::too_many_arguments)]
 fn dare<'py>(
     py: Python<'py>,
-    a: PyReadonlyArray2<'py, f64>,
-    b: PyReadonlyArray2<'py, f64>,
-    q: PyReadonlyArray2<'py, f64>,
-    r: PyReadonlyArray2<'py, f64>,
-    s: Option<PyReadonlyArray2<'py, f64>>,
+    a: In<'py>,
+    b: In<'py>,
+    q: In<'py>,
+    r: In<'py>,
+    s: Option<In<'py>>,
     residual_tol: f64,
     method: &str,
     maximizer_inputs: Option<usize>,
@@ -79,8 +79,8 @@ fn dare<'py>(
 #[pyfunction]
 fn dlyap<'py>(
     py: Python<'py>,
-    a: PyReadonlyArray2<'py, f64>,
-    w: PyReadonlyArray2<'py, f64>,
+    a: In<'py>,
+    w: In<'py>,
     form: &str,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, f64, usize)> {
     let solve = match form {

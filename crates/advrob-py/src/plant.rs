@@ -9,12 +9,12 @@
 
 use crate::convert::{to_mat, to_numpy_ro};
 use crate::errors::to_pyerr;
-use numpy::{PyArray2, PyReadonlyArray2};
+use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use riccati::{Controller, Error, Plant, PlantKind};
 
-type Arr<'py> = PyReadonlyArray2<'py, f64>;
+type Arr<'py> = crate::convert::In<'py>;
 type Out<'py> = Bound<'py, PyArray2<f64>>;
 
 /// The kind named `kind` (`InvalidArgumentError` naming `kind` otherwise).

@@ -1,17 +1,17 @@
 //! Derivatives of the DARE and Stein solves (`riccati::sensitivity`) for the numpy interface:
 //! each call runs the verified forward solve and then one verified Stein solve on its loop.
 
+use crate::convert::In;
 use crate::convert::{to_mat, to_numpy};
 use crate::parse_method;
 use crate::solve::detached;
 use faer::Mat;
-use numpy::{PyArray2, PyReadonlyArray2};
+use numpy::PyArray2;
 use pyo3::prelude::*;
 use riccati::sensitivity::{dare_jvp, dare_vjp, dlyap_jvp, dlyap_vjp, DareData, DareTangent};
 use riccati::DareOptions;
 
 type Array<'py> = Bound<'py, PyArray2<f64>>;
-type In<'py> = PyReadonlyArray2<'py, f64>;
 
 /// The DARE's data and options, converted once.
 struct Dare {

@@ -2,17 +2,17 @@
 //! for the numpy interface. A plant's tangent or cotangent crosses as a list of its nine
 //! matrices in the order `A, B0, B1, B2, C1, D12, C2, D20, D21`, a controller's as `A, B, C, D`.
 
+use crate::convert::In;
 use crate::convert::{to_mat, to_numpy};
 use crate::errors::to_pyerr_invalid;
 use crate::plant::{PyController, PyPlant};
 use crate::solve::detached;
 use faer::{Mat, MatRef};
-use numpy::{PyArray2, PyReadonlyArray2};
+use numpy::PyArray2;
 use pyo3::prelude::*;
 use riccati::sensitivity::{self as sens, ControllerDual, PlantDual};
 
 type Array<'py> = Bound<'py, PyArray2<f64>>;
-type In<'py> = PyReadonlyArray2<'py, f64>;
 type Arrays<'py> = Vec<Array<'py>>;
 
 fn plant_dual(name: &'static str, m: &[In<'_>]) -> PyResult<PlantDual> {
