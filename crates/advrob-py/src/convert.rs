@@ -4,8 +4,8 @@
 //!
 //! Inputs are taken as plain array references ([`In`]), not numpy's borrow-checked
 //! `PyReadonlyArray2`: each is copied at once, with the GIL held, so no Python code can write
-//! to it meanwhile, and the copy is what the solve reads. The borrow checker's registration and
-//! release were a tenth of a 2 x 2 `advrob.dare` call.
+//! to it meanwhile, and the copy is what the solve reads; the borrow checker's registration and
+//! release (a shared hash map, per argument and call) would guard nothing here.
 
 use faer::{Mat, MatRef};
 use numpy::ndarray::Array2;
