@@ -402,7 +402,12 @@ fn radius<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<f64> {
     match N {
         1 => Some(m[(0, 0)].abs()),
         2 => {
-            let (a, b, c, d) = (m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]);
+            // In units of a power of two within a factor two of the largest entry (exact): the
+            // squares and products below overflow or underflow for entries beyond about
+            // 1e+-154 (a rotation scaled by 2^-600 came out with the modulus of its real part).
+            let unit = power_of_two_below(m.amax());
+            let inv = 1.0 / unit;
+            let (a, b, c, d) = (m[(0, 0)] * inv, m[(0, 1)] * inv, m[(1, 0)] * inv, m[(1, 1)] * inv);
             let (mid, half) = (0.5 * (a + d), 0.5 * (a - d));
             let disc = half * half + b * c;
             let rho = if disc >= 0.0 {
@@ -410,9 +415,23 @@ fn radius<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<f64> {
             } else {
                 (mid * mid - disc).sqrt()
             };
+            let rho = rho * unit;
             rho.is_finite().then_some(rho)
         }
         _ => riccati_fixed::eigenvalue_radius(m),
+    }
+}
+
+/// The power of two `2^e <= x < 2^(e+1)` of a positive normal `x`, read off its exponent bits
+/// (a nanosecond, where `check::power_of_two_near`'s logarithm costs tens); `1` for zero,
+/// subnormal or non-finite `x`. Its reciprocal is a power of two too, so scaling by it is exact.
+fn power_of_two_below(x: f64) -> f64 {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    let bits = x.to_bits() & EXPONENT;
+    if x > 0.0 && bits != 0 && bits != EXPONENT {
+        f64::from_bits(bits)
+    } else {
+        1.0
     }
 }
 
@@ -471,6 +490,30 @@ fn pivoted_solve<const M: usize, const C: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The closed-form radius at `n = 2` in any units: a rotation (complex pair) and a real
+    /// spectrum, scaled by powers of two (exact), give the unscaled radius times the factor;
+    /// before the unit scaling, `2^-600` gave the rotation the modulus of its real part and
+    /// `2^600` no radius at all.
+    #[test]
+    fn the_two_state_radius_does_not_depend_on_the_units() {
+        let (co, si) = (0.9 * 0.7f64.cos(), 0.9 * 0.7f64.sin());
+        let rotation = SMatrix::<f64, 2, 2>::new(co, -si, si, co);
+        let real = SMatrix::<f64, 2, 2>::new(0.5, 0.3, 0.2, -0.4);
+        for m in [rotation, real] {
+            let base = radius(&m).unwrap();
+            for e in [-1000, -600, 600, 1020] {
+                let f = 2f64.powi(e);
+                let got = radius(&(m * f)).unwrap();
+                assert!(
+                    (got / f - base).abs() <= 4.0 * f64::EPSILON * base,
+                    "2^{e}: {got:e} vs {base}"
+                );
+            }
+        }
+        assert!((radius(&rotation).unwrap() - 0.9).abs() < 1e-15);
+        assert_eq!(radius(&SMatrix::<f64, 2, 2>::zeros()), Some(0.0));
+    }
 
     /// The premise of skipping the second certificate in [`Fixed::certified_radius`]: equal
     /// gains give the same loop, bit for bit; with one input the two pivotings always agree.
