@@ -8,6 +8,9 @@
 //! Before timing, every code solves the same 1,000 problems per size and a set of problems
 //! without a stabilizing solution; the residual (the dynamic crate's normalization, evaluated in
 //! f64 on the f64 data) and the closed-loop spectral radius of each returned X are printed.
+//! Then `riccati_fixed` (f64) and multicalc are timed alternately in rounds on 64 of those
+//! problems, and the median of the per-round ratios is printed: on a shared machine it moves
+//! less than the ratio of two separate criterion measurements.
 
 use criterion::{BenchmarkId, Criterion};
 use faer::prelude::Solve;
@@ -199,6 +202,60 @@ fn report_refusals() {
     }
 }
 
+/// Problems per code and round of [`report_paired`], and its rounds.
+const PAIRED_PROBLEMS: u64 = 64;
+const PAIRED_ROUNDS: usize = 41;
+
+/// `riccati_fixed::dare` (f64) and multicalc timed alternately, round after round, on the same
+/// problems in one process: the median of the per-round ratios, which the machine's drifts
+/// between criterion's separate measurements of the two codes do not reach.
+fn report_paired<const N: usize, const M: usize>() {
+    let problems: Vec<Problem<N, M>> = (0..PAIRED_PROBLEMS).map(Problem::new).collect();
+    let mc: Vec<_> = problems.iter().map(|p| p.mc::<f64>(|x| x)).collect();
+    let (q, r) = (SMatrix::<f64, N, N>::identity(), SMatrix::<f64, M, M>::identity());
+    let (mq, mr) = (McMatrix::<N, N>::identity(), McMatrix::<M, M>::identity());
+    let opts = DareOptions::default();
+    let fixed = || {
+        for p in &problems {
+            let _ = black_box(riccati_fixed::dare(black_box(&p.a), &p.b, &q, &r, None, &opts));
+        }
+    };
+    let peer = || {
+        for (a, b) in &mc {
+            let _ = black_box(multicalc::solve_discrete_riccati(black_box(*a), *b, mq, mr));
+        }
+    };
+    // Loops of at least a millisecond per timing.
+    let start = std::time::Instant::now();
+    fixed();
+    let loops = (1e-3 / start.elapsed().as_secs_f64().max(1e-9)).ceil() as usize;
+    let time = |f: &dyn Fn()| {
+        let start = std::time::Instant::now();
+        for _ in 0..loops {
+            f();
+        }
+        start.elapsed().as_secs_f64() / (loops as f64 * PAIRED_PROBLEMS as f64)
+    };
+    let (mut ours, mut theirs, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..PAIRED_ROUNDS {
+        let (f, m) = (time(&fixed), time(&peer));
+        ours.push(f);
+        theirs.push(m);
+        ratios.push(f / m);
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!(
+        "  n = {N}, m = {M}: riccati_fixed f64 {:.3} us, multicalc f64 {:.3} us per solve; \
+         median of {PAIRED_ROUNDS} paired ratios {:.2}",
+        median(ours) * 1e6,
+        median(theirs) * 1e6,
+        median(ratios)
+    );
+}
+
 fn bench_size<const N: usize, const M: usize>(c: &mut Criterion) {
     let p = Problem::<N, M>::new(N as u64);
     let mut group = c.benchmark_group(format!("dare_n{N}"));
@@ -259,6 +316,13 @@ fn main() {
     report_random::<4, 2>();
     report_random::<8, 4>();
     report_refusals();
+    println!(
+        "paired timing ({PAIRED_PROBLEMS} problems of the report per size, the two codes alternating \
+         in rounds; ratio > 1: riccati_fixed slower):"
+    );
+    report_paired::<2, 1>();
+    report_paired::<4, 2>();
+    report_paired::<8, 4>();
     let mut c = Criterion::default().configure_from_args();
     bench_size::<2, 1>(&mut c);
     bench_size::<4, 2>(&mut c);
