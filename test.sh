@@ -62,11 +62,39 @@ examples_dir="$(cargo metadata --format-version 1 --no-deps | "$root/.venv/bin/p
 for ex in lqr_cartpole robust_design robust_predictor; do
     "$examples_dir/$ex" > /dev/null
 done
-# The fixed-size, allocation-free path without std: for an embedded target when one is
-# installed, else the host build with nalgebra's std off.
-step "riccati-fixed's no_std build"
-if rustup target list --installed 2>/dev/null | grep -qx thumbv7em-none-eabihf; then
-    cargo build -p riccati-fixed --target thumbv7em-none-eabihf
+# The fixed-size, allocation-free path without std, for a bare-metal Cortex-M4F: the crate, and
+# the 1 kHz example's loop as firmware (embedded/gain-scheduled), run on QEMU when
+# qemu-system-arm is installed and held to the host example's figures. rustup adds the target's
+# `core` (about 20 MB) if it is missing; without rustup or its network, the host build with
+# nalgebra's std off is all that is checked.
+step "riccati-fixed without std (thumbv7em-none-eabihf, firmware, QEMU)"
+thumb=thumbv7em-none-eabihf
+if ! rustup target list --installed 2>/dev/null | grep -qx "$thumb"; then
+    rustup target add "$thumb" || echo "test.sh: could not add $thumb; checking the host no_std build only" >&2
+fi
+if rustup target list --installed 2>/dev/null | grep -qx "$thumb"; then
+    cargo build -p riccati-fixed --target "$thumb"
+    # In its directory: cargo reads the firmware's target and linker script from the
+    # .cargo/config.toml there, not beside a --manifest-path.
+    (
+        cd embedded/gain-scheduled
+        cargo fmt --check
+        cargo clippy --locked --release -- -D warnings
+        cargo clippy --locked --release --features qemu -- -D warnings
+        cargo build --locked --release
+    )
+    if command -v qemu-system-arm > /dev/null; then
+        host="$("$examples_dir/gain_scheduled_1khz" | sed -n 's/.*; \([0-9]* refused; final .*\)/\1/p')"
+        qemu_out="$(embedded/gain-scheduled/run-qemu.sh)"
+        emulated="$(printf '%s\n' "$qemu_out" | sed -n 's/^[0-9]* cycles: //p')"
+        printf 'test.sh: host example: %s\ntest.sh: firmware on QEMU: %s\n' "$host" "$qemu_out" >&2
+        if [ -z "$host" ] || [ "$host" != "$emulated" ]; then
+            echo "test.sh: the firmware's loop on QEMU does not end as the host example's" >&2
+            exit 1
+        fi
+    else
+        echo "test.sh: qemu-system-arm not installed; the firmware is built, not run" >&2
+    fi
 else
     cargo build -p riccati-fixed --no-default-features
 fi

@@ -38,7 +38,12 @@
 //!
 //! Built and tested for `x86_64-unknown-linux-gnu` (with the test harness's `std`), and built
 //! for the bare-metal `thumbv7em-none-eabihf` (Cortex-M4F/M7, no `std`, no `alloc`) by
-//! `./test.sh` when that target is installed.
+//! `./test.sh`, which adds that target with rustup when it is missing. There it also links the
+//! example `gain_scheduled_1khz`'s loop as firmware (the repository's
+//! `embedded/gain-scheduled`: cortex-m-rt, no heap) and, where `qemu-system-arm` is installed,
+//! runs it on QEMU's STM32F405 machine and holds its outcome to the host example's. On a
+//! Cortex-M4F, whose FPU is single precision, `f64` runs in software: `f32` is the precision
+//! such a core computes in hardware.
 #![no_std]
 #![deny(missing_docs)]
 // `!(x <= tol)` is deliberate throughout: a NaN figure must fail every acceptance test.

@@ -1,0 +1,6 @@
+/* An STM32F407-class Cortex-M4F: 1 MiB flash, 128 KiB of SRAM. */
+MEMORY
+{
+  FLASH : ORIGIN = 0x08000000, LENGTH = 1024K
+  RAM   : ORIGIN = 0x20000000, LENGTH = 128K
+}
