@@ -241,18 +241,33 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
     }
 
     /// `(Abar, G, Qbar)`: the cross term and `R` folded into doubling's starting triple.
+    ///
+    /// `R^-1` is formed from `R` as given when its LU pivot ratio exceeds `1e4 eps`, else from
+    /// the inputs rescaled by powers of two, `(B, R, S) -> (B E, E R E, S E)`
+    /// ([`input_scaling`]): the triple is the same in exact arithmetic (`B E (E R E)^-1 E B' =
+    /// B R^-1 B'`), and a pivot ratio of `R` as given depends on the inputs' units: `R = I` with
+    /// one input in other units, `u_2 = c v_2`, is `diag(1, c^2)`, refused for `c^2 <= 1e4 eps`
+    /// before this scaling. A truly singular `R` (a zero pivot after scaling) is still refused;
+    /// a `G = B R^-1 B'` that is large in every unit is left to the residual test.
     fn triple(&self) -> Result<Triple<T, N>, Error> {
         let singular = || no_candidate("doubling needs R invertible and R is (nearly) singular");
-        let lu = Lu::new(self.r).ok_or_else(singular)?;
         // 1e4 eps is the dynamic crate's 1e-12 pivot ratio in f64.
-        if !(lu.pivot_ratio() > T::lit(1e4) * T::EPS) {
-            return Err(singular());
-        }
-        let rinv_bt = lu.solve(&self.b.transpose());
-        let rinv_st = lu.solve(&self.s.transpose());
-        let abar = self.a - self.b * rinv_st;
-        let qbar = symmetrize(&(self.q - self.s * rinv_st));
-        let g = symmetrize(&(self.b * rinv_bt));
+        let invertible = |lu: &Lu<T, M>| lu.pivot_ratio() > T::lit(1e4) * T::EPS;
+        let (b, r, s) = match Lu::new(self.r).filter(invertible) {
+            Some(_) => (self.b, self.r, self.s),
+            None => {
+                let e = input_scaling(&self.r);
+                let scale_cols = |m: &SMatrix<T, N, M>| SMatrix::<T, N, M>::from_fn(|i, j| m[(i, j)] * e[j]);
+                let r = SMatrix::<T, M, M>::from_fn(|i, j| e[i] * self.r[(i, j)] * e[j]);
+                (scale_cols(&self.b), r, scale_cols(&self.s))
+            }
+        };
+        let lu = Lu::new(r).filter(invertible).ok_or_else(singular)?;
+        let rinv_bt = lu.solve(&b.transpose());
+        let rinv_st = lu.solve(&s.transpose());
+        let abar = self.a - b * rinv_st;
+        let qbar = symmetrize(&(self.q - s * rinv_st));
+        let g = symmetrize(&(b * rinv_bt));
         Ok((abar, g, qbar))
     }
 
@@ -419,6 +434,15 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
             spectral_radius: cert.spectral_radius.to_f64(),
         })
     }
+}
+
+/// `E = diag(e)`, `e_i` the power of two nearest `1 / sqrt(|R_ii|)` (`1` where `R_ii = 0`):
+/// `E R E` has a diagonal of magnitude in `[1/2, 2)` (an exact scaling, powers of two).
+fn input_scaling<T: Real, const M: usize>(r: &SMatrix<T, M, M>) -> [T; M] {
+    core::array::from_fn(|i| match r[(i, i)].abs() {
+        d if d > T::zero() => T::one() / power_of_two_near(d.sqrt()),
+        _ => T::one(),
+    })
 }
 
 /// Refuse weights that division by the common `unit` would push below the normal range: a

@@ -43,7 +43,10 @@
 //! `embedded/gain-scheduled`: cortex-m-rt, no heap) and, where `qemu-system-arm` is installed,
 //! runs it on QEMU's STM32F405 machine and holds its outcome to the host example's. On a
 //! Cortex-M4F, whose FPU is single precision, `f64` runs in software: `f32` is the precision
-//! such a core computes in hardware.
+//! such a core computes in hardware, but not every loop can be verified in it. That example's
+//! game, sampled at 1 kHz, has its closed loop at `rho = 0.99931`: inside `f32`'s
+//! [`Real::GAME_MARGIN`] (`2.4e-3`) of the circle, and beyond what `f32`'s Stein certificate can
+//! prove, so every cycle is refused in `f32` and the firmware computes in `f64`.
 #![no_std]
 #![deny(missing_docs)]
 // `!(x <= tol)` is deliberate throughout: a NaN figure must fail every acceptance test.

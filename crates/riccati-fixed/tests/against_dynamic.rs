@@ -161,6 +161,52 @@ fn singular_r_and_bad_data_are_refused_with_typed_errors() {
     assert!(e.to_string().contains("must be symmetric"));
 }
 
+/// The same problem with its second input in other units, `u_2 = c v_2`: `B -> B E`,
+/// `R -> E R E`, `E = diag(1, c)`. With `R = I` that makes `R = diag(1, c^2)`, whose pivot ratio
+/// `c^2` is below `1e4 eps` (the ratio under which doubling counts `R` as singular) for
+/// `c = 3e6` in f64 and `c = 1e-2` in f32: both were refused as "R (nearly) singular". Solved
+/// now as in the common units: `X` unchanged and `E K` the gain in those units, against the
+/// dynamic crate's ordered QZ on the unscaled problem (f32 to its accuracy). A truly singular
+/// `R` stays refused (`singular_r_and_bad_data_are_refused_with_typed_errors`).
+#[test]
+fn inputs_in_different_units_are_solved_as_in_common_units() {
+    let (a, b) = problem::<4, 2>(5);
+    let (q, eye) = (SMatrix::<f64, 4, 4>::identity(), SMatrix::<f64, 2, 2>::identity());
+    let mut qz = riccati::DareOptions::default();
+    qz.method = riccati::Method::OrderedQz;
+    let d = dynamic(&a, &b, &q, &eye, None, &qz).unwrap();
+    for (c, tol) in [(3e6, 1e-12), (1e-2, 1e-4)] {
+        let e = SMatrix::<f64, 2, 2>::new(1.0, 0.0, 0.0, c);
+        let (be, r) = (b * e, e * eye * e);
+        let (x, gain) = if c > 1.0 {
+            let f = dare(&a, &be, &q, &r, None, &DareOptions::default()).unwrap();
+            (f.x, f.gain)
+        } else {
+            let f = dare(
+                &a.cast(),
+                &be.cast(),
+                &q.cast(),
+                &r.cast::<f32>(),
+                None,
+                &DareOptions::default(),
+            )
+            .unwrap();
+            (f.x.cast::<f64>(), f.gain.cast::<f64>())
+        };
+        assert!(
+            rel_diff(&x, &d.x) <= tol,
+            "c = {c:e}: X differs by {:e}",
+            rel_diff(&x, &d.x)
+        );
+        let common = e * gain;
+        assert!(
+            rel_diff(&common, &d.gain) <= tol,
+            "c = {c:e}: E K differs by {:e}",
+            rel_diff(&common, &d.gain)
+        );
+    }
+}
+
 #[test]
 fn scaled_data_are_solved_as_data_of_order_one() {
     let (a, b) = problem::<4, 2>(11);
