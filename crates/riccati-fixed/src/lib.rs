@@ -46,7 +46,9 @@
 //! such a core computes in hardware, but not every loop can be verified in it. That example's
 //! game, sampled at 1 kHz, has its closed loop at `rho = 0.99931`: inside `f32`'s
 //! [`Real::GAME_MARGIN`] (`2.4e-3`) of the circle, and beyond what `f32`'s Stein certificate can
-//! prove, so every cycle is refused in `f32` and the firmware computes in `f64`.
+//! prove, so every cycle is refused in `f32` and the firmware computes in `f64`: about 2.2
+//! million instructions per solve on QEMU's Cortex-M4F (at most 2,264,392 over 10,000 cycles),
+//! over 13 ms at 168 MHz, so not within that loop's 1 ms on such a core.
 #![no_std]
 #![deny(missing_docs)]
 // `!(x <= tol)` is deliberate throughout: a NaN figure must fail every acceptance test.

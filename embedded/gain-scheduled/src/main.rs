@@ -5,8 +5,9 @@
 //! A bare board has no console: by default the loop's outcome is kept alive with `black_box`
 //! (so that nothing is optimized away) and the core then idles; this build's size is what
 //! `../size.sh` reports. With `--features qemu` the outcome (cycles refused, the final `|x|`,
-//! which the host example prints too) goes out through semihosting and the program exits with
-//! a failure status if any cycle was refused: `../run-qemu.sh`.
+//! which the host example prints too), the stack's high-water mark and the instructions per
+//! solve go out through semihosting, and the program exits with a failure status if any cycle
+//! was refused: `../run-qemu.sh`.
 #![no_std]
 #![no_main]
 
@@ -22,15 +23,18 @@ use two_mass::{Loop, CYCLES};
 #[cortex_m_rt::entry]
 fn main() -> ! {
     #[cfg(feature = "qemu")]
-    let painted = stack::paint();
+    let (painted, mut clock) = (stack::paint(), count::Instructions::start());
     let mut control = Loop::new();
     for cycle in 0..CYCLES {
         let plant = Loop::scheduled_plant(black_box(cycle));
+        #[cfg(feature = "qemu")]
+        let solved = clock.time(|| control.solve(&plant));
+        #[cfg(not(feature = "qemu"))]
         let solved = control.solve(&plant);
         control.apply(cycle, &plant, solved);
     }
     #[cfg(feature = "qemu")]
-    report(&control, stack::high_water(painted));
+    report(&control, stack::high_water(painted), &clock);
     #[cfg(not(feature = "qemu"))]
     black_box((control.x, control.refused));
     loop {
@@ -40,7 +44,7 @@ fn main() -> ! {
 
 /// The outcome on the semihosting console, and the exit status: failure if a cycle was refused.
 #[cfg(feature = "qemu")]
-fn report(control: &Loop, stack_bytes: usize) {
+fn report(control: &Loop, stack_bytes: usize, clock: &count::Instructions) {
     use cortex_m_semihosting::{debug, hprintln};
     hprintln!(
         "{} cycles: {} refused; final |x| = {:.3e}",
@@ -49,6 +53,16 @@ fn report(control: &Loop, stack_bytes: usize) {
         control.x.norm()
     );
     hprintln!("stack high-water mark: {} bytes", stack_bytes);
+    let (least, mean, most) = clock.summary();
+    hprintln!(
+        "instructions per solve: least {:.0}, mean {:.0}, most {:.0} ({:.4} SysTick ticks per \
+         instruction); at one instruction per cycle, {:.2} ms at most at 168 MHz",
+        least,
+        mean,
+        most,
+        clock.ticks_per_instruction(),
+        most / 168e3
+    );
     debug::exit(if control.refused == 0 {
         debug::EXIT_SUCCESS
     } else {
@@ -103,5 +117,76 @@ mod stack {
             p += 4;
         }
         top() - p
+    }
+}
+
+/// Instructions executed per solve, read off SysTick under QEMU's `-icount` (virtual time
+/// advances by a fixed step per instruction, and SysTick counts that time). The ticks per
+/// instruction are calibrated on `cortex_m::asm::delay(n)`, whose loop is `n + 2`
+/// instructions, so the figure does not depend on the clock QEMU gives the board.
+#[cfg(feature = "qemu")]
+mod count {
+    use cortex_m::peripheral::{syst::SystClkSource, SYST};
+
+    /// SysTick's reload value: its 24-bit maximum (a solve must take fewer ticks).
+    const RELOAD: u32 = 0x00FF_FFFF;
+    /// Instructions in the calibration: `delay(CALIBRATION - 2)`.
+    const CALIBRATION: u32 = 2_000_000;
+
+    /// SysTick running, its ticks per instruction, and the solves timed so far.
+    pub struct Instructions {
+        ticks_per_instruction: f64,
+        least: f64,
+        most: f64,
+        sum: f64,
+        count: u32,
+    }
+
+    /// Ticks between two readings of the down-counter (at most one wrap).
+    fn elapsed(start: u32, end: u32) -> u32 {
+        start.wrapping_sub(end) & RELOAD
+    }
+
+    impl Instructions {
+        /// Start SysTick on the core clock and calibrate it.
+        pub fn start() -> Self {
+            let mut syst = cortex_m::Peripherals::take().expect("taken once, at start").SYST;
+            syst.set_clock_source(SystClkSource::Core);
+            syst.set_reload(RELOAD);
+            syst.clear_current();
+            syst.enable_counter();
+            let start = SYST::get_current();
+            cortex_m::asm::delay(CALIBRATION - 2);
+            let ticks = elapsed(start, SYST::get_current());
+            Self {
+                ticks_per_instruction: f64::from(ticks) / f64::from(CALIBRATION),
+                least: f64::INFINITY,
+                most: 0.0,
+                sum: 0.0,
+                count: 0,
+            }
+        }
+
+        /// Run `f`, recording the instructions it took.
+        pub fn time<R>(&mut self, f: impl FnOnce() -> R) -> R {
+            let start = SYST::get_current();
+            let out = f();
+            let n = f64::from(elapsed(start, SYST::get_current())) / self.ticks_per_instruction;
+            self.least = self.least.min(n);
+            self.most = self.most.max(n);
+            self.sum += n;
+            self.count += 1;
+            out
+        }
+
+        /// The calibration: SysTick ticks per instruction.
+        pub fn ticks_per_instruction(&self) -> f64 {
+            self.ticks_per_instruction
+        }
+
+        /// `(least, mean, most)` instructions per timed call.
+        pub fn summary(&self) -> (f64, f64, f64) {
+            (self.least, self.sum / f64::from(self.count.max(1)), self.most)
+        }
     }
 }
