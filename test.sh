@@ -63,8 +63,8 @@ for ex in lqr_cartpole robust_design robust_predictor; do
     "$examples_dir/$ex" > /dev/null
 done
 # The fixed-size, allocation-free path without std, for a bare-metal Cortex-M4F: the crate, and
-# the 1 kHz example's loop as firmware (embedded/gain-scheduled), run on QEMU when
-# qemu-system-arm is installed and held to the host example's figures. rustup adds the target's
+# the 1 kHz example's loop as firmware (embedded/gain-scheduled), run on QEMU's Cortex-M4F and
+# Cortex-M7 when qemu-system-arm is installed and held to the host example's figures. rustup adds the target's
 # `core` (about 20 MB) if it is missing; without rustup or its network, the host build with
 # nalgebra's std off is all that is checked.
 step "riccati-fixed without std (thumbv7em-none-eabihf, firmware, QEMU)"
@@ -85,13 +85,16 @@ if rustup target list --installed 2>/dev/null | grep -qx "$thumb"; then
     )
     if command -v qemu-system-arm > /dev/null; then
         host="$("$examples_dir/gain_scheduled_1khz" | sed -n 's/.*; \([0-9]* refused; final .*\)/\1/p')"
-        qemu_out="$(embedded/gain-scheduled/run-qemu.sh)"
-        emulated="$(printf '%s\n' "$qemu_out" | sed -n 's/^[0-9]* cycles: //p')"
-        printf 'test.sh: host example: %s\ntest.sh: firmware on QEMU: %s\n' "$host" "$qemu_out" >&2
-        if [ -z "$host" ] || [ "$host" != "$emulated" ]; then
-            echo "test.sh: the firmware's loop on QEMU does not end as the host example's" >&2
-            exit 1
-        fi
+        echo "test.sh: host example: $host" >&2
+        for core in m4f m7; do
+            qemu_out="$(embedded/gain-scheduled/run-qemu.sh "$core")"
+            emulated="$(printf '%s\n' "$qemu_out" | sed -n 's/^[0-9]* cycles: //p')"
+            printf 'test.sh: firmware on QEMU (%s): %s\n' "$core" "$qemu_out" >&2
+            if [ -z "$host" ] || [ "$host" != "$emulated" ]; then
+                echo "test.sh: the firmware's loop on QEMU ($core) does not end as the host example's" >&2
+                exit 1
+            fi
+        done
     else
         echo "test.sh: qemu-system-arm not installed; the firmware is built, not run" >&2
     fi

@@ -2,7 +2,8 @@
 # The gain-scheduled loop's release binary with and without std: the host example
 # `gain_scheduled_1khz` (x86_64 Linux, std: timing, printing, panics that unwind) in the
 # workspace's release profile and in this firmware's (fat LTO, one codegen unit, abort on
-# panic), and this firmware (thumbv7em-none-eabihf, no std, no alloc). Prints binutils' `size`
+# panic), and this firmware (thumbv7em-none-eabihf, no std, no alloc), for a Cortex-M4F and
+# with target-cpu=cortex-m7 (hardware f64; the layout run-qemu.sh m7 uses). Prints binutils' `size`
 # columns (text = code and read-only data, what goes to flash; data + bss = static RAM) and the
 # stripped file size of each.
 set -euo pipefail
@@ -30,3 +31,7 @@ report "host example, std (the firmware's profile)" "$tmp/host/release/examples/
 # Its own target directory (run-qemu.sh builds there too, with the `qemu` feature).
 (cd "$here" && env -u CARGO_TARGET_DIR cargo build --release --quiet)
 report "firmware, no std (thumbv7em-none-eabihf)" "$here/target/thumbv7em-none-eabihf/release/gain-scheduled"
+(cd "$here" && env -u CARGO_TARGET_DIR FIRMWARE_MEMORY=memory-mps2-an500.x cargo build --release --quiet \
+    --target-dir "$here/target/m7" \
+    --config 'target.thumbv7em-none-eabihf.rustflags=["-C","target-cpu=cortex-m7"]')
+report "firmware, no std, target-cpu=cortex-m7" "$here/target/m7/thumbv7em-none-eabihf/release/gain-scheduled"

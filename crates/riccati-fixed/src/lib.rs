@@ -48,7 +48,9 @@
 //! [`Real::GAME_MARGIN`] (`2.4e-3`) of the circle, and beyond what `f32`'s Stein certificate can
 //! prove, so every cycle is refused in `f32` and the firmware computes in `f64`: about 2.2
 //! million instructions per solve on QEMU's Cortex-M4F (at most 2,264,392 over 10,000 cycles),
-//! over 13 ms at 168 MHz, so not within that loop's 1 ms on such a core.
+//! over 13 ms at 168 MHz, so not within that loop's 1 ms on such a core. A Cortex-M7 with a
+//! double-precision FPU (`target-cpu=cortex-m7`, QEMU's `mps2-an500`) runs the same solve in at
+//! most 75,880 instructions.
 #![no_std]
 #![deny(missing_docs)]
 // `!(x <= tol)` is deliberate throughout: a NaN figure must fail every acceptance test.

@@ -56,12 +56,11 @@ fn report(control: &Loop, stack_bytes: usize, clock: &count::Instructions) {
     let (least, mean, most) = clock.summary();
     hprintln!(
         "instructions per solve: least {:.0}, mean {:.0}, most {:.0} ({:.4} SysTick ticks per \
-         instruction); at one instruction per cycle, {:.2} ms at most at 168 MHz",
+         instruction)",
         least,
         mean,
         most,
-        clock.ticks_per_instruction(),
-        most / 168e3
+        clock.ticks_per_instruction()
     );
     debug::exit(if control.refused == 0 {
         debug::EXIT_SUCCESS
