@@ -207,6 +207,59 @@ fn inputs_in_different_units_are_solved_as_in_common_units() {
     }
 }
 
+/// The property behind the input scaling, on 200 seeded problems (n = 3, m = 2, `R = I`): the
+/// inputs in random units `c_i = 10^U(-7, 7)` (`B E`, `E R E`) leave `X` unchanged and give `E K`
+/// the gain in the common units, for this crate's `dare` and for `riccati::dare` (whose fast
+/// path takes this crate's candidate), each against ordered QZ on the problem in common units.
+#[test]
+fn every_choice_of_input_units_gives_the_same_solution() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2026);
+    let mut qz = riccati::DareOptions::default();
+    qz.method = riccati::Method::OrderedQz;
+    let (q, eye) = (SMatrix::<f64, 3, 3>::identity(), SMatrix::<f64, 2, 2>::identity());
+    for seed in 0..200 {
+        let (a, b) = problem::<3, 2>(1000 + seed);
+        let Ok(d) = dynamic(&a, &b, &q, &eye, None, &qz) else {
+            continue;
+        };
+        let e = SMatrix::<f64, 2, 2>::from_diagonal(&nalgebra::Vector2::from_fn(|_, _| {
+            10f64.powf(rng.gen_range(-7.0..7.0))
+        }));
+        let (be, r) = (b * e, e * eye * e);
+        let fixed = dare(&a, &be, &q, &r, None, &DareOptions::default()).unwrap();
+        let dyn_default = riccati::dare(
+            to_faer(&a).as_ref(),
+            to_faer(&be).as_ref(),
+            to_faer(&q).as_ref(),
+            to_faer(&r).as_ref(),
+            None,
+            &riccati::DareOptions::default(),
+        )
+        .unwrap();
+        let dyn_x = SMatrix::<f64, 3, 3>::from_fn(|i, j| dyn_default.x[(i, j)]);
+        let dyn_gain = SMatrix::<f64, 2, 3>::from_fn(|i, j| dyn_default.gain[(i, j)]);
+        // `B E` rounds once per entry; the solutions' condition numbers here are modest.
+        let tol = 1e-10;
+        for (what, x, gain) in [
+            ("riccati_fixed", fixed.x, fixed.gain),
+            ("riccati::dare", dyn_x, dyn_gain),
+        ] {
+            assert!(
+                rel_diff(&x, &d.x) <= tol,
+                "{what}, seed {seed}, E = {:?}: X off by {:e}",
+                e.diagonal(),
+                rel_diff(&x, &d.x)
+            );
+            let common = e * gain;
+            assert!(
+                rel_diff(&common, &d.gain) <= tol,
+                "{what}, seed {seed}: E K off by {:e}",
+                rel_diff(&common, &d.gain)
+            );
+        }
+    }
+}
+
 #[test]
 fn scaled_data_are_solved_as_data_of_order_one() {
     let (a, b) = problem::<4, 2>(11);
