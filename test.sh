@@ -64,7 +64,8 @@ for ex in lqr_cartpole robust_design robust_predictor; do
 done
 # The fixed-size, allocation-free path without std, for a bare-metal Cortex-M4F: the crate, and
 # the 1 kHz example's loop as firmware (embedded/gain-scheduled), run on QEMU's Cortex-M4F and
-# Cortex-M7 when qemu-system-arm is installed and held to the host example's figures. rustup adds the target's
+# Cortex-M7 (f64 at 1 kHz) and on the M4F in f32 at 100 Hz when qemu-system-arm is installed,
+# each held to the host example's figures for the same loop. rustup adds the target's
 # `core` (about 20 MB) if it is missing; without rustup or its network, the host build with
 # nalgebra's std off is all that is checked.
 step "riccati-fixed without std (thumbv7em-none-eabihf, firmware, QEMU)"
@@ -81,17 +82,21 @@ if rustup target list --installed 2>/dev/null | grep -qx "$thumb"; then
         cargo fmt --check
         cargo clippy --locked --release -- -D warnings
         cargo clippy --locked --release --features qemu -- -D warnings
+        cargo clippy --locked --release --features qemu,f32 -- -D warnings
         cargo build --locked --release
     )
     if command -v qemu-system-arm > /dev/null; then
-        host="$("$examples_dir/gain_scheduled_1khz" | sed -n 's/.*; \([0-9]* refused; final .*\)/\1/p')"
-        echo "test.sh: host example: $host" >&2
-        for core in m4f m7; do
-            qemu_out="$(embedded/gain-scheduled/run-qemu.sh "$core")"
-            emulated="$(printf '%s\n' "$qemu_out" | sed -n 's/^[0-9]* cycles: //p')"
-            printf 'test.sh: firmware on QEMU (%s): %s\n' "$core" "$qemu_out" >&2
-            if [ -z "$host" ] || [ "$host" != "$emulated" ]; then
-                echo "test.sh: the firmware's loop on QEMU ($core) does not end as the host example's" >&2
+        # "N refused; final |x| = ...", the outcome both print.
+        outcome() { sed -n 's/.*; \([0-9]* refused; final .*\)/\1/p'; }
+        # core, precision, the host example's arguments for the same loop
+        for run in "m4f f64 f64 1000" "m7 f64 f64 1000" "m4f f32 f32 100"; do
+            read -r core precision host_precision host_rate <<< "$run"
+            host="$("$examples_dir/gain_scheduled_1khz" "$host_precision" "$host_rate" | outcome)"
+            qemu_out="$(embedded/gain-scheduled/run-qemu.sh "$core" "$precision")"
+            printf 'test.sh: host example (%s, %s Hz): %s\ntest.sh: firmware on QEMU (%s): %s\n' \
+                "$host_precision" "$host_rate" "$host" "$core" "$qemu_out" >&2
+            if [ -z "$host" ] || [ "$host" != "$(printf '%s\n' "$qemu_out" | outcome)" ]; then
+                echo "test.sh: the firmware's loop on QEMU ($core, $precision) does not end as the host example's" >&2
                 exit 1
             fi
         done

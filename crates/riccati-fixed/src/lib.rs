@@ -41,16 +41,16 @@
 //! `./test.sh`, which adds that target with rustup when it is missing. There it also links the
 //! example `gain_scheduled_1khz`'s loop as firmware (the repository's
 //! `embedded/gain-scheduled`: cortex-m-rt, no heap) and, where `qemu-system-arm` is installed,
-//! runs it on QEMU's STM32F405 machine and holds its outcome to the host example's. On a
-//! Cortex-M4F, whose FPU is single precision, `f64` runs in software: `f32` is the precision
-//! such a core computes in hardware, but not every loop can be verified in it. That example's
-//! game, sampled at 1 kHz, has its closed loop at `rho = 0.99931`: inside `f32`'s
-//! [`Real::GAME_MARGIN`] (`2.4e-3`) of the circle, and beyond what `f32`'s Stein certificate can
-//! prove, so every cycle is refused in `f32` and the firmware computes in `f64`: about 2.2
-//! million instructions per solve on QEMU's Cortex-M4F (at most 2,264,392 over 10,000 cycles),
-//! over 13 ms at 168 MHz, so not within that loop's 1 ms on such a core. A Cortex-M7 with a
-//! double-precision FPU (`target-cpu=cortex-m7`, QEMU's `mps2-an500`) runs the same solve in at
-//! most 75,880 instructions.
+//! runs it on QEMU's Cortex-M4F and Cortex-M7 machines and holds its outcome to the host
+//! example's. On a Cortex-M4F, whose FPU is single precision, `f64` runs in software (about
+//! 2.2 million instructions per solve of that example's 4-state game: over 13 ms at 168 MHz, so
+//! not within a 1 kHz period), and `f32` is the precision the core computes in hardware (at most
+//! 50,113 instructions), but not every loop can be verified in it: the example's game sampled
+//! at 1 kHz has its closed loop at `rho = 0.99931`, inside `f32`'s [`Real::GAME_MARGIN`]
+//! (`2.4e-3`) of the circle and beyond what `f32`'s Stein certificate can prove, so `f32`
+//! refuses every cycle there; at 100 Hz it solves them all. A Cortex-M7 with a
+//! double-precision FPU (`target-cpu=cortex-m7`) solves the 1 kHz game in `f64` in at most
+//! 76,040 instructions.
 #![no_std]
 #![deny(missing_docs)]
 // `!(x <= tol)` is deliberate throughout: a NaN figure must fail every acceptance test.

@@ -1,6 +1,7 @@
-//! The host example `gain_scheduled_1khz`'s loop as Cortex-M4F firmware: 10,000 cycles of
+//! The host example `gain_scheduled_1khz`'s loop as Cortex-M firmware: 10,000 cycles of
 //! Lemma 1's verified 4-state game re-solved for the scheduled stiffness, without `std`,
-//! `alloc` or a heap (`riccati_fixed` on the stack, `libm` for the elementary functions).
+//! `alloc` or a heap (`riccati_fixed` on the stack, `libm` for the elementary functions); in
+//! `f64` at 1 kHz, or with `--features f32` in `f32` at 100 Hz.
 //!
 //! A bare board has no console: by default the loop's outcome is kept alive with `black_box`
 //! (so that nothing is optimized away) and the core then idles; this build's size is what
@@ -20,17 +21,29 @@ mod two_mass;
 use core::hint::black_box;
 use two_mass::{Loop, CYCLES};
 
+/// The precision the game is solved in, and the loop's rate: `f64` at 1 kHz by default; with
+/// `--features f32`, `f32` at 100 Hz (at 1 kHz the loop is too near the unit circle for `f32`
+/// to verify, and every cycle would be refused).
+#[cfg(not(feature = "f32"))]
+type Precision = f64;
+#[cfg(not(feature = "f32"))]
+const RATE_HZ: f64 = 1000.0;
+#[cfg(feature = "f32")]
+type Precision = f32;
+#[cfg(feature = "f32")]
+const RATE_HZ: f64 = 100.0;
+
 #[cortex_m_rt::entry]
 fn main() -> ! {
     #[cfg(feature = "qemu")]
     let (painted, mut clock) = (stack::paint(), count::Instructions::start());
-    let mut control = Loop::new();
+    let mut control = Loop::new(RATE_HZ);
     for cycle in 0..CYCLES {
-        let plant = Loop::scheduled_plant(black_box(cycle));
+        let plant = control.scheduled_plant(black_box(cycle));
         #[cfg(feature = "qemu")]
-        let solved = clock.time(|| control.solve(&plant));
+        let solved = clock.time(|| control.solve::<Precision>(&plant));
         #[cfg(not(feature = "qemu"))]
-        let solved = control.solve(&plant);
+        let solved = control.solve::<Precision>(&plant);
         control.apply(cycle, &plant, solved);
     }
     #[cfg(feature = "qemu")]
@@ -47,8 +60,10 @@ fn main() -> ! {
 fn report(control: &Loop, stack_bytes: usize, clock: &count::Instructions) {
     use cortex_m_semihosting::{debug, hprintln};
     hprintln!(
-        "{} cycles: {} refused; final |x| = {:.3e}",
+        "{} cycles ({}, {} Hz); {} refused; final |x| = {:.3e}",
         CYCLES,
+        core::any::type_name::<Precision>(),
+        RATE_HZ,
         control.refused,
         control.x.norm()
     );
