@@ -193,18 +193,22 @@ fn inputs_in_different_units_are_solved_as_in_common_units() {
             .unwrap();
             (f.x.cast::<f64>(), f.gain.cast::<f64>())
         };
-        assert!(
-            rel_diff(&x, &d.x) <= tol,
-            "c = {c:e}: X differs by {:e}",
-            rel_diff(&x, &d.x)
-        );
-        let common = e * gain;
-        assert!(
-            rel_diff(&common, &d.gain) <= tol,
-            "c = {c:e}: E K differs by {:e}",
-            rel_diff(&common, &d.gain)
-        );
+        same_in_common_units(&format!("c = {c:e}"), &e, (&x, &gain), &d, tol);
     }
+}
+
+/// `X` of the problem in other input units equal to the reference's, and `E K` its gain.
+fn same_in_common_units<const N: usize, const M: usize>(
+    what: &str,
+    e: &SMatrix<f64, M, M>,
+    (x, gain): (&SMatrix<f64, N, N>, &SMatrix<f64, M, N>),
+    reference: &riccati::DareSolution,
+    tol: f64,
+) {
+    let dx = rel_diff(x, &reference.x);
+    assert!(dx <= tol, "{what}, E = {:?}: X off by {dx:e}", e.diagonal());
+    let dk = rel_diff(&(e * gain), &reference.gain);
+    assert!(dk <= tol, "{what}, E = {:?}: E K off by {dk:e}", e.diagonal());
 }
 
 /// The property behind the input scaling, on 200 seeded problems (n = 3, m = 2, `R = I`): the
@@ -217,6 +221,7 @@ fn every_choice_of_input_units_gives_the_same_solution() {
     let mut qz = riccati::DareOptions::default();
     qz.method = riccati::Method::OrderedQz;
     let (q, eye) = (SMatrix::<f64, 3, 3>::identity(), SMatrix::<f64, 2, 2>::identity());
+    let mut checked = 0;
     for seed in 0..200 {
         let (a, b) = problem::<3, 2>(1000 + seed);
         let Ok(d) = dynamic(&a, &b, &q, &eye, None, &qz) else {
@@ -244,20 +249,12 @@ fn every_choice_of_input_units_gives_the_same_solution() {
             ("riccati_fixed", fixed.x, fixed.gain),
             ("riccati::dare", dyn_x, dyn_gain),
         ] {
-            assert!(
-                rel_diff(&x, &d.x) <= tol,
-                "{what}, seed {seed}, E = {:?}: X off by {:e}",
-                e.diagonal(),
-                rel_diff(&x, &d.x)
-            );
-            let common = e * gain;
-            assert!(
-                rel_diff(&common, &d.gain) <= tol,
-                "{what}, seed {seed}: E K off by {:e}",
-                rel_diff(&common, &d.gain)
-            );
+            same_in_common_units(&format!("{what}, seed {seed}"), &e, (&x, &gain), &d, tol);
         }
+        checked += 1;
     }
+    // The reference skips problems without a stabilizing solution; nearly all have one.
+    assert!(checked >= 190, "only {checked} of 200 problems checked");
 }
 
 #[test]
