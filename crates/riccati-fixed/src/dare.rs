@@ -253,16 +253,16 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
         let singular = || no_candidate("doubling needs R invertible and R is (nearly) singular");
         // 1e4 eps is the dynamic crate's 1e-12 pivot ratio in f64.
         let invertible = |lu: &Lu<T, M>| lu.pivot_ratio() > T::lit(1e4) * T::EPS;
-        let (b, r, s) = match Lu::new(self.r).filter(invertible) {
-            Some(_) => (self.b, self.r, self.s),
+        let (lu, b, s) = match Lu::new(self.r).filter(invertible) {
+            Some(lu) => (lu, self.b, self.s),
             None => {
                 let e = input_scaling(&self.r);
                 let scale_cols = |m: &SMatrix<T, N, M>| SMatrix::<T, N, M>::from_fn(|i, j| m[(i, j)] * e[j]);
                 let r = SMatrix::<T, M, M>::from_fn(|i, j| e[i] * self.r[(i, j)] * e[j]);
-                (scale_cols(&self.b), r, scale_cols(&self.s))
+                let lu = Lu::new(r).filter(invertible).ok_or_else(singular)?;
+                (lu, scale_cols(&self.b), scale_cols(&self.s))
             }
         };
-        let lu = Lu::new(r).filter(invertible).ok_or_else(singular)?;
         let rinv_bt = lu.solve(&b.transpose());
         let rinv_st = lu.solve(&s.transpose());
         let abar = self.a - b * rinv_st;
