@@ -2,8 +2,8 @@
 //! structure-preserving doubling, verified as `riccati::dare` verifies.
 
 use crate::linalg::{
-    add_symmetric_product, cholesky_ok, finite, frobenius_norm, max_abs, mul, power_of_two_near, sym_eig_range,
-    symmetric, symmetrize, Lu,
+    add_symmetric_gram, add_symmetric_outer, cholesky_ok, finite, frobenius_norm, identity_plus_product, max_abs, mul,
+    power_of_two_near, relative_change, sym_eig_range, symmetric, symmetrize, Lu,
 };
 use crate::stein::{certify, certify_with, Certificate};
 use crate::{Error, Real, SMatrix};
@@ -276,26 +276,24 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
     /// count.
     fn doubling(&self, max_iter: usize) -> Result<(SMatrix<T, N, N>, usize), Error> {
         let (mut ak, mut g, mut h) = self.triple()?;
-        let eye = SMatrix::<T, N, N>::identity();
         let breakdown = || no_candidate("doubling broke down (singular I + G H or non-finite iterates)");
         let (mut best, mut since_best) = (T::one() / T::zero(), 0);
         let (mut previous, floor) = (T::one() / T::zero(), T::lit(100.0 * N as f64) * T::EPS);
         for k in 1..=max_iter {
-            let lu = Lu::new(eye + mul(&g, &h)).ok_or_else(breakdown)?;
+            let lu = Lu::new(identity_plus_product(&g, &h)).ok_or_else(breakdown)?;
             let (wa, wg) = lu.solve_pair(&ak, &g);
-            let at = ak.transpose();
-            let next = add_symmetric_product(&h, &at, &mul(&h, &wa));
-            if !crate::linalg::all_finite(&next) {
+            let next = add_symmetric_gram(&h, &ak, &mul(&h, &wa));
+            let (change, next_finite) = relative_change(&next, &h);
+            if !next_finite {
                 return Err(breakdown());
             }
-            let change = frobenius_norm(&(next - h)) / frobenius_norm(&next).max(T::MIN_POSITIVE);
             h = next;
-            g = add_symmetric_product(&g, &mul(&ak, &wg), &at);
+            g = add_symmetric_outer(&g, &mul(&ak, &wg), &ak);
             ak = mul(&ak, &wa);
             if !crate::linalg::all_finite(&g) {
                 return Err(breakdown());
             }
-            if change <= T::lit(4.0) * T::EPS || max_abs(&ak) == T::zero() {
+            if change <= T::lit(4.0) * T::EPS || ak.as_slice().iter().all(|v| *v == T::zero()) {
                 return Ok((h, k));
             }
             // Converging quadratically, the change at least halves per step until it reaches the

@@ -323,7 +323,8 @@ pub fn spectral_radius<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> T {
 /// ```
 #[inline]
 pub fn frobenius_norm<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> T {
-    let sum = m.norm_squared();
+    // Over the storage slice: nalgebra's strided iterator cost as much as the arithmetic.
+    let sum = m.as_slice().iter().fold(T::zero(), |s, v| s + *v * *v);
     // A NaN entry makes the sum NaN: returned as it is.
     #[allow(clippy::eq_op)]
     let nan = sum != sum;
@@ -336,7 +337,11 @@ pub fn frobenius_norm<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R,
         return top;
     }
     // Division, not a reciprocal: `1 / top` overflows for a subnormal `top`.
-    top * m.iter().fold(T::zero(), |s, v| s + (*v / top) * (*v / top)).sqrt()
+    top * m
+        .as_slice()
+        .iter()
+        .fold(T::zero(), |s, v| s + (*v / top) * (*v / top))
+        .sqrt()
 }
 
 /// `(M + M') / 2`.
@@ -347,12 +352,16 @@ pub(crate) fn symmetrize<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> SMatr
 
 /// Largest `|m_ij|` (NaN-propagating through `max` is not needed: data are checked finite).
 pub(crate) fn max_abs<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> T {
-    m.iter().fold(T::zero(), |acc, v| acc.max(v.abs()))
+    m.as_slice().iter().fold(T::zero(), |acc, v| acc.max(v.abs()))
 }
 
-/// Whether every entry is finite.
+/// Whether every entry is finite: `v - v` is `0` for a finite `v` and NaN otherwise, so the sum
+/// is `0` exactly when all are. A reduction without an early exit, which vectorizes (the
+/// short-circuiting `all(is_finite)` did not, and ran twice per doubling step).
+#[inline]
+#[allow(clippy::eq_op)]
 pub(crate) fn all_finite<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
-    m.iter().all(|v| v.is_finite())
+    m.as_slice().iter().fold(T::zero(), |s, v| s + (*v - *v)) == T::zero()
 }
 
 /// Fail with [`Error::NotFinite`] at the first NaN or infinity of `m` (column-major order).
@@ -430,32 +439,102 @@ pub(crate) fn mul<T: Real, const R: usize, const K: usize, const C: usize>(
     out
 }
 
-/// `S + L R` for a product `L R` that is symmetric in exact arithmetic (`A'(H W^-1 A)` and
-/// `(A W^-1 G) A'` in doubling): the whole product is accumulated (a full-length inner loop
-/// vectorizes; accumulating only the upper triangle took three times as long at n = 8) and
-/// the upper triangle mirrored, so the result is exactly symmetric without an averaging pass.
-pub(crate) fn add_symmetric_product<T: Real, const N: usize, const K: usize>(
+/// `S + A' Y` for a product `A' Y` that is symmetric in exact arithmetic (`A'(H W^-1 A)` in
+/// doubling), from the columns of `A` and `Y` as they are stored: entry `(i, j)`, `i <= j`, is
+/// the dot product of columns `i` of `A` and `j` of `Y` (contiguous, no transpose of `A` formed),
+/// and the lower triangle is the upper one mirrored, so the result is exactly symmetric.
+#[inline(always)]
+pub(crate) fn add_symmetric_gram<T: Real, const N: usize>(
     s: &SMatrix<T, N, N>,
-    l: &SMatrix<T, N, K>,
-    r: &SMatrix<T, K, N>,
+    a: &SMatrix<T, N, N>,
+    y: &SMatrix<T, N, N>,
 ) -> SMatrix<T, N, N> {
     let mut out = *s;
-    let (ls, rs) = (l.as_slice(), r.as_slice());
+    let (ac, yc) = (a.as_slice(), y.as_slice());
     let o = out.as_mut_slice();
     for j in 0..N {
-        for k in 0..K {
-            let rkj = rs[j * K + k];
+        let yj = &yc[j * N..(j + 1) * N];
+        for i in 0..=j {
+            let ai = &ac[i * N..(i + 1) * N];
+            let dot = ai.iter().zip(yj).fold(T::zero(), |d, (x, y)| d + *x * *y);
+            o[j * N + i] += dot;
+        }
+    }
+    mirror_upper::<T, N>(o);
+    out
+}
+
+/// `S + U A'` for a product `U A'` that is symmetric in exact arithmetic (`(A W^-1 G) A'` in
+/// doubling), column by column (`out_j += sum_k U_k A_jk`, a full-length inner loop that
+/// vectorizes; accumulating only the upper triangle took three times as long at n = 8), reading
+/// `A_jk` where `A` is stored (no transpose formed); the upper triangle is mirrored, so the
+/// result is exactly symmetric without an averaging pass.
+#[inline(always)]
+pub(crate) fn add_symmetric_outer<T: Real, const N: usize>(
+    s: &SMatrix<T, N, N>,
+    u: &SMatrix<T, N, N>,
+    a: &SMatrix<T, N, N>,
+) -> SMatrix<T, N, N> {
+    let mut out = *s;
+    let (us, acs) = (u.as_slice(), a.as_slice());
+    let o = out.as_mut_slice();
+    for j in 0..N {
+        for k in 0..N {
+            let ajk = acs[k * N + j];
             for i in 0..N {
-                o[j * N + i] += ls[k * N + i] * rkj;
+                o[j * N + i] += us[k * N + i] * ajk;
             }
         }
     }
+    mirror_upper::<T, N>(o);
+    out
+}
+
+/// Copy the upper triangle of the column-major `N x N` matrix `o` onto its lower one.
+#[inline(always)]
+fn mirror_upper<T: Real, const N: usize>(o: &mut [T]) {
     for j in 0..N {
         for i in j + 1..N {
             o[j * N + i] = o[i * N + j];
         }
     }
-    out
+}
+
+/// `I + G H` (the doubling's `W`): the product with one added to its diagonal in place.
+#[inline(always)]
+pub(crate) fn identity_plus_product<T: Real, const N: usize>(
+    g: &SMatrix<T, N, N>,
+    h: &SMatrix<T, N, N>,
+) -> SMatrix<T, N, N> {
+    let mut w = mul(g, h);
+    for i in 0..N {
+        w[(i, i)] += T::one();
+    }
+    w
+}
+
+/// `(||next - prev||_F / ||next||_F, whether next is finite)` in one pass over both: doubling's
+/// change per step. The sums of squares are taken unscaled where [`frobenius_norm`] would take
+/// them so (both finite and above `sqrt(MIN_POSITIVE)`, where the squares that underflow are
+/// negligible), else by [`frobenius_norm`]: the iterates of a problem posed near `1e-160` or
+/// `1e+160` get their true change, not one of underflowed or overflowed squares.
+#[inline(always)]
+pub(crate) fn relative_change<T: Real, const N: usize>(next: &SMatrix<T, N, N>, prev: &SMatrix<T, N, N>) -> (T, bool) {
+    let (mut d2, mut n2) = (T::zero(), T::zero());
+    for (x, y) in next.as_slice().iter().zip(prev.as_slice()) {
+        let d = *x - *y;
+        d2 += d * d;
+        n2 += *x * *x;
+    }
+    let in_range = |v: T| v.is_finite() && v > T::MIN_POSITIVE.sqrt();
+    if in_range(n2) && in_range(d2) {
+        return (d2.sqrt() / n2.sqrt(), true);
+    }
+    if !all_finite(next) {
+        return (T::one() / T::zero(), false);
+    }
+    let diff = SMatrix::<T, N, N>::from_fn(|i, j| next[(i, j)] - prev[(i, j)]);
+    (frobenius_norm(&diff) / frobenius_norm(next).max(T::MIN_POSITIVE), true)
 }
 
 #[cfg(test)]
@@ -498,6 +577,80 @@ mod tests {
             assert_eq!(lu.solve(&b), by_columns(&lu, &b));
             let c = SMatrix::<f64, 7, 3>::from_fn(|_, _| next());
             assert_eq!(lu.solve_pair(&b, &c), (by_columns(&lu, &b), by_columns(&lu, &c)));
+        }
+    }
+
+    fn seeded(seed: u64) -> impl FnMut() -> f64 {
+        let mut seed = seed;
+        move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
+    /// The doubling's symmetric updates against nalgebra's products: equal to rounding, and
+    /// exactly symmetric.
+    #[test]
+    fn symmetric_updates_are_the_products_and_exactly_symmetric() {
+        let mut next = seeded(11);
+        for _ in 0..200 {
+            let s = SMatrix::<f64, 6, 6>::from_fn(|_, _| next());
+            let s = s + s.transpose();
+            let a = SMatrix::<f64, 6, 6>::from_fn(|_, _| next());
+            let m = SMatrix::<f64, 6, 6>::from_fn(|_, _| next());
+            // Symmetric in exact arithmetic: A' (M M') A and (A M) (A M)'.
+            let y = m * m.transpose() * a;
+            let gram = add_symmetric_gram(&s, &a, &y);
+            let u = a * m * m.transpose();
+            let outer = add_symmetric_outer(&s, &u, &a);
+            for (got, want) in [(gram, s + a.transpose() * y), (outer, s + u * a.transpose())] {
+                assert_eq!(got, got.transpose());
+                assert!((got - want).norm() <= 1e-14 * want.norm(), "{got} vs {want}");
+            }
+            let w = identity_plus_product(&a, &m);
+            assert!((w - (SMatrix::<f64, 6, 6>::identity() + a * m)).norm() <= 1e-15 * w.norm());
+        }
+    }
+
+    /// The relative change is the ratio of the two Frobenius norms at every scale, including
+    /// those whose squares underflow or overflow, and reports a non-finite iterate.
+    #[test]
+    fn relative_change_holds_at_every_scale() {
+        let mut next = seeded(13);
+        for scale in [1.0, 1e-100, 1e-150, 1e-160, 1e-300, 1e100, 1e150, 1e300] {
+            for step in [1e-3, 1e-8, 1e-15] {
+                let h = SMatrix::<f64, 4, 4>::from_fn(|_, _| next() * scale);
+                let d = SMatrix::<f64, 4, 4>::from_fn(|_, _| next() * scale * step);
+                let new = h + d;
+                let (change, finite) = relative_change(&new, &h);
+                let want = frobenius_norm(&(new - h)) / frobenius_norm(&new);
+                assert!(finite);
+                assert!(want > 0.0, "the test's own difference vanished at {scale:e}, {step:e}");
+                assert!(
+                    (change / want - 1.0).abs() < 1e-12,
+                    "{change:e} vs {want:e} at {scale:e}, {step:e}"
+                );
+            }
+        }
+        let h = SMatrix::<f64, 2, 2>::identity();
+        assert_eq!(relative_change(&h, &h), (0.0, true));
+        for bad in [f64::INFINITY, f64::NAN] {
+            let mut new = h;
+            new[(1, 0)] = bad;
+            assert!(!relative_change(&new, &h).1);
+        }
+    }
+
+    #[test]
+    fn all_finite_rejects_only_nan_and_infinity() {
+        let mut m = SMatrix::<f64, 3, 2>::from_element(f64::MAX);
+        m[(2, 1)] = -f64::MAX;
+        m[(0, 0)] = f64::MIN_POSITIVE / 4.0;
+        assert!(all_finite(&m));
+        for bad in [f64::INFINITY, -f64::INFINITY, f64::NAN] {
+            let mut b = m;
+            b[(1, 1)] = bad;
+            assert!(!all_finite(&b));
         }
     }
 
