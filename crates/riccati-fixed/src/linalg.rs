@@ -369,6 +369,10 @@ pub(crate) fn finite<T: Real, const R: usize, const C: usize>(
     name: &'static str,
     m: &SMatrix<T, R, C>,
 ) -> Result<(), Error> {
+    if all_finite(m) {
+        return Ok(());
+    }
+    // Locate the first offending entry for the error.
     for j in 0..C {
         for i in 0..R {
             if !m[(i, j)].is_finite() {
@@ -386,6 +390,10 @@ pub(crate) fn symmetric<T: Real, const N: usize>(
     tol: T,
 ) -> Result<SMatrix<T, N, N>, Error> {
     finite(name, m)?;
+    // Exactly symmetric (the common case: `Q = I`, `R = r I`): nothing to measure or average.
+    if m.as_slice().iter().zip(m.transpose().as_slice()).all(|(x, y)| x == y) {
+        return Ok(*m);
+    }
     let scale = frobenius_norm(m);
     let asym = frobenius_norm(&(m - m.transpose()));
     let asymmetry = if scale > T::zero() { asym / scale } else { T::zero() };
