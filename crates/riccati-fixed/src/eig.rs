@@ -302,22 +302,39 @@ fn reflect<T: Real, const N: usize>(
     [x, y, z]: [T; 3],
     [q, r]: [T; 2],
 ) {
-    for j in k..=n {
-        let mut p = h[(k, j)] + q * h[(k + 1, j)];
+    // On the column-major storage, one bounds check per column and per window instead of one
+    // per entry: this function was a sixth of `riccati::dare`'s instructions at n = 8.
+    let d = h.as_mut_slice();
+    // Rows k..k+3, columns k..=n: three adjacent entries of each column.
+    for col in d.chunks_exact_mut(N).take(n + 1).skip(k) {
+        let w = &mut col[k..];
+        let mut p = w[0] + q * w[1];
         if notlast {
-            p += r * h[(k + 2, j)];
-            h[(k + 2, j)] -= p * z;
+            p += r * w[2];
+            w[2] -= p * z;
         }
-        h[(k, j)] -= p * x;
-        h[(k + 1, j)] -= p * y;
+        w[0] -= p * x;
+        w[1] -= p * y;
     }
-    for i in l..=n.min(k + 3) {
-        let mut p = x * h[(i, k)] + y * h[(i, k + 1)];
-        if notlast {
-            p += z * h[(i, k + 2)];
-            h[(i, k + 2)] -= p * r;
+    // Columns k..k+3, rows l..=min(n, k+3): three column segments side by side.
+    let rows = l..n.min(k + 3) + 1;
+    let (head, tail) = d.split_at_mut((k + 1) * N);
+    let c0 = &mut head[k * N..][rows.clone()];
+    let (c1, rest) = tail.split_at_mut(N);
+    let c1 = &mut c1[rows.clone()];
+    if notlast {
+        let c2 = &mut rest[..N][rows];
+        for ((a, b), c) in c0.iter_mut().zip(c1.iter_mut()).zip(c2.iter_mut()) {
+            let p = x * *a + y * *b + z * *c;
+            *c -= p * r;
+            *a -= p;
+            *b -= p * q;
         }
-        h[(i, k)] -= p;
-        h[(i, k + 1)] -= p * q;
+    } else {
+        for (a, b) in c0.iter_mut().zip(c1.iter_mut()) {
+            let p = x * *a + y * *b;
+            *a -= p;
+            *b -= p * q;
+        }
     }
 }
