@@ -355,13 +355,12 @@ pub(crate) fn max_abs<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R,
     m.as_slice().iter().fold(T::zero(), |acc, v| acc.max(v.abs()))
 }
 
-/// Whether every entry is finite: `v - v` is `0` for a finite `v` and NaN otherwise, so the sum
-/// is `0` exactly when all are. A reduction without an early exit, which vectorizes (the
-/// short-circuiting `all(is_finite)` did not, and ran twice per doubling step).
+/// Whether every entry is finite, as one reduction without an early exit: it vectorizes (the
+/// short-circuiting `all(is_finite)` did not, and runs twice per doubling step), and stays a
+/// bit test per entry where `f64` arithmetic is emulated in software (Cortex-M4F).
 #[inline]
-#[allow(clippy::eq_op)]
 pub(crate) fn all_finite<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
-    m.as_slice().iter().fold(T::zero(), |s, v| s + (*v - *v)) == T::zero()
+    m.as_slice().iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
 /// Fail with [`Error::NotFinite`] at the first NaN or infinity of `m` (column-major order).
@@ -451,7 +450,7 @@ pub(crate) fn mul<T: Real, const R: usize, const K: usize, const C: usize>(
 /// doubling), from the columns of `A` and `Y` as they are stored: entry `(i, j)`, `i <= j`, is
 /// the dot product of columns `i` of `A` and `j` of `Y` (contiguous, no transpose of `A` formed),
 /// and the lower triangle is the upper one mirrored, so the result is exactly symmetric.
-#[inline(always)]
+#[inline]
 pub(crate) fn add_symmetric_gram<T: Real, const N: usize>(
     s: &SMatrix<T, N, N>,
     a: &SMatrix<T, N, N>,
@@ -477,7 +476,7 @@ pub(crate) fn add_symmetric_gram<T: Real, const N: usize>(
 /// vectorizes; accumulating only the upper triangle took three times as long at n = 8), reading
 /// `A_jk` where `A` is stored (no transpose formed); the upper triangle is mirrored, so the
 /// result is exactly symmetric without an averaging pass.
-#[inline(always)]
+#[inline]
 pub(crate) fn add_symmetric_outer<T: Real, const N: usize>(
     s: &SMatrix<T, N, N>,
     u: &SMatrix<T, N, N>,
@@ -509,7 +508,7 @@ fn mirror_upper<T: Real, const N: usize>(o: &mut [T]) {
 }
 
 /// `I + G H` (the doubling's `W`): the product with one added to its diagonal in place.
-#[inline(always)]
+#[inline]
 pub(crate) fn identity_plus_product<T: Real, const N: usize>(
     g: &SMatrix<T, N, N>,
     h: &SMatrix<T, N, N>,
@@ -526,7 +525,7 @@ pub(crate) fn identity_plus_product<T: Real, const N: usize>(
 /// them so (both finite and above `sqrt(MIN_POSITIVE)`, where the squares that underflow are
 /// negligible), else by [`frobenius_norm`]: the iterates of a problem posed near `1e-160` or
 /// `1e+160` get their true change, not one of underflowed or overflowed squares.
-#[inline(always)]
+#[inline]
 pub(crate) fn relative_change<T: Real, const N: usize>(next: &SMatrix<T, N, N>, prev: &SMatrix<T, N, N>) -> (T, bool) {
     let (mut d2, mut n2) = (T::zero(), T::zero());
     for (x, y) in next.as_slice().iter().zip(prev.as_slice()) {
