@@ -3,7 +3,7 @@
 
 use crate::linalg::{
     add_symmetric_gram, add_symmetric_outer, cholesky_ok, finite, frobenius_norm, identity_plus_product, max_abs, mul,
-    power_of_two_near, relative_change, sym_eig_range, symmetric, symmetrize, Lu,
+    power_of_two_near, relative_change_squared, sym_eig_range, symmetric, symmetrize, Lu,
 };
 use crate::stein::{certify, certify_with, Certificate};
 use crate::{Error, Real, SMatrix};
@@ -277,13 +277,16 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
     fn doubling(&self, max_iter: usize) -> Result<(SMatrix<T, N, N>, usize), Error> {
         let (mut ak, mut g, mut h) = self.triple()?;
         let breakdown = || no_candidate("doubling broke down (singular I + G H or non-finite iterates)");
-        let (mut best, mut since_best) = (T::one() / T::zero(), 0);
-        let (mut previous, floor) = (T::one() / T::zero(), T::lit(100.0 * N as f64) * T::EPS);
+        // The changes are squared (`relative_change_squared`), and so is every threshold below.
+        let (eps, inf) = (T::EPS, T::one() / T::zero());
+        let (mut best, mut since_best) = (inf, 0);
+        let floor = T::lit(100.0 * N as f64) * eps;
+        let (mut previous, floor) = (inf, floor * floor);
         for k in 1..=max_iter {
             let lu = Lu::new(identity_plus_product(&g, &h)).ok_or_else(breakdown)?;
             let (wa, wg) = lu.solve_pair(&ak, &g);
             let next = add_symmetric_gram(&h, &ak, &mul(&h, &wa));
-            let (change, next_finite) = relative_change(&next, &h);
+            let (change, next_finite) = relative_change_squared(&next, &h);
             if !next_finite {
                 return Err(breakdown());
             }
@@ -293,26 +296,28 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
             if !crate::linalg::all_finite(&g) {
                 return Err(breakdown());
             }
-            if change <= T::lit(4.0) * T::EPS || ak.as_slice().iter().all(|v| *v == T::zero()) {
+            // The change is below `4 eps`.
+            if change <= T::lit(16.0) * eps * eps || ak.as_slice().iter().all(|v| *v == T::zero()) {
                 return Ok((h, k));
             }
             // Converging quadratically, the change at least halves per step until it reaches the
             // rounding floor; a change near the floor that no longer halves is that floor (the
             // residual test then judges the candidate). Without this, f32 (whose changes rarely
             // reach 4 eps) spent STAGNATION_LIMIT idle steps on every solve.
-            if change <= floor && change > T::lit(0.5) * previous {
+            if change <= floor && change > T::lit(0.25) * previous {
                 return Ok((h, k));
             }
             // Quadratic convergence, `d_{k+1} ~ d_k^2 / d_{k-1}`: the change the next step
-            // would make, predicted from the last two, is below `eps`, so `H` is already at
-            // rounding level and that step (a sixth of a typical solve) would only confirm it.
-            // Under linear convergence (a loop near the circle) the prediction is `d_k / 4` and
-            // stops no earlier than the `4 eps` test. Whether `H` is a solution is not decided
-            // here: every caller's residual test and certificate judge it.
-            if change <= T::EPS.sqrt()
-                && previous.is_finite()
-                && change * (change / previous) * (change / previous) <= T::EPS
-            {
+            // would make, predicted from the last two, is below `eps` (`d_k^3 / d_(k-1)^2 <=
+            // eps`, here squared), so `H` is already at rounding level and that step (a sixth
+            // of a typical solve) would only confirm it. Under linear convergence (a loop near
+            // the circle) the prediction is `d_k / 4` and stops no earlier than the `4 eps`
+            // test. Whether `H` is a solution is not decided here: every caller's residual test
+            // and certificate judge it.
+            if change <= eps && previous.is_finite() && {
+                let ratio = change / previous;
+                ratio * ratio * change <= eps * eps
+            } {
                 return Ok((h, k));
             }
             previous = change;
@@ -320,10 +325,11 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
                 (best, since_best) = (change, 0);
             } else {
                 since_best += 1;
-                // Stuck at rounding level: hand the candidate to verification. Stuck far from
-                // it: eigenvalues on the unit circle, no stabilizing solution.
+                // Stuck at rounding level (a change of at most `sqrt(eps)`): hand the candidate
+                // to verification. Stuck far from it: eigenvalues on the unit circle, no
+                // stabilizing solution.
                 if since_best >= STAGNATION_LIMIT {
-                    return if best <= T::EPS.sqrt() {
+                    return if best <= eps {
                         Ok((h, k))
                     } else {
                         Err(no_candidate(

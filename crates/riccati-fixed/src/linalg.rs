@@ -520,13 +520,18 @@ pub(crate) fn identity_plus_product<T: Real, const N: usize>(
     w
 }
 
-/// `(||next - prev||_F / ||next||_F, whether next is finite)` in one pass over both: doubling's
-/// change per step. The sums of squares are taken unscaled where [`frobenius_norm`] would take
-/// them so (both finite and above `sqrt(MIN_POSITIVE)`, where the squares that underflow are
-/// negligible), else by [`frobenius_norm`]: the iterates of a problem posed near `1e-160` or
-/// `1e+160` get their true change, not one of underflowed or overflowed squares.
-#[inline]
-pub(crate) fn relative_change<T: Real, const N: usize>(next: &SMatrix<T, N, N>, prev: &SMatrix<T, N, N>) -> (T, bool) {
+/// `((||next - prev||_F / ||next||_F)^2, whether next is finite)` in one pass over both:
+/// doubling's change per step, squared (its tests compare it with thresholds, so they square
+/// those instead and no square root is taken). The sums of squares are used as they are where
+/// [`frobenius_norm`] would use them (both finite and above `sqrt(MIN_POSITIVE)`, where the
+/// squares that underflow are negligible), else the norms are taken by [`frobenius_norm`]: the
+/// iterates of a problem posed near `1e-160` or `1e+160` get their true change, not one of
+/// underflowed or overflowed squares.
+#[inline(always)]
+pub(crate) fn relative_change_squared<T: Real, const N: usize>(
+    next: &SMatrix<T, N, N>,
+    prev: &SMatrix<T, N, N>,
+) -> (T, bool) {
     let (mut d2, mut n2) = (T::zero(), T::zero());
     for (x, y) in next.as_slice().iter().zip(prev.as_slice()) {
         let d = *x - *y;
@@ -535,13 +540,14 @@ pub(crate) fn relative_change<T: Real, const N: usize>(next: &SMatrix<T, N, N>, 
     }
     let in_range = |v: T| v.is_finite() && v > T::MIN_POSITIVE.sqrt();
     if in_range(n2) && in_range(d2) {
-        return (d2.sqrt() / n2.sqrt(), true);
+        return (d2 / n2, true);
     }
     if !all_finite(next) {
         return (T::one() / T::zero(), false);
     }
     let diff = SMatrix::<T, N, N>::from_fn(|i, j| next[(i, j)] - prev[(i, j)]);
-    (frobenius_norm(&diff) / frobenius_norm(next).max(T::MIN_POSITIVE), true)
+    let change = frobenius_norm(&diff) / frobenius_norm(next).max(T::MIN_POSITIVE);
+    (change * change, true)
 }
 
 #[cfg(test)]
@@ -619,7 +625,7 @@ mod tests {
         }
     }
 
-    /// The relative change is the ratio of the two Frobenius norms at every scale, including
+    /// The squared relative change is that of the ratio of the two Frobenius norms at every scale, including
     /// those whose squares underflow or overflow, and reports a non-finite iterate.
     #[test]
     fn relative_change_holds_at_every_scale() {
@@ -629,22 +635,22 @@ mod tests {
                 let h = SMatrix::<f64, 4, 4>::from_fn(|_, _| next() * scale);
                 let d = SMatrix::<f64, 4, 4>::from_fn(|_, _| next() * scale * step);
                 let new = h + d;
-                let (change, finite) = relative_change(&new, &h);
+                let (change2, finite) = relative_change_squared(&new, &h);
                 let want = frobenius_norm(&(new - h)) / frobenius_norm(&new);
                 assert!(finite);
                 assert!(want > 0.0, "the test's own difference vanished at {scale:e}, {step:e}");
                 assert!(
-                    (change / want - 1.0).abs() < 1e-12,
-                    "{change:e} vs {want:e} at {scale:e}, {step:e}"
+                    (change2 / (want * want) - 1.0).abs() < 1e-12,
+                    "{change2:e} vs {want:e}^2 at {scale:e}, {step:e}"
                 );
             }
         }
         let h = SMatrix::<f64, 2, 2>::identity();
-        assert_eq!(relative_change(&h, &h), (0.0, true));
+        assert_eq!(relative_change_squared(&h, &h), (0.0, true));
         for bad in [f64::INFINITY, f64::NAN] {
             let mut new = h;
             new[(1, 0)] = bad;
-            assert!(!relative_change(&new, &h).1);
+            assert!(!relative_change_squared(&new, &h).1);
         }
     }
 
