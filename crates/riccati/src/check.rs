@@ -82,14 +82,28 @@ pub fn spectral_radius(a: MatRef<'_, f64>) -> Result<f64> {
     crate::stability::spectral_radius(a)
 }
 
-/// The power of two nearest `x` (`1` for zero or non-finite `x`): dividing by it is exact and
-/// brings data of any magnitude to order one.
+/// The power of two nearest `x` in ratio, `2^round(log2 x)` clamped to the normal range
+/// `[2^-1022, 2^1023]` (`1` for zero or non-finite `x`): dividing by it is exact and brings data
+/// of any magnitude to order one.
+///
+/// Read off the bits: `x = m 2^k` with `m` in `[1, 2)` rounds up to `2^(k+1)` exactly when `m >=
+/// sqrt(2)` (`log2 m >= 1/2`); a subnormal `x` is below `2^-1022` and clamps to it. The same
+/// power as the logarithm's except for mantissas within rounding of `sqrt(2)`, where both are
+/// equally near; a logarithm, a rounding and `powi` cost tens of nanoseconds per call, which the
+/// small problems' fast path paid on every solve.
 pub fn power_of_two_near(x: f64) -> f64 {
+    const MANTISSA: u64 = (1 << 52) - 1;
     if !(x.is_finite() && x > 0.0) {
         return 1.0;
     }
-    // 2^1023 and 2^-1022 are the extreme normal powers of two.
-    2f64.powi((x.log2().round() as i32).clamp(-1022, 1023))
+    let bits = x.to_bits();
+    let biased = (bits >> 52) as i64;
+    if biased == 0 {
+        return f64::MIN_POSITIVE;
+    }
+    let m = f64::from_bits((bits & MANTISSA) | (1023 << 52));
+    let k = biased - 1023 + i64::from(m >= std::f64::consts::SQRT_2);
+    f64::from_bits(((k.clamp(-1022, 1023) + 1023) as u64) << 52)
 }
 
 /// `sum_i ||M_i||_F` without overflow of the partial sums: infinite only when the figure itself
@@ -144,4 +158,49 @@ pub(crate) fn upper_inverse(l: MatRef<'_, f64>) -> Mat<f64> {
     let mut inv = Mat::<f64>::identity(n, n);
     l.solve_lower_triangular_in_place(inv.as_mut());
     inv.transpose().to_owned()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::power_of_two_near;
+
+    /// The bit-level power against `2^round(log2 x)` over the whole range of `f64`, subnormals
+    /// and the extremes included; they may differ only where `x`'s mantissa is within rounding
+    /// of `sqrt(2)` (both powers equally near).
+    #[test]
+    fn power_of_two_near_is_the_rounded_logarithm() {
+        let by_log = |x: f64| 2f64.powi((x.log2().round() as i32).clamp(-1022, 1023));
+        let mut seed = 7u64;
+        let mut uniform = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut xs: Vec<f64> = (0..200_000).map(|_| 2f64.powf(-1074.0 + 2098.0 * uniform())).collect();
+        xs.extend([
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 3.0,
+            5e-324,
+            f64::MAX,
+            1.0,
+            0.75,
+            1.5,
+            3.0,
+        ]);
+        xs.extend([
+            std::f64::consts::SQRT_2 * 0.999,
+            std::f64::consts::SQRT_2 * 1.001,
+            1e-310,
+            1e308,
+        ]);
+        for x in xs.into_iter().filter(|x| *x > 0.0 && x.is_finite()) {
+            let (got, want) = (power_of_two_near(x), by_log(x));
+            let m = x / 2f64.powi(x.log2().floor() as i32);
+            let near_tie = (m / std::f64::consts::SQRT_2 - 1.0).abs() < 1e-14;
+            assert!(got == want || near_tie, "x = {x:e}: {got:e} vs {want:e}");
+            assert_eq!(got.to_bits() & ((1 << 52) - 1), 0, "{got:e} is not a power of two");
+        }
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, -f64::INFINITY] {
+            assert_eq!(power_of_two_near(bad), 1.0);
+        }
+    }
 }
