@@ -279,9 +279,9 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
         let breakdown = || no_candidate("doubling broke down (singular I + G H or non-finite iterates)");
         // The changes are squared (`relative_change_squared`), and so is every threshold below.
         let (eps, inf) = (T::EPS, T::one() / T::zero());
-        let (mut best, mut since_best) = (inf, 0);
+        let (mut best, mut since_best, mut previous) = (inf, 0, inf);
         let floor = T::lit(100.0 * N as f64) * eps;
-        let (mut previous, floor) = (inf, floor * floor);
+        let floor = floor * floor;
         for k in 1..=max_iter {
             let lu = Lu::new(identity_plus_product(&g, &h)).ok_or_else(breakdown)?;
             let (wa, wg) = lu.solve_pair(&ak, &g);

@@ -554,6 +554,15 @@ pub(crate) fn relative_change_squared<T: Real, const N: usize>(
 mod tests {
     use super::*;
 
+    /// A seeded generator of uniform numbers in `[-0.5, 0.5)` (a 64-bit LCG), for the tests.
+    fn seeded(seed: u64) -> impl FnMut() -> f64 {
+        let mut seed = seed;
+        move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
     /// The substitution one column at a time, as [`Lu::solve`] did before it went row-wise.
     fn by_columns<const N: usize, const C: usize>(lu: &Lu<f64, N>, b: &SMatrix<f64, N, C>) -> SMatrix<f64, N, C> {
         let mut x = SMatrix::<f64, N, C>::zeros();
@@ -578,11 +587,7 @@ mod tests {
 
     #[test]
     fn row_wise_solve_has_the_bits_of_the_column_wise_one() {
-        let mut seed = 3u64;
-        let mut next = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = seeded(3);
         for _ in 0..500 {
             let a = SMatrix::<f64, 7, 7>::from_fn(|_, _| next());
             let b = SMatrix::<f64, 7, 5>::from_fn(|_, _| next() * 1e3);
@@ -590,14 +595,6 @@ mod tests {
             assert_eq!(lu.solve(&b), by_columns(&lu, &b));
             let c = SMatrix::<f64, 7, 3>::from_fn(|_, _| next());
             assert_eq!(lu.solve_pair(&b, &c), (by_columns(&lu, &b), by_columns(&lu, &c)));
-        }
-    }
-
-    fn seeded(seed: u64) -> impl FnMut() -> f64 {
-        let mut seed = seed;
-        move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         }
     }
 
@@ -625,8 +622,9 @@ mod tests {
         }
     }
 
-    /// The squared relative change is that of the ratio of the two Frobenius norms at every scale, including
-    /// those whose squares underflow or overflow, and reports a non-finite iterate.
+    /// The squared relative change is the square of the ratio of the two Frobenius norms at
+    /// every scale, including those whose squares underflow or overflow, and a non-finite
+    /// iterate is reported.
     #[test]
     fn relative_change_holds_at_every_scale() {
         let mut next = seeded(13);
@@ -670,11 +668,7 @@ mod tests {
     /// The factorization down columns has the bits of the row-wise elimination it replaced.
     #[test]
     fn column_oriented_lu_has_the_bits_of_the_row_wise_one() {
-        let mut seed = 5u64;
-        let mut next = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = seeded(5);
         for _ in 0..500 {
             let a = SMatrix::<f64, 6, 6>::from_fn(|_, _| next());
             let (mut m, mut perm) = (a, [0usize, 1, 2, 3, 4, 5]);

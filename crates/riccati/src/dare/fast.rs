@@ -423,7 +423,7 @@ fn radius<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<f64> {
 }
 
 /// The power of two `2^e <= x < 2^(e+1)` of a positive normal `x`, read off its exponent bits
-/// (a nanosecond, where `check::power_of_two_near`'s logarithm costs tens); `1` for zero,
+/// (the floor, where `check::power_of_two_near` rounds to the nearer power); `1` for zero,
 /// subnormal or non-finite `x`. Its reciprocal is a power of two too, so scaling by it is exact.
 fn power_of_two_below(x: f64) -> f64 {
     const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
