@@ -291,13 +291,10 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
                 return Err(breakdown());
             }
             h = next;
-            g = add_symmetric_outer(&g, &mul(&ak, &wg), &ak);
-            ak = mul(&ak, &wa);
-            if !crate::linalg::all_finite(&g) {
-                return Err(breakdown());
-            }
+            // The stop tests read only the change, so they come before `G` and `A` are updated:
+            // the step that stops would only discard them (three of its seven `n^3` products).
             // The change is below `4 eps`.
-            if change <= T::lit(16.0) * eps * eps || ak.as_slice().iter().all(|v| *v == T::zero()) {
+            if change <= T::lit(16.0) * eps * eps {
                 return Ok((h, k));
             }
             // Converging quadratically, the change at least halves per step until it reaches the
@@ -318,6 +315,15 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
                 let ratio = change / previous;
                 ratio * ratio * change <= eps * eps
             } {
+                return Ok((h, k));
+            }
+            g = add_symmetric_outer(&g, &mul(&ak, &wg), &ak);
+            ak = mul(&ak, &wa);
+            if !crate::linalg::all_finite(&g) {
+                return Err(breakdown());
+            }
+            // `A_k = 0`: `H` no longer changes.
+            if ak.as_slice().iter().all(|v| *v == T::zero()) {
                 return Ok((h, k));
             }
             previous = change;

@@ -73,7 +73,10 @@ impl<T: Real, const N: usize> Lu<T, N> {
         }
     }
 
-    /// `A^-1 B` by forward and back substitution.
+    /// `A^-1 B` by forward and back substitution, each row of the back substitution scaled by
+    /// the reciprocal of its pivot: one division per row instead of one per entry (their
+    /// latency was 8% of the doubling's time at `n = 2`, paired timing); the pivot is finite
+    /// and nonzero, and [`Lu::new`] already scales by its reciprocal.
     ///
     /// The right-hand side is held as rows and updated a whole row at a time: every entry
     /// undergoes exactly the scalar operations of a column-by-column substitution, in the same
@@ -101,9 +104,9 @@ impl<T: Real, const N: usize> Lu<T, N> {
                     *x -= u * *p;
                 }
             }
-            let d = self.lu[(i, i)];
+            let d = T::one() / self.lu[(i, i)];
             for x in row.iter_mut() {
-                *x /= d;
+                *x *= d;
             }
         }
         SMatrix::from_fn(|i, c| rows[i][c])
@@ -145,12 +148,12 @@ impl<T: Real, const N: usize> Lu<T, N> {
                     *x -= u * *p;
                 }
             }
-            let d = self.lu[(i, i)];
+            let d = T::one() / self.lu[(i, i)];
             for x in rb[i].iter_mut() {
-                *x /= d;
+                *x *= d;
             }
             for x in rc[i].iter_mut() {
-                *x /= d;
+                *x *= d;
             }
         }
         (SMatrix::from_fn(|i, j| rb[i][j]), SMatrix::from_fn(|i, j| rc[i][j]))
@@ -579,7 +582,7 @@ mod tests {
                 for k in i + 1..N {
                     s -= lu.lu[(i, k)] * x[(k, c)];
                 }
-                x[(i, c)] = s / lu.lu[(i, i)];
+                x[(i, c)] = s * (1.0 / lu.lu[(i, i)]);
             }
         }
         x
