@@ -77,8 +77,16 @@ pub(crate) fn dare_sda(
         if crate::interrupt::check().is_err() {
             return Err(SdaFailure::Interrupted);
         }
-        last_change = ws.step().ok_or(SdaFailure::Breakdown { iteration: k })?;
-        if last_change <= 4.0 * f64::EPSILON || ws.ak.norm_max() == 0.0 {
+        let previous = last_change;
+        last_change = ws.step_h().ok_or(SdaFailure::Breakdown { iteration: k })?;
+        // Before `G` and `A` are updated: the stopping step would only discard them.
+        if at_rounding_level(last_change, previous) {
+            return Ok(k);
+        }
+        if !ws.step_g_a() {
+            return Err(SdaFailure::Breakdown { iteration: k });
+        }
+        if ws.ak.norm_max() == 0.0 {
             return Ok(k);
         }
         // Doubling's error shrinks every step while it converges (quadratically, or by half a
@@ -100,6 +108,23 @@ pub(crate) fn dare_sda(
         iterations: max_iter,
         last_change,
     })
+}
+
+/// Whether `H` is at rounding level after a step of relative change `change`, the step before
+/// having changed it by `previous`: a change of at most `4 eps`; or, converging quadratically
+/// (`d_(k+1) ~ d_k^2 / d_(k-1)`), a change of at most `sqrt(eps)` whose successor, predicted
+/// from the last two, is at most `eps` (`d_k^3 / d_(k-1)^2 <= eps`): that step (a sixth of a
+/// typical solve) would only confirm the candidate. Under linear convergence (a loop near the
+/// circle) the prediction is `d_k / 4`, and the `4 eps` test comes first. Whether `H` is a
+/// solution is not decided here: the caller's residual test and certificate judge it, as for
+/// `riccati_fixed`'s doubling, which stops by the same rule.
+fn at_rounding_level(change: f64, previous: f64) -> bool {
+    let eps = f64::EPSILON;
+    change <= 4.0 * eps
+        || (change <= eps.sqrt() && previous.is_finite() && {
+            let ratio = change / previous;
+            ratio * ratio * change <= eps
+        })
 }
 
 /// The doubling iterates and every buffer one step needs, allocated once per state dimension
@@ -176,8 +201,10 @@ impl Workspace {
         Ok(())
     }
 
-    /// One doubling step in place; returns the relative change of `H`, or `None` on breakdown.
-    fn step(&mut self) -> Option<f64> {
+    /// The first half of a doubling step in place: `W = I + G H` factored, `W^-1 [A G]`, and
+    /// `H` advanced; returns the relative change of `H`, or `None` on breakdown. Then
+    /// [`Workspace::step_g_a`] completes the step, unless the change ends the iteration.
+    fn step_h(&mut self) -> Option<f64> {
         let n = self.ak.nrows();
         // lu = I + G H, factored in place.
         self.lu.as_mut().fill(0.0);
@@ -211,7 +238,7 @@ impl Workspace {
             Par::Seq,
             MemStack::new(&mut self.stack),
         );
-        let (wa, wg) = (self.sol.as_ref().subcols(0, n), self.sol.as_ref().subcols(n, n));
+        let wa = self.sol.as_ref().subcols(0, n);
         // H+ = H + A' (H W^-1 A)
         matmul(self.tmp.as_mut(), Accum::Replace, self.hk.as_ref(), wa, 1.0, Par::Seq);
         self.next.copy_from(&self.hk);
@@ -229,6 +256,14 @@ impl Workspace {
         }
         let change = diff_norm(self.next.as_ref(), self.hk.as_ref()) / self.next.norm_l2().max(f64::MIN_POSITIVE);
         std::mem::swap(&mut self.hk, &mut self.next);
+        Some(change)
+    }
+
+    /// The second half of the step [`Workspace::step_h`] began: `G` and `A` advanced with the
+    /// `W^-1 [A G]` it left; `false` when `G` is no longer finite (breakdown).
+    fn step_g_a(&mut self) -> bool {
+        let n = self.ak.nrows();
+        let (wa, wg) = (self.sol.as_ref().subcols(0, n), self.sol.as_ref().subcols(n, n));
         // G+ = G + A (W^-1 G) A'
         matmul(self.tmp.as_mut(), Accum::Replace, self.ak.as_ref(), wg, 1.0, Par::Seq);
         matmul(
@@ -243,7 +278,7 @@ impl Workspace {
         // A+ = A W^-1 A
         matmul(self.next.as_mut(), Accum::Replace, self.ak.as_ref(), wa, 1.0, Par::Seq);
         std::mem::swap(&mut self.ak, &mut self.next);
-        check::all_finite(self.gk.as_ref()).then_some(change)
+        check::all_finite(self.gk.as_ref())
     }
 }
 
