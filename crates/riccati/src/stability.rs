@@ -364,6 +364,25 @@ pub fn certify_with(name: &'static str, a: MatRef<'_, f64>, p: MatRef<'_, f64>) 
     certify_balanced(name, &balanced, None)
 }
 
+/// [`certify_stable`], trying first the caller's Lyapunov candidate `p` for `a`, as
+/// [`certify_with`] does for [`certify`]: `p > 0` and `p - a'pa > 0` proved despite rounding
+/// certify the loop without a Stein solve; otherwise [`certify_stable`] decides.
+///
+/// ```
+/// use faer::mat;
+/// let a = mat![[0.5, 1e6], [0.0, 0.25]];
+/// // P = I proves nothing for this non-normal loop (p - a'pa is indefinite): certify_stable decides.
+/// assert!(riccati::stability::certify_stable_with("A", a.as_ref(), mat![[1.0, 0.0], [0.0, 1.0]].as_ref()).is_ok());
+/// assert!(riccati::stability::certify_stable_with("A", mat![[1.0]].as_ref(), mat![[1.0]].as_ref()).is_err());
+/// ```
+pub fn certify_stable_with(name: &'static str, a: MatRef<'_, f64>, p: MatRef<'_, f64>) -> Result<()> {
+    let fits = p.nrows() == a.nrows() && p.ncols() == a.ncols();
+    if fits && check::all_finite(a) && candidate_proves_stability(a, p) {
+        return Ok(());
+    }
+    certify_stable(name, a)
+}
+
 /// Whether `P = sym(p) > 0` and `P - a'Pa > 0` hold exactly, by [`definite`] on both: the
 /// second with the standard-model bound `(2n + 4) eps (|a|'|P||a| + |P|)` on the rounding of
 /// forming it (plus `eps |Z|` for its symmetrization).

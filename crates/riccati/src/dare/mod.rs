@@ -597,14 +597,23 @@ impl Problem {
     /// two disagree across the unit circle, `X` does not determine a stabilizing gain: the
     /// property tests found such an `X` (residual 2e-13) whose partial-pivoting gain gave a
     /// stable loop while the true stabilizing solution's loop is elsewhere.
+    ///
+    /// The second loop is the first (already certified) when the two gains are equal bit for
+    /// bit: the same expression of the same operands. Otherwise `X` is tried as its Lyapunov
+    /// matrix before a Stein solve of its own ([`stability::certify_stable_with`]): the second
+    /// gain differs from the first by rounding, so `X` usually proves it too (at n = 16 the
+    /// Stein solve was a fifth of `dare`'s instructions).
     fn gain_is_determined(&self, c: &Candidate) -> std::result::Result<(), String> {
         let other = c.h.full_piv_lu().solve(c.axb_s.transpose());
+        if other == c.gain {
+            return Ok(());
+        }
         let acl = &self.data.a - &self.data.b * &other;
         if !check::all_finite(acl.as_ref()) {
             return Err("the gain is not determined by X (R + B'XB is singular)".into());
         }
         // A verdict only: its spectral radius is not reported, so no eigenvalue solve.
-        match stability::certify_stable("closed loop", acl.as_ref()) {
+        match stability::certify_stable_with("closed loop", acl.as_ref(), c.x.as_ref()) {
             Ok(()) => Ok(()),
             Err(e) => Err(format!(
                 "the gain is not determined by X: recomputed with full pivoting, {e} \
