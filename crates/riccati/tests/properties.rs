@@ -960,8 +960,9 @@ fn fixed_certify_with(a: &Mat<f64>, p: &Mat<f64>) -> Result<bool, ()> {
     }
 }
 
-/// The caller's-candidate certificate (`stability::certify_with`, as `dare` uses with its `X`) on
-/// the loops of [`dlyap_non_normal_within_1e_14_of_the_circle`], with adversarial candidates:
+/// The caller's-candidate certificates (`stability::certify_with` and `certify_stable_with`,
+/// as `dare` uses them with its `X`) on the loops of
+/// [`dlyap_non_normal_within_1e_14_of_the_circle`], with adversarial candidates:
 /// the Lyapunov matrix of the loop contracted by `1 - 1e-12` (nearly a certificate of an
 /// unstable loop), of the loop contracted by `0.9`, and a random positive definite matrix.
 /// No loop whose exact spectral radius is `>= 1` may be certified; stable ones the candidate
@@ -991,10 +992,15 @@ fn candidate_certificate_never_certifies_an_unstable_loop() {
             let (a, stable) = (*a, *stable);
             let verdict = riccati::stability::certify_with("A", a.as_ref(), p.as_ref());
             let fixed = fixed_certify_with(a, p);
+            let verdict_only = riccati::stability::certify_stable_with("A", a.as_ref(), p.as_ref());
             if !stable {
                 prop_assert!(
                     verdict.is_err(),
                     "certified A whose exact spectral radius is >= 1; A = {a:?}, P = {p:?}"
+                );
+                prop_assert!(
+                    verdict_only.is_err(),
+                    "certify_stable_with certified A whose exact spectral radius is >= 1; A = {a:?}, P = {p:?}"
                 );
                 prop_assert!(
                     fixed.is_err(),
@@ -1008,6 +1014,13 @@ fn candidate_certificate_never_certifies_an_unstable_loop() {
                     Err(_) => "refused",
                 };
                 tally.borrow_mut().add(format!("stable/{by}"));
+                // The same proof decides both: a candidate that certifies for one does for the other.
+                if by == "candidate" {
+                    prop_assert!(
+                        verdict_only.is_ok(),
+                        "certify_with's candidate proof, refused by certify_stable_with"
+                    );
+                }
                 let by = match fixed {
                     Ok(true) => "candidate",
                     Ok(false) => "fallback",
