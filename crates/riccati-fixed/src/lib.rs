@@ -45,12 +45,12 @@
 //! example's. On a Cortex-M4F, whose FPU is single precision, `f64` runs in software (about
 //! 2.2 million instructions per solve of that example's 4-state game: over 13 ms at 168 MHz, so
 //! not within a 1 kHz period), and `f32` is the precision the core computes in hardware (at most
-//! 41,393 instructions), but not every loop can be verified in it: the example's game sampled
+//! 40,863 instructions), but not every loop can be verified in it: the example's game sampled
 //! at 1 kHz has its closed loop at `rho = 0.99931`, inside `f32`'s [`Real::GAME_MARGIN`]
 //! (`2.4e-3`) of the circle and beyond what `f32`'s Stein certificate can prove, so `f32`
 //! refuses every cycle there; at 100 Hz it solves them all. A Cortex-M7 with a
 //! double-precision FPU (`target-cpu=cortex-m7`) solves the 1 kHz game in `f64` in at most
-//! 63,360 instructions.
+//! 62,600 instructions.
 #![no_std]
 #![deny(missing_docs)]
 // `!(x <= tol)` is deliberate throughout: a NaN figure must fail every acceptance test.
