@@ -31,7 +31,9 @@
 //!    `kappa_i ~ 1 / sqrt(eps)` or worse and is never accepted this way near the circle.
 //!
 //! A caller that already holds a Lyapunov matrix for its loop tries it first
-//! ([`certify_with`]): the stabilizing solution `X` of a control DARE satisfies
+//! ([`certify_with`]; [`certify_stable_with`] where no radius is wanted, as for `dare`'s
+//! second gain, whose loop differs from the first by rounding): the stabilizing solution `X`
+//! of a control DARE satisfies
 //! `X - Ac'XAc = [I; -K]'[Q S; S' R][I; -K]`, positive definite for positive definite weights,
 //! so `X` proves the loop stable without a Stein solve once `X > 0` and `X - Ac'XAc > 0` are
 //! shown despite rounding. Both are shown by Cholesky factorizations of the Jacobi-scaled
