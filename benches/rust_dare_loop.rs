@@ -40,11 +40,8 @@ fn main() {
     };
     let answers: Vec<_> = problems.iter().map(solve).collect();
     let solved = answers.iter().filter(|s| s.is_ok()).count();
-    let checksum: f64 = answers
-        .iter()
-        .flatten()
-        .map(|s| (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| s.x[(i, j)].abs()).sum::<f64>())
-        .sum();
+    let abs_sum = |x: &Mat<f64>| (0..n).map(|j| (0..n).map(|i| x[(i, j)].abs()).sum::<f64>()).sum::<f64>();
+    let checksum: f64 = answers.iter().flatten().map(|s| abs_sum(&s.x)).sum();
     let start = Instant::now();
     for _ in 0..reps {
         for p in &problems {

@@ -349,7 +349,7 @@ fn certify_balanced(name: &'static str, balanced: &Balanced, lyapunov: Option<Op
 /// ```
 pub fn certify_with(name: &'static str, a: MatRef<'_, f64>, p: MatRef<'_, f64>) -> Result<Certificate> {
     let balanced = Balanced::new(a);
-    let proved = p.nrows() == a.nrows() && p.ncols() == a.ncols() && candidate_proves_stability(a, p);
+    let proved = candidate_proves_stability(a, p);
     if proved {
         // Reported as certify reports it; an eigensolver placing it on or outside the circle
         // despite the proof leaves the verdict to certify's steps, as it always has.
@@ -378,8 +378,7 @@ pub fn certify_with(name: &'static str, a: MatRef<'_, f64>, p: MatRef<'_, f64>) 
 /// assert!(riccati::stability::certify_stable_with("A", mat![[1.0]].as_ref(), mat![[1.0]].as_ref()).is_err());
 /// ```
 pub fn certify_stable_with(name: &'static str, a: MatRef<'_, f64>, p: MatRef<'_, f64>) -> Result<()> {
-    let fits = p.nrows() == a.nrows() && p.ncols() == a.ncols();
-    if fits && check::all_finite(a) && candidate_proves_stability(a, p) {
+    if candidate_proves_stability(a, p) {
         return Ok(());
     }
     certify_stable(name, a)
@@ -387,10 +386,12 @@ pub fn certify_stable_with(name: &'static str, a: MatRef<'_, f64>, p: MatRef<'_,
 
 /// Whether `P = sym(p) > 0` and `P - a'Pa > 0` hold exactly, by [`definite`] on both: the
 /// second with the standard-model bound `(2n + 4) eps (|a|'|P||a| + |P|)` on the rounding of
-/// forming it (plus `eps |Z|` for its symmetrization).
+/// forming it (plus `eps |Z|` for its symmetrization). `false` for a `p` of another shape than
+/// `a` and for non-finite data.
 fn candidate_proves_stability(a: MatRef<'_, f64>, p: MatRef<'_, f64>) -> bool {
     let n = a.nrows();
-    if n == 0 || !check::all_finite(p) {
+    let fits = (p.nrows(), p.ncols()) == (n, a.ncols());
+    if n == 0 || !fits || !check::all_finite(a) || !check::all_finite(p) {
         return false;
     }
     let p = check::symmetrize(p);
