@@ -1,4 +1,4 @@
-"""Two commits of the Rust core, interleaved: ``riccati::dare`` at n = 2 to 32.
+"""Two commits of the Rust core, interleaved: ``riccati::dare`` at n = 2 to 64.
 
 Run: ``python3 benches/rust_two_builds.py BEFORE [AFTER] [--rounds 11]`` (commits or other
 revisions; ``AFTER`` defaults to ``HEAD``). For instance ``581b70e`` is the last commit before
@@ -29,7 +29,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 LOOP = REPO / "benches" / "rust_dare_loop.rs"
-CASES = ((2, 1), (4, 1), (8, 1), (4, 2), (8, 4), (16, 4), (32, 8))
+CASES = ((2, 1), (4, 1), (8, 1), (4, 2), (8, 4), (16, 4), (32, 8), (64, 16))
 LINE = re.compile(r"solved (\d+) of (\d+), checksum (\S+), (\S+) us/solve")
 
 

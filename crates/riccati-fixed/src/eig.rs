@@ -4,7 +4,10 @@
 //!
 //! Both steps are orthogonal similarities, so the computed eigenvalues are those of a matrix
 //! within a modest multiple of `n eps ||M||` of the balanced `M`: the accuracy of LAPACK's
-//! `dgeev` and of faer's eigenvalue solver, which the dynamic crate reports.
+//! `dgeev` and of faer's eigenvalue solver. The same code runs on `SMatrix` (compile-time order,
+//! [`eigenvalue_radius`]) and on a column-major slice of any order
+//! ([`eigenvalue_radius_in_place`], which the dynamic crate's spectral radius uses up to order
+//! 96), through the [`Square`] view of the two.
 
 use crate::linalg::{balance, max_abs, power_of_two_near};
 use crate::{Real, SMatrix};
@@ -40,59 +43,156 @@ pub fn eigenvalue_radius<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> Optio
     // matrix scaled by `2^1000` or `2^-1000`. LAPACK's `dgeev` scales for the same reason.
     let unit = power_of_two_near(max_abs(m));
     let mut h = balance(m / unit);
-    hessenberg(&mut h);
+    let rho = radius_in_units(&mut h)? * unit;
+    rho.is_finite().then_some(rho)
+}
+
+/// [`eigenvalue_radius`] of the `n x n` matrix stored column-major in `m` (entry `(i, j)` at
+/// `m[i + j n]`), any `n`, overwriting `m`; without the power-of-two balancing, for a caller
+/// that has balanced the matrix its own way (the `riccati` crate's general path balances as
+/// LAPACK's `dgebal`, isolating eigenvalues by permutations first). `None` as
+/// [`eigenvalue_radius`], and when `m.len() != n * n`.
+///
+/// Work is `O(n^3)` (Householder reduction, about two double-shift sweeps per eigenvalue) and
+/// unblocked: meant for the orders where LAPACK's `dhseqr` also runs this iteration (`dlahqr`,
+/// below order 75), not for large matrices.
+///
+/// ```
+/// use riccati_fixed::eigenvalue_radius_in_place;
+/// // Column-major [[0, -0.5], [0.5, 0]]: eigenvalues +-0.5i.
+/// let mut m = [0.0f64, 0.5, -0.5, 0.0];
+/// assert!((eigenvalue_radius_in_place(&mut m, 2).unwrap() - 0.5).abs() < 1e-16);
+/// ```
+pub fn eigenvalue_radius_in_place<T: Real>(m: &mut [T], n: usize) -> Option<T> {
+    if m.len() != n * n || !m.iter().fold(true, |ok, v| ok & v.is_finite()) {
+        return None;
+    }
+    // The units of `eigenvalue_radius`, for the same reason.
+    let unit = power_of_two_near(m.iter().fold(T::zero(), |acc, v| acc.max(v.abs())));
+    for v in m.iter_mut() {
+        *v /= unit;
+    }
+    let rho = radius_in_units(&mut Columns { d: m, n })? * unit;
+    rho.is_finite().then_some(rho)
+}
+
+/// A square matrix stored column-major, as the routines below work on it: an `SMatrix` for
+/// [`eigenvalue_radius`] (its order and strides compile-time constants, its indexing nalgebra's),
+/// or [`Columns`] on a slice for [`eigenvalue_radius_in_place`].
+trait Square<T>: core::ops::IndexMut<(usize, usize), Output = T> {
+    /// The order `n`.
+    fn order(&self) -> usize;
+    /// The `n^2` entries, column by column.
+    fn column_major(&mut self) -> &mut [T];
+}
+
+impl<T: Real, const N: usize> Square<T> for SMatrix<T, N, N> {
+    #[inline(always)]
+    fn order(&self) -> usize {
+        N
+    }
+    #[inline(always)]
+    fn column_major(&mut self) -> &mut [T] {
+        self.as_mut_slice()
+    }
+}
+
+/// The column-major `n x n` matrix on the slice `d` (`d.len() == n * n`), indexed `(i, j)` as
+/// an `SMatrix` is.
+struct Columns<'a, T> {
+    d: &'a mut [T],
+    n: usize,
+}
+
+impl<T> core::ops::Index<(usize, usize)> for Columns<'_, T> {
+    type Output = T;
+    #[inline(always)]
+    fn index(&self, (i, j): (usize, usize)) -> &T {
+        &self.d[i + j * self.n]
+    }
+}
+
+impl<T> core::ops::IndexMut<(usize, usize)> for Columns<'_, T> {
+    #[inline(always)]
+    fn index_mut(&mut self, (i, j): (usize, usize)) -> &mut T {
+        &mut self.d[i + j * self.n]
+    }
+}
+
+impl<T> Square<T> for Columns<'_, T> {
+    #[inline(always)]
+    fn order(&self) -> usize {
+        self.n
+    }
+    #[inline(always)]
+    fn column_major(&mut self) -> &mut [T] {
+        self.d
+    }
+}
+
+/// `max |lambda_i|` of `h` (entries of order one), by
+/// Hessenberg reduction and the Francis iteration, overwriting `h`; `None` when the iteration
+/// does not converge or a modulus is not finite.
+fn radius_in_units<T: Real, S: Square<T>>(h: &mut S) -> Option<T> {
+    hessenberg(h);
     let (mut rho, mut finite) = (T::zero(), true);
-    francis(&mut h, |re, im| {
+    francis(h, |re, im| {
         let modulus = re.hypot(im);
         // `max` would pass over a NaN: it must fail the radius instead.
         finite &= modulus.is_finite();
         rho = rho.max(modulus);
     })?;
-    let rho = rho * unit;
-    (finite && rho.is_finite()).then_some(rho)
+    finite.then_some(rho)
 }
 
-/// Reduce `h` in place to upper Hessenberg form `Q' h Q` by Householder reflections on
-/// columns `0..n-2` (zeros below the subdiagonal set exactly).
-fn hessenberg<T: Real, const N: usize>(h: &mut SMatrix<T, N, N>) {
-    for k in 0..N.saturating_sub(2) {
+/// Reduce `h` in place to upper Hessenberg form `Q' h Q` by Householder
+/// reflections on columns `0..n-2` (zeros below the subdiagonal set exactly). Each reflector's
+/// vector is kept in the part of its column that the reduction zeroes, so no workspace is needed.
+fn hessenberg<T: Real, S: Square<T>>(h: &mut S) {
+    let n = h.order();
+    let h = h.column_major();
+    for k in 0..n.saturating_sub(2) {
+        let (left, right) = h.split_at_mut((k + 1) * n);
+        let col = &mut left[k * n..];
         // The reflector's vector, scaled by its largest entry so that its norm cannot overflow.
-        let scale = (k + 1..N).fold(T::zero(), |s, i| s.max(h[(i, k)].abs()));
+        let scale = col[k + 1..].iter().fold(T::zero(), |s, v| s.max(v.abs()));
         if scale == T::zero() {
             continue;
         }
-        let mut v = [T::zero(); N];
         let mut norm2 = T::zero();
-        for i in k + 1..N {
-            v[i] = h[(i, k)] / scale;
-            norm2 += v[i] * v[i];
+        for v in &mut col[k + 1..] {
+            *v /= scale;
+            norm2 += *v * *v;
         }
-        let alpha = if v[k + 1] > T::zero() {
+        let alpha = if col[k + 1] > T::zero() {
             -norm2.sqrt()
         } else {
             norm2.sqrt()
         };
         // `v' v` after `v_(k+1) -= alpha`: `norm2 - 2 alpha v_(k+1) + alpha^2`, formed without
         // cancellation (`alpha` has the opposite sign of `v_(k+1)`).
-        let vtv = norm2 - alpha * v[k + 1] * T::lit(2.0) + alpha * alpha;
-        v[k + 1] -= alpha;
+        let vtv = norm2 - alpha * col[k + 1] * T::lit(2.0) + alpha * alpha;
+        col[k + 1] -= alpha;
         let tau = T::lit(2.0) / vtv;
-        // h <- (I - tau v v') h on rows k+1.., then h <- h (I - tau v v') on columns k+1...
-        for j in k..N {
-            let dot = (k + 1..N).fold(T::zero(), |s, i| s + v[i] * h[(i, j)]) * tau;
-            for i in k + 1..N {
-                h[(i, j)] -= dot * v[i];
+        let v = &col[k + 1..];
+        // h <- (I - tau v v') h on rows k+1.. (column k itself is set below), then
+        // h <- h (I - tau v v') on columns k+1...
+        for c in right.chunks_exact_mut(n) {
+            let seg = &mut c[k + 1..];
+            let dot = seg.iter().zip(v).fold(T::zero(), |s, (x, vi)| s + *vi * *x) * tau;
+            for (x, vi) in seg.iter_mut().zip(v) {
+                *x -= dot * *vi;
             }
         }
-        for i in 0..N {
-            let dot = (k + 1..N).fold(T::zero(), |s, j| s + h[(i, j)] * v[j]) * tau;
-            for j in k + 1..N {
-                h[(i, j)] -= dot * v[j];
+        for i in 0..n {
+            let dot = right[i..].iter().step_by(n).zip(v).fold(T::zero(), |s, (x, vj)| s + *x * *vj) * tau;
+            for (x, vj) in right[i..].iter_mut().step_by(n).zip(v) {
+                *x -= dot * *vj;
             }
         }
-        h[(k + 1, k)] = alpha * scale;
-        for i in k + 2..N {
-            h[(i, k)] = T::zero();
+        col[k + 1] = alpha * scale;
+        for x in &mut col[k + 2..] {
+            *x = T::zero();
         }
     }
 }
@@ -100,14 +200,14 @@ fn hessenberg<T: Real, const N: usize>(h: &mut SMatrix<T, N, N>) {
 /// The Francis double-shift QR iteration on the upper Hessenberg `h`, handing each eigenvalue
 /// `(re, im)` to `found`; `None` if an eigenvalue takes more than [`SWEEPS_PER_EIGENVALUE`]
 /// sweeps. Only the active window `l..=n` is updated (eigenvalues only, no Schur vectors).
-fn francis<T: Real, const N: usize>(h: &mut SMatrix<T, N, N>, mut found: impl FnMut(T, T)) -> Option<()> {
-    let eps = T::EPS;
-    let norm = (0..N).fold(T::zero(), |s, i| {
-        s + (i.saturating_sub(1)..N).fold(T::zero(), |t, j| t + h[(i, j)].abs())
+fn francis<T: Real, S: Square<T>>(h: &mut S, mut found: impl FnMut(T, T)) -> Option<()> {
+    let (eps, dim) = (T::EPS, h.order());
+    let norm = (0..dim).fold(T::zero(), |s, i| {
+        s + (i.saturating_sub(1)..dim).fold(T::zero(), |t, j| t + h[(i, j)].abs())
     });
     let mut exshift = T::zero();
     let mut iter = 0;
-    let mut n = N as isize - 1;
+    let mut n = dim as isize - 1;
     while n >= 0 {
         let nu = n as usize;
         let l = small_subdiagonal(h, nu, norm, eps);
@@ -135,7 +235,7 @@ fn francis<T: Real, const N: usize>(h: &mut SMatrix<T, N, N>, mut found: impl Fn
 
 /// The largest `l <= n` whose subdiagonal entry `h[l, l-1]` is negligible against its
 /// diagonal neighbours (`0` if none): the active window is `l..=n`.
-fn small_subdiagonal<T: Real, const N: usize>(h: &SMatrix<T, N, N>, n: usize, norm: T, eps: T) -> usize {
+fn small_subdiagonal<T: Real, S: Square<T>>(h: &S, n: usize, norm: T, eps: T) -> usize {
     let mut l = n;
     while l > 0 {
         let mut s = h[(l - 1, l - 1)].abs() + h[(l, l)].abs();
@@ -153,7 +253,7 @@ fn small_subdiagonal<T: Real, const N: usize>(h: &SMatrix<T, N, N>, n: usize, no
 }
 
 /// The eigenvalues of the converged block `h[n-1..=n, n-1..=n]` (plus `exshift`).
-fn two_by_two<T: Real, const N: usize>(h: &SMatrix<T, N, N>, n: usize, exshift: T, found: &mut impl FnMut(T, T)) {
+fn two_by_two<T: Real, S: Square<T>>(h: &S, n: usize, exshift: T, found: &mut impl FnMut(T, T)) {
     let w = h[(n, n - 1)] * h[(n - 1, n)];
     let p = (h[(n - 1, n - 1)] - h[(n, n)]) * T::lit(0.5);
     let q = p * p + w;
@@ -173,8 +273,8 @@ fn two_by_two<T: Real, const N: usize>(h: &SMatrix<T, N, N>, n: usize, exshift: 
 /// diagonal entries, `w` the product of the trailing off-diagonal pair), with EISPACK's
 /// exceptional shifts after 10 and 30 sweeps on an eigenvalue (`iter` sweeps done); both also
 /// shift the window's diagonal, recorded in `exshift`.
-fn shifts<T: Real, const N: usize>(
-    h: &mut SMatrix<T, N, N>,
+fn shifts<T: Real, S: Square<T>>(
+    h: &mut S,
     l: usize,
     n: usize,
     iter: usize,
@@ -217,7 +317,7 @@ fn shifts<T: Real, const N: usize>(
 /// One implicit double-shift QR sweep on the window `l..=n` of `h`: the bulge is started at the
 /// lowest row `m` where two consecutive small subdiagonal entries allow it, and chased down by
 /// 3 x 3 Householder reflections.
-fn sweep<T: Real, const N: usize>(h: &mut SMatrix<T, N, N>, l: usize, n: usize, [x, y, w]: [T; 3], eps: T) {
+fn sweep<T: Real, S: Square<T>>(h: &mut S, l: usize, n: usize, [x, y, w]: [T; 3], eps: T) {
     // The first column of (H - s1 I)(H - s2 I), scaled, at the starting row m.
     let mut m = n - 2;
     let (mut p, mut q, mut r);
@@ -293,8 +393,8 @@ fn sweep<T: Real, const N: usize>(h: &mut SMatrix<T, N, N>, l: usize, n: usize, 
 
 /// Apply the bulge-chasing reflector at rows/columns `k..k+3` (`k..k+2` at the last step) to
 /// the window: rows `k` over columns `k..=n`, columns `k` over rows `l..=min(n, k+3)`.
-fn reflect<T: Real, const N: usize>(
-    h: &mut SMatrix<T, N, N>,
+fn reflect<T: Real, S: Square<T>>(
+    h: &mut S,
     k: usize,
     n: usize,
     l: usize,
@@ -304,9 +404,10 @@ fn reflect<T: Real, const N: usize>(
 ) {
     // On the column-major storage, one bounds check per column and per window instead of one
     // per entry: this function was a sixth of `riccati::dare`'s instructions at n = 8.
-    let d = h.as_mut_slice();
+    let ld = h.order();
+    let d = h.column_major();
     // Rows k..k+3, columns k..=n: three adjacent entries of each column.
-    for col in d.chunks_exact_mut(N).take(n + 1).skip(k) {
+    for col in d.chunks_exact_mut(ld).take(n + 1).skip(k) {
         let w = &mut col[k..];
         let mut p = w[0] + q * w[1];
         if notlast {
@@ -318,12 +419,12 @@ fn reflect<T: Real, const N: usize>(
     }
     // Columns k..k+3, rows l..=min(n, k+3): three column segments side by side.
     let rows = l..n.min(k + 3) + 1;
-    let (head, tail) = d.split_at_mut((k + 1) * N);
-    let c0 = &mut head[k * N..][rows.clone()];
-    let (c1, rest) = tail.split_at_mut(N);
+    let (head, tail) = d.split_at_mut((k + 1) * ld);
+    let c0 = &mut head[k * ld..][rows.clone()];
+    let (c1, rest) = tail.split_at_mut(ld);
     let c1 = &mut c1[rows.clone()];
     if notlast {
-        let c2 = &mut rest[..N][rows];
+        let c2 = &mut rest[..ld][rows];
         for ((a, b), c) in c0.iter_mut().zip(c1.iter_mut()).zip(c2.iter_mut()) {
             let p = x * *a + y * *b + z * *c;
             *c -= p * r;

@@ -20,7 +20,8 @@
 //! * [`stein`]: `X = A X A' + W` by Smith doubling.
 //! * [`lemma1`]: the soft-constrained state-feedback game.
 //! * [`eigenvalue_radius`]: `max |lambda_i(M)|` by Hessenberg reduction and Francis QR, for
-//!   the spectral radius a caller reports.
+//!   the spectral radius a caller reports; [`eigenvalue_radius_in_place`] the same on a
+//!   column-major slice of an order known only at run time.
 //!
 //! # Verification (as in `riccati::dare`)
 //!
@@ -64,7 +65,7 @@ mod linalg;
 mod stein;
 
 pub use dare::{dare, dare_candidate, DareCandidate, DareOptions, DareSolution};
-pub use eig::eigenvalue_radius;
+pub use eig::{eigenvalue_radius, eigenvalue_radius_in_place};
 pub use error::Error;
 pub use game::{lemma1, Lemma1};
 pub use linalg::{frobenius_norm, spectral_radius};

@@ -507,6 +507,51 @@ fn eigenvalue_radius_of_known_spectra() {
     assert_eq!(eigenvalue_radius(&bad), None);
 }
 
+fn column_major(m: faer::MatRef<'_, f64>) -> Vec<f64> {
+    (0..m.ncols()).flat_map(|j| (0..m.nrows()).map(move |i| m[(i, j)])).collect()
+}
+
+/// The slice form at orders no `SMatrix` path compiles (the dynamic crate's general path runs
+/// it up to order 96): against faer's eigenvalues on random matrices, on a spectrum known in
+/// closed form (eigenvalues `0.9 cos(2 pi k / n) +- ...` of a rotation-block diagonal in a
+/// random orthogonal basis), and the refusals.
+#[test]
+fn eigenvalue_radius_in_place_agrees_with_faer_at_run_time_orders() {
+    use riccati_fixed::eigenvalue_radius_in_place as radius;
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    for n in [1usize, 2, 3, 9, 16, 23, 40, 64, 96] {
+        for trial in 0..(400 / n).max(3) {
+            let m = Mat::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0) / (n as f64).sqrt());
+            let want = m.eigenvalues().unwrap().iter().map(|z| z.norm()).fold(0.0, f64::max);
+            let mut h = column_major(m.as_ref());
+            let got = radius(&mut h, n).unwrap();
+            assert!(
+                (got - want).abs() <= 1e-12 * want,
+                "n = {n}, trial {trial}: {got} against faer's {want}"
+            );
+        }
+        // Rotation blocks of radii 0.3 ... 0.9 (the largest last), in an orthogonal basis.
+        let mut d = Mat::<f64>::zeros(n, n);
+        for k in (0..n).step_by(2) {
+            let (r, t) = (0.3 + 0.6 * (k + 2).min(n) as f64 / n as f64, 0.4 + k as f64);
+            if k + 1 < n {
+                (d[(k, k)], d[(k, k + 1)], d[(k + 1, k)], d[(k + 1, k + 1)]) =
+                    (r * t.cos(), -r * t.sin(), r * t.sin(), r * t.cos());
+            } else {
+                d[(k, k)] = -r;
+            }
+        }
+        let q = Mat::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0)).qr().compute_Q();
+        let m = &q * &d * q.transpose();
+        let mut h = column_major(m.as_ref());
+        let got = radius(&mut h, n).unwrap();
+        assert!((got - 0.9).abs() < 1e-13, "n = {n}: rotation blocks, {got}");
+    }
+    assert_eq!(radius(&mut [0.5f64; 6], 2), None, "6 entries are no 2 x 2 matrix");
+    assert_eq!(radius(&mut [0.5, f64::NAN, 0.0, 1.0], 2), None);
+    assert_eq!(radius::<f64>(&mut [], 0), Some(0.0));
+}
+
 /// `dare_candidate` is `dare`'s doubling without its tests: the same `X`, bit for bit, and the
 /// same step count where `dare` accepts, and the same typed error for bad data.
 #[test]

@@ -45,7 +45,10 @@
 //!
 //! The reported spectral radius is the largest eigenvalue modulus of the balanced matrix (for
 //! the isolated eigenvalues, exactly a diagonal entry), capped by the certificate's bound
-//! `rho <= sqrt(1 - 1 / (2 ||P||))`.
+//! `rho <= sqrt(1 - 1 / (2 ||P||))`. The active block's eigenvalues come from Householder
+//! reduction and the Francis double-shift iteration (`riccati_fixed`'s, eigenvalues only) up
+//! to order 96 and from faer's eigenvalue solver beyond or where that iteration does not
+//! converge; both are backward stable.
 
 use crate::check;
 use crate::error::{Error, Result};
@@ -193,6 +196,9 @@ impl Balanced {
         if block.nrows() == 0 {
             return Ok(isolated);
         }
+        if let Some(rho) = small_block_radius(block) {
+            return Ok(isolated.max(rho));
+        }
         // faer's QR iteration has no checkpoints: abandonable, so that a stop takes effect.
         let owned = block.to_owned();
         let eig = crate::interrupt::abandonable_for(owned.nrows(), move || owned.eigenvalues())?;
@@ -203,6 +209,26 @@ impl Balanced {
         })?;
         Ok(eig.iter().map(|z| z.norm()).fold(isolated, f64::max))
     }
+}
+
+/// Orders up to which [`small_block_radius`] runs: Francis's double-shift iteration, unblocked,
+/// was faster than faer's eigenvalue solver at every order up to 96 (2.1x at 16, 1.4x at 64,
+/// 1.15x at 96) and slower from 128 on (0.65x), where faer's blocked reduction and multishift
+/// iteration pay off; LAPACK's `dhseqr` switches at 75 for the same reason.
+const FRANCIS_MAX_ORDER: usize = 96;
+
+/// `rho` of the balanced active block by `riccati_fixed::eigenvalue_radius_in_place`
+/// (Householder reduction to Hessenberg form and the Francis double-shift iteration on a
+/// column-major copy, eigenvalues only): backward stable, as faer's eigenvalues are. `None`
+/// beyond [`FRANCIS_MAX_ORDER`], or when it did not converge within its sweep limit (then faer's
+/// solver runs, as it does for every order before).
+fn small_block_radius(block: MatRef<'_, f64>) -> Option<f64> {
+    let n = block.nrows();
+    if n > FRANCIS_MAX_ORDER {
+        return None;
+    }
+    let mut h: Vec<f64> = (0..n).flat_map(|j| (0..n).map(move |i| block[(i, j)])).collect();
+    riccati_fixed::eigenvalue_radius_in_place(&mut h, n)
 }
 
 /// The power of two `f` by which `dgebal` scales column `i` (and divides row `i`), from the

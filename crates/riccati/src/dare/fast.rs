@@ -392,7 +392,7 @@ fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
 }
 
 /// `rho(M)` as [`dare`] reports it, the largest eigenvalue modulus of the balanced matrix
-/// ([`crate::stability::spectral_radius`]: faer's eigenvalues, allocating), here without
+/// ([`crate::stability::spectral_radius`]: `dgebal`'s balancing and a copy, allocating), here without
 /// allocation: for `n >= 3` by `riccati_fixed::eigenvalue_radius` (power-of-two balancing,
 /// Hessenberg reduction and Francis QR, backward stable as faer's; the integration tests hold
 /// it to faer's and numpy's radius); for `n <= 2` in closed form, which depends only on the
