@@ -1,6 +1,7 @@
 """Two builds of advrob in one process, interleaved: small ``dare`` calls and ``dare_batch``.
 
-Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benches/bench_two_builds.py BEFORE AFTER [--repeat 11]``,
+Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benches/bench_two_builds.py BEFORE AFTER [--repeat 11]
+[--sizes 2 4 8]`` (m = max(1, n/4)),
 ``BEFORE`` and ``AFTER`` each a ``python/advrob`` directory with its built ``_core`` (for
 instance ``git archive <commit> python/advrob | tar -x -C /tmp/base`` plus that commit's wheel's
 ``advrob/_core.abi3.so``). Both are copied under other package names (the package imports
@@ -33,10 +34,10 @@ def per_call(fn, loops):
     return (time.perf_counter() - t0) / loops
 
 
-def cases(adv, batch):
+def cases(adv, batch, sizes):
     """The timed calls of one build: ``advrob.dare`` as in bench_small_dare.py, and a batch."""
     out = {}
-    for n in (2, 4, 8):
+    for n in sizes:
         system = random_system(np.random.default_rng(n), n, max(1, n // 4))
         out[f"dare n={n}"] = lambda s=system: adv.dare(*s)
     for threads in (1, 2):
@@ -51,6 +52,7 @@ def main():
     p.add_argument("--repeat", type=int, default=11)
     p.add_argument("--batch", type=int, default=50_000, help="n = 2 problems per dare_batch call")
     p.add_argument("--target", type=float, default=0.05, help="seconds per timing")
+    p.add_argument("--sizes", type=int, nargs="+", default=[2, 4, 8], help="orders n of the dare cases")
     args = p.parse_args()
     rng = np.random.default_rng(2)
     systems = [random_system(rng, 2, 1, radius=1.2) for _ in range(args.batch)]
@@ -61,7 +63,7 @@ def main():
         shutil.copytree(src, root / f"advrob_{label}")
     sys.path.insert(0, str(root))
     for label in ("before", "after"):
-        builds[label] = cases(importlib.import_module(f"advrob_{label}"), batch)
+        builds[label] = cases(importlib.import_module(f"advrob_{label}"), batch, args.sizes)
     fns = [(case, label, fn) for case in builds["before"] for label, fn in ((lb, builds[lb][case]) for lb in builds)]
     loops = {(c, lb): max(1, int(args.target / per_call(f, 3))) for c, lb, f in fns}
     times = {(c, lb): [] for c, lb, _ in fns}

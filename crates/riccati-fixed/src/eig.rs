@@ -347,6 +347,9 @@ fn sweep<T: Real, S: Square<T>>(h: &mut S, l: usize, n: usize, [x, y, w]: [T; 3]
             h[(i, i - 3)] = T::zero();
         }
     }
+    // `lo^2 / 9 > 2^16 MIN_POSITIVE` and `3 / lo^2 < MAX / 2^16`, in both precisions.
+    let lo = T::MIN_POSITIVE.sqrt() * T::lit(256.0);
+    let hi = T::one() / lo;
     for k in m..n {
         let notlast = k != n - 1;
         let mut scale = T::one();
@@ -358,9 +361,13 @@ fn sweep<T: Real, S: Square<T>>(h: &mut S, l: usize, n: usize, [x, y, w]: [T; 3]
             if scale == T::zero() {
                 continue;
             }
-            // A reciprocal, not three divisions (their latency was most of a sweep's time
-            // outside `reflect` at n = 8); a subnormal `scale` has no finite reciprocal.
-            if scale >= T::MIN_POSITIVE {
+            // Only a vector outside `(lo, 1 / lo)` is scaled to unit size: inside, the squares
+            // below neither overflow nor lose the largest entry to underflow, and the scaling
+            // (a reciprocal and three products) would sit on the chase's chain of dependent
+            // operations. A reciprocal, not three divisions; a subnormal `scale` has none.
+            if scale > lo && scale < hi {
+                scale = T::one();
+            } else if scale >= T::MIN_POSITIVE {
                 let inv = T::one() / scale;
                 p *= inv;
                 q *= inv;
@@ -382,8 +389,8 @@ fn sweep<T: Real, S: Square<T>>(h: &mut S, l: usize, n: usize, [x, y, w]: [T; 3]
             h[(k, k - 1)] = -h[(k, k - 1)];
         }
         let p1 = p + s;
-        // `|s|` is near one after the scaling and `|p1| >= |s|` (`p` has the sign of `s`):
-        // both reciprocals are finite.
+        // `|s|` is within `(lo / 3, 3 / lo)` or near one after the scaling, and `|p1| >= |s|`
+        // (`p` has the sign of `s`): both reciprocals are finite.
         let (inv_s, inv_p1) = (T::one() / s, T::one() / p1);
         let (vx, vy, vz) = (p1 * inv_s, q * inv_s, r * inv_s);
         let (q1, r1) = (q * inv_p1, r * inv_p1);
