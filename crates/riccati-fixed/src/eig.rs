@@ -185,7 +185,12 @@ fn hessenberg<T: Real, S: Square<T>>(h: &mut S) {
             }
         }
         for i in 0..n {
-            let dot = right[i..].iter().step_by(n).zip(v).fold(T::zero(), |s, (x, vj)| s + *x * *vj) * tau;
+            let dot = right[i..]
+                .iter()
+                .step_by(n)
+                .zip(v)
+                .fold(T::zero(), |s, (x, vj)| s + *x * *vj)
+                * tau;
             for (x, vj) in right[i..].iter_mut().step_by(n).zip(v) {
                 *x -= dot * *vj;
             }
@@ -273,13 +278,7 @@ fn two_by_two<T: Real, S: Square<T>>(h: &S, n: usize, exshift: T, found: &mut im
 /// diagonal entries, `w` the product of the trailing off-diagonal pair), with EISPACK's
 /// exceptional shifts after 10 and 30 sweeps on an eigenvalue (`iter` sweeps done); both also
 /// shift the window's diagonal, recorded in `exshift`.
-fn shifts<T: Real, S: Square<T>>(
-    h: &mut S,
-    l: usize,
-    n: usize,
-    iter: usize,
-    exshift: &mut T,
-) -> [T; 3] {
+fn shifts<T: Real, S: Square<T>>(h: &mut S, l: usize, n: usize, iter: usize, exshift: &mut T) -> [T; 3] {
     let mut x = h[(n, n)];
     let (mut y, mut w) = (T::zero(), T::zero());
     if l < n {

@@ -508,7 +508,9 @@ fn eigenvalue_radius_of_known_spectra() {
 }
 
 fn column_major(m: faer::MatRef<'_, f64>) -> Vec<f64> {
-    (0..m.ncols()).flat_map(|j| (0..m.nrows()).map(move |i| m[(i, j)])).collect()
+    (0..m.ncols())
+        .flat_map(|j| (0..m.nrows()).map(move |i| m[(i, j)]))
+        .collect()
 }
 
 /// The slice form at orders no `SMatrix` path compiles (the dynamic crate's general path runs
