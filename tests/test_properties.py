@@ -108,15 +108,59 @@ def with_radius(rng, n, rho):
     return a * (rho / spectral_radius(a))
 
 
+def _mp_matrix(m):
+    return mpmath.matrix(np.atleast_2d(m).tolist())
+
+
+def _mp_orthogonal(rng, n):
+    q, _ = mpmath.qr(_mp_matrix(rng.standard_normal((n, n))))
+    return q
+
+
+def _mp_powers_of_ten(exponents):
+    return mpmath.diag([mpmath.power(10, mpmath.mpf(float(e))) for e in exponents])
+
+
+def _mp_spd(rng, n, log_cond):
+    """``spd(rng, n, log_cond)`` (``log_cond > 0``) at 50 digits, before rounding."""
+    u = _mp_orthogonal(rng, n)
+    d = _mp_powers_of_ten(rng.uniform(-log_cond, 0.0, n))
+    d[0, 0] = mpmath.mpf(1)
+    return u * d * u.T
+
+
+def _rounded(m, symmetric=False):
+    """The float64 matrix nearest ``m``; ``symmetric``: its upper triangle mirrored."""
+    out = np.array(m.tolist(), dtype=float)
+    return np.triu(out) + np.triu(out, 1).T if symmetric else out
+
+
+def ill_conditioned(rng, n, m):
+    """``A = V A0 V^-1`` with ``cond(V)`` up to ``1e6`` and ``rho(A0) = 1.1``, ``Q`` and ``R`` of
+    condition up to ``1e12`` and ``1e10``: formed at 50 digits and rounded once.
+
+    Every product, inverse, QR factorization and power is taken in mpmath, so the matrices are
+    the same bits on every machine: formed in float64, they depended on the BLAS kernels the
+    machine selects (AVX2 or AVX-512) at rounding level, and on data this ill-conditioned that
+    moved the solution's attainable residual across the tolerance (two cases that solved at
+    1.1e-9 and 7.1e-9 on one machine had no float64 answer within 1e-8 on another).
+    """
+    with mpmath.workdps(50):
+        v = _mp_orthogonal(rng, n) * _mp_powers_of_ten(rng.uniform(-3, 3, n))
+        a0 = _mp_matrix(rng.standard_normal((n, n)))
+        rho = abs(a0[0, 0]) if n == 1 else max(abs(e) for e in mpmath.eig(a0, left=False, right=False))
+        a = v * (a0 * (mpmath.mpf("1.1") / rho)) * mpmath.inverse(v)
+        b = rng.standard_normal((n, m))
+        return _rounded(a), b, _rounded(_mp_spd(rng, n, 12.0), True), _rounded(_mp_spd(rng, m, 10.0), True)
+
+
 def build_dare(kind, n, m, seed):
     """A DARE instance ``(A, B, Q, R)`` of the given kind."""
     rng = np.random.default_rng(seed)
     if kind == "well_conditioned":
         return with_radius(rng, n, 1.3), rng.standard_normal((n, m)), spd(rng, n), spd(rng, m)
     if kind == "ill_conditioned":
-        v = orthogonal(rng, n) * 10.0 ** rng.uniform(-3, 3, n)
-        a = v @ with_radius(rng, n, 1.1) @ np.linalg.inv(v)
-        return a, rng.standard_normal((n, m)), spd(rng, n, 12.0), spd(rng, m, 10.0)
+        return ill_conditioned(rng, n, m)
     if kind == "nearly_unstabilizable":
         a = with_radius(rng, n, 0.7)
         a[0, :] = 0.0
@@ -192,6 +236,11 @@ MAX_REFUSED = {"well_conditioned": 0.0,
 #: good candidates were refused and Newton steps chased noise. With the residual measured in
 #: double-double where that rounding could matter, and up to 6 Newton steps, it is 0.047 (7/150),
 #: measured with ``pytest tests/test_properties.py -q -s``; scipy solves 3 of the 7.
+#: Since the kind's matrices are formed at 50 digits (the same bits on every machine; in float64
+#: they followed the BLAS kernels the machine selects): 6/150 (0.040) in the
+#: suite as ``./test.sh`` runs it (``pytest tests -q``), and scipy solves 3 of the 6 (50-digit
+#: residual <= 1e-8, loop >= 1e-6 inside). Hypothesis's examples here depend on what ran
+#: before them in the process: this module alone draws other cases, 5/150 refused there.
 KINDS = ["well_conditioned", "ill_conditioned", "nearly_unstabilizable", "marginally_stable", "badly_scaled"]
 #: Fraction of examples that must come back verified for the kind to have been exercised.
 MIN_VERIFIED = {"well_conditioned": 1.0, "ill_conditioned": 0.25, "nearly_unstabilizable": 0.25,

@@ -267,16 +267,22 @@ def test_inadmissible_game_raises_not_admissible_with_its_figures():
     assert "maximizer" in d["failed"]
 
 
-#: Ill-conditioned property cases (``build_dare("ill_conditioned", 5, m, seed)``, ``m = 1 + seed % 3``)
-#: whose float64 residual is off by 24% to 18x: there advrob measures in double-double.
-ILL_CONDITIONED_SEEDS = [5, 9, 30, 31, 35]
+#: Ill-conditioned property cases (``build_dare("ill_conditioned", 5, m, seed)``, ``m = 1 + seed % 3``,
+#: the same bits on every machine) where the float64 residual matters and misses: every seed of
+#: 0..79 whose returned ``X`` has a 50-digit residual in ``[1e-10, 5e-9]`` (near enough to the
+#: tolerance 1e-8 for rounding to decide, with room below it) and whose float64 residual
+#: (numpy) is off by more than 50%. Measured with the scan of those 80 seeds on an AVX-512
+#: machine and under valgrind (AVX2 kernels): the same answers on both. Seeds of that range
+#: outside the list: refused (1, 14, 27, 35, 54, 59, 61), residual outside the band, or float64
+#: close enough; none was left out for the assertion below.
+ILL_CONDITIONED_SEEDS = [9, 24, 31, 32, 34, 42, 44, 60, 64, 65, 72, 73, 75]
 
 
 @pytest.mark.parametrize("seed", ILL_CONDITIONED_SEEDS)
 def test_reported_residual_of_ill_conditioned_dare_is_exact(seed):
     """The residual advrob reports (and decided on) is the 50-digit residual of the returned X
-    to 10%, where a float64 evaluation is not: seed 35's X has residual 7.1e-9 and measures 1.3e-7
-    in float64, which would have refused it."""
+    to 10%, where a float64 evaluation is not: seed 64's X has residual 1.2e-10 and measures
+    6.3e-9 in float64, seed 65's 2.6e-10 and 6.7e-9."""
     A, B, Q, R = build_dare("ill_conditioned", 5, 1 + seed % 3, seed)
     sol = advrob.dare(A, B, Q, R)
     exact = mp_dare_residual(A, B, Q, R, sol.x, dps=50)

@@ -30,7 +30,12 @@ class DareSolution:
     residual : float
         Relative residual :math:`\|\mathcal{R}(X)\|_F / (\|X\|_F + \|Q\|_F + \|A^\top X A\|_F
         + \|(A^\top X B + S)K\|_F)`, where :math:`\mathcal{R}(X)` is the right-hand side minus
-        the left-hand side of the equation.
+        the left-hand side of the equation. Computed in double-double where a first-order
+        bound on the float64 figure's rounding error could reach 1/16 of ``residual_tol`` or of
+        the residual, so that it can decide against the tolerance (the theory page, "What is
+        verified"); elsewhere the float64 figure, whose error is below that bound (far under the
+        tolerance, not always under the residual: an ill-conditioned case reports 7.3e-14 for
+        a 50-digit residual of 7.6e-15).
     method : str
         ``"doubling"`` or ``"ordered-qz"``: the algorithm whose answer was accepted.
     iterations : int

@@ -150,6 +150,12 @@ pub struct DareSolution {
     /// `rho(A - B K)`, below one.
     pub spectral_radius: f64,
     /// Relative residual `||Res(X)||_F / (||X||_F + ||Q||_F + ||A'XA||_F + ||(A'XB + S) K||_F)`.
+    ///
+    /// Computed in double-double where a first-order bound on the `f64` figure's rounding error
+    /// could reach 1/16 of the tolerance or of the residual, so that it can decide against the
+    /// tolerance; elsewhere the `f64` figure, whose error is below that bound (far under the
+    /// tolerance, not always under the residual: an ill-conditioned case reports 7.3e-14 for a
+    /// 50-digit residual of 7.6e-15).
     pub residual: f64,
     /// The algorithm whose candidate was accepted.
     pub method: SolvedBy,
