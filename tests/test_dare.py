@@ -29,35 +29,33 @@ def test_matches_scipy_on_random_systems(rng, n):
     assert sol.residual == pytest.approx(res_adv, rel=0.5, abs=64 * EPS)
 
 
-@pytest.mark.parametrize("n", [3, 4, 5, 6, 7, 8])
-def test_reported_radius_of_small_loops_is_numpys(rng, n):
-    # n <= 8 takes the fixed-size path, whose radius comes from its own Hessenberg-QR
-    # eigenvalues (riccati_fixed::eigenvalue_radius); here against LAPACK's, badly scaled
-    # states included (x -> D x with D from 1e-4 to 1e4 leaves the loop's spectrum unchanged).
+def assert_reported_radius_is_numpys(rng, n, trials, max_inputs):
+    """``advrob.dare``'s reported radius against LAPACK's on random loops with 1..``max_inputs``
+    inputs, every other one with its states scaled by ``D`` from 1e-4 to 1e4 (``x -> D x`` leaves
+    the loop's spectrum unchanged)."""
     d = np.logspace(-4, 4, n)
-    for trial in range(20):
-        A, B, Q, R = random_system(rng, n, 1 + trial % 4)
+    for trial in range(trials):
+        A, B, Q, R = random_system(rng, n, 1 + trial % max_inputs)
         if trial % 2:
             A, B, Q = A * d[:, None] / d[None, :], B * d[:, None], Q / d[:, None] / d[None, :]
         sol = advrob.dare(A, B, Q, R)
         want = max(abs(np.linalg.eigvals(A - B @ sol.gain)))
         assert sol.spectral_radius == pytest.approx(want, rel=1e-10), (n, trial)
+
+
+@pytest.mark.parametrize("n", [3, 4, 5, 6, 7, 8])
+def test_reported_radius_of_small_loops_is_numpys(rng, n):
+    # n <= 8 takes the fixed-size path, whose radius comes from its own Hessenberg-QR
+    # eigenvalues (riccati_fixed::eigenvalue_radius).
+    assert_reported_radius_is_numpys(rng, n, trials=20, max_inputs=4)
 
 
 @pytest.mark.parametrize("n", [9, 16, 40, 96, 97])
 def test_reported_radius_of_general_path_loops_is_numpys(rng, n):
     # n > 8 takes the general path: balanced as LAPACK's dgebal, then its radius from
     # riccati_fixed::eigenvalue_radius_in_place up to order 96 and from faer's eigenvalue solver
-    # beyond (97 is the first order of the other solver); against LAPACK's, badly scaled
-    # states included (x -> D x with D from 1e-4 to 1e4 leaves the loop's spectrum unchanged).
-    d = np.logspace(-4, 4, n)
-    for trial in range(4 if n < 40 else 2):
-        A, B, Q, R = random_system(rng, n, 1 + trial % 3)
-        if trial % 2:
-            A, B, Q = A * d[:, None] / d[None, :], B * d[:, None], Q / d[:, None] / d[None, :]
-        sol = advrob.dare(A, B, Q, R)
-        want = max(abs(np.linalg.eigvals(A - B @ sol.gain)))
-        assert sol.spectral_radius == pytest.approx(want, rel=1e-10), (n, trial)
+    # beyond (97 is the first order of the other solver).
+    assert_reported_radius_is_numpys(rng, n, trials=4 if n < 40 else 2, max_inputs=3)
 
 
 def test_cross_term_matches_scipy(rng):
